@@ -1,0 +1,1 @@
+"""episodic-kb: an episodic memory for household robots."""

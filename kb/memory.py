@@ -1,0 +1,315 @@
+"""The episodic memory: episodes' graphs (rdflib) and poses, persisted under the data dir.
+
+Layout of ``data_dir``::
+
+    catalog.json                 committed episodes: id -> version, metadata, counts
+    episodes/<id>.<version>/     one directory per committed episode version
+        graph.nt                 the episode's named graph (N-Triples)
+        poses/                   its pose columns (embedded store only)
+    .lock                        serialises writers across processes
+
+An ingest writes a new version directory under a temporary name, renames it
+into place, then atomically replaces ``catalog.json``; only then is the
+episode visible. A crash at any point leaves the previous state (the episode
+absent or its earlier version) plus garbage that the next open removes.
+"""
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import json
+import os
+import re
+import shutil
+import time
+import uuid
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterator, Optional
+
+import rdflib
+from rdflib import URIRef
+
+from kb.errors import EpisodeNotFound, StoreError
+from kb.model import Episode, PoseTable
+from kb.posestore import PoseStore, open_pose_store
+from kb.readers.eventdata import time_from_timepoint
+from kb.settings import Settings
+
+__all__ = ["Memory", "EpisodeInfo", "graph_iri"]
+
+_KR = "http://knowrob.org/kb/knowrob.owl#"
+_ID = re.compile(r"^[A-Za-z0-9_.\-]{1,128}$")
+CATALOG_FORMAT = 1
+
+
+def graph_iri(episode_id: str) -> str:
+    """IRI of the named graph that holds one episode."""
+    return f"urn:episodic-kb:episode:{episode_id}"
+
+
+@dataclass
+class EpisodeInfo:
+    """Catalog entry of a stored episode."""
+
+    id: str
+    iri: str
+    generation: str
+    version: str
+    convention: Optional[str]
+    start: float
+    end: float
+    triples: int
+    events: int
+    event_types: dict[str, int]
+    samples: int
+    tracks: int
+    sources: list[str] = field(default_factory=list)
+    ingested_at: float = 0.0
+
+    @property
+    def duration(self) -> float:
+        """Seconds from the episode's start to its end."""
+        return self.end - self.start
+
+    @property
+    def dirname(self) -> str:
+        """Name of the version directory under ``episodes/``."""
+        return f"{self.id}.{self.version}"
+
+
+def _fsync_dir(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def summarise(graph: rdflib.Graph, iri: str) -> tuple[float, float, int, dict[str, int]]:
+    """Start, end (seconds), event count and events per type local name of an episode graph."""
+    ep = URIRef(iri)
+    events = set(graph.objects(ep, URIRef(_KR + "subAction"))) | set(graph.subjects(URIRef(_KR + "inEpisode"), ep))
+    times: list[float] = []
+    types: dict[str, int] = {}
+    for ev in events:
+        for p in ("startTime", "endTime"):
+            for o in graph.objects(ev, URIRef(_KR + p)):
+                t = time_from_timepoint(o)
+                if t is not None:
+                    times.append(t)
+        for c in graph.objects(ev, rdflib.RDF.type):
+            local = re.split(r"[#/]", str(c))[-1]
+            if local != "NamedIndividual":
+                types[local] = types.get(local, 0) + 1
+    bounds = []
+    for p in ("startTime", "endTime"):
+        for o in graph.objects(ep, URIRef(_KR + p)):
+            t = time_from_timepoint(o)
+            if t is not None:
+                bounds.append(t)
+    start = min(bounds + times) if (bounds or times) else 0.0
+    end = max(bounds + times) if (bounds or times) else 0.0
+    return start, end, len(events), dict(sorted(types.items()))
+
+
+class Memory:
+    """The episodic memory rooted at ``settings.data_dir``.
+
+    Graphs are parsed lazily on first use, so reopening a large memory costs
+    only reading the catalog; pose columns are memory-mapped.
+    """
+
+    def __init__(self, settings: Settings, pose_store: Optional[PoseStore] = None) -> None:
+        self.settings = settings
+        self.root = Path(settings.data_dir)
+        self.root.mkdir(parents=True, exist_ok=True)
+        (self.root / "episodes").mkdir(exist_ok=True)
+        self.pose_store = pose_store or open_pose_store(settings.mongo_uri, settings.mongo_db)
+        self._graphs: dict[str, rdflib.Graph] = {}
+        self._poses: dict[str, PoseTable] = {}
+        self._listeners: list[Callable[[str, EpisodeInfo], None]] = []
+        self._catalog = self._read_catalog()
+        with self._write_lock():
+            self._collect_garbage()
+
+    # -- catalog -----------------------------------------------------------------------------
+    @property
+    def catalog_path(self) -> Path:
+        return self.root / "catalog.json"
+
+    def _read_catalog(self) -> dict[str, EpisodeInfo]:
+        if not self.catalog_path.exists():
+            return {}
+        try:
+            data = json.loads(self.catalog_path.read_text())
+        except (OSError, ValueError) as e:
+            raise StoreError(f"expected a JSON catalog at {str(self.catalog_path)!r}, got: {e}") from None
+        if data.get("format") != CATALOG_FORMAT:
+            raise StoreError(f"expected catalog format {CATALOG_FORMAT}, got {data.get('format')!r}")
+        return {k: EpisodeInfo(**v) for k, v in data["episodes"].items()}
+
+    def _write_catalog(self, catalog: dict[str, EpisodeInfo]) -> None:
+        tmp = self.root / f".catalog.{uuid.uuid4().hex}.tmp"
+        payload = {"format": CATALOG_FORMAT, "episodes": {k: asdict(v) for k, v in sorted(catalog.items())}}
+        with open(tmp, "w") as f:
+            json.dump(payload, f, indent=1)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, self.catalog_path)
+        _fsync_dir(self.root)
+
+    def refresh(self) -> bool:
+        """Re-read the catalog (another process may have ingested); True if it changed."""
+        new = self._read_catalog()
+        changed = {k: v.version for k, v in new.items()} != {k: v.version for k, v in self._catalog.items()}
+        if changed:
+            for k in list(self._graphs):
+                if k not in new or new[k].version != self._catalog[k].version:
+                    self._graphs.pop(k, None)
+                    self._poses.pop(k, None)
+            self._catalog = new
+        return changed
+
+    @contextlib.contextmanager
+    def _write_lock(self) -> Iterator[None]:
+        with open(self.root / ".lock", "a+") as f:
+            fcntl.flock(f.fileno(), fcntl.LOCK_EX)
+            try:
+                yield
+            finally:
+                fcntl.flock(f.fileno(), fcntl.LOCK_UN)
+
+    def _collect_garbage(self) -> None:
+        keep = {info.dirname for info in self._catalog.values()}
+        for d in (self.root / "episodes").iterdir():
+            if d.name not in keep:
+                shutil.rmtree(d, ignore_errors=True)
+        for tmp in self.root.glob(".catalog.*.tmp"):
+            tmp.unlink(missing_ok=True)
+        self.pose_store.collect_garbage({k: v.version for k, v in self._catalog.items()})
+
+    # -- reading -----------------------------------------------------------------------------
+    def episodes(self) -> list[EpisodeInfo]:
+        """Committed episodes, sorted by id."""
+        return [self._catalog[k] for k in sorted(self._catalog)]
+
+    def info(self, episode: str) -> EpisodeInfo:
+        """Catalog entry of an episode given by id or experiment IRI."""
+        if episode in self._catalog:
+            return self._catalog[episode]
+        for info in self._catalog.values():
+            if info.iri == episode:
+                return info
+        raise EpisodeNotFound(episode)
+
+    def episode_dir(self, episode: str) -> Path:
+        """Directory of the committed version of an episode."""
+        return self.root / "episodes" / self.info(episode).dirname
+
+    def graph(self, episode: str) -> rdflib.Graph:
+        """The episode's graph, parsed on first use."""
+        info = self.info(episode)
+        g = self._graphs.get(info.id)
+        if g is None:
+            g = rdflib.Graph(identifier=URIRef(graph_iri(info.id)))
+            g.parse(self.episode_dir(info.id) / "graph.nt", format="nt")
+            self._graphs[info.id] = g
+        return g
+
+    def poses(self, episode: str) -> PoseTable:
+        """The episode's pose samples (memory-mapped for the embedded store)."""
+        info = self.info(episode)
+        t = self._poses.get(info.id)
+        if t is None:
+            t = self.pose_store.read(info.id, info.version, self.episode_dir(info.id))
+            self._poses[info.id] = t
+        return t
+
+    def dataset(self) -> rdflib.Dataset:
+        """All episodes as one rdflib Dataset, one named graph per episode."""
+        ds = rdflib.Dataset()
+        for info in self.episodes():
+            g = ds.graph(URIRef(graph_iri(info.id)))
+            for triple in self.graph(info.id):
+                g.add(triple)
+        return ds
+
+    # -- writing -----------------------------------------------------------------------------
+    def add_listener(self, callback: Callable[[str, EpisodeInfo], None]) -> None:
+        """Call ``callback(kind, info)`` after each commit; kind is ``"ingest"`` or ``"delete"``."""
+        self._listeners.append(callback)
+
+    def ingest(self, episode: Episode) -> EpisodeInfo:
+        """Store an episode atomically, replacing an earlier one with the same id.
+
+        Returns the committed catalog entry (with counts).
+        """
+        if not _ID.match(episode.id):
+            raise ValueError(f"expected an episode id of letters, digits, '_', '.', '-', got {episode.id!r}")
+        version = uuid.uuid4().hex[:12]
+        start, end, n_events, types = summarise(episode.graph, episode.iri)
+        info = EpisodeInfo(
+            id=episode.id, iri=episode.iri, generation=episode.generation, version=version,
+            convention=episode.convention, start=start, end=end, triples=len(episode.graph),
+            events=n_events, event_types=types, samples=len(episode.poses), tracks=len(episode.poses.tracks),
+            sources=list(episode.sources), ingested_at=time.time(),
+        )
+        staging = self.root / "episodes" / f".tmp-{info.dirname}"
+        final = self.root / "episodes" / info.dirname
+        with self._write_lock():
+            self.refresh()
+            old = self._catalog.get(episode.id)
+            try:
+                staging.mkdir(parents=True)
+                data = episode.graph.serialize(format="nt", encoding="utf-8")
+                with open(staging / "graph.nt", "wb") as f:
+                    f.write(data)
+                    f.flush()
+                    os.fsync(f.fileno())
+                with open(staging / "meta.json", "w") as f:
+                    json.dump(asdict(info), f)
+                self.pose_store.write(info.id, version, episode.poses, staging)
+                os.rename(staging, final)
+                _fsync_dir(final.parent)
+                catalog = dict(self._catalog)
+                catalog[episode.id] = info
+                self._write_catalog(catalog)
+            except BaseException:
+                shutil.rmtree(staging, ignore_errors=True)
+                shutil.rmtree(final, ignore_errors=True)
+                self.pose_store.delete(info.id, version)
+                raise
+            self._catalog = catalog
+            self._graphs.pop(episode.id, None)
+            self._poses.pop(episode.id, None)
+            if old is not None:
+                shutil.rmtree(self.root / "episodes" / old.dirname, ignore_errors=True)
+                self.pose_store.delete(old.id, old.version)
+        for cb in self._listeners:
+            cb("ingest", info)
+        return info
+
+    def delete(self, episode: str) -> EpisodeInfo:
+        """Remove an episode; raises :class:`EpisodeNotFound` if it is not stored."""
+        with self._write_lock():
+            self.refresh()
+            info = self.info(episode)
+            catalog = dict(self._catalog)
+            del catalog[info.id]
+            self._write_catalog(catalog)
+            self._catalog = catalog
+            self._graphs.pop(info.id, None)
+            self._poses.pop(info.id, None)
+            shutil.rmtree(self.root / "episodes" / info.dirname, ignore_errors=True)
+            self.pose_store.delete(info.id, info.version)
+        for cb in self._listeners:
+            cb("delete", info)
+        return info
+
+    def __contains__(self, episode: Any) -> bool:
+        try:
+            self.info(str(episode))
+            return True
+        except EpisodeNotFound:
+            return False

@@ -1,0 +1,165 @@
+"""The episode model shared by readers, stores and the Prolog mirror.
+
+Conventions (stated once, used everywhere):
+
+* times are seconds (float64) since the episode's start;
+* a pose is ``[x, y, z, qx, qy, qz, qw]``: metres, map frame, right-handed,
+  quaternion x-y-z-w (see :mod:`kb.pose`);
+* an actor's samples are delta-encoded: a sample exists only when it moved, so
+  the pose at time t is the latest sample at or before t.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterable, Optional, Sequence
+
+import numpy as np
+import rdflib
+
+__all__ = ["PoseTable", "Episode", "CONVENTIONS", "BONE_SEPARATOR"]
+
+#: How the pose values of an episode were read: already metres and right-handed
+#: ("ros"), or converted here from raw Unreal centimetres, left-handed ("unreal").
+CONVENTIONS = ("ros", "unreal")
+
+#: Track names of bones are ``<actor><BONE_SEPARATOR><bone>`` (``RightHand_uNGy/palm_r``).
+BONE_SEPARATOR = "/"
+
+
+@dataclass
+class PoseTable:
+    """Pose samples of many tracks (actors and their bones), columnar and sorted.
+
+    Attributes
+    ----------
+    tracks : list of str
+        Track names; actors by their short name (``Bowl_10xN6``), bones as
+        ``actor/bone``.
+    offsets : ndarray, shape (len(tracks) + 1,), int64
+        Samples of track k are rows ``offsets[k]:offsets[k+1]``.
+    times : ndarray, shape (n,), float64, seconds
+        Sample times, ascending within each track.
+    poses : ndarray, shape (n, 7), float32
+        ``x, y, z`` metres (map frame) and ``qx, qy, qz, qw``.
+    """
+
+    tracks: list[str]
+    offsets: np.ndarray
+    times: np.ndarray
+    poses: np.ndarray
+
+    def __post_init__(self) -> None:
+        self.offsets = np.asarray(self.offsets, dtype=np.int64)
+        self.times = np.asarray(self.times, dtype=np.float64)
+        self.poses = np.asarray(self.poses, dtype=np.float32)
+        if self.offsets.shape != (len(self.tracks) + 1,):
+            raise ValueError(f"expected {len(self.tracks) + 1} offsets, got shape {self.offsets.shape!r}")
+        if self.poses.shape != (len(self.times), 7):
+            raise ValueError(f"expected poses of shape ({len(self.times)}, 7), got {self.poses.shape!r}")
+        self._index = {name: k for k, name in enumerate(self.tracks)}
+
+    @classmethod
+    def empty(cls) -> "PoseTable":
+        """A table without tracks."""
+        return cls([], np.zeros(1, np.int64), np.zeros(0), np.zeros((0, 7), np.float32))
+
+    @classmethod
+    def from_samples(
+        cls, names: Sequence[str], times: Iterable[float], poses: Iterable[Sequence[float]]
+    ) -> "PoseTable":
+        """Build a table from unsorted ``(track name, time, pose)`` rows.
+
+        Rows of one track with equal times keep their input order; the later
+        one wins a lookup at that time.
+        """
+        names = list(names)
+        t = np.asarray(list(times) if not isinstance(times, np.ndarray) else times, dtype=np.float64)
+        p = np.asarray(list(poses) if not isinstance(poses, np.ndarray) else poses, dtype=np.float32).reshape(-1, 7)
+        if not (len(names) == len(t) == len(p)):
+            raise ValueError(f"expected equal lengths, got {len(names)} names, {len(t)} times, {len(p)} poses")
+        tracks = sorted(set(names))
+        index = {n: k for k, n in enumerate(tracks)}
+        track = np.fromiter((index[n] for n in names), dtype=np.int64, count=len(names))
+        order = np.lexsort((np.arange(len(t)), t, track))
+        counts = np.bincount(track, minlength=len(tracks))
+        offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+        return cls(tracks, offsets, t[order], p[order])
+
+    @classmethod
+    def concat(cls, tables: Sequence["PoseTable"]) -> "PoseTable":
+        """Merge tables (e.g. parts of one raw log) into one sorted table."""
+        tables = [t for t in tables if len(t)]
+        if not tables:
+            return cls.empty()
+        if len(tables) == 1:
+            return tables[0]
+        names: list[str] = []
+        for t in tables:
+            counts = np.diff(t.offsets)
+            for name, c in zip(t.tracks, counts):
+                names.extend([name] * int(c))
+        return cls.from_samples(
+            names, np.concatenate([t.times for t in tables]), np.concatenate([t.poses for t in tables])
+        )
+
+    def __len__(self) -> int:
+        return int(len(self.times))
+
+    def track_index(self, name: str) -> Optional[int]:
+        """Index of track ``name`` or None."""
+        return self._index.get(name)
+
+    def samples(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """Times (n,) and poses (n, 7) of one track; empty arrays if unknown."""
+        k = self._index.get(name)
+        if k is None:
+            return np.zeros(0), np.zeros((0, 7), np.float32)
+        a, b = int(self.offsets[k]), int(self.offsets[k + 1])
+        return self.times[a:b], self.poses[a:b]
+
+    def pose_at(self, name: str, t: float) -> Optional[list[float]]:
+        """The latest pose of ``name`` at or before ``t`` (seconds), or None."""
+        k = self._index.get(name)
+        if k is None:
+            return None
+        a, b = int(self.offsets[k]), int(self.offsets[k + 1])
+        i = int(np.searchsorted(self.times[a:b], t, side="right")) - 1
+        if i < 0:
+            return None
+        return [float(v) for v in self.poses[a + i]]
+
+    def actors(self) -> list[str]:
+        """Track names that are actors, not bones."""
+        return [n for n in self.tracks if BONE_SEPARATOR not in n]
+
+
+@dataclass
+class Episode:
+    """One recorded episode: its symbolic graph and its pose samples.
+
+    Attributes
+    ----------
+    id : str
+        The episode tag (``knowrob:experiment`` literal, e.g. ``u_0``, ``RvYS``);
+        the key of the episode in the memory.
+    iri : str
+        IRI of the experiment individual.
+    generation : str
+        Which logger wrote it: ``"2016"``, ``"2017"``, ``"2020"``, ``"2021"`` or ``"robot"``.
+    graph : rdflib.Graph
+        All triples of the episode (events, objects, semantic map).
+    poses : PoseTable
+        Pose samples (may be empty: the 2016 logs have none).
+    convention : str or None
+        How the poses were read (one of :data:`CONVENTIONS`); None without poses.
+    sources : list of str
+        Files the episode was read from.
+    """
+
+    id: str
+    iri: str
+    generation: str
+    graph: rdflib.Graph
+    poses: PoseTable = field(default_factory=PoseTable.empty)
+    convention: Optional[str] = None
+    sources: list[str] = field(default_factory=list)

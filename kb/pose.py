@@ -1,0 +1,249 @@
+"""Pose math: the one place that states and converts the pose convention.
+
+Convention (used by every module of episodic-kb):
+
+* a pose is ``[x, y, z, qx, qy, qz, qw]``;
+* ``x, y, z`` are metres in the map frame, which is right-handed, Z up,
+  X forward, Y left (ROS);
+* the rotation is a unit quaternion in the order x-y-z-w;
+* a pose named ``a2b`` maps coordinates in frame ``a`` to frame ``b``
+  (``cup2map`` is the cup's pose in the map), so
+  ``cup2map = pose_compose(table2map, cup2table)``.
+
+Every other order or unit goes through one named converter here:
+Unreal Engine (centimetres, left-handed, Y right) via :func:`pose_from_unreal`,
+w-first quaternions via :func:`quaternion_xyzw_from_wxyz`.
+"""
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+__all__ = [
+    "quaternion_normalise",
+    "quaternion_xyzw_from_wxyz",
+    "matrix_from_pose",
+    "pose_from_matrix",
+    "pose_compose",
+    "pose_invert",
+    "position_from_unreal",
+    "quaternion_from_unreal",
+    "pose_from_unreal",
+    "unreal_from_pose",
+    "yaw_from_quaternion",
+]
+
+#: Quaternions with a smaller norm carry no rotation and are rejected.
+MIN_QUATERNION_NORM = 1e-6
+
+
+def quaternion_normalise(q: ArrayLike) -> np.ndarray:
+    """Scale quaternions to unit length.
+
+    Parameters
+    ----------
+    q : array-like, shape (4,) or (n, 4), x-y-z-w
+
+    Returns
+    -------
+    ndarray, same shape, float64, unit norm.
+
+    Raises
+    ------
+    ValueError
+        If a quaternion's norm is below ``MIN_QUATERNION_NORM``.
+    """
+    a = np.asarray(q, dtype=np.float64)
+    if a.shape[-1:] != (4,):
+        raise ValueError(f"expected quaternions of shape (..., 4), got shape {a.shape!r}")
+    norm = np.linalg.norm(a, axis=-1, keepdims=True)
+    if np.any(~(norm >= MIN_QUATERNION_NORM)):
+        raise ValueError(f"expected a non-zero quaternion, got {a.tolist()!r}")
+    return a / norm
+
+
+def quaternion_xyzw_from_wxyz(q: ArrayLike) -> np.ndarray:
+    """Reorder w-first quaternions (KnowRob map strings, Eigen) to x-y-z-w.
+
+    Parameters
+    ----------
+    q : array-like, shape (4,) or (n, 4), w-x-y-z
+
+    Returns
+    -------
+    ndarray, same shape, float64, x-y-z-w.
+    """
+    a = np.asarray(q, dtype=np.float64)
+    return a[..., [1, 2, 3, 0]]
+
+
+def _rotation_matrix(q: np.ndarray) -> np.ndarray:
+    x, y, z, w = q
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def matrix_from_pose(pose: ArrayLike) -> np.ndarray:
+    """Homogeneous transform of a pose.
+
+    Parameters
+    ----------
+    pose : array-like, shape (7,), ``[x, y, z, qx, qy, qz, qw]``, metres
+
+    Returns
+    -------
+    ndarray, shape (4, 4), float64; the quaternion is normalised first.
+    """
+    p = np.asarray(pose, dtype=np.float64)
+    if p.shape != (7,):
+        raise ValueError(f"expected a pose of shape (7,), got shape {p.shape!r}")
+    m = np.eye(4)
+    m[:3, :3] = _rotation_matrix(quaternion_normalise(p[3:]))
+    m[:3, 3] = p[:3]
+    return m
+
+
+def pose_from_matrix(m: ArrayLike) -> list[float]:
+    """Pose of a homogeneous transform.
+
+    Parameters
+    ----------
+    m : array-like, shape (4, 4); the upper-left 3x3 block is a rotation
+
+    Returns
+    -------
+    list of 7 floats ``[x, y, z, qx, qy, qz, qw]`` with ``qw >= 0``.
+    """
+    a = np.asarray(m, dtype=np.float64)
+    if a.shape != (4, 4):
+        raise ValueError(f"expected a matrix of shape (4, 4), got shape {a.shape!r}")
+    r = a[:3, :3]
+    # Shepperd's method: branch on the largest diagonal term to avoid
+    # dividing by a small number near 180-degree rotations.
+    trace = r[0, 0] + r[1, 1] + r[2, 2]
+    if trace > 0:
+        s = 2.0 * math.sqrt(1.0 + trace)
+        q = [(r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s, 0.25 * s]
+    elif r[0, 0] > r[1, 1] and r[0, 0] > r[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + r[0, 0] - r[1, 1] - r[2, 2])
+        q = [0.25 * s, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s, (r[2, 1] - r[1, 2]) / s]
+    elif r[1, 1] > r[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + r[1, 1] - r[0, 0] - r[2, 2])
+        q = [(r[0, 1] + r[1, 0]) / s, 0.25 * s, (r[1, 2] + r[2, 1]) / s, (r[0, 2] - r[2, 0]) / s]
+    else:
+        s = 2.0 * math.sqrt(1.0 + r[2, 2] - r[0, 0] - r[1, 1])
+        q = [(r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s, (r[1, 0] - r[0, 1]) / s]
+    qn = quaternion_normalise(q)
+    if qn[3] < 0:
+        qn = -qn
+    return [float(v) for v in a[:3, 3]] + [float(v) for v in qn]
+
+
+def pose_compose(b2c: ArrayLike, a2b: ArrayLike) -> list[float]:
+    """The pose ``a2c = b2c · a2b`` (e.g. ``cup2map`` from ``table2map``, ``cup2table``).
+
+    Parameters
+    ----------
+    b2c, a2b : array-like, shape (7,), metres, x-y-z-w
+
+    Returns
+    -------
+    list of 7 floats, ``a2c``, with ``qw >= 0``.
+    """
+    return pose_from_matrix(matrix_from_pose(b2c) @ matrix_from_pose(a2b))
+
+
+def pose_invert(a2b: ArrayLike) -> list[float]:
+    """The inverse pose ``b2a``.
+
+    Parameters
+    ----------
+    a2b : array-like, shape (7,), metres, x-y-z-w
+
+    Returns
+    -------
+    list of 7 floats, ``b2a``, with ``qw >= 0``.
+    """
+    m = matrix_from_pose(a2b)
+    inv = np.eye(4)
+    inv[:3, :3] = m[:3, :3].T
+    inv[:3, 3] = -m[:3, :3].T @ m[:3, 3]
+    return pose_from_matrix(inv)
+
+
+def position_from_unreal(x: float, y: float, z: float) -> tuple[float, float, float]:
+    """Map-frame position (metres, right-handed) of an Unreal position (cm, left-handed)."""
+    return (x * 0.01, -y * 0.01, z * 0.01)
+
+
+def quaternion_from_unreal(qx: float, qy: float, qz: float, qw: float) -> tuple[float, float, float, float]:
+    """Right-handed x-y-z-w quaternion of an Unreal (left-handed) x-y-z-w quaternion.
+
+    Mirroring the Y axis keeps the angle and maps the rotation axis
+    ``(ax, ay, az)`` to ``(-ax, ay, -az)``; this is UConversions' by-value
+    FQuat overload.
+    """
+    return (-qx, qy, -qz, qw)
+
+
+def pose_from_unreal(pose: ArrayLike) -> np.ndarray:
+    """Map-frame poses of Unreal poses.
+
+    Parameters
+    ----------
+    pose : array-like, shape (7,) or (n, 7), ``[x, y, z, qx, qy, qz, qw]``,
+        centimetres, Unreal world frame (left-handed, Y right)
+
+    Returns
+    -------
+    ndarray, same shape, float64, metres, map frame (right-handed), x-y-z-w.
+    """
+    out = np.array(pose, dtype=np.float64)
+    if out.shape[-1:] != (7,):
+        raise ValueError(f"expected poses of shape (..., 7), got shape {out.shape!r}")
+    out[..., :3] *= 0.01
+    # Negating y mirrors the position; negating qx and qz mirrors the rotation.
+    out[..., [1, 3, 5]] *= -1.0
+    return out
+
+
+def unreal_from_pose(pose: ArrayLike) -> np.ndarray:
+    """Unreal poses (centimetres, left-handed) of map-frame poses; inverse of :func:`pose_from_unreal`.
+
+    Parameters
+    ----------
+    pose : array-like, shape (7,) or (n, 7), metres, map frame, x-y-z-w
+
+    Returns
+    -------
+    ndarray, same shape, float64, centimetres, Unreal world frame, x-y-z-w.
+    """
+    out = np.array(pose, dtype=np.float64)
+    if out.shape[-1:] != (7,):
+        raise ValueError(f"expected poses of shape (..., 7), got shape {out.shape!r}")
+    out[..., :3] *= 100.0
+    out[..., [1, 3, 5]] *= -1.0
+    return out
+
+
+def yaw_from_quaternion(q: Sequence[float]) -> float:
+    """Heading about the map's Z axis.
+
+    Parameters
+    ----------
+    q : sequence of 4 floats, x-y-z-w
+
+    Returns
+    -------
+    float, radians in ``(-pi, pi]``, counter-clockwise from the X axis.
+    """
+    x, y, z, w = (float(v) for v in quaternion_normalise(q))
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))

@@ -1,0 +1,176 @@
+"""Pose stores: where an episode's pose samples live.
+
+Two backends share one interface:
+
+* :class:`EmbeddedPoseStore` (default) keeps each episode version's samples as
+  ``.npy`` columns inside its directory under the data dir; reads memory-map them.
+* :class:`MongoPoseStore` keeps them in a MongoDB collection (``KB_MONGO_URI``),
+  one document per bucket of up to :data:`BUCKET` consecutive samples of one
+  track, with a compound index on ``(episode, actor, t0)``.
+
+Both are versioned: samples are written under a fresh version first and only
+become visible when the memory's catalog commits that version, so a kill
+mid-write leaves garbage that :meth:`PoseStore.collect_garbage` removes.
+
+Every read for ``actor_pose`` goes through the sorted per-track arrays of
+:class:`kb.model.PoseTable` (binary search), whatever the backend.
+"""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any, Mapping, Protocol
+
+import numpy as np
+
+from kb.errors import StoreError
+from kb.model import PoseTable
+
+__all__ = ["PoseStore", "EmbeddedPoseStore", "MongoPoseStore", "BUCKET", "open_pose_store"]
+
+#: Samples per MongoDB bucket document.
+BUCKET = 1000
+
+
+class PoseStore(Protocol):
+    """Interface of pose stores; ``version_dir`` is the episode version's directory."""
+
+    name: str
+
+    def write(self, episode: str, version: str, table: PoseTable, version_dir: Path) -> None:
+        """Store ``table`` under (episode, version); invisible until committed by the catalog."""
+
+    def read(self, episode: str, version: str, version_dir: Path) -> PoseTable:
+        """The samples stored under (episode, version)."""
+
+    def delete(self, episode: str, version: str) -> None:
+        """Remove the samples of (episode, version), if any."""
+
+    def collect_garbage(self, committed: Mapping[str, str]) -> int:
+        """Remove samples of versions that ``committed`` (episode → version) does not name."""
+
+
+def _fsync_write(path: Path, data: bytes) -> None:
+    with open(path, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+
+
+class EmbeddedPoseStore:
+    """Pose samples as memory-mapped ``.npy`` columns inside the episode's version directory."""
+
+    name = "embedded"
+
+    def write(self, episode: str, version: str, table: PoseTable, version_dir: Path) -> None:
+        d = version_dir / "poses"
+        d.mkdir(parents=True, exist_ok=True)
+        for name, arr in (("times", table.times), ("poses", table.poses), ("offsets", table.offsets)):
+            with open(d / f"{name}.npy", "wb") as f:
+                np.save(f, np.ascontiguousarray(arr))
+                f.flush()
+                os.fsync(f.fileno())
+        _fsync_write(d / "tracks.json", json.dumps(table.tracks).encode())
+
+    def read(self, episode: str, version: str, version_dir: Path) -> PoseTable:
+        d = version_dir / "poses"
+        if not d.exists():
+            return PoseTable.empty()
+        try:
+            tracks = json.loads((d / "tracks.json").read_text())
+            return PoseTable(
+                tracks,
+                np.load(d / "offsets.npy"),
+                np.load(d / "times.npy", mmap_mode="r"),
+                np.load(d / "poses.npy", mmap_mode="r"),
+            )
+        except (OSError, ValueError) as e:
+            raise StoreError(f"expected readable pose columns in {str(d)!r}, got: {e}") from None
+
+    def delete(self, episode: str, version: str) -> None:
+        # The files go with the version directory, which the memory removes.
+        return None
+
+    def collect_garbage(self, committed: Mapping[str, str]) -> int:
+        return 0
+
+
+class MongoPoseStore:
+    """Pose samples in a MongoDB collection reached through pymongo.
+
+    Parameters
+    ----------
+    collection : pymongo.collection.Collection
+        Any pymongo-API collection (MongoDB, a wire-compatible server, mongomock).
+    """
+
+    name = "mongo"
+
+    def __init__(self, collection: Any) -> None:
+        self.collection = collection
+        try:
+            collection.create_index([("episode", 1), ("actor", 1), ("t0", 1)], name="episode_actor_time")
+            collection.create_index([("episode", 1), ("version", 1)], name="episode_version")
+        except Exception as e:  # pymongo raises many types; the message says which
+            raise StoreError(f"expected a reachable MongoDB collection, got: {e}") from None
+
+    def write(self, episode: str, version: str, table: PoseTable, version_dir: Path) -> None:
+        docs = []
+        for k, track in enumerate(table.tracks):
+            a, b = int(table.offsets[k]), int(table.offsets[k + 1])
+            for s in range(a, b, BUCKET):
+                e = min(s + BUCKET, b)
+                t = np.ascontiguousarray(table.times[s:e], dtype="<f8")
+                p = np.ascontiguousarray(table.poses[s:e], dtype="<f4")
+                docs.append({
+                    "episode": episode, "version": version, "actor": track,
+                    "t0": float(t[0]), "t1": float(t[-1]), "n": int(e - s),
+                    "times": t.tobytes(), "poses": p.tobytes(),
+                })
+                if len(docs) >= 500:
+                    self.collection.insert_many(docs, ordered=False)
+                    docs = []
+        if docs:
+            self.collection.insert_many(docs, ordered=False)
+
+    def read(self, episode: str, version: str, version_dir: Path) -> PoseTable:
+        cursor = self.collection.find({"episode": episode, "version": version}).sort([("actor", 1), ("t0", 1)])
+        tracks: list[str] = []
+        counts: list[int] = []
+        times: list[np.ndarray] = []
+        poses: list[np.ndarray] = []
+        for doc in cursor:
+            if not tracks or tracks[-1] != doc["actor"]:
+                tracks.append(doc["actor"])
+                counts.append(0)
+            counts[-1] += int(doc["n"])
+            times.append(np.frombuffer(doc["times"], dtype="<f8"))
+            poses.append(np.frombuffer(doc["poses"], dtype="<f4").reshape(-1, 7))
+        if not tracks:
+            return PoseTable.empty()
+        offsets = np.concatenate([[0], np.cumsum(counts)])
+        return PoseTable(tracks, offsets, np.concatenate(times), np.concatenate(poses))
+
+    def delete(self, episode: str, version: str) -> None:
+        self.collection.delete_many({"episode": episode, "version": version})
+
+    def collect_garbage(self, committed: Mapping[str, str]) -> int:
+        removed = 0
+        for key in self.collection.aggregate([{"$group": {"_id": {"e": "$episode", "v": "$version"}}}]):
+            ep, ver = key["_id"]["e"], key["_id"]["v"]
+            if committed.get(ep) != ver:
+                removed += self.collection.delete_many({"episode": ep, "version": ver}).deleted_count
+        return removed
+
+
+def open_pose_store(mongo_uri: str | None, mongo_db: str) -> PoseStore:
+    """The embedded store, or the MongoDB store when ``mongo_uri`` is given."""
+    if not mongo_uri:
+        return EmbeddedPoseStore()
+    try:
+        import pymongo
+    except ImportError:  # pragma: no cover - pymongo is a dependency
+        raise StoreError("KB_MONGO_URI is set but pymongo is not installed: pip install pymongo") from None
+    client = pymongo.MongoClient(mongo_uri, serverSelectionTimeoutMS=5000)
+    return MongoPoseStore(client[mongo_db]["poses"])

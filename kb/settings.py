@@ -1,0 +1,30 @@
+"""The one settings object of episodic-kb, read from ``KB_`` environment variables.
+
+Build it at the edge (CLI, server, tests) and pass it down; library code never
+reads ``os.environ`` itself.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+__all__ = ["Settings"]
+
+
+class Settings(BaseSettings):
+    """Configuration; every field maps to ``KB_<FIELD>`` (e.g. ``KB_DATA_DIR``)."""
+
+    model_config = SettingsConfigDict(env_prefix="KB_", env_file=".env", extra="ignore")
+
+    data_dir: Path = Field(Path("./kb-data"), description="Where the memory persists (episodes, poses, Prolog cache).")
+    mongo_uri: Optional[str] = Field(None, description="MongoDB URI for the pose store; unset = embedded store in data_dir.")
+    mongo_db: str = Field("episodic_kb", description="MongoDB database name when mongo_uri is set.")
+    api_token: Optional[str] = Field(None, description="Bearer token for write endpoints; generated on first start if unset.")
+    query_time_limit: float = Field(5.0, gt=0, description="Seconds a user query may run.")
+    query_inference_limit: int = Field(100_000_000, gt=0, description="Inferences a user query may use.")
+    query_max_solutions: int = Field(10_000, gt=0, description="Most solutions one query returns.")
+    contact_lookback: float = Field(0.1, ge=0, description="Seconds a contact may end before a grasp starts and still count.")
+    progress: bool = Field(True, description="Show progress bars on large files.")

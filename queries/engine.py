@@ -1,0 +1,280 @@
+"""The one module that owns pyswip: a dedicated Prolog thread fed by a queue.
+
+pyswip is not thread-safe (DESIGN.md: concurrent callers failed half their
+requests; engine-per-thread leaked engines). Every Prolog call therefore runs
+on one thread owned by :class:`Engine`; callers submit work and wait on a
+future (``call``) or await it (``acall``). Scale out with processes.
+
+The engine loads ``kb.pl``, ``plan.pl`` and ``run.pl``, registers the pose
+lookups as foreign predicates, and keeps the memory's fact files loaded
+(:meth:`Engine.sync`), following every ingest without a restart.
+"""
+from __future__ import annotations
+
+import asyncio
+import concurrent.futures
+import json
+import math
+import os
+import queue
+import re
+import shutil
+import subprocess
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Optional, TypeVar
+
+import numpy as np
+
+from kb.errors import PrologUnavailable, QueryError, QueryLimitExceeded, QueryRejected
+from kb.memory import Memory
+from kb.settings import Settings
+from queries import _plterm as pt
+from queries.mirror import Mirror
+
+__all__ = ["Engine", "QueryPage", "SWIPL_VERSION", "check_swipl", "PROLOG_DIR"]
+
+T = TypeVar("T")
+
+#: The SWI-Prolog version this project is tested with (major, minor).
+SWIPL_VERSION = (9, 0)
+PROLOG_DIR = Path(__file__).resolve().parent
+
+
+def check_swipl() -> str:
+    """Return the installed SWI-Prolog version; raise :class:`PrologUnavailable` if absent or wrong."""
+    exe = shutil.which("swipl")
+    if exe is None:
+        raise PrologUnavailable(
+            "SWI-Prolog is not installed: expected 'swipl' on PATH "
+            "(apt-get install --no-install-recommends swi-prolog-nox, or run 'make setup')"
+        )
+    out = subprocess.run([exe, "--version"], capture_output=True, text=True, check=False).stdout
+    m = re.search(r"version (\d+)\.(\d+)\.(\d+)", out)
+    if not m or (int(m.group(1)), int(m.group(2))) != SWIPL_VERSION:
+        raise PrologUnavailable(
+            f"expected SWI-Prolog {SWIPL_VERSION[0]}.{SWIPL_VERSION[1]}.x, got {out.strip()!r}"
+        )
+    return ".".join(m.groups())
+
+
+@dataclass
+class QueryPage:
+    """One page of solutions of an open query."""
+
+    id: int
+    vars: list[str]
+    solutions: list[dict[str, Any]]
+    more: bool
+
+
+class _Stop:
+    pass
+
+
+class Engine:
+    """The Prolog engine over one memory.
+
+    Parameters
+    ----------
+    memory : Memory
+        The memory to mirror; the engine follows its ingests.
+    settings : Settings
+        Time and inference limits of queries.
+    """
+
+    def __init__(self, memory: Memory, settings: Optional[Settings] = None) -> None:
+        self.memory = memory
+        self.settings = settings or memory.settings
+        self.mirror = Mirror(memory)
+        self._queue: "queue.Queue[Any]" = queue.Queue()
+        self._loaded: list[Path] = []
+        self._vars: dict[int, list[str]] = {}
+        self._prolog: Any = None
+        self._thread = threading.Thread(target=self._run, name="prolog", daemon=True)
+        self._ready = threading.Event()
+        self._start_error: Optional[BaseException] = None
+        self._thread.start()
+        self._ready.wait()
+        if self._start_error is not None:
+            raise self._start_error
+        self.call(self._sync)
+        memory.add_listener(lambda kind, info: self.call(self._sync))
+
+    # -- the Prolog thread -------------------------------------------------------------------
+    def _run(self) -> None:
+        try:
+            check_swipl()
+            os.environ.setdefault("SWI_HOME_DIR", "/usr/lib/swi-prolog")
+            try:
+                import pyswip
+            except ImportError as e:  # pragma: no cover - depends on the installation
+                raise PrologUnavailable(f"pyswip is not importable ({e}): pip install pyswip") from None
+            self._prolog = pyswip.Prolog()
+            self._register_foreign(pyswip)
+            for name in ("kb.pl", "plan.pl", "run.pl"):
+                self._once(f"use_module(user:{pt.atom(str(PROLOG_DIR / name))})")
+            self._once("set_prolog_flag(user:unknown, error)")
+        except BaseException as e:  # reported to the constructor's caller
+            self._start_error = e
+            self._ready.set()
+            return
+        self._ready.set()
+        while True:
+            item = self._queue.get()
+            if isinstance(item, _Stop):
+                return
+            fn, args, fut = item
+            if not fut.set_running_or_notify_cancel():
+                continue
+            try:
+                fut.set_result(fn(*args))
+            except BaseException as e:
+                fut.set_exception(e)
+
+    def _once(self, goal: str) -> dict[str, Any]:
+        results = list(self._prolog.query(goal, maxresult=1))
+        if not results:
+            raise QueryError(goal, "expected the goal to succeed, it failed")
+        return results[0]
+
+    def _register_foreign(self, pyswip: Any) -> None:
+        memory = self.memory
+
+        def kb_pose_at(tag: Any, track: Any, t: Any, pose: Any) -> bool:
+            table = memory.poses(str(tag))
+            k = table.track_index(str(track))
+            if k is None:
+                return False
+            a, b = int(table.offsets[k]), int(table.offsets[k + 1])
+            i = int(np.searchsorted(table.times[a:b], float(t), side="right")) - 1
+            if i < 0:
+                return False
+            pose.unify(table.poses[a + i].astype(np.float64).tolist())
+            return True
+
+        def kb_pose_range(tag: Any, track: Any, t0: Any, t1: Any, flat: Any) -> bool:
+            table = memory.poses(str(tag))
+            times, poses = table.samples(str(track))
+            lo = int(np.searchsorted(times, float(t0), side="left"))
+            hi = int(np.searchsorted(times, float(t1), side="right"))
+            rows = np.concatenate([np.asarray(times[lo:hi])[:, None], np.asarray(poses[lo:hi], dtype=np.float64)], axis=1)
+            flat.unify(rows.ravel().tolist())
+            return True
+
+        pyswip.registerForeign(kb_pose_at, arity=4)
+        pyswip.registerForeign(kb_pose_range, arity=5)
+        self._foreign = (kb_pose_at, kb_pose_range)  # keep the callbacks alive
+
+    def _sync(self) -> None:
+        self.memory.refresh()
+        wanted = self.mirror.files()
+        for f in self._loaded:
+            if f not in wanted:
+                self._once(f"unload_file({pt.atom(str(f))})")
+        for f in wanted:
+            if f not in self._loaded:
+                self._once(f"load_files({pt.atom(str(f))}, [qcompile(auto), silent(true), if(true)])")
+        self._loaded = list(wanted)
+
+    # -- calling into the thread -------------------------------------------------------------
+    def submit(self, fn: Callable[..., T], *args: Any) -> "concurrent.futures.Future[T]":
+        """Run ``fn(*args)`` on the Prolog thread; returns its future."""
+        fut: concurrent.futures.Future[T] = concurrent.futures.Future()
+        self._queue.put((fn, args, fut))
+        return fut
+
+    def call(self, fn: Callable[..., T], *args: Any) -> T:
+        """Run ``fn(*args)`` on the Prolog thread and wait for its result."""
+        if threading.current_thread() is self._thread:
+            return fn(*args)
+        return self.submit(fn, *args).result()
+
+    async def acall(self, fn: Callable[..., T], *args: Any) -> T:
+        """Await ``fn(*args)`` run on the Prolog thread."""
+        return await asyncio.wrap_future(self.submit(fn, *args))
+
+    def sync(self) -> None:
+        """Load the fact files of episodes another process ingested, unload removed ones."""
+        self.call(self._sync)
+
+    def close(self) -> None:
+        """Stop the Prolog thread."""
+        self._queue.put(_Stop())
+        self._thread.join(timeout=10)
+
+    # -- queries -----------------------------------------------------------------------------
+    def _open(self, text: str) -> tuple[int, list[str]]:
+        if self.memory.refresh():
+            self._sync()
+        r = self._once(f"kb_run:kb_open({pt.string(text)}, {int(self.settings.query_inference_limit)}, Id, Json)")
+        data = json.loads(_text(r["Json"]))
+        if "error" in data:
+            raise _error(text, data["error"])
+        self._vars[data["id"]] = data["vars"]
+        return int(data["id"]), list(data["vars"])
+
+    def _next(self, qid: int, n: int, goal: str = "") -> tuple[list[dict[str, Any]], bool]:
+        tl = float(self.settings.query_time_limit)
+        r = self._once(f"kb_run:kb_next({int(qid)}, {int(n)}, {pt.number(tl)}, Json)")
+        data = json.loads(_text(r["Json"]))
+        if "error" in data:
+            self._vars.pop(qid, None)
+            raise _error(goal, data["error"])
+        if not data["more"]:
+            self._vars.pop(qid, None)
+        return data["solutions"], bool(data["more"])
+
+    def _close(self, qid: int) -> None:
+        self._vars.pop(qid, None)
+        self._once(f"kb_run:kb_close({int(qid)})")
+
+    def open_query(self, text: str, limit: int) -> QueryPage:
+        """Open a query and fetch its first ``limit`` solutions."""
+        def work() -> QueryPage:
+            qid, names = self._open(text)
+            sols, more = self._next(qid, limit, text)
+            return QueryPage(qid, names, sols, more)
+        return self.call(work)
+
+    def next_solutions(self, qid: int, limit: int) -> QueryPage:
+        """Fetch the next ``limit`` solutions of an open query."""
+        def work() -> QueryPage:
+            names = self._vars.get(qid, [])
+            sols, more = self._next(qid, limit)
+            return QueryPage(qid, names, sols, more)
+        return self.call(work)
+
+    def close_query(self, qid: int) -> None:
+        """Close an open query (no-op if it is already closed)."""
+        self.call(self._close, qid)
+
+    def query(self, text: str, limit: Optional[int] = None) -> list[dict[str, Any]]:
+        """All solutions of a goal (at most ``limit``, default the settings' maximum), as JSON values."""
+        limit = int(limit or self.settings.query_max_solutions)
+        def work() -> list[dict[str, Any]]:
+            qid, _ = self._open(text)
+            try:
+                sols, more = self._next(qid, limit, text)
+            finally:
+                self._close(qid)
+            return sols
+        return self.call(work)
+
+    def raw(self, goal: str, maxresult: int = -1) -> list[dict[str, Any]]:
+        """Solutions of a trusted goal through pyswip directly (internal use, tests, benchmarks)."""
+        return self.call(lambda: list(self._prolog.query(goal, maxresult=maxresult)))
+
+
+def _text(v: Any) -> str:
+    return v.decode() if isinstance(v, bytes) else str(v)
+
+
+def _error(goal: str, err: dict[str, str]) -> QueryError:
+    kind, msg = err.get("kind", "runtime"), err.get("message", "")
+    if kind in ("time_limit", "inference_limit"):
+        return QueryLimitExceeded(goal, kind, msg)
+    if kind == "rejected":
+        return QueryRejected(goal, msg)
+    return QueryError(goal, msg)

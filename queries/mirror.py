@@ -1,0 +1,288 @@
+"""The Prolog mirror of the memory: generated, compiled fact files.
+
+Each committed episode version gets one fact file (``<id>.<version>.pl``,
+compiled to ``.qlf`` on first load) in ``<data_dir>/prolog/``; the TBox plus the
+schema of all episodes gets ``tbox.<hash>.pl``. Files are written atomically and
+are derived data: deleting them only costs regeneration.
+
+Facts (all in module ``kb_facts``, static, multifile; IRIs are canonical, see
+:func:`ontology.canonical_iri`)::
+
+    episode(EpIRI, Tag)                 event(EpIRI, Ev, Start, End)   % seconds
+    inst(I, Class)                      triple(S, P, O)                % O: IRI atom or literal
+    timepoint(TpIRI, Seconds)           track(EpIRI, ActorIRI, Track)  % pose-store track name
+    bone(EpIRI, ActorIRI, Bone, Track)  dims(Obj, Depth, Width, Height)
+    name(LowerLocalName, IRI)           stat_inst(EpIRI, Class, N)
+    stat_prop(EpIRI, P, N, NSubjects, NObjects)   stat_events(EpIRI, N)
+    sub(C, Super)  subprop(P, Super)  is_class(C)  is_property(P)        % tbox file
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import re
+from collections import Counter, defaultdict
+from pathlib import Path
+from typing import Iterable, Optional
+
+import rdflib
+from rdflib import OWL, RDF, RDFS, Literal, URIRef
+
+from kb.memory import EpisodeInfo, Memory
+from kb.model import BONE_SEPARATOR
+from kb.readers.eventdata import time_from_timepoint
+from ontology import canonical_iri, class_closure, load_tbox, property_closure
+from queries import _plterm as pt
+
+__all__ = ["Mirror", "episode_facts", "tbox_facts", "FACTS_FORMAT"]
+
+#: Bump when the fact layout changes, so cached files are regenerated.
+FACTS_FORMAT = 3
+
+_KR = "http://knowrob.org/kb/knowrob.owl#"
+_LOG = "http://knowrob.org/kb/unreal_log.owl#"
+_META_TYPES = {str(x) for x in (
+    OWL.NamedIndividual, OWL.Class, OWL.ObjectProperty, OWL.DatatypeProperty, OWL.AnnotationProperty,
+    OWL.Ontology, OWL.TransitiveProperty, OWL.SymmetricProperty, OWL.FunctionalProperty, RDFS.Class,
+    RDF.Property, OWL.Restriction,
+)}
+_PROPERTY_TYPES = {str(x) for x in (OWL.ObjectProperty, OWL.DatatypeProperty, OWL.AnnotationProperty, RDF.Property)}
+_DIMS = ("depthOfObject", "widthOfObject", "heightOfObject")
+_NUMERIC = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
+def local_name(iri: str) -> str:
+    """Text after the last ``#`` or ``/``."""
+    return re.split(r"[#/]", iri)[-1]
+
+
+def _literal(lit: Literal) -> str:
+    dt = str(lit.datatype) if lit.datatype else ""
+    text = str(lit)
+    if dt.endswith(("#double", "#float", "#decimal")) and _NUMERIC.match(text.strip()):
+        return pt.number(float(text))
+    if dt.endswith(("#integer", "#int", "#long", "#short", "#nonNegativeInteger", "#positiveInteger")):
+        try:
+            return pt.number(int(text))
+        except ValueError:
+            pass
+    if dt.endswith("#boolean") and text.strip() in ("true", "false", "1", "0"):
+        return "true" if text.strip() in ("true", "1") else "false"
+    return pt.string(text)
+
+
+def _term(node: rdflib.term.Node) -> Optional[str]:
+    if isinstance(node, URIRef):
+        return pt.atom(canonical_iri(str(node)))
+    if isinstance(node, Literal):
+        return _literal(node)
+    return None  # blank nodes are not mirrored
+
+
+def schema_of(graph: rdflib.Graph) -> dict[str, list]:
+    """Classes, properties and subclass/subproperty axioms an episode graph declares or uses."""
+    classes: set[str] = set()
+    props: set[str] = set()
+    subclass: set[tuple[str, str]] = set()
+    subprop: set[tuple[str, str]] = set()
+    for s, p, o in graph:
+        if not isinstance(p, URIRef):
+            continue
+        props.add(canonical_iri(str(p)))
+        if p == RDF.type and isinstance(o, URIRef):
+            if str(o) in _PROPERTY_TYPES and isinstance(s, URIRef):
+                props.add(canonical_iri(str(s)))
+            elif str(o) == str(OWL.Class) and isinstance(s, URIRef):
+                classes.add(canonical_iri(str(s)))
+            elif str(o) not in _META_TYPES:
+                classes.add(canonical_iri(str(o)))
+        elif p == RDFS.subClassOf and isinstance(s, URIRef) and isinstance(o, URIRef):
+            subclass.add((canonical_iri(str(s)), canonical_iri(str(o))))
+        elif p == RDFS.subPropertyOf and isinstance(s, URIRef) and isinstance(o, URIRef):
+            subprop.add((canonical_iri(str(s)), canonical_iri(str(o))))
+    return {"classes": sorted(classes), "properties": sorted(props),
+            "subclass": sorted(map(list, subclass)), "subprop": sorted(map(list, subprop))}
+
+
+def episode_facts(info: EpisodeInfo, graph: rdflib.Graph, tracks: Iterable[str]) -> str:
+    """Prolog source of one episode's facts."""
+    ep_iri = canonical_iri(info.iri)
+    ep = pt.atom(ep_iri)
+    out: list[str] = [f"kb_facts:episode({ep}, {pt.atom(info.id)}).\n"]
+    names: dict[str, set[str]] = defaultdict(set)
+    names[info.id.lower()].add(ep_iri)
+    inst_count: Counter[str] = Counter()
+    prop_stats: dict[str, list] = defaultdict(lambda: [0, set(), set()])
+    dims: dict[str, dict[str, float]] = defaultdict(dict)
+    timepoints: dict[str, float] = {}
+    for s, p, o in graph:
+        if not isinstance(s, URIRef) or not isinstance(p, URIRef):
+            continue
+        st, ot = _term(s), _term(o)
+        if ot is None:
+            continue
+        s_c, p_c = canonical_iri(str(s)), canonical_iri(str(p))
+        out.append(f"kb_facts:triple({st}, {pt.atom(p_c)}, {ot}).\n")
+        stat = prop_stats[p_c]
+        stat[0] += 1
+        stat[1].add(s_c)
+        stat[2].add(ot)
+        names[local_name(s_c).lower()].add(s_c)
+        if isinstance(o, URIRef):
+            o_c = canonical_iri(str(o))
+            names[local_name(o_c).lower()].add(o_c)
+            t = time_from_timepoint(o)
+            if t is not None and local_name(o_c).startswith("timepoint_"):
+                timepoints[o_c] = t
+            if p == RDF.type and str(o) not in _META_TYPES:
+                out.append(f"kb_facts:inst({st}, {pt.atom(o_c)}).\n")
+                inst_count[o_c] += 1
+        elif isinstance(o, Literal) and local_name(p_c) in _DIMS:
+            try:
+                dims[s_c][local_name(p_c)] = float(o)
+            except ValueError:
+                pass
+        names[local_name(p_c).lower()].add(p_c)
+    # Events: subAction of the episode or inEpisode links, with numeric times.
+    ep_ref = URIRef(info.iri)
+    events = set(graph.objects(ep_ref, URIRef(_KR + "subAction"))) | set(graph.subjects(URIRef(_KR + "inEpisode"), ep_ref))
+    n_events = 0
+    for ev in sorted(e for e in events if isinstance(e, URIRef)):
+        start = next((time_from_timepoint(x) for x in graph.objects(ev, URIRef(_KR + "startTime"))), None)
+        if start is None:
+            continue
+        end = next((time_from_timepoint(x) for x in graph.objects(ev, URIRef(_KR + "endTime"))), None)
+        end = float("inf") if end is None else end
+        out.append(f"kb_facts:event({ep}, {pt.atom(canonical_iri(str(ev)))}, {pt.number(start)}, {pt.number(end)}).\n")
+        n_events += 1
+    for tp, t in sorted(timepoints.items()):
+        out.append(f"kb_facts:timepoint({pt.atom(tp)}, {pt.number(t)}).\n")
+    for obj, d in sorted(dims.items()):
+        if len(d) == 3:
+            out.append(f"kb_facts:dims({pt.atom(obj)}, {pt.number(d['depthOfObject'])}, "
+                       f"{pt.number(d['widthOfObject'])}, {pt.number(d['heightOfObject'])}).\n")
+    # Pose tracks: an actor's track is keyed by its short name (the individual's local name).
+    by_local: dict[str, str] = {}
+    for s in graph.subjects(RDF.type, None):
+        if isinstance(s, URIRef):
+            by_local.setdefault(local_name(str(s)), canonical_iri(str(s)))
+    for track in tracks:
+        actor, _, bone = track.partition(BONE_SEPARATOR)
+        iri = by_local.get(actor) or _LOG + actor
+        names[actor.lower()].add(iri)
+        if bone:
+            out.append(f"kb_facts:bone({ep}, {pt.atom(iri)}, {pt.atom(bone)}, {pt.atom(track)}).\n")
+        else:
+            out.append(f"kb_facts:track({ep}, {pt.atom(iri)}, {pt.atom(track)}).\n")
+    for lc, iris in sorted(names.items()):
+        for iri in sorted(iris):
+            out.append(f"kb_facts:name({pt.atom(lc)}, {pt.atom(iri)}).\n")
+    for cls, n in sorted(inst_count.items()):
+        out.append(f"kb_facts:stat_inst({ep}, {pt.atom(cls)}, {n}).\n")
+    for p, (n, subj, obj) in sorted(prop_stats.items()):
+        out.append(f"kb_facts:stat_prop({ep}, {pt.atom(p)}, {n}, {len(subj)}, {len(obj)}).\n")
+    out.append(f"kb_facts:stat_events({ep}, {n_events}).\n")
+    return "".join(out)
+
+
+def tbox_facts(schemas: Iterable[dict[str, list]]) -> str:
+    """Prolog source of the class and property closures over the TBox and the episodes' schemas."""
+    g = rdflib.Graph()
+    for t in load_tbox():
+        g.add(t)
+    extra_classes: set[str] = set()
+    extra_props: set[str] = set()
+    for sch in schemas:
+        extra_classes.update(sch["classes"])
+        extra_props.update(sch["properties"])
+        for a, b in sch["subclass"]:
+            g.add((URIRef(a), RDFS.subClassOf, URIRef(b)))
+        for a, b in sch["subprop"]:
+            g.add((URIRef(a), RDFS.subPropertyOf, URIRef(b)))
+    for c in extra_classes:
+        g.add((URIRef(c), RDF.type, OWL.Class))
+    for p in extra_props:
+        g.add((URIRef(p), RDF.type, RDF.Property))
+    classes = class_closure(g)
+    props = property_closure(g)
+    for p in extra_props:
+        props.setdefault(p, frozenset({p}))
+    for c in extra_classes:
+        classes.setdefault(c, frozenset({c}))
+    out: list[str] = []
+    names: dict[str, set[str]] = defaultdict(set)
+    for c in sorted(classes):
+        out.append(f"kb_facts:is_class({pt.atom(c)}).\n")
+        names[local_name(c).lower()].add(c)
+        for sup in sorted(classes[c]):
+            out.append(f"kb_facts:sub({pt.atom(c)}, {pt.atom(sup)}).\n")
+    for p in sorted(props):
+        out.append(f"kb_facts:is_property({pt.atom(p)}).\n")
+        names[local_name(p).lower()].add(p)
+        for sup in sorted(props[p]):
+            out.append(f"kb_facts:subprop({pt.atom(p)}, {pt.atom(sup)}).\n")
+    for lc, iris in sorted(names.items()):
+        for iri in sorted(iris):
+            out.append(f"kb_facts:name({pt.atom(lc)}, {pt.atom(iri)}).\n")
+    return "".join(out)
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+class Mirror:
+    """Keeps the generated fact files of a memory up to date.
+
+    ``files()`` returns the files the engine must have loaded: one per
+    committed episode plus the TBox file; stale files are removed.
+    """
+
+    def __init__(self, memory: Memory) -> None:
+        self.memory = memory
+        self.dir = Path(memory.root) / "prolog"
+        self.dir.mkdir(exist_ok=True)
+
+    def _stem(self, info: EpisodeInfo) -> str:
+        return f"ep-{info.dirname}-f{FACTS_FORMAT}"
+
+    def episode_file(self, info: EpisodeInfo) -> Path:
+        """The fact file of one episode version, generated if missing."""
+        pl = self.dir / f"{self._stem(info)}.pl"
+        schema = self.dir / f"{self._stem(info)}.schema.json"
+        if not pl.exists() or not schema.exists():
+            graph = self.memory.graph(info.id)
+            tracks = self.memory.poses(info.id).tracks
+            _atomic_write(schema, json.dumps(schema_of(graph)))
+            _atomic_write(pl, episode_facts(info, graph, tracks))
+        return pl
+
+    def tbox_file(self, infos: list[EpisodeInfo]) -> Path:
+        """The TBox fact file for the given episodes' schemas, generated if missing."""
+        schemas = []
+        for info in infos:
+            self.episode_file(info)
+            schemas.append(json.loads((self.dir / f"{self._stem(info)}.schema.json").read_text()))
+        key = hashlib.sha256(json.dumps([FACTS_FORMAT, schemas], sort_keys=True).encode()).hexdigest()[:16]
+        pl = self.dir / f"tbox-{key}.pl"
+        if not pl.exists():
+            _atomic_write(pl, tbox_facts(schemas))
+        return pl
+
+    def files(self) -> list[Path]:
+        """Fact files of the current catalog (TBox first); removes files of gone versions."""
+        infos = self.memory.episodes()
+        wanted = [self.tbox_file(infos)] + [self.episode_file(i) for i in infos]
+        keep = {p.stem for p in wanted} | {f"{self._stem(i)}.schema" for i in infos}
+        for f in self.dir.iterdir():
+            if f.name.startswith("."):
+                continue  # a temporary file another writer may still be renaming into place
+            if f.name.rsplit(".", 1)[0] not in keep:
+                f.unlink(missing_ok=True)
+        return wanted
