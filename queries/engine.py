@@ -12,6 +12,7 @@ lookups as foreign predicates, and keeps the memory's fact files loaded
 from __future__ import annotations
 
 import asyncio
+import atexit
 import concurrent.futures
 import json
 import math
@@ -73,6 +74,130 @@ class _Stop:
     pass
 
 
+class _PrologThread:
+    """The process's one Prolog thread (pyswip holds one Prolog per process).
+
+    Engines share it; the engine that last ran work owns the loaded facts,
+    and a different engine reloads its own memory's facts before its work.
+    """
+
+    _instance: Optional["_PrologThread"] = None
+    _lock = threading.Lock()
+
+    @classmethod
+    def get(cls) -> "_PrologThread":
+        with cls._lock:
+            if cls._instance is None:
+                cls._instance = cls()
+                atexit.register(cls._instance.stop)
+            return cls._instance
+
+    def stop(self) -> None:
+        """End the worker thread (at interpreter exit)."""
+        if self.thread.is_alive():
+            self.queue.put(_Stop())
+            self.thread.join(timeout=10)
+
+    def __init__(self) -> None:
+        self.queue: "queue.Queue[Any]" = queue.Queue()
+        self.owner: Optional["Engine"] = None
+        self.loaded: list[Path] = []
+        self.prolog: Any = None
+        self.thread = threading.Thread(target=self._run, name="prolog", daemon=True)
+        self._ready = threading.Event()
+        self._start_error: Optional[BaseException] = None
+        check_swipl()
+        os.environ.setdefault("SWI_HOME_DIR", "/usr/lib/swi-prolog")
+        try:
+            # Importing pyswip initialises Prolog in this thread; the worker attaches an engine of
+            # its own, which it destroys on exit so that Prolog's own cleanup at exit is clean.
+            import pyswip
+        except ImportError as e:  # pragma: no cover - depends on the installation
+            raise PrologUnavailable(f"pyswip is not importable ({e}): pip install pyswip") from None
+        self._pyswip = pyswip
+        self.thread.start()
+        self._ready.wait()
+        if self._start_error is not None:
+            err, self._start_error = self._start_error, None
+            _PrologThread._instance = None
+            raise err
+
+    def _run(self) -> None:
+        pyswip = self._pyswip
+        try:
+            pyswip.Prolog._init_prolog_thread()  # attach this thread's engine before registering
+            self.prolog = pyswip.Prolog()
+            self._register_foreign(pyswip)
+            for name in ("kb.pl", "plan.pl", "run.pl"):
+                self.once(f"use_module(user:{pt.atom(str(PROLOG_DIR / name))})")
+        except BaseException as e:  # reported to the constructor's caller
+            self._start_error = e
+            self._ready.set()
+            return
+        self._ready.set()
+        while True:
+            item = self.queue.get()
+            if isinstance(item, _Stop):
+                pyswip.core._lib.PL_thread_destroy_engine()
+                return
+            fn, args, fut = item
+            if not fut.set_running_or_notify_cancel():
+                continue
+            try:
+                fut.set_result(fn(*args))
+            except BaseException as e:
+                fut.set_exception(e)
+
+    def once(self, goal: str) -> dict[str, Any]:
+        """First solution of a trusted goal; QueryError if it fails."""
+        results = list(self.prolog.query(goal, maxresult=1))
+        if not results:
+            raise QueryError(goal, "expected the goal to succeed, it failed")
+        return results[0]
+
+    def _memory(self) -> Memory:
+        if self.owner is None:
+            raise QueryError("", "no engine owns the Prolog thread")
+        return self.owner.memory
+
+    def _register_foreign(self, pyswip: Any) -> None:
+        def kb_pose_at(tag: Any, track: Any, t: Any, pose: Any) -> bool:
+            table = self._memory().poses(str(tag))
+            k = table.track_index(str(track))
+            if k is None:
+                return False
+            a, b = int(table.offsets[k]), int(table.offsets[k + 1])
+            i = int(np.searchsorted(table.times[a:b], float(t), side="right")) - 1
+            if i < 0:
+                return False
+            pose.unify(table.poses[a + i].astype(np.float64).tolist())
+            return True
+
+        def kb_pose_range(tag: Any, track: Any, t0: Any, t1: Any, flat: Any) -> bool:
+            table = self._memory().poses(str(tag))
+            times, poses = table.samples(str(track))
+            lo = int(np.searchsorted(times, float(t0), side="left"))
+            hi = int(np.searchsorted(times, float(t1), side="right"))
+            rows = np.concatenate(
+                [np.asarray(times[lo:hi])[:, None], np.asarray(poses[lo:hi], dtype=np.float64)], axis=1)
+            flat.unify(rows.ravel().tolist())
+            return True
+
+        pyswip.registerForeign(kb_pose_at, arity=4)
+        pyswip.registerForeign(kb_pose_range, arity=5)
+        self._foreign = (kb_pose_at, kb_pose_range)  # keep the callbacks alive
+
+    def load(self, wanted: list[Path]) -> None:
+        """Make exactly ``wanted`` the loaded fact files."""
+        for f in self.loaded:
+            if f not in wanted:
+                self.once(f"unload_file({pt.atom(str(f))})")
+        for f in wanted:
+            if f not in self.loaded:
+                self.once(f"load_files({pt.atom(str(f))}, [silent(true), if(true)])")
+        self.loaded = list(wanted)
+
+
 class Engine:
     """The Prolog engine over one memory.
 
@@ -88,106 +213,44 @@ class Engine:
         self.memory = memory
         self.settings = settings or memory.settings
         self.mirror = Mirror(memory)
-        self._queue: "queue.Queue[Any]" = queue.Queue()
-        self._loaded: list[Path] = []
         self._vars: dict[int, list[str]] = {}
-        self._prolog: Any = None
-        self._thread = threading.Thread(target=self._run, name="prolog", daemon=True)
-        self._ready = threading.Event()
-        self._start_error: Optional[BaseException] = None
-        self._thread.start()
-        self._ready.wait()
-        if self._start_error is not None:
-            raise self._start_error
-        self.call(self._sync)
-        memory.add_listener(lambda kind, info: self.call(self._sync))
+        self._pt = _PrologThread.get()
+        self._closed = False
+        self.call(lambda: None)
+        memory.add_listener(lambda kind, info: None if self._closed else self.call(self._sync))
 
-    # -- the Prolog thread -------------------------------------------------------------------
-    def _run(self) -> None:
-        try:
-            check_swipl()
-            os.environ.setdefault("SWI_HOME_DIR", "/usr/lib/swi-prolog")
-            try:
-                import pyswip
-            except ImportError as e:  # pragma: no cover - depends on the installation
-                raise PrologUnavailable(f"pyswip is not importable ({e}): pip install pyswip") from None
-            self._prolog = pyswip.Prolog()
-            self._register_foreign(pyswip)
-            for name in ("kb.pl", "plan.pl", "run.pl"):
-                self._once(f"use_module(user:{pt.atom(str(PROLOG_DIR / name))})")
-            self._once("set_prolog_flag(user:unknown, error)")
-        except BaseException as e:  # reported to the constructor's caller
-            self._start_error = e
-            self._ready.set()
-            return
-        self._ready.set()
-        while True:
-            item = self._queue.get()
-            if isinstance(item, _Stop):
-                return
-            fn, args, fut = item
-            if not fut.set_running_or_notify_cancel():
-                continue
-            try:
-                fut.set_result(fn(*args))
-            except BaseException as e:
-                fut.set_exception(e)
+    @property
+    def _prolog(self) -> Any:
+        return self._pt.prolog
 
     def _once(self, goal: str) -> dict[str, Any]:
-        results = list(self._prolog.query(goal, maxresult=1))
-        if not results:
-            raise QueryError(goal, "expected the goal to succeed, it failed")
-        return results[0]
-
-    def _register_foreign(self, pyswip: Any) -> None:
-        memory = self.memory
-
-        def kb_pose_at(tag: Any, track: Any, t: Any, pose: Any) -> bool:
-            table = memory.poses(str(tag))
-            k = table.track_index(str(track))
-            if k is None:
-                return False
-            a, b = int(table.offsets[k]), int(table.offsets[k + 1])
-            i = int(np.searchsorted(table.times[a:b], float(t), side="right")) - 1
-            if i < 0:
-                return False
-            pose.unify(table.poses[a + i].astype(np.float64).tolist())
-            return True
-
-        def kb_pose_range(tag: Any, track: Any, t0: Any, t1: Any, flat: Any) -> bool:
-            table = memory.poses(str(tag))
-            times, poses = table.samples(str(track))
-            lo = int(np.searchsorted(times, float(t0), side="left"))
-            hi = int(np.searchsorted(times, float(t1), side="right"))
-            rows = np.concatenate([np.asarray(times[lo:hi])[:, None], np.asarray(poses[lo:hi], dtype=np.float64)], axis=1)
-            flat.unify(rows.ravel().tolist())
-            return True
-
-        pyswip.registerForeign(kb_pose_at, arity=4)
-        pyswip.registerForeign(kb_pose_range, arity=5)
-        self._foreign = (kb_pose_at, kb_pose_range)  # keep the callbacks alive
+        return self._pt.once(goal)
 
     def _sync(self) -> None:
         self.memory.refresh()
-        wanted = self.mirror.files()
-        for f in self._loaded:
-            if f not in wanted:
-                self._once(f"unload_file({pt.atom(str(f))})")
-        for f in wanted:
-            if f not in self._loaded:
-                self._once(f"load_files({pt.atom(str(f))}, [qcompile(auto), silent(true), if(true)])")
-        self._loaded = list(wanted)
+        self._pt.load(self.mirror.files())
+
+    def _activate(self) -> None:
+        if self._pt.owner is not self:
+            self._pt.owner = self
+            self._sync()
 
     # -- calling into the thread -------------------------------------------------------------
     def submit(self, fn: Callable[..., T], *args: Any) -> "concurrent.futures.Future[T]":
-        """Run ``fn(*args)`` on the Prolog thread; returns its future."""
+        """Run ``fn(*args)`` on the Prolog thread with this engine's facts loaded."""
         fut: concurrent.futures.Future[T] = concurrent.futures.Future()
-        self._queue.put((fn, args, fut))
+
+        def work(*a: Any) -> T:
+            self._activate()
+            return fn(*a)
+
+        self._pt.queue.put((work, args, fut))
         return fut
 
     def call(self, fn: Callable[..., T], *args: Any) -> T:
         """Run ``fn(*args)`` on the Prolog thread and wait for its result."""
-        if threading.current_thread() is self._thread:
+        if threading.current_thread() is self._pt.thread:
+            self._activate()
             return fn(*args)
         return self.submit(fn, *args).result()
 
@@ -200,9 +263,13 @@ class Engine:
         self.call(self._sync)
 
     def close(self) -> None:
-        """Stop the Prolog thread."""
-        self._queue.put(_Stop())
-        self._thread.join(timeout=10)
+        """Release the Prolog thread (it stays alive for other engines of this process)."""
+        if not self._closed:
+            self._closed = True
+            for qid in list(self._vars):
+                self.close_query(qid)
+            if self._pt.owner is self:
+                self._pt.owner = None
 
     # -- queries -----------------------------------------------------------------------------
     def _open(self, text: str) -> tuple[int, list[str]]:

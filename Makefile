@@ -1,0 +1,56 @@
+# episodic-kb — set-up, demo, tests, benchmarks. `make demo` and `make test` work on a fresh machine.
+SHELL := /bin/bash
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV := .venv
+BIN := $(VENV)/bin
+SWIPL_PKG := swi-prolog-nox
+SWIPL_PIN := 9.0.4+dfsg-2
+SWIPL_MAJOR_MINOR := 9.0
+DEMO_DIR ?= kb-data
+
+.PHONY: setup prolog venv demo test bench clean
+
+setup: prolog venv
+
+prolog:
+	@if swipl --version 2>/dev/null | grep -q "version $(SWIPL_MAJOR_MINOR)\."; then \
+	  echo "SWI-Prolog: $$(swipl --version)"; \
+	else \
+	  echo "Installing SWI-Prolog $(SWIPL_PIN) ($(SWIPL_PKG)) from the OS packages"; \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && \
+	  ( $$SUDO apt-get install -y -qq --no-install-recommends $(SWIPL_PKG)=$(SWIPL_PIN) || \
+	    $$SUDO apt-get install -y -qq --no-install-recommends $(SWIPL_PKG) ) >/dev/null && \
+	  swipl --version | grep -q "version $(SWIPL_MAJOR_MINOR)\." || \
+	  { echo "Error: expected SWI-Prolog $(SWIPL_MAJOR_MINOR).x, got: $$(swipl --version 2>&1)"; exit 1; }; \
+	fi
+
+$(BIN)/python:
+	@$(PYTHON) -c 'import sys; assert sys.version_info[:2] == (3, 11), f"expected Python 3.11, got {sys.version}"'
+	$(PYTHON) -m venv $(VENV)
+
+$(VENV)/.installed: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e '.[dev]'
+	@touch $@
+
+venv: $(VENV)/.installed
+
+demo: setup
+	$(BIN)/kb --data-dir $(DEMO_DIR) ingest tests/data/robcog-2016 tests/data/robcog-rvys
+	$(BIN)/kb --data-dir $(DEMO_DIR) episodes
+	@echo "--- where was each bowl before it was grasped, on which surface (the literature's query):"
+	$(BIN)/kb --data-dir $(DEMO_DIR) query "subclass_of(Object, 'bowl'), episode(Episode), occurs(Episode, Event, GraspStart, GraspTime), type(Event, 'GraspingSomething'), property(Event, 'objectActedOn', Object), occurs(Episode, TouchEvent, TouchStart, TouchEnd), type(TouchEvent, 'TouchingSituation'), property(TouchEvent, 'inContact', Object), property(TouchEvent, 'inContact', Surface), not(Object==Surface), time_between(GraspStart, TouchStart, TouchEnd)"
+	@echo "--- the right hand of RvYS at the start and at the last timepoint:"
+	$(BIN)/kb --data-dir $(DEMO_DIR) query "member(T, [0.0, 'timepoint_5.742653']), actor_pose('RvYS', 'RightHand_uNGy', T, Pose)"
+
+test: setup
+	$(BIN)/python -m pytest -q
+
+bench: setup
+	$(BIN)/python bench/bench_rawdata.py
+	$(BIN)/python bench/bench_query.py
+	$(BIN)/python bench/bench_memory.py
+
+clean:
+	rm -rf $(VENV) kb-data .pytest_cache

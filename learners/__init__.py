@@ -1,0 +1,2 @@
+"""Models that specialise the robot's answers from experience."""
+__all__: list[str] = []

@@ -1,0 +1,180 @@
+"""The ``kb`` command line: ingest VR logs, list episodes, ask queries, open a REPL.
+
+Errors print ``Error: …`` on stderr and exit 1 (2 for usage errors).
+"""
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any, List, Optional
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, DownloadColumn, Progress, TextColumn, TimeRemainingColumn
+from rich.table import Table
+
+from kb.errors import KBError
+from kb.settings import Settings
+
+__all__ = ["app", "main"]
+
+app = typer.Typer(add_completion=False, no_args_is_help=True,
+                  help="episodic-kb: an episodic memory of VR demonstrations and robot runs.")
+out = Console()
+err = Console(stderr=True)
+
+
+class _State:
+    settings: Optional[Settings] = None
+
+
+def _settings() -> Settings:
+    assert _State.settings is not None
+    return _State.settings
+
+
+def _fail(message: str, code: int = 1) -> None:
+    err.print(f"Error: {message}", markup=False, highlight=False)
+    raise typer.Exit(code)
+
+
+@app.callback()
+def _main(
+    data_dir: Optional[Path] = typer.Option(None, "--data-dir", help="Memory directory (default $KB_DATA_DIR or ./kb-data)."),
+) -> None:
+    kw: dict[str, Any] = {}
+    if data_dir is not None:
+        kw["data_dir"] = data_dir
+    _State.settings = Settings(**kw)
+
+
+def _memory() -> Any:
+    from kb.memory import Memory
+    return Memory(_settings())
+
+
+def _engine(memory: Any) -> Any:
+    from queries.engine import Engine
+    return Engine(memory)
+
+
+@app.command()
+def ingest(
+    paths: List[Path] = typer.Argument(..., help="EventData/SemanticMap/RawData files or folders holding them."),
+    convention: str = typer.Option("ros", help="Raw pose values: 'ros' (metres, right-handed) or 'unreal' (cm, left-handed)."),
+) -> None:
+    """Read VR episode logs and store them (all-or-nothing per episode, re-ingest replaces)."""
+    from kb.readers import discover, read_episode
+
+    try:
+        memory = _memory()
+        sources = discover(paths)
+    except KBError as e:
+        _fail(str(e))
+    table = Table(title="Ingested episodes")
+    for col in ("episode", "generation", "events", "triples", "pose samples", "tracks", "duration s", "seconds"):
+        table.add_column(col, justify="right" if col not in ("episode", "generation") else "left")
+    failures = 0
+    with Progress(TextColumn("{task.description}"), BarColumn(), DownloadColumn(), TimeRemainingColumn(),
+                  console=err, transient=True, disable=not _settings().progress) as progress:
+        for src in sources:
+            size = sum(f.stat().st_size for f in src.files)
+            task = progress.add_task(src.event_file.name, total=size)
+            done_before = [0]
+
+            def report(done: int, total: int) -> None:
+                progress.update(task, completed=done_before[0] + done)
+
+            t0 = time.perf_counter()
+            try:
+                ep = read_episode(src, convention=convention, progress=report)
+                info = memory.ingest(ep)
+            except (KBError, ValueError) as e:
+                failures += 1
+                progress.stop_task(task)
+                err.print(f"Error: {e}", markup=False, highlight=False)
+                continue
+            progress.update(task, completed=size)
+            table.add_row(info.id, info.generation, str(info.events), str(info.triples), str(info.samples),
+                          str(info.tracks), f"{info.duration:.3f}", f"{time.perf_counter() - t0:.2f}")
+    if table.row_count:
+        out.print(table)
+    if failures:
+        raise typer.Exit(1)
+
+
+@app.command()
+def episodes() -> None:
+    """List stored episodes with duration and event counts."""
+    try:
+        memory = _memory()
+    except KBError as e:
+        _fail(str(e))
+    table = Table(title=f"Episodes in {_settings().data_dir}")
+    for col in ("episode", "generation", "duration s", "events", "by type", "pose samples"):
+        table.add_column(col)
+    for info in memory.episodes():
+        types = ", ".join(f"{k} {v}" for k, v in info.event_types.items())
+        table.add_row(info.id, info.generation, f"{info.duration:.3f}", str(info.events), types, str(info.samples))
+    out.print(table)
+
+
+@app.command()
+def delete(episode: str = typer.Argument(..., help="Episode id or IRI.")) -> None:
+    """Remove an episode from the memory."""
+    try:
+        info = _memory().delete(episode)
+    except KBError as e:
+        _fail(str(e))
+    out.print(f"deleted {info.id}")
+
+
+@app.command()
+def query(
+    goal: str = typer.Argument(..., help="A Prolog goal, e.g. \"occurs(E, Ev, S, T)\"."),
+    as_json: bool = typer.Option(False, "--json", help="Print a JSON array of solutions."),
+    limit: Optional[int] = typer.Option(None, help="At most this many solutions."),
+) -> None:
+    """Print all solutions of a goal."""
+    from server.format import format_solution
+
+    try:
+        engine = _engine(_memory())
+        sols = engine.query(goal, limit=limit)
+    except KBError as e:
+        _fail(str(e))
+    if as_json:
+        sys.stdout.write(json.dumps([{k: v for k, v in s.items() if v is not None} for s in sols]) + "\n")
+        return
+    if not sols:
+        out.print("false.", highlight=False)
+        return
+    for i, s in enumerate(sols):
+        out.print(format_solution(s) + ("." if i == len(sols) - 1 else " ;"), markup=False, highlight=False)
+
+
+@app.command()
+def repl() -> None:
+    """Interactive Prolog toplevel over the memory (line editing, history, help.)."""
+    from server.repl import run_repl
+
+    try:
+        engine = _engine(_memory())
+    except KBError as e:
+        _fail(str(e))
+    run_repl(engine, history=Path(_settings().data_dir) / ".kb_history")
+
+
+def main() -> None:
+    """Console-script entry point."""
+    try:
+        app()
+    except KBError as e:  # anything not translated by a command
+        err.print(f"Error: {e}", markup=False, highlight=False)
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()

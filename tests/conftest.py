@@ -1,0 +1,56 @@
+"""Shared fixtures: settings in a temporary data dir, memories, a session-scoped engine."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Iterator
+
+import pytest
+
+from kb.memory import Memory
+from kb.readers import discover, read_episode
+from kb.settings import Settings
+
+DATA = Path(__file__).resolve().parent / "data"
+ROBCOG_2016 = DATA / "robcog-2016"
+ROBCOG_RVYS = DATA / "robcog-rvys"
+
+
+@pytest.fixture
+def settings(tmp_path: Path) -> Settings:
+    """Settings with an empty data dir of its own."""
+    return Settings(data_dir=tmp_path / "kb-data", _env_file=None)
+
+
+@pytest.fixture
+def memory(settings: Settings) -> Memory:
+    """An empty memory."""
+    return Memory(settings)
+
+
+def ingest_paths(memory: Memory, *paths: Path) -> list:
+    """Ingest every episode found under ``paths``; returns the catalog entries."""
+    return [memory.ingest(read_episode(src)) for src in discover(paths)]
+
+
+@pytest.fixture(scope="session")
+def real_settings(tmp_path_factory: pytest.TempPathFactory) -> Settings:
+    """Settings of the session's memory holding the real RobCoG logs."""
+    return Settings(data_dir=tmp_path_factory.mktemp("real") / "kb-data", _env_file=None)
+
+
+@pytest.fixture(scope="session")
+def real_memory(real_settings: Settings) -> Memory:
+    """A memory with u_0, u_1 (2016) and RvYS (2018) ingested."""
+    m = Memory(real_settings)
+    ingest_paths(m, ROBCOG_2016, ROBCOG_RVYS)
+    return m
+
+
+@pytest.fixture(scope="session")
+def engine(real_memory: Memory) -> Iterator["object"]:
+    """The session's Prolog engine over :func:`real_memory`."""
+    from queries.engine import Engine
+
+    e = Engine(real_memory)
+    yield e
+    e.close()
