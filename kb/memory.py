@@ -307,6 +307,10 @@ class Memory:
             cb("delete", info)
         return info
 
+    def close(self) -> None:
+        """Release the pose store's connections."""
+        self.pose_store.close()
+
     def __contains__(self, episode: Any) -> bool:
         try:
             self.info(str(episode))

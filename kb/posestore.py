@@ -50,6 +50,9 @@ class PoseStore(Protocol):
     def collect_garbage(self, committed: Mapping[str, str]) -> int:
         """Remove samples of versions that ``committed`` (episode → version) does not name."""
 
+    def close(self) -> None:
+        """Release connections."""
+
 
 def _fsync_write(path: Path, data: bytes) -> None:
     with open(path, "wb") as f:
@@ -95,6 +98,9 @@ class EmbeddedPoseStore:
     def collect_garbage(self, committed: Mapping[str, str]) -> int:
         return 0
 
+    def close(self) -> None:
+        """Nothing to release."""
+
 
 class MongoPoseStore:
     """Pose samples in a MongoDB collection reached through pymongo.
@@ -107,8 +113,9 @@ class MongoPoseStore:
 
     name = "mongo"
 
-    def __init__(self, collection: Any) -> None:
+    def __init__(self, collection: Any, client: Any = None) -> None:
         self.collection = collection
+        self.client = client
         try:
             collection.create_index([("episode", 1), ("actor", 1), ("t0", 1)], name="episode_actor_time")
             collection.create_index([("episode", 1), ("version", 1)], name="episode_version")
@@ -155,6 +162,12 @@ class MongoPoseStore:
     def delete(self, episode: str, version: str) -> None:
         self.collection.delete_many({"episode": episode, "version": version})
 
+    def close(self) -> None:
+        """Close the client this store opened, if any."""
+        if self.client is not None:
+            self.client.close()
+            self.client = None
+
     def collect_garbage(self, committed: Mapping[str, str]) -> int:
         removed = 0
         for key in self.collection.aggregate([{"$group": {"_id": {"e": "$episode", "v": "$version"}}}]):
@@ -173,4 +186,8 @@ def open_pose_store(mongo_uri: str | None, mongo_db: str) -> PoseStore:
     except ImportError:  # pragma: no cover - pymongo is a dependency
         raise StoreError("KB_MONGO_URI is set but pymongo is not installed: pip install pymongo") from None
     client = pymongo.MongoClient(mongo_uri, serverSelectionTimeoutMS=5000)
-    return MongoPoseStore(client[mongo_db]["poses"])
+    try:
+        return MongoPoseStore(client[mongo_db]["poses"], client)
+    except BaseException:
+        client.close()
+        raise

@@ -22,8 +22,13 @@ __all__ = ["app", "main"]
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="episodic-kb: an episodic memory of VR demonstrations and robot runs.")
-out = Console()
+out = Console(width=None if sys.stdout.isatty() else 200)
 err = Console(stderr=True)
+
+
+def _error_line(message: str) -> None:
+    sys.stderr.write(f"Error: {message}\n")
+    sys.stderr.flush()
 
 
 class _State:
@@ -36,7 +41,7 @@ def _settings() -> Settings:
 
 
 def _fail(message: str, code: int = 1) -> None:
-    err.print(f"Error: {message}", markup=False, highlight=False)
+    _error_line(message)
     raise typer.Exit(code)
 
 
@@ -94,7 +99,7 @@ def ingest(
             except (KBError, ValueError) as e:
                 failures += 1
                 progress.stop_task(task)
-                err.print(f"Error: {e}", markup=False, highlight=False)
+                _error_line(str(e))
                 continue
             progress.update(task, completed=size)
             table.add_row(info.id, info.generation, str(info.events), str(info.triples), str(info.samples),
@@ -172,7 +177,7 @@ def main() -> None:
     try:
         app()
     except KBError as e:  # anything not translated by a command
-        err.print(f"Error: {e}", markup=False, highlight=False)
+        _error_line(str(e))
         sys.exit(1)
 
 
