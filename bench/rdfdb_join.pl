@@ -8,6 +8,7 @@ one line: `RESULT load_s=<s> triples=<n> solutions=<n> median_ms=<ms> p90_ms=<ms
 */
 :- use_module(library(semweb/rdf_db)).
 :- use_module(library(semweb/rdfs)).
+:- use_module(library(semweb/rdf_ntriples)).   % the ntriples parser plugin of rdf_load/2
 :- use_module(library(aggregate)).
 :- use_module(library(lists)).
 :- use_module(library(apply)).

@@ -37,7 +37,7 @@ from kb.settings import Settings  # noqa: E402
 
 KR = "http://knowrob.org/kb/knowrob.owl#"
 LOG = "http://knowrob.org/kb/unreal_log.owl#"
-SYNTH_FORMAT = 1
+SYNTH_FORMAT = 2
 
 #: (class local name, how many per episode); classes of the project TBox.
 OBJECTS = [("Bowl", 3), ("Cup", 3), ("Spoon", 3), ("Fork", 3), ("Knife", 2), ("Plate", 3)]
@@ -55,7 +55,7 @@ def config(n_episodes: int, samples_total: int, seed: int) -> dict:
             "events": EVENTS_PER_EPISODE, "grasps": GRASPS_PER_EPISODE}
 
 
-def _uid(rng: np.random.Generator, used: set[str], n: int = 6) -> str:
+def _uid(rng: np.random.Generator, used: set[str], n: int = 8) -> str:
     while True:
         s = "".join(rng.choice(_ALNUM, n))
         if s not in used:
@@ -73,7 +73,7 @@ def make_episode(index: int, samples: int, seed: int) -> Episode:
     ep_id = f"syn_{index:03d}"
     used: set[str] = set()
     g = rdflib.Graph()
-    exp = URIRef(f"{LOG}UnrealExperiment_{_uid(rng, used, 4)}")
+    exp = URIRef(f"{LOG}UnrealExperiment_{_uid(rng, used)}")
     g.add((exp, RDF.type, URIRef(KR + "UnrealExperiment")))
     g.add((exp, URIRef(KR + "experiment"), Literal(ep_id, datatype=XSD.string)))
 
@@ -121,7 +121,7 @@ def make_episode(index: int, samples: int, seed: int) -> Episode:
         te = min(duration, ts + rng.exponential(8.0) + 0.01)
         events.append(("TouchingSituation", ts, te, [("inContact", b), ("inContact", a)]))
     for cls, ts, te, props in events:
-        ev = URIRef(f"{LOG}{cls}_{_uid(rng, used, 4)}")
+        ev = URIRef(f"{LOG}{cls}_{_uid(rng, used)}")
         g.add((ev, RDF.type, URIRef(KR + cls)))
         g.add((ev, URIRef(KR + "startTime"), _tp(ts)))
         g.add((ev, URIRef(KR + "endTime"), _tp(te)))

@@ -272,10 +272,11 @@ class Engine:
                 self._pt.owner = None
 
     # -- queries -----------------------------------------------------------------------------
-    def _open(self, text: str) -> tuple[int, list[str]]:
+    def _open(self, text: str, sandboxed: bool = False) -> tuple[int, list[str]]:
         if self.memory.refresh():
             self._sync()
-        r = self._once(f"kb_run:kb_open({pt.string(text)}, {int(self.settings.query_inference_limit)}, Id, Json)")
+        mode = "sandboxed" if sandboxed else "trusted"
+        r = self._once(f"kb_run:kb_open({pt.string(text)}, {int(self.settings.query_inference_limit)}, {mode}, Id, Json)")
         data = json.loads(_text(r["Json"]))
         if "error" in data:
             raise _error(text, data["error"])
@@ -297,10 +298,14 @@ class Engine:
         self._vars.pop(qid, None)
         self._once(f"kb_run:kb_close({int(qid)})")
 
-    def open_query(self, text: str, limit: int) -> QueryPage:
-        """Open a query and fetch its first ``limit`` solutions."""
+    def open_query(self, text: str, limit: int, sandboxed: bool = False) -> QueryPage:
+        """Open a query and fetch its first ``limit`` solutions.
+
+        With ``sandboxed`` the goal must pass the sandbox (``kb_safe_goal/1``) or
+        :class:`QueryRejected` is raised.
+        """
         def work() -> QueryPage:
-            qid, names = self._open(text)
+            qid, names = self._open(text, sandboxed)
             sols, more = self._next(qid, limit, text)
             return QueryPage(qid, names, sols, more)
         return self.call(work)
@@ -317,11 +322,11 @@ class Engine:
         """Close an open query (no-op if it is already closed)."""
         self.call(self._close, qid)
 
-    def query(self, text: str, limit: Optional[int] = None) -> list[dict[str, Any]]:
+    def query(self, text: str, limit: Optional[int] = None, sandboxed: bool = False) -> list[dict[str, Any]]:
         """All solutions of a goal (at most ``limit``, default the settings' maximum), as JSON values."""
         limit = int(limit or self.settings.query_max_solutions)
         def work() -> list[dict[str, Any]]:
-            qid, _ = self._open(text)
+            qid, _ = self._open(text, sandboxed)
             try:
                 sols, more = self._next(qid, limit, text)
             finally:

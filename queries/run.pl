@@ -1,5 +1,7 @@
 :- module(kb_run,
           [ kb_open/4,                  % +Text, +InferenceLimit, -Id, -Json
+            kb_open/5,                  % +Text, +InferenceLimit, +Mode, -Id, -Json
+            kb_safe_goal/1,             % +Goal
             kb_next/4,                  % +Id, +N, +TimeLimit, -Json
             kb_close/1,                 % +Id
             kb_open_count/1,            % -Count
@@ -20,6 +22,7 @@ Results are JSON strings built here: one round trip per page.
 :- use_module(library(lists)).
 :- use_module(library(apply)).
 :- use_module(plan, [kb_plan/2]).
+:- use_module(library(sandbox)).
 
 :- dynamic open_query/4.                % Id, Engine, VarNames, Pending
 :- dynamic query_counter/1.
@@ -30,13 +33,22 @@ query_counter(0).
 %   Parse and plan the goal in Text and open it as query Id. Json is
 %   `{"id": Id, "vars": [...]}` or `{"error": {...}}` (then Id is -1).
 kb_open(Text, IL, Id, Json) :-
-    catch(parse_goal(Text, Goal, VN), E, true),
+    kb_open(Text, IL, trusted, Id, Json).
+
+%!  kb_open(+Text, +InferenceLimit, +Mode, -Id, -Json) is det.
+%
+%   As kb_open/4; Mode `sandboxed` first proves the goal safe
+%   (kb_safe_goal/1) and rejects it with a `rejected` error otherwise.
+kb_open(Text, IL, Mode, Id, Json) :-
+    catch(( parse_goal(Text, Goal, VN),
+            ( Mode == sandboxed -> kb_safe_goal(Goal) ; true )
+          ), E, true),
     (   nonvar(E)
     ->  Id = -1, error_json(E, Json)
     ;   kb_plan(Goal, Planned),
         public_vars(VN, Pub),
         Templ = answer(Pub, R),
-        engine_create(Templ, guarded(call_with_inference_limit(user:Planned, IL, R)), Engine),
+        engine_create(Templ, guarded(call_with_inference_limit(kb_query:Planned, IL, R)), Engine),
         retract(query_counter(N0)), Id is N0 + 1, assertz(query_counter(Id)),
         assertz(open_query(Id, Engine, Pub, none)),
         maplist(arg(1), Pub, Names0),
@@ -136,6 +148,81 @@ kb_open_count(Count) :-
     aggregate_all(count, open_query(_, _, _, _), Count).
 
 		 /*******************************
+		 *           SANDBOX            *
+		 *******************************/
+
+%   User queries run in module kb_query: it imports the memory predicates
+%   and defines nothing, so there is no dynamic predicate a query could
+%   assert to or retract from.
+setup_query_module :-
+    set_module(kb_query:base(system)),
+    forall(kb:kb_predicate(Name/Arity, _, _),
+           ( functor(H, Name, Arity), kb_query:import(kb:H) )).
+:- initialization(setup_query_module, now).
+
+%!  kb_safe_goal(+Goal) is det.
+%
+%   Succeed if Goal may run on behalf of an untrusted user: it passes
+%   library(sandbox)'s safe_goal/1 in module kb_query and calls none of
+%   the predicates denied below (database changes, blocking calls,
+%   output to the server's streams).
+%
+%   @error kb_error(rejected(Culprit, Why)) if it may not.
+kb_safe_goal(Goal) :-
+    (   denied_subgoal(Goal, Culprit)
+    ->  throw(error(kb_error(rejected(Culprit, denied)), _))
+    ;   true
+    ),
+    catch(safe_goal(kb_query:Goal), error(E, _),
+          throw(error(kb_error(rejected(Goal, E)), _))).
+
+denied_subgoal(G, _) :- var(G), !, fail.
+denied_subgoal(G, G) :- callable(G), denied(G), !.
+denied_subgoal(G, C) :- compound(G), arg(_, G, A), denied_subgoal(A, C), !.
+
+denied(G) :- functor(G, N, A), denied_pi(N, A), !.
+denied(format(Sink, _, _)) :- \+ memory_sink(Sink).
+
+memory_sink(S) :- var(S), !, fail.
+memory_sink(atom(_)).
+memory_sink(string(_)).
+memory_sink(codes(_)).
+memory_sink(codes(_, _)).
+memory_sink(chars(_)).
+memory_sink(chars(_, _)).
+
+denied_pi(assert, 1). denied_pi(asserta, 1). denied_pi(assertz, 1).
+denied_pi(asserta, 2). denied_pi(assertz, 2). denied_pi(retract, 1).
+denied_pi(retractall, 1). denied_pi(abolish, 1). denied_pi(abolish, 2).
+denied_pi(erase, 1). denied_pi(recorda, 2). denied_pi(recorda, 3).
+denied_pi(recordz, 2). denied_pi(recordz, 3). denied_pi(flag, 3).
+denied_pi(nb_setval, 2). denied_pi(b_setval, 2). denied_pi(sleep, 1).
+denied_pi(write, 1). denied_pi(writeln, 1). denied_pi(print, 1).
+denied_pi(writeq, 1). denied_pi(write_canonical, 1). denied_pi(write_term, 2).
+denied_pi(print_message, 2). denied_pi(nl, 0). denied_pi(put_char, 1).
+denied_pi(format, 1). denied_pi(format, 2). denied_pi(portray_clause, 1).
+denied_pi(tab, 1). denied_pi(listing, 0). denied_pi(listing, 1).
+
+%   The memory predicates are safe: they read static facts and call the
+%   pose lookups, which only read.
+:- multifile sandbox:safe_primitive/1.
+sandbox:safe_primitive(kb:episode(_)).
+sandbox:safe_primitive(kb:episode_tag(_, _)).
+sandbox:safe_primitive(kb:occurs(_, _, _, _)).
+sandbox:safe_primitive(kb:type(_, _)).
+sandbox:safe_primitive(kb:subclass_of(_, _)).
+sandbox:safe_primitive(kb:property(_, _, _)).
+sandbox:safe_primitive(kb:time_between(_, _, _)).
+sandbox:safe_primitive(kb:time_between(_, _)).
+sandbox:safe_primitive(kb:time_value(_, _)).
+sandbox:safe_primitive(kb:actor_pose(_, _, _, _)).
+sandbox:safe_primitive(kb:actor_trajectory(_, _, _, _, _)).
+sandbox:safe_primitive(kb:bone_pose(_, _, _, _, _)).
+sandbox:safe_primitive(kb:object_dimensions(_, _)).
+sandbox:safe_primitive(kb:kb_resolve(_, _)).
+sandbox:safe_primitive(kb:kb_predicate(_, _, _)).
+
+		 /*******************************
 		 *     LIMITS INSIDE ENGINES    *
 		 *******************************/
 
@@ -213,12 +300,17 @@ error_kind(error(syntax_error(_), _), syntax) :- !.
 error_kind(error(kb_error(ambiguous_name(_, _)), _), ambiguous_name) :- !.
 error_kind(error(existence_error(query, _), _), unknown_query) :- !.
 error_kind(error(permission_error(_, _, _), _), permission) :- !.
+error_kind(error(kb_error(rejected(_, _)), _), rejected) :- !.
+error_kind(error(resource_error(_), _), resource) :- !.
 error_kind(_, runtime).
 
 message_text(time_limit_exceeded, "the query exceeded its time limit and was stopped") :- !.
 message_text(inference_limit_exceeded, "the query exceeded its inference limit and was stopped") :- !.
 message_text(error(kb_error(ambiguous_name(Name, Cands)), _), Msg) :- !,
     format(string(Msg), "name ~q is ambiguous: candidates ~q", [Name, Cands]).
+message_text(error(kb_error(rejected(G, Why)), _), Msg) :- !,
+    why_text(Why, WhyText),
+    format(string(Msg), "rejected by the sandbox: ~W ~w", [G, [max_depth(6), quoted(true)], WhyText]).
 message_text(E, Msg) :-
     catch(message_to_codes(E, Msg0), _, fail), !,
     Msg = Msg0.
@@ -229,6 +321,15 @@ message_to_codes(E, Msg) :-
     '$messages':translate_message(E, Lines, []),
     with_output_to(string(Msg0), print_message_lines(current_output, '', Lines)),
     split_string(Msg0, "", " \n", [Msg]).
+
+why_text(denied, "is not allowed in queries (it changes the database, blocks, or writes to the server's streams)") :- !.
+why_text(permission_error(call, sandboxed, G), T) :- !,
+    format(string(T), "calls ~W, which is not allowed in queries", [G, [max_depth(4), quoted(true)]]).
+why_text(instantiation_error, "calls a goal that is not known until run time (meta-calls must be visible)") :- !.
+why_text(existence_error(procedure, PI), T) :- !,
+    format(string(T), "calls ~q, which does not exist", [PI]).
+why_text(E, T) :-
+    format(string(T), "~q", [E]).
 
 :- multifile prolog:message//1.
 prolog:message(error(kb_error(ambiguous_name(Name, Cands)), _)) -->
