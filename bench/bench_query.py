@@ -156,7 +156,7 @@ def main() -> None:
               f"solutions {int(r['solutions'])}  inferences/run {int(r['inferences']):,}  "
               f"(rdf_load {r['load_s']:.2f} s, {int(r['triples']):,} triples)")
         print(f"  side by side (join only): kb facts {j['median_ms']:.2f} ms  vs  rdf_db {r['median_ms']:.2f} ms"
-              f"  ({r['median_ms'] / j['median_ms']:.1f}x)")
+              f"  (rdf_db / kb facts = {r['median_ms'] / j['median_ms']:.2f})")
         dur = min(i.end for i in infos)
         res["actor_pose"] = p = actor_pose_loop(engine, a.calls, dur)
         print(f"actor_pose/4 from Prolog ({p['calls']:,} random calls): median {p['median_us']:.1f} us  "

@@ -260,6 +260,10 @@ class Memory:
         with self._write_lock():
             self.refresh()
             old = self._catalog.get(episode.id)
+            clash = [i.id for i in self._catalog.values() if i.iri == episode.iri and i.id != episode.id]
+            if clash:
+                raise StoreError(f"expected a new experiment IRI for episode {episode.id!r}, "
+                                 f"got {episode.iri!r}, which episode {clash[0]!r} already has")
             try:
                 staging.mkdir(parents=True)
                 data = episode.graph.serialize(format="nt", encoding="utf-8")

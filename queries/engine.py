@@ -285,7 +285,8 @@ class Engine:
 
     def _next(self, qid: int, n: int, goal: str = "") -> tuple[list[dict[str, Any]], bool]:
         tl = float(self.settings.query_time_limit)
-        r = self._once(f"kb_run:kb_next({int(qid)}, {int(n)}, {pt.number(tl)}, Json)")
+        cap = int(self.settings.query_max_answer_bytes)
+        r = self._once(f"kb_run:kb_next({int(qid)}, {int(n)}, {pt.number(tl)}, {cap}, Json)")
         data = json.loads(_text(r["Json"]))
         if "error" in data:
             self._vars.pop(qid, None)
@@ -298,41 +299,59 @@ class Engine:
         self._vars.pop(qid, None)
         self._once(f"kb_run:kb_close({int(qid)})")
 
+    def _w_open(self, text: str, limit: int, sandboxed: bool) -> QueryPage:
+        qid, names = self._open(text, sandboxed)
+        sols, more = self._next(qid, limit, text)
+        return QueryPage(qid, names, sols, more)
+
+    def _w_next(self, qid: int, limit: int) -> QueryPage:
+        names = self._vars.get(qid, [])
+        sols, more = self._next(qid, limit)
+        return QueryPage(qid, names, sols, more)
+
+    def _w_all(self, text: str, limit: int, sandboxed: bool) -> list[dict[str, Any]]:
+        qid, _ = self._open(text, sandboxed)
+        try:
+            sols, _more = self._next(qid, limit, text)
+        finally:
+            self._close(qid)
+        return sols
+
     def open_query(self, text: str, limit: int, sandboxed: bool = False) -> QueryPage:
         """Open a query and fetch its first ``limit`` solutions.
 
         With ``sandboxed`` the goal must pass the sandbox (``kb_safe_goal/1``) or
-        :class:`QueryRejected` is raised.
+        :class:`QueryRejected` is raised. A page with ``more=False`` has closed the query.
         """
-        def work() -> QueryPage:
-            qid, names = self._open(text, sandboxed)
-            sols, more = self._next(qid, limit, text)
-            return QueryPage(qid, names, sols, more)
-        return self.call(work)
+        return self.call(self._w_open, text, limit, sandboxed)
+
+    async def aopen_query(self, text: str, limit: int, sandboxed: bool = False) -> QueryPage:
+        """Awaitable :meth:`open_query`."""
+        return await self.acall(self._w_open, text, limit, sandboxed)
 
     def next_solutions(self, qid: int, limit: int) -> QueryPage:
         """Fetch the next ``limit`` solutions of an open query."""
-        def work() -> QueryPage:
-            names = self._vars.get(qid, [])
-            sols, more = self._next(qid, limit)
-            return QueryPage(qid, names, sols, more)
-        return self.call(work)
+        return self.call(self._w_next, qid, limit)
+
+    async def anext_solutions(self, qid: int, limit: int) -> QueryPage:
+        """Awaitable :meth:`next_solutions`."""
+        return await self.acall(self._w_next, qid, limit)
 
     def close_query(self, qid: int) -> None:
         """Close an open query (no-op if it is already closed)."""
         self.call(self._close, qid)
 
+    async def aclose_query(self, qid: int) -> None:
+        """Awaitable :meth:`close_query`."""
+        await self.acall(self._close, qid)
+
     def query(self, text: str, limit: Optional[int] = None, sandboxed: bool = False) -> list[dict[str, Any]]:
         """All solutions of a goal (at most ``limit``, default the settings' maximum), as JSON values."""
-        limit = int(limit or self.settings.query_max_solutions)
-        def work() -> list[dict[str, Any]]:
-            qid, _ = self._open(text, sandboxed)
-            try:
-                sols, more = self._next(qid, limit, text)
-            finally:
-                self._close(qid)
-            return sols
-        return self.call(work)
+        return self.call(self._w_all, text, int(limit or self.settings.query_max_solutions), sandboxed)
+
+    async def aquery(self, text: str, limit: Optional[int] = None, sandboxed: bool = False) -> list[dict[str, Any]]:
+        """Awaitable :meth:`query`."""
+        return await self.acall(self._w_all, text, int(limit or self.settings.query_max_solutions), sandboxed)
 
     def raw(self, goal: str, maxresult: int = -1) -> list[dict[str, Any]]:
         """Solutions of a trusted goal through pyswip directly (internal use, tests, benchmarks)."""

@@ -3,6 +3,7 @@
             kb_open/5,                  % +Text, +InferenceLimit, +Mode, -Id, -Json
             kb_safe_goal/1,             % +Goal
             kb_next/4,                  % +Id, +N, +TimeLimit, -Json
+            kb_next/5,                  % +Id, +N, +TimeLimit, +MaxValueBytes, -Json
             kb_close/1,                 % +Id
             kb_open_count/1,            % -Count
             kb_json_value/2             % +Term, -JsonValue
@@ -81,6 +82,13 @@ public_vars(VN, Pub) :-
 %   when it has no more solutions or raised an error (then Json is
 %   `{"error": {...}}`).
 kb_next(Id, N, TL, Json) :-
+    kb_next(Id, N, TL, 1000000, Json).
+
+%!  kb_next(+Id, +N, +TimeLimit, +MaxValueBytes, -Json) is det.
+%
+%   As kb_next/4; a binding whose JSON is longer than MaxValueBytes is
+%   replaced by `{"truncated": true, "bytes": Length, "preview": Prefix}`.
+kb_next(Id, N, TL, MaxBytes, Json) :-
     (   open_query(Id, Engine, Pub, Pending)
     ->  get_time(Now),
         Deadline is Now + TL,
@@ -95,7 +103,7 @@ kb_next(Id, N, TL, Json) :-
             ;   kb_close(Id),
                 MoreB = false
             ),
-            maplist(row_json, Rows, JRows),
+            maplist(row_json(MaxBytes), Rows, JRows),
             to_json(_{solutions: JRows, more: MoreB}, Json)
         )
     ;   error_json(error(existence_error(query, Id), _), Json)
@@ -156,7 +164,8 @@ kb_open_count(Count) :-
 %   assert to or retract from.
 setup_query_module :-
     set_module(kb_query:base(system)),
-    forall(kb:kb_predicate(Name/Arity, _, _),
+    module_property(kb, exports(PIs)),
+    forall(member(Name/Arity, PIs),
            ( functor(H, Name, Arity), kb_query:import(kb:H) )).
 :- initialization(setup_query_module, now).
 
@@ -263,8 +272,29 @@ disarm :-
 		 *             JSON             *
 		 *******************************/
 
-row_json(Bindings, Dict) :-
-    foldl([Name=Value, D0, D]>>(kb_json_value(Value, J), put_dict(Name, D0, J, D)), Bindings, _{}, Dict).
+row_json(MaxBytes, Bindings, Dict) :-
+    foldl(put_binding(MaxBytes), Bindings, _{}, Dict).
+
+put_binding(MaxBytes, Name=Value, D0, D) :-
+    capped_json_value(MaxBytes, Value, J),
+    put_dict(Name, D0, J, D).
+
+capped_json_value(MaxBytes, Value, J) :-
+    kb_json_value(Value, J0),
+    (   (atomic(J0) ; J0 == null)
+    ->  (   string(J0), string_length(J0, L), L > MaxBytes
+        ->  sub_string(J0, 0, 200, _, Pre),
+            J = _{truncated: true, bytes: L, preview: Pre}
+        ;   J = J0
+        )
+    ;   to_json(J0, S),
+        string_length(S, L),
+        (   L > MaxBytes
+        ->  sub_string(S, 0, 200, _, Pre),
+            J = _{truncated: true, bytes: L, preview: Pre}
+        ;   J = J0
+        )
+    ).
 
 %!  kb_json_value(+Term, -Json) is det.
 %

@@ -172,6 +172,31 @@ def repl() -> None:
     run_repl(engine, history=Path(_settings().data_dir) / ".kb_history")
 
 
+@app.command()
+def serve(
+    host: Optional[str] = typer.Option(None, help="Address to bind (default $KB_HOST or 127.0.0.1)."),
+    port: Optional[int] = typer.Option(None, help="Port (default $KB_PORT or 8000)."),
+) -> None:
+    """Run the HTTP service and browser console."""
+    import uvicorn
+
+    from server.app import create_app
+
+    settings = _settings()
+    updates: dict[str, Any] = {}
+    if host is not None:
+        updates["host"] = host
+    if port is not None:
+        updates["port"] = port
+    settings = settings.model_copy(update=updates)
+    try:
+        app_ = create_app(settings, announce=lambda msg: err.print(msg, markup=False, highlight=False))
+    except KBError as e:
+        _fail(str(e))
+    out.print(f"episodic-kb console on http://{settings.host}:{settings.port}/ (API docs at /docs)")
+    uvicorn.run(app_, host=settings.host, port=settings.port, log_level="warning")
+
+
 def main() -> None:
     """Console-script entry point."""
     try:

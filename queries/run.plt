@@ -1,0 +1,142 @@
+/** <test> Tests of run.pl (kb_open/4, kb_next/4, kb_close/1) over mini.pl
+
+Run with `swipl -g "load_test_files([]), run_tests" -t halt queries/run.pl`.
+Queries run in module user, as under the engine, so kb.pl is imported into
+user here; facts are tests/data/facts/mini.pl, pose stubs
+tests/data/facts/mini_poses.pl. Json results are parsed back into dicts.
+*/
+
+:- prolog_load_context(directory, Dir),
+   atomic_list_concat([Dir, '/kb'], KB),
+   atomic_list_concat([Dir, '/../tests/data/facts/mini.pl'], Facts),
+   atomic_list_concat([Dir, '/../tests/data/facts/mini_poses.pl'], Poses),
+   user:use_module(KB),
+   load_files(user:Facts, [silent(true)]),
+   load_files(user:Poses, [silent(true)]).
+
+:- use_module(library(http/json)).
+
+%   open_(+Text, -Id): open with a generous inference limit.
+open_(Text, Id) :-
+    kb_run:kb_open(Text, 10000000, Id, Json),
+    must_be(string, Json),
+    Id > 0.
+
+%   next_(+Id, +N, +TimeLimit, -Dict): one page, parsed.
+next_(Id, N, TL, Dict) :-
+    kb_run:kb_next(Id, N, TL, Json),
+    atom_json_dict(Json, Dict, [value_string_as(string)]).
+
+page(Dict, Sols, More) :-
+    Sols = Dict.solutions, More = Dict.more.
+
+xs(Dict, Xs) :-
+    findall(X, member(_{'X': X}, Dict.solutions), Xs).
+
+:- begin_tests(kb_run).
+:- use_module(run).
+
+test(open_reports_vars, true(V == ["X", "Y"])) :-
+    kb_open("member(X-Y, [1-a]), _Hidden = 1", 1000, Id, Json),
+    atom_json_dict(Json, D, [value_string_as(string)]),
+    get_dict(vars, D, V),
+    kb_close(Id).
+test(paging_more, true(Pages == [[1,2]-true, [3,4]-true, [5]-false])) :-
+    open_("member(X, [1,2,3,4,5])", Id),
+    next_(Id, 2, 5.0, P1), xs(P1, X1),
+    next_(Id, 2, 5.0, P2), xs(P2, X2),
+    next_(Id, 2, 5.0, P3), xs(P3, X3),
+    Pages = [X1-P1.more, X2-P2.more, X3-P3.more].
+test(paging_exact_end, true(Pages == [[1,2]-true, [3,4]-false])) :-
+    open_("member(X, [1,2,3,4])", Id),
+    next_(Id, 2, 5.0, P1), xs(P1, X1),
+    next_(Id, 2, 5.0, P2), xs(P2, X2),
+    Pages = [X1-P1.more, X2-P2.more].
+test(closed_after_last_page, true(K == "unknown_query")) :-
+    open_("member(X, [1])", Id),
+    next_(Id, 5, 5.0, P1), P1.more == false,
+    next_(Id, 1, 5.0, P2),
+    K = P2.error.kind.
+test(no_solutions, true(S-M == []-false)) :-
+    open_("episode(no_such_episode)", Id),
+    next_(Id, 10, 5.0, P),
+    page(P, S, M).
+test(memory_query, true(Tags == ["mA", "mB"])) :-
+    open_("episode_tag(_E, T)", Id),
+    next_(Id, 10, 5.0, P),
+    findall(T, member(_{'T': T}, P.solutions), Tags0), msort(Tags0, Tags).
+test(json_values, true(Row =@= _{'A': 1, 'B': 2.5, 'C': "x", 'D': "s", 'E': [1, "a"],
+                                 'F': _{functor: "f", args: [1]}, 'G': null, 'H': "inf"})) :-
+    open_("A = 1, B = 2.5, C = x, D = \"s\", E = [1, a], F = f(1), G = _, H is inf", Id),
+    next_(Id, 1, 5.0, P),
+    P.solutions = [Row].
+test(open_end_is_inf_string, true(E == "inf")) :-
+    open_("occurs(mB, 'TouchingSituation_b2', _, E)", Id),
+    next_(Id, 1, 5.0, P),
+    P.solutions = [_{'E': E}].
+test(syntax_error, true(Id-K == -1-"syntax")) :-
+    kb_open("member(X, [1,2", 1000, Id, Json),
+    atom_json_dict(Json, D, [value_string_as(string)]),
+    K = D.error.kind.
+test(syntax_error_has_message, true(Msg \== "")) :-
+    kb_open("foo(", 1000, _, Json),
+    atom_json_dict(Json, D, [value_string_as(string)]),
+    Msg = D.error.message.
+test(not_callable, true(K == "runtime")) :-
+    kb_open("42", 1000, -1, Json),
+    atom_json_dict(Json, D, [value_string_as(string)]),
+    K = D.error.kind.
+test(ambiguous_name_error, true(K-Msg == "ambiguous_name"-true)) :-
+    open_("type(_, 'CounterTop')", Id),
+    next_(Id, 1, 5.0, P),
+    K = P.error.kind,
+    ( sub_string(P.error.message, _, _, _, "Countertop") -> Msg = true ; Msg = false ).
+test(runtime_error_closes, true(K-N == "runtime"-0)) :-
+    open_("actor_pose(nope, x, 1.0, _)", Id),
+    next_(Id, 1, 5.0, P),
+    K = P.error.kind,
+    kb_open_count(N).
+test(time_limit, true(K-K2-S == "time_limit"-"unknown_query"-[1])) :-
+    open_("repeat, fail", Id),
+    get_time(T0),
+    next_(Id, 1, 0.2, P),
+    get_time(T1),
+    assertion(T1 - T0 < 2.0),
+    K = P.error.kind,
+    next_(Id, 1, 0.2, P2),
+    K2 = P2.error.kind,
+    open_("X = 1", Id2),
+    next_(Id2, 1, 5.0, P3),
+    xs(P3, S).
+test(inference_limit, true(K == "inference_limit")) :-
+    kb_open("repeat, fail", 10000, Id, _),
+    next_(Id, 1, 5.0, P),
+    K = P.error.kind.
+test(inference_limit_per_solution, true(Xs == [1, 2, 3])) :-
+    kb_open("member(X, [1,2,3])", 10000, Id, _),
+    next_(Id, 10, 5.0, P),
+    xs(P, Xs).
+test(close_frees, true(N0-N1 == 1-0)) :-
+    kb_open_count(B),
+    open_("member(X, [1,2,3])", Id),
+    kb_open_count(C), N0 is C - B,
+    kb_close(Id),
+    kb_open_count(D), N1 is D - B.
+test(close_unknown_is_noop) :-
+    kb_close(999999).
+test(query_is_planned, true(Evs == ["http://knowrob.org/kb/unreal_log.owl#GraspingSomething_b1"])) :-
+    open_("occurs(E, Ev, _, _), type(Ev, 'GraspingSomething'), episode_tag(E, mB)", Id),
+    next_(Id, 10, 5.0, P),
+    findall(Ev, member(_{'E': _, 'Ev': Ev}, P.solutions), Evs).
+
+test(sandboxed_rejects_assert, true(Id-K == -1-"rejected")) :-
+    kb_open("assertz(foo(1))", 1000, sandboxed, Id, Json),
+    atom_json_dict(Json, D, [value_string_as(string)]),
+    K = D.error.kind.
+test(sandboxed_accepts_memory_query, true(Xs == [1])) :-
+    kb_open("episode(mA), X = 1", 100000, sandboxed, Id, _),
+    Id > 0,
+    next_(Id, 5, 5.0, P),
+    xs(P, Xs).
+
+:- end_tests(kb_run).
