@@ -54,3 +54,23 @@ bench: setup
 
 clean:
 	rm -rf $(VENV) kb-data .pytest_cache
+
+.PHONY: assets browser-deps
+
+# The console's browser libraries (three.js), minified into server/static/vendor/ (committed).
+assets:
+	@command -v npm >/dev/null || { echo "Error: expected npm (Node.js 18 or later) to rebuild server/static/vendor, got none; install the nodejs and npm packages"; exit 1; }
+	cd server/console && npm ci --no-audit --no-fund && node vendor.mjs
+
+# Chromium and chromedriver for the browser tests (tests/browser), from the OS packages.
+browser-deps:
+	@if [ -x /usr/bin/chromium ] && [ -x /usr/bin/chromedriver ]; then \
+	  echo "Chromium: $$(/usr/bin/chromedriver --version)"; \
+	else \
+	  echo "Installing chromium and chromium-driver from the OS packages"; \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && \
+	  $$SUDO apt-get install -y -qq --no-install-recommends chromium chromium-driver >/dev/null && \
+	  /usr/bin/chromedriver --version || \
+	  { echo "Error: expected /usr/bin/chromium and /usr/bin/chromedriver after installing, got none"; exit 1; }; \
+	fi

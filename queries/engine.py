@@ -161,41 +161,43 @@ class _PrologThread:
         return self.owner.memory
 
     def _register_foreign(self, pyswip: Any) -> None:
-        def kb_pose_at(tag: Any, track: Any, t: Any, pose: Any) -> bool:
-            table = self._memory().poses(str(tag))
-            k = table.track_index(str(track))
-            if k is None:
-                return False
-            a, b = int(table.offsets[k]), int(table.offsets[k + 1])
-            i = int(np.searchsorted(table.times[a:b], float(t), side="right")) - 1
-            if i < 0:
-                return False
-            pose.unify(table.poses[a + i].astype(np.float64).tolist())
-            return True
+        from queries._foreign import PoseForeign
 
-        def kb_pose_range(tag: Any, track: Any, t0: Any, t1: Any, flat: Any) -> bool:
-            table = self._memory().poses(str(tag))
-            times, poses = table.samples(str(track))
-            lo = int(np.searchsorted(times, float(t0), side="left"))
-            hi = int(np.searchsorted(times, float(t1), side="right"))
-            rows = np.concatenate(
-                [np.asarray(times[lo:hi])[:, None], np.asarray(poses[lo:hi], dtype=np.float64)], axis=1)
-            flat.unify(rows.ravel().tolist())
-            return True
-
-        pyswip.registerForeign(kb_pose_at, arity=4)
-        pyswip.registerForeign(kb_pose_range, arity=5)
-        self._foreign = (kb_pose_at, kb_pose_range)  # keep the callbacks alive
+        self.foreign = PoseForeign(pyswip.core._lib, lambda tag: self._memory().poses(tag))
 
     def load(self, wanted: list[Path]) -> None:
         """Make exactly ``wanted`` the loaded fact files."""
+        self.foreign.clear()
         for f in self.loaded:
             if f not in wanted:
-                self.once(f"unload_file({pt.atom(str(f))})")
+                # A .qlf loaded from a private copy is recorded under that copy's source name.
+                self.once(f"forall((source_file(S), file_base_name(S, B), sub_atom(B, _, _, _, {pt.atom(f.stem)})), "
+                          f"unload_file(S))")
         for f in wanted:
             if f not in self.loaded:
-                self.once(f"load_files({pt.atom(str(f))}, [silent(true), if(true)])")
+                self._load_compiled(f)
         self.loaded = list(wanted)
+
+    def _load_compiled(self, source: Path) -> None:
+        """Load a fact file from its ``.qlf`` (compiling it first when missing or stale)."""
+        qlf = source.with_suffix(".qlf")
+        if qlf.exists() and qlf.stat().st_mtime >= source.stat().st_mtime:
+            try:
+                self.once(f"load_files({pt.atom(str(qlf))}, [silent(true), if(true)])")
+                return
+            except Exception:  # a truncated .qlf (killed while writing): compile again
+                qlf.unlink(missing_ok=True)
+        tmp = source.with_name(f".{source.stem}.{os.getpid()}.pl")
+        shutil.copyfile(source, tmp)
+        try:
+            # qcompile writes <file>.qlf beside the file it loads: compile a private copy and
+            # rename its .qlf into place, so that a kill never leaves a half-written .qlf.
+            self.once(f"qcompile({pt.atom(str(tmp))}), unload_file({pt.atom(str(tmp))})")
+            os.replace(tmp.with_suffix(".qlf"), qlf)
+        finally:
+            tmp.unlink(missing_ok=True)
+            tmp.with_suffix(".qlf").unlink(missing_ok=True)
+        self.once(f"load_files({pt.atom(str(qlf))}, [silent(true), if(true)])")
 
 
 class Engine:
@@ -233,6 +235,7 @@ class Engine:
     def _activate(self) -> None:
         if self._pt.owner is not self:
             self._pt.owner = self
+            self._pt.foreign.clear()
             self._sync()
 
     # -- calling into the thread -------------------------------------------------------------

@@ -228,14 +228,17 @@ object_dimensions(Obj, [D, W, H]) :-
 
 %!  time_value(+Time, -Seconds) is semidet.
 %
-%   Seconds of a number, a `timepoint_<sec>` IRI or name, or a numeric
-%   string/atom.
+%   Seconds of a number, a `timepoint_<sec>` IRI or name, a numeric
+%   string/atom, or `inf` (an open end).
 time_value(T, S) :-
     number(T), !,
     S = T.
 time_value(T, _) :-
     var(T), !,
     instantiation_error(T).
+time_value(T, S) :-
+    ( T == inf ; T == infinite ), !,
+    S is inf.
 time_value(T, S) :-
     opt(T, I),
     (   atom(I), kb_facts:timepoint(I, S0)

@@ -304,10 +304,11 @@ test(between_bad_interval, error(type_error(interval, foo))) :-
     time_between(1.0, foo).
 test(between_bad_time, error(type_error(time, bowl))) :-
     time_between(bowl, 0.0, 1.0).
-%   kb.pl documents "T1 may be `inf` (open)", but the atom inf (what a user
-%   types in a query) raises type_error(time, inf); only the float 1.0Inf works.
-test(between_inf_atom, blocked('BUG kb.pl time_between/3: atom inf as T1 raises type_error(time, inf) although documented as open end')) :-
+%   The atom inf (what a user types) is an open end, like the float 1.0Inf.
+test(between_inf_atom) :-
     time_between(5.0, 0.0, inf).
+test(between_inf_atom_lower, fail) :-
+    time_between(-1.0, 0.0, inf).
 
 :- end_tests(kb_time).
 

@@ -38,7 +38,7 @@ from queries import _plterm as pt
 __all__ = ["Mirror", "episode_facts", "tbox_facts", "FACTS_FORMAT"]
 
 #: Bump when the fact layout changes, so cached files are regenerated.
-FACTS_FORMAT = 3
+FACTS_FORMAT = 4
 
 _KR = "http://knowrob.org/kb/knowrob.owl#"
 _LOG = "http://knowrob.org/kb/unreal_log.owl#"
@@ -175,8 +175,11 @@ def episode_facts(info: EpisodeInfo, graph: rdflib.Graph, tracks: Iterable[str])
             out.append(f"kb_facts:bone({ep}, {pt.atom(iri)}, {pt.atom(bone)}, {pt.atom(track)}).\n")
         else:
             out.append(f"kb_facts:track({ep}, {pt.atom(iri)}, {pt.atom(track)}).\n")
+    # Classes and properties are named once, in the TBox file; here only the episode's individuals.
+    schema = schema_of(graph)
+    terms = set(schema["classes"]) | set(schema["properties"])
     for lc, iris in sorted(names.items()):
-        for iri in sorted(iris):
+        for iri in sorted(iris - terms):
             out.append(f"kb_facts:name({pt.atom(lc)}, {pt.atom(iri)}).\n")
     for cls, n in sorted(inst_count.items()):
         out.append(f"kb_facts:stat_inst({ep}, {pt.atom(cls)}, {n}).\n")

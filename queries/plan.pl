@@ -127,77 +127,151 @@ filter(_ >= _).
 filter(_ =:= _).
 filter(_ =\= _).
 
-order([], B, [], B) :- !.
-order(Gs, B0, [G|Os], B) :-
-    best(Gs, B0, G, Rest),
-    bind(G, B0, B1),
-    order(Rest, B1, Os, B).
+%   order(+Goals, +Bound, -Ordered, -BoundAfter)
+%   Greedy with one step of look-ahead: the next goal is the ready one
+%   whose estimated branching times the cheapest branching it enables
+%   next is least (first on ties). Constant names are resolved once here.
+order(Gs, B0, Ordered, B) :-
+    global_stats(Stats),
+    length(Gs, N),
+    numlist(1, N, Is),
+    maplist(prepare(Stats), Is, Gs, Items),
+    order_items(Items, B0, Stats, Ordered, B).
 
-%   best(+Goals, +Bound, -Goal, -Rest): the cheapest ready goal (first on
-%   ties); if none is ready, the first goal.
-best(Gs, B, G, Rest) :-
-    findall(C-I, (nth0(I, Gs, G0), cost(G0, B, C)), CIs),
-    (   CIs == []
-    ->  Gs = [G|Rest]
-    ;   keysort(CIs, [_-I|_]),
-        nth0(I, Gs, G, Rest)
+order_items([], B, _, [], B) :- !.
+order_items(Items, B0, Stats, [G|Os], B) :-
+    best(Items, B0, Stats, item(_, G, _), Rest),
+    bind(G, B0, B1),
+    order_items(Rest, B1, Stats, Os, B).
+
+best(Items, B, Stats, Best, Rest) :-
+    findall(Score-I,
+            ( member(It, Items), It = item(I, _, _),
+              cost(It, B, Stats, C),
+              lookahead(It, Items, B, Stats, C, Score)
+            ), Scored),
+    (   Scored == []
+    ->  Items = [Best|Rest]
+    ;   keysort(Scored, [_-I|_]),
+        selectchk(item(I, G, Info), Items, Rest),
+        Best = item(I, G, Info)
+    ).
+
+lookahead(It, Items, B, Stats, C, Score) :-
+    It = item(I, G, _),
+    bind(G, B, B1),
+    findall(C2, ( member(It2, Items), It2 = item(I2, _, _), I2 \== I,
+                  cost(It2, B1, Stats, C2) ), Cs),
+    (   Cs == []
+    ->  Score = C
+    ;   min_list(Cs, M),
+        Score is C * M
     ).
 
 		 /*******************************
 		 *         COST MODEL           *
 		 *******************************/
 
-%   cost(+Goal, +Bound, -Cost) is semidet: estimated solutions per call;
-%   fails if Goal is not ready (would raise an instantiation error).
-cost(G, B, 0.5) :- filter(G), !, bound(G, B).
-cost(episode(E), B, C) :- !, ( bound(E, B) -> C = 1 ; n_episodes(C) ).
-cost(episode_tag(E, T), B, C) :- !, ( (bound(E, B) ; bound(T, B)) -> C = 1 ; n_episodes(C) ).
-cost(occurs(Ep, Ev, _, _), B, C) :- !,
+%   global_stats(-Stats): counts over all loaded episodes, taken once per plan.
+global_stats(stats(NE, NEv, NI, NT, ND)) :-
+    aggregate_all(count, kb_facts:episode(_, _), NE),
+    aggregate_all(sum(X), kb_facts:stat_events(_, X), NEv),
+    aggregate_all(sum(X), kb_facts:stat_inst(_, _, X), NI),
+    aggregate_all(sum(X), kb_facts:stat_prop(_, _, X, _, _), NT),
+    aggregate_all(count, kb_facts:dims(_, _, _, _), ND).
+
+%   prepare(+Stats, +Index, +Goal, -item(Index, Goal1, Info)): Goal1 has
+%   its constant names resolved; Info caches the statistics of its constants.
+prepare(_, I, G, item(I, G1, Info)) :-
+    (   generator(G)
+    ->  G =.. [F|As],
+        length(As, Arity),
+        name_args(F/Arity, Mask),
+        maplist(resolve_const, Mask, As, As1),
+        G1 =.. [F|As1],
+        info(G1, Info)
+    ;   G1 = G,
+        Info = none
+    ).
+
+%   name_args(?PI, ?Mask): which arguments of a memory goal are names
+%   (resolved like the predicate itself resolves them); tags, bone names
+%   and times are not.
+name_args(episode/1, [n]).
+name_args(episode_tag/2, [n, -]).
+name_args(occurs/4, [n, n, -, -]).
+name_args(type/2, [n, n]).
+name_args(subclass_of/2, [n, n]).
+name_args(property/3, [n, n, n]).
+name_args(object_dimensions/2, [n, -]).
+name_args(actor_pose/4, [n, n, -, -]).
+name_args(bone_pose/5, [n, n, -, -, -]).
+name_args(actor_trajectory/5, [n, n, -, -, -]).
+
+resolve_const(-, A, A) :- !.
+resolve_const(n, A, R) :-
+    (   ground(A), ( atom(A) ; A = _:_ )
+    ->  catch(kb_resolve(A, R), _, R = A)
+    ;   R = A
+    ).
+
+info(type(_, C), class(N)) :- ground(C), !, class_count(C, N).
+info(subclass_of(_, C), class(N)) :- ground(C), !, class_count(C, N).
+info(property(_, P, _), prop(N, NS, NO)) :- ground(P), !, prop_stats(P, N, NS, NO).
+info(_, none).
+
+%   cost(+Item, +Bound, +Stats, -Cost) is semidet: estimated solutions per
+%   call; fails if the goal is not ready (it would raise an instantiation
+%   error).
+cost(item(_, G, Info), B, Stats, C) :-
+    cost(G, Info, B, Stats, C).
+
+cost(G, _, B, _, 0.5) :- filter(G), !, bound(G, B).
+cost(episode(E), _, B, stats(NE, _, _, _, _), C) :- !,
+    ( bound(E, B) -> C = 1 ; C = NE ).
+cost(episode_tag(E, T), _, B, stats(NE, _, _, _, _), C) :- !,
+    ( (bound(E, B) ; bound(T, B)) -> C = 1 ; C = NE ).
+cost(occurs(Ep, Ev, _, _), _, B, stats(NE, NEv, _, _, _), C) :- !,
     (   bound(Ev, B) -> C = 1
-    ;   n_events(N),
-        (   bound(Ep, B) -> n_episodes(NE), C is N / max(1, NE)
-        ;   C = N
-        )
+    ;   bound(Ep, B) -> C is NEv / max(1, NE)
+    ;   C = NEv
     ).
-cost(type(I, Cl), B, C) :- !,
+cost(type(I, Cl), Info, B, stats(_, _, NI, _, _), C) :- !,
     (   bound(I, B) -> C = 1
-    ;   ground(Cl) -> class_count(Cl, C)
-    ;   n_instances(N), ( bound(Cl, B) -> C is N / 20 ; C = N )
+    ;   Info = class(N) -> C = N
+    ;   bound(Cl, B) -> C is NI / 20
+    ;   C = NI
     ).
-cost(subclass_of(X, Cl), B, C) :- !,
+cost(subclass_of(X, Cl), Info, B, stats(_, _, NI, _, _), C) :- !,
     (   bound(X, B) -> C = 1
-    ;   ground(Cl) -> class_count(Cl, C0), C is C0 + 1
-    ;   n_instances(C)
+    ;   Info = class(N) -> C is N + 1
+    ;   bound(Cl, B) -> C is NI / 20
+    ;   C = NI
     ).
-cost(property(S, P, O), B, C) :- !,
+cost(property(S, _, O), Info, B, stats(_, _, _, NT, _), C) :- !,
     (   bound(S, B), bound(O, B) -> C = 1
-    ;   ground(P) -> prop_stats(P, N, NS, NO),
+    ;   Info = prop(N, NS, NO) ->
         (   bound(S, B) -> C is N / max(1, NS)
         ;   bound(O, B) -> C is N / max(1, NO)
         ;   C = N
         )
     ;   bound(S, B) -> C = 20
     ;   bound(O, B) -> C = 20
-    ;   n_triples(C)
+    ;   C = NT
     ).
-cost(object_dimensions(O, _), B, C) :- !,
-    ( bound(O, B) -> C = 1 ; aggregate_all(count, kb_facts:dims(_,_,_,_), C) ).
-cost(actor_pose(E, A, T, _), B, 1) :- !, bound(E-A-T, B).
-cost(bone_pose(E, A, Bo, T, _), B, 1) :- !, bound(E-A-Bo-T, B).
-cost(actor_trajectory(E, A, S, T, _), B, 1) :- !, bound(E-A-S-T, B).
-
-n_episodes(N) :- aggregate_all(count, kb_facts:episode(_, _), N).
-n_events(N) :- aggregate_all(sum(X), kb_facts:stat_events(_, X), N).
-n_instances(N) :- aggregate_all(sum(X), kb_facts:stat_inst(_, _, X), N).
-n_triples(N) :- aggregate_all(sum(X), kb_facts:stat_prop(_, _, X, _, _), N).
+cost(object_dimensions(O, _), _, B, stats(_, _, _, _, ND), C) :- !,
+    ( bound(O, B) -> C = 1 ; C = ND ).
+cost(actor_pose(E, A, T, _), _, B, _, 1) :- !, bound(E-A-T, B).
+cost(bone_pose(E, A, Bo, T, _), _, B, _, 1) :- !, bound(E-A-Bo-T, B).
+cost(actor_trajectory(E, A, S, T, _), _, B, _, 1) :- !, bound(E-A-S-T, B).
 
 class_count(Cl, N) :-
-    kb_resolve(Cl, C),
+    catch(kb_resolve(Cl, C), _, C = Cl),
     aggregate_all(sum(X), (kb_facts:sub(D, C), kb_facts:stat_inst(_, D, X)), N0),
     N is max(N0, 0.1).
 
 prop_stats(P, N, NS, NO) :-
-    kb_resolve(P, PI),
+    catch(kb_resolve(P, PI), _, PI = P),
     aggregate_all(r(sum(X), sum(S), sum(O)),
                   (kb_facts:subprop(P0, PI), kb_facts:stat_prop(_, P0, X, S, O)),
                   r(N, NS, NO)).

@@ -36,21 +36,32 @@ oll(v(Object, Episode, Event, Start, End, Touch, TStart, TEnd, Surface, OPose, S
     )).
 
 %   oll_planned(?Vars, -Goal): the order kb_plan/2 must produce on mini.pl.
+%   Score = branching × the cheapest branching it enables next (look-ahead);
+%   ties go to the goal written first. Names come back resolved.
 oll_planned(v(Object, Episode, Event, Start, End, Touch, TStart, TEnd, Surface, OPose, SPose),
-    ( episode(Episode),                         % 2
-      subclass_of(Object, bowl),                % 3 (ties type/property at 3: first written)
-      property(Event, objectActedOn, Object),   % 3/3 = 1
-      occurs(Episode, Event, Start, End),       % 1 (Event bound)
-      type(Event, 'GraspingSomething'),         % 1
-      actor_pose(Episode, Object, Start, OPose),% 1 (ready now)
-      property(Touch, inContact, Object),       % 10/6
-      occurs(Episode, Touch, TStart, TEnd),     % 1
-      time_between(Start, TStart, TEnd),        % filter 0.5
-      type(Touch, 'TouchingSituation'),         % 1
-      property(Touch, inContact, Surface),      % 10/5
-      Surface \== Object,                       % filter 0.5
+    ( subclass_of(Object, KR:'Bowl'),                % 2 bowls + 1 = 3, next property 3/3 = 1: 3
+                                                     % (type(Event, Grasping) 3 × 1 ties; written later)
+      property(Event, KR:objectActedOn, Object),     % 3/3 objects = 1, next occurs 1: 1
+      occurs(Episode, Event, Start, End),            % 1 (Event bound)
+      episode(Episode),                              % 1 (ties type, written first)
+      type(Event, KR:'GraspingSomething'),           % 1
+      property(Touch, KR:inContact, Object),         % 10/6 objects ≈ 1.67 < occurs(+Ep) 8/2 = 4
+      occurs(Episode, Touch, TStart, TEnd),          % 1
+      type(Touch, KR:'TouchingSituation'),           % 1 × filter 0.5 ties the filter's 0.5 × 1
+      time_between(Start, TStart, TEnd),             % 0.5
+      property(Touch, KR:inContact, Surface),        % 10/5 subjects = 2
+      Surface \== Object,                            % 0.5
+      actor_pose(Episode, Object, Start, OPose),     % 1 (ready since Start bound, written first)
       actor_pose(Episode, Surface, Start, SPose)
-    )).
+    )) :-
+    KR = 'http://knowrob.org/kb/knowrob.owl#'.
+
+%   expand_prefixed(+Goal, -Expanded): NS:Local atoms written with a full
+%   namespace (as in oll_planned/2) joined into one IRI atom.
+expand_prefixed(V, V) :- var(V), !.
+expand_prefixed(NS:L, IRI) :- atom(NS), atom(L), sub_atom(NS, 0, _, _, 'http'), !, atom_concat(NS, L, IRI).
+expand_prefixed(T, E) :- compound(T), !, T =.. [F|As], maplist(expand_prefixed, As, Es), E =.. [F|Es].
+expand_prefixed(T, T).
 
 conj_goals((A, B), Gs) :- !, conj_goals(A, GA), conj_goals(B, GB), append(GA, GB, Gs).
 conj_goals(G, [G]).
@@ -82,11 +93,12 @@ is_filter(_ >= _).
 :- use_module(kb).
 
 test(oll_reordered, true(Planned == Expected)) :-
-    oll(V, G), oll_planned(V, Expected),
+    oll(V, G), oll_planned(V, Expected0),
+    expand_prefixed(Expected0, Expected),
     kb_plan(G, Planned).
 test(oll_same_goals, true(PS == GS)) :-
-    oll(_, G), kb_plan(G, P),
-    conj_goals(G, GL), conj_goals(P, PL),
+    oll(V, G), oll_planned(V, E0), expand_prefixed(E0, E), kb_plan(G, P),
+    conj_goals(E, GL), conj_goals(P, PL),
     msort(GL, GS), msort(PL, PS).
 test(oll_filters_ready) :-
     oll(_, G), kb_plan(G, P),
@@ -126,7 +138,9 @@ test(filter_before_bindings_stays, true(P == G)) :-
 test(filter_bound_later_is_barrier, true(P == G)) :-
     G = (episode(E), Ev \== x, occurs(E, Ev, _, _)),
     kb_plan(G, P).
-test(filter_follows_its_generator, true(P == (episode(E), occurs(E, Ev, S, En), S > 1.0))) :-
+%   occurs 8 × filter 0.5 = 4 beats episode 2 × occurs(+Ep) 4 = 8: the filter
+%   runs right after the goal that binds S.
+test(filter_follows_its_generator, true(P == (occurs(E, Ev, S, En), S > 1.0, episode(E)))) :-
     G = (occurs(E, Ev, S, En), S > 1.0, episode(E)),
     kb_plan(G, P).
 test(filter_after_generator_solutions, true(A == B)) :-
@@ -134,16 +148,18 @@ test(filter_after_generator_solutions, true(A == B)) :-
     kb_plan(G, P),
     findall(Ev, kb:G, A0), msort(A0, A),
     findall(Ev, kb:P, B0), msort(B0, B).
-test(unbound_reorders, true(P == (episode(E), occurs(E, Ev, S, En)))) :-
-    kb_plan((occurs(E, Ev, S, En), episode(E)), P).
+%   episode_tag(E, mA) binds E from a tag (1, then occurs(+Ep) 4: score 4)
+%   and beats occurs(-,-) (8, then episode_tag(+E) 1: score 8).
+test(unbound_reorders, true(P == (episode_tag(E, mA), occurs(E, Ev, S, En)))) :-
+    kb_plan((occurs(E, Ev, S, En), episode_tag(E, mA)), P).
 test(bound_vars_keep_order, true(P == G)) :-
     G = (occurs(E, Ev, _, _), episode(E)),
     kb_plan(G, [Ev], P).
 test(non_memory_goal_is_barrier, true(P == G)) :-
     G = (occurs(E, _, _, _), writeln(x), episode(E)),
     kb_plan(G, P).
-test(inside_findall, true(P == findall(Ev, (episode(E), occurs(E, Ev, S, En)), L))) :-
-    kb_plan(findall(Ev, (occurs(E, Ev, S, En), episode(E)), L), P).
+test(inside_findall, true(P == findall(Ev, (episode_tag(E, mA), occurs(E, Ev, S, En)), L))) :-
+    kb_plan(findall(Ev, (occurs(E, Ev, S, En), episode_tag(E, mA)), L), P).
 test(single_goal_unchanged, true(P == episode(E))) :-
     kb_plan(episode(E), P).
 test(variable_goal_unchanged, true(P == G)) :-
