@@ -31,8 +31,14 @@ bench_actor_pose(N, Dur, Seed, Times, Fails) :-
     findall(E-A, kb_facts:track(E, A, _), Tracks),
     length(Tracks, NT),
     length(Args, N),
-    maplist([E-A-T]>>( random_between(1, NT, K), nth1(K, Tracks, E-A), random(R), T is R * Dur ), Args),
+    maplist(random_call(Tracks, NT, Dur), Args),
     foldl(call_pose, Args, Times, 0, Fails).
+
+random_call(Tracks, NT, Dur, E-A-T) :-
+    random_between(1, NT, K),
+    nth1(K, Tracks, E-A),
+    random(R),
+    T is R * Dur.
 
 call_pose(E-A-T, Us, F0, F) :-
     get_time(T0),

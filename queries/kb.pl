@@ -100,12 +100,20 @@ kb_resolve(Prefix:Local, IRI) :-
     ).
 kb_resolve(Name, Name).
 
-iri_atom(A) :- sub_atom(A, 0, _, _, 'http://'), !.
-iri_atom(A) :- sub_atom(A, 0, _, _, 'https://'), !.
-iri_atom(A) :- sub_atom(A, 0, _, _, 'urn:'), !.
-iri_atom(A) :- sub_atom(A, 0, _, _, 'package://'), !.
+%   iri_atom(+Atom): Atom is written as an IRI. This runs for every bound
+%   argument of every call, so it looks at a fixed-length prefix only.
+iri_atom(A) :-
+    sub_atom(A, 0, 4, _, P),
+    iri_scheme(P, A).
 
+iri_scheme(http, _).
+iri_scheme('urn:', _).
+iri_scheme(pack, A) :- sub_atom(A, 0, _, _, 'package://').
+
+%   canonical(+IRI0, -IRI): both alias namespaces start with the same
+%   30 characters, which the canonical knowrob namespace does not.
 canonical(IRI0, IRI) :-
+    sub_atom(IRI0, 0, 30, _, 'http://knowrob.org/kb/knowrob_'),
     alias_namespace(NS),
     atom_concat(NS, Local, IRI0), !,
     atom_concat('http://knowrob.org/kb/knowrob.owl#', Local, IRI1),
