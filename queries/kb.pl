@@ -144,7 +144,11 @@ opt_value(X, I) :- kb_resolve(X, I).
 %   A bound Episode may also be given by its tag (`u_0`, `'RvYS'`).
 episode(Ep) :-
     opt(Ep, E),
-    kb_facts:episode(E, _).
+    episode_(E).
+
+%   Internal versions without name resolution, for arguments that are
+%   already canonical IRIs (kb_plan/2 calls them).
+episode_(E) :- kb_facts:episode(E, _).
 
 %!  episode_tag(?Episode, ?Tag) is nondet.
 %
@@ -197,6 +201,9 @@ type_(I, C) :-
 subclass_of(X, C) :-
     opt(X, XI),
     opt(C, CI),
+    subclass_of_(XI, CI).
+
+subclass_of_(XI, CI) :-
     (   nonvar(XI)
     ->  (   kb_facts:is_class(XI)
         ->  kb_facts:sub(XI, CI)
@@ -216,6 +223,9 @@ property(S, P, O) :-
     opt(S, SI),
     opt(P, PI),
     opt_value(O, OI),
+    property_(SI, PI, OI).
+
+property_(SI, PI, OI) :-
     (   nonvar(PI)
     ->  kb_facts:subprop(P0, PI),
         kb_facts:triple(SI, P0, OI)
@@ -226,8 +236,11 @@ property(S, P, O) :-
 %
 %   Dimensions = [Depth, Width, Height] of Object in metres, from the
 %   semantic map.
-object_dimensions(Obj, [D, W, H]) :-
+object_dimensions(Obj, Dims) :-
     opt(Obj, O),
+    object_dimensions_(O, Dims).
+
+object_dimensions_(O, [D, W, H]) :-
     kb_facts:dims(O, D, W, H).
 
 		 /*******************************

@@ -136,13 +136,52 @@ order(Gs, B0, Ordered, B) :-
     length(Gs, N),
     numlist(1, N, Is),
     maplist(prepare(Stats), Is, Gs, Items),
-    order_items(Items, B0, Stats, Ordered, B).
+    order_items(Items, B0, [], Stats, Ordered, B).
 
-order_items([], B, _, [], B) :- !.
-order_items(Items, B0, Stats, [G|Os], B) :-
+%   Canon holds the variables bound by memory goals: their values are
+%   canonical IRIs (or literals), so goals whose name arguments are all
+%   canonical or resolved constants call the memory's internal versions,
+%   which skip name resolution.
+order_items([], B, _, _, [], B) :- !.
+order_items(Items, B0, Canon0, Stats, [Run|Os], B) :-
     best(Items, B0, Stats, item(_, G, _), Rest),
+    (   fast(G, Fast), canonical_args(G, B0, Canon0)
+    ->  Run = Fast
+    ;   Run = G
+    ),
     bind(G, B0, B1),
-    order_items(Rest, B1, Stats, Os, B).
+    (   generator(G)
+    ->  term_variables(G, Vs),
+        new_vars(Vs, B0, New),                 % only what this goal binds
+        append(New, Canon0, Canon1)
+    ;   Canon1 = Canon0
+    ),
+    order_items(Rest, B1, Canon1, Stats, Os, B).
+
+new_vars([], _, []).
+new_vars([V|Vs], B, New) :-
+    (   var_in(V, B) -> New = New1 ; New = [V|New1] ),
+    new_vars(Vs, B, New1).
+
+fast(episode(E), kb:episode_(E)).
+fast(occurs(A, B, C, D), kb_facts:event(A, B, C, D)).
+fast(type(I, C), kb:type_(I, C)).
+fast(subclass_of(X, C), kb:subclass_of_(X, C)).
+fast(property(S, P, O), kb:property_(S, P, O)).
+fast(object_dimensions(O, D), kb:object_dimensions_(O, D)).
+
+canonical_args(G, B, Canon) :-
+    G =.. [F|As],
+    length(As, N),
+    name_args(F/N, Mask),
+    maplist(canonical_arg(B, Canon), Mask, As).
+
+canonical_arg(_, _, -, _) :- !.
+canonical_arg(B, Canon, n, A) :-
+    (   var(A)
+    ->  ( \+ var_in(A, B) -> true ; var_in(A, Canon) )
+    ;   atomic(A)
+    ).
 
 best(Items, B, Stats, Best, Rest) :-
     findall(Score-I,

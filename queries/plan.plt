@@ -88,6 +88,23 @@ is_filter(_ > _).
 is_filter(_ =< _).
 is_filter(_ >= _).
 
+%   user_level(+Planned, -Goal): Planned with the memory's internal
+%   predicates (which kb_plan/2 calls when the name arguments are already
+%   canonical) written as the public ones, to compare orders.
+user_level(V, V) :- var(V), !.
+user_level((A, B), (UA, UB)) :- !, user_level(A, UA), user_level(B, UB).
+user_level(findall(T, G, L), findall(T, U, L)) :- !, user_level(G, U).
+user_level(kb:episode_(E), episode(E)) :- !.
+user_level(kb_facts:event(A, B, C, D), occurs(A, B, C, D)) :- !.
+user_level(kb:type_(I, C), type(I, C)) :- !.
+user_level(kb:subclass_of_(X, C), subclass_of(X, C)) :- !.
+user_level(kb:property_(S, P, O), property(S, P, O)) :- !.
+user_level(kb:object_dimensions_(O, D), object_dimensions(O, D)) :- !.
+user_level(G, G).
+
+plan_user(G, P) :- kb_plan(G, P0), user_level(P0, P).
+plan_user(G, B, P) :- kb_plan(G, B, P0), user_level(P0, P).
+
 :- begin_tests(kb_plan).
 :- use_module(plan).
 :- use_module(kb).
@@ -95,13 +112,13 @@ is_filter(_ >= _).
 test(oll_reordered, true(Planned == Expected)) :-
     oll(V, G), oll_planned(V, Expected0),
     expand_prefixed(Expected0, Expected),
-    kb_plan(G, Planned).
+    plan_user(G, Planned).
 test(oll_same_goals, true(PS == GS)) :-
-    oll(V, G), oll_planned(V, E0), expand_prefixed(E0, E), kb_plan(G, P),
+    oll(V, G), oll_planned(V, E0), expand_prefixed(E0, E), plan_user(G, P),
     conj_goals(E, GL), conj_goals(P, PL),
     msort(GL, GS), msort(PL, PS).
 test(oll_filters_ready) :-
-    oll(_, G), kb_plan(G, P),
+    oll(_, G), plan_user(G, P),
     conj_goals(P, PL),
     filters_ready(PL).
 test(oll_same_solutions, true(Planned == Original)) :-
@@ -131,18 +148,18 @@ test(oll_fewer_inferences, true(PI < OI)) :-
     OI is I1 - I0, PI is I2 - I1.
 test(cut_left_alone, true(P == G)) :-
     G = (occurs(E, Ev, _, _), !, episode(E), type(Ev, 'GraspingSomething')),
-    kb_plan(G, P).
+    plan_user(G, P).
 test(filter_before_bindings_stays, true(P == G)) :-
     G = (time_between(S, 0.0, 3.0), episode(E), occurs(E, _, S, _)),
-    kb_plan(G, P).
+    plan_user(G, P).
 test(filter_bound_later_is_barrier, true(P == G)) :-
     G = (episode(E), Ev \== x, occurs(E, Ev, _, _)),
-    kb_plan(G, P).
+    plan_user(G, P).
 %   occurs 8 × filter 0.5 = 4 beats episode 2 × occurs(+Ep) 4 = 8: the filter
 %   runs right after the goal that binds S.
 test(filter_follows_its_generator, true(P == (occurs(E, Ev, S, En), S > 1.0, episode(E)))) :-
     G = (occurs(E, Ev, S, En), S > 1.0, episode(E)),
-    kb_plan(G, P).
+    plan_user(G, P).
 test(filter_after_generator_solutions, true(A == B)) :-
     G = (occurs(E, Ev, S, _), S > 1.0, episode(E)),
     kb_plan(G, P),
@@ -151,18 +168,35 @@ test(filter_after_generator_solutions, true(A == B)) :-
 %   episode_tag(E, mA) binds E from a tag (1, then occurs(+Ep) 4: score 4)
 %   and beats occurs(-,-) (8, then episode_tag(+E) 1: score 8).
 test(unbound_reorders, true(P == (episode_tag(E, mA), occurs(E, Ev, S, En)))) :-
-    kb_plan((occurs(E, Ev, S, En), episode_tag(E, mA)), P).
+    plan_user((occurs(E, Ev, S, En), episode_tag(E, mA)), P).
 test(bound_vars_keep_order, true(P == G)) :-
     G = (occurs(E, Ev, _, _), episode(E)),
-    kb_plan(G, [Ev], P).
+    plan_user(G, [Ev], P).
 test(non_memory_goal_is_barrier, true(P == G)) :-
     G = (occurs(E, _, _, _), writeln(x), episode(E)),
-    kb_plan(G, P).
+    plan_user(G, P).
 test(inside_findall, true(P == findall(Ev, (episode_tag(E, mA), occurs(E, Ev, S, En)), L))) :-
-    kb_plan(findall(Ev, (occurs(E, Ev, S, En), episode_tag(E, mA)), L), P).
+    plan_user(findall(Ev, (occurs(E, Ev, S, En), episode_tag(E, mA)), L), P).
 test(single_goal_unchanged, true(P == episode(E))) :-
-    kb_plan(episode(E), P).
+    plan_user(episode(E), P).
 test(variable_goal_unchanged, true(P == G)) :-
-    kb_plan(G, P).
+    plan_user(G, P).
+
+test(fast_variants_for_canonical_args, true(P == (kb_facts:event(E, Ev, S, En), kb:episode_(E)))) :-
+    kb_plan((occurs(E, Ev, S, En), episode(E)), P).
+%   E bound by the caller may be a tag such as mA: the goals on it keep
+%   resolving names.
+test(public_version_for_user_bound_arg, true(P == (episode(E), occurs(E, Ev, S, En)))) :-
+    kb_plan((episode(E), occurs(E, Ev, S, En)), [E], P).
+test(user_bound_tag_still_answers, true(N == 5)) :-
+    G = (episode(E), occurs(E, _, _, _)),
+    E = mA,
+    kb_plan(G, [E], P),
+    aggregate_all(count, kb:P, N).
+test(fast_version_same_answers, true(A == B)) :-
+    G = (type(O, bowl), property(T, inContact, O), occurs(Ep, T, S, _)),
+    kb_plan(G, P),
+    findall(O-T-Ep-S, kb:G, A0), msort(A0, A),
+    findall(O-T-Ep-S, kb:P, B0), msort(B0, B).
 
 :- end_tests(kb_plan).

@@ -103,19 +103,27 @@ kb_next(Id, N, TL, MaxBytes, Json) :-
             ;   kb_close(Id),
                 MoreB = false
             ),
-            maplist(row_json(MaxBytes), Rows, JRows),
-            to_json(_{solutions: JRows, more: MoreB}, Json)
+            with_output_to(string(Json), write_page(Rows, MoreB, MaxBytes))
         )
     ;   error_json(error(existence_error(query, Id), _), Json)
     ).
 
 %   fetch(+Engine, +Pending, +N, +Deadline, -Rows, -More)
 %   Rows are N answers (the pending one first); More is more(Answer)
-%   holding one answer looked ahead, or none.
+%   holding one answer looked ahead, or none. The engine is asked
+%   N + 1 times (N with a pending answer); the last ask tells it to
+%   disarm its alarm after answering, so the alarm is armed once a page.
 fetch(Engine, Pending, N, Deadline, Rows, More) :-
+    (   Pending == none -> Calls is N + 1 ; Calls = N ),
+    fetch(Engine, Pending, N, Calls, Deadline, Rows, More).
+
+fetch(Engine, Pending, N, Calls, Deadline, Rows, More) :-
     (   Pending == none
-    ->  next_answer(Engine, Deadline, First)
-    ;   First = Pending
+    ->  ( Calls =:= 1 -> Last = true ; Last = false ),
+        next_answer(Engine, Deadline, Last, First),
+        Calls1 is Calls - 1
+    ;   First = Pending,
+        Calls1 = Calls
     ),
     (   First == none
     ->  Rows = [], More = none
@@ -123,17 +131,17 @@ fetch(Engine, Pending, N, Deadline, Rows, More) :-
     ->  Rows = [], More = more(First)
     ;   Rows = [First|Rest],
         N1 is N - 1,
-        fetch(Engine, none, N1, Deadline, Rest, More)
+        fetch(Engine, none, N1, Calls1, Deadline, Rest, More)
     ).
 
-next_answer(Engine, Deadline, Answer) :-
+next_answer(Engine, Deadline, Last, Answer) :-
     get_time(Now),
     Left is Deadline - Now,
     (   Left =< 0
     ->  throw(time_limit_exceeded)
     ;   true
     ),
-    (   engine_post(Engine, limits(Left), A)
+    (   engine_post(Engine, limits(Left, Last), A)
     ->  A = answer(Bindings, R),
         (   R == inference_limit_exceeded
         ->  throw(inference_limit_exceeded)
@@ -236,13 +244,15 @@ sandbox:safe_primitive(kb:kb_predicate(_, _, _)).
 		 *******************************/
 
 %   guarded(:Goal): run Goal with an alarm armed while it searches. The
-%   time left is posted with each engine_post/3 and fetched on every
-%   entry: the first call and each redo.
+%   time left and whether this is the last answer of the page are posted
+%   with each engine_post/3 and fetched on every entry (the first call and
+%   each redo); the alarm is armed on the first entry of a page and
+%   removed after its last answer, when Goal fails, or when it raises.
 :- meta_predicate guarded(0).
 guarded(Goal) :-
     arm,
     (   catch(Goal, E, (disarm, throw(E)))
-    *-> disarm,
+    *-> disarm_if_last,
         rearm_on_redo
     ;   disarm,
         fail
@@ -255,10 +265,20 @@ rearm_on_redo.
 rearm_on_redo :- arm, fail.
 
 arm :-
-    (   catch(engine_fetch(limits(Left)), _, fail)
-    ->  alarm(Left, throw(time_limit_exceeded), Id, [remove(false)]),
-        nb_setval(kb_alarm, Id)
-    ;   nb_setval(kb_alarm, none)
+    (   catch(engine_fetch(limits(Left, Last)), _, fail)
+    ->  nb_setval(kb_last, Last),
+        (   nb_current(kb_alarm, Id), Id \== none
+        ->  true
+        ;   alarm(Left, throw(time_limit_exceeded), Id, [remove(false)]),
+            nb_setval(kb_alarm, Id)
+        )
+    ;   nb_setval(kb_last, true)
+    ).
+
+disarm_if_last :-
+    (   nb_current(kb_last, false)
+    ->  true
+    ;   disarm
     ).
 
 disarm :-
@@ -272,29 +292,74 @@ disarm :-
 		 *             JSON             *
 		 *******************************/
 
-row_json(MaxBytes, Bindings, Dict) :-
-    foldl(put_binding(MaxBytes), Bindings, _{}, Dict).
+%   write_page(+Rows, +More, +MaxBytes): the page as JSON on current
+%   output, written in one pass (no intermediate dicts): this runs for
+%   every solution a client receives.
+write_page(Rows, More, MaxBytes) :-
+    write('{"solutions":['),
+    write_rows(Rows, MaxBytes),
+    format('],"more":~w}', [More]).
 
-put_binding(MaxBytes, Name=Value, D0, D) :-
-    capped_json_value(MaxBytes, Value, J),
-    put_dict(Name, D0, J, D).
+write_rows([], _).
+write_rows([R|Rs], MaxBytes) :-
+    write_row(R, MaxBytes),
+    (   Rs == [] -> true ; put_char(','), write_rows(Rs, MaxBytes) ).
 
-capped_json_value(MaxBytes, Value, J) :-
-    kb_json_value(Value, J0),
-    (   (atomic(J0) ; J0 == null)
-    ->  (   string(J0), string_length(J0, L), L > MaxBytes
-        ->  sub_string(J0, 0, 200, _, Pre),
-            J = _{truncated: true, bytes: L, preview: Pre}
-        ;   J = J0
-        )
-    ;   to_json(J0, S),
+write_row(Bindings, MaxBytes) :-
+    put_char('{'),
+    write_bindings(Bindings, MaxBytes),
+    put_char('}').
+
+write_bindings([], _).
+write_bindings([Name=Value|Bs], MaxBytes) :-
+    json:json_write_string(current_output, Name),
+    put_char(':'),
+    write_capped(Value, MaxBytes),
+    (   Bs == [] -> true ; put_char(','), write_bindings(Bs, MaxBytes) ).
+
+%   write_capped(+Value, +MaxBytes): Value as JSON, or a truncation marker
+%   `{"truncated": true, "bytes": Length, "preview": Prefix}` when its JSON
+%   is longer than MaxBytes.
+write_capped(V, MaxBytes) :-
+    (   small_term(V, MaxBytes)
+    ->  write_json(V)
+    ;   with_output_to(string(S), write_json(V)),
         string_length(S, L),
         (   L > MaxBytes
         ->  sub_string(S, 0, 200, _, Pre),
-            J = _{truncated: true, bytes: L, preview: Pre}
-        ;   J = J0
+            to_json(_{truncated: true, bytes: L, preview: Pre}, Marker),
+            write(Marker)
+        ;   write(S)
         )
     ).
+
+small_term(V, _) :- var(V), !.
+small_term(V, _) :- number(V), !.
+small_term(V, MaxBytes) :- atom(V), !, atom_length(V, L), L * 6 < MaxBytes.
+small_term(V, MaxBytes) :- string(V), !, string_length(V, L), L * 6 < MaxBytes.
+small_term(V, _) :- is_list(V), length(V, N), N =< 64, maplist(number, V), !.  % poses
+small_term(V, MaxBytes) :- term_size(V, Cells), Cells * 32 < MaxBytes.
+
+%   write_json(+Term): the JSON form of kb_json_value/2, written directly.
+write_json(V) :- var(V), !, write(null).
+write_json(V) :- float(V), !,
+    (   V =:= inf -> write('"inf"')
+    ;   V =:= -inf -> write('"-inf"')
+    ;   V =\= V -> write('"nan"')
+    ;   write(V)
+    ).
+write_json(V) :- number(V), !, write(V).
+write_json(V) :- atom(V), !, json:json_write_string(current_output, V).
+write_json(V) :- string(V), !, json:json_write_string(current_output, V).
+write_json(V) :- is_list(V), !, put_char('['), write_items(V), put_char(']').
+write_json(V) :- compound(V), !,
+    compound_name_arguments(V, Name, Args),
+    write('{"functor":'), json:json_write_string(current_output, Name),
+    write(',"args":['), write_items(Args), write(']}').
+write_json(V) :- term_string(V, S), json:json_write_string(current_output, S).
+
+write_items([]).
+write_items([X|Xs]) :- write_json(X), ( Xs == [] -> true ; put_char(','), write_items(Xs) ).
 
 %!  kb_json_value(+Term, -Json) is det.
 %

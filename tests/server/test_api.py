@@ -104,7 +104,7 @@ def test_time_limit_408_and_engine_usable(client: TestClient) -> None:
 def test_huge_answer_is_cut(client: TestClient) -> None:
     body = client.post("/api/query", json={"query": "numlist(1, 300000, L)"}).json()
     cut = body["solutions"][0]["L"]
-    assert cut["truncated"] is True and cut["bytes"] > 1_000_000 and cut["preview"].startswith("[1, 2, 3, ")
+    assert cut["truncated"] is True and cut["bytes"] > 1_000_000 and cut["preview"].startswith("[1,2,3,4,")
 
 
 def test_validation_422(client: TestClient) -> None:
