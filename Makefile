@@ -8,9 +8,9 @@ SWIPL_PIN := 9.0.4+dfsg-2
 SWIPL_MAJOR_MINOR := 9.0
 DEMO_DIR ?= kb-data
 
-.PHONY: setup prolog venv demo test bench clean
+.PHONY: setup prolog venv native demo test bench clean
 
-setup: prolog venv
+setup: prolog browser-deps venv native
 
 prolog:
 	@if swipl --version 2>/dev/null | grep -q "version $(SWIPL_MAJOR_MINOR)\."; then \
@@ -36,6 +36,14 @@ $(VENV)/.installed: pyproject.toml | $(BIN)/python
 
 venv: $(VENV)/.installed
 
+# The C pose lookups for actor_pose/4 (queries/native); without them the engine uses ctypes.
+NATIVE_SO := queries/native/_build/kb_pose.so
+$(NATIVE_SO): queries/native/kb_pose.c
+	@mkdir -p $(dir $@)
+	gcc -O2 -Wall -shared -fPIC -I/usr/lib/swi-prolog/include -o $@ $<
+
+native: $(NATIVE_SO)
+
 demo: setup
 	$(BIN)/kb --data-dir $(DEMO_DIR) ingest tests/data/robcog-2016 tests/data/robcog-rvys
 	$(BIN)/kb --data-dir $(DEMO_DIR) episodes
@@ -43,6 +51,8 @@ demo: setup
 	$(BIN)/kb --data-dir $(DEMO_DIR) query "subclass_of(Object, 'bowl'), episode(Episode), occurs(Episode, Event, GraspStart, GraspTime), type(Event, 'GraspingSomething'), property(Event, 'objectActedOn', Object), occurs(Episode, TouchEvent, TouchStart, TouchEnd), type(TouchEvent, 'TouchingSituation'), property(TouchEvent, 'inContact', Object), property(TouchEvent, 'inContact', Surface), not(Object==Surface), time_between(GraspStart, TouchStart, TouchEnd)"
 	@echo "--- the right hand of RvYS at the start and at the last timepoint:"
 	$(BIN)/kb --data-dir $(DEMO_DIR) query "member(T, [0.0, 'timepoint_5.742653']), actor_pose('RvYS', 'RightHand_uNGy', T, Pose)"
+	@echo "--- the console: open http://127.0.0.1:8000/ (Ctrl-C stops the service)"
+	$(BIN)/kb --data-dir $(DEMO_DIR) serve --host 127.0.0.1 --port 8000
 
 test: setup
 	$(BIN)/python -m pytest -q

@@ -33,4 +33,5 @@ class Settings(BaseSettings):
     host: str = Field("127.0.0.1", description="Address `kb serve` binds to.")
     port: int = Field(8000, description="Port `kb serve` listens on.")
     contact_lookback: float = Field(0.1, ge=0, description="Seconds a contact may end before a grasp starts and still count.")
+    native_poses: bool = Field(True, description="Answer actor_pose/4 in C when queries/native is built (make native).")
     progress: bool = Field(True, description="Show progress bars on large files.")

@@ -85,10 +85,11 @@ class _PrologThread:
     _lock = threading.Lock()
 
     @classmethod
-    def get(cls) -> "_PrologThread":
+    def get(cls, native: bool = True) -> "_PrologThread":
+        """The process's Prolog thread, started on first use (``native``: C pose lookups if built)."""
         with cls._lock:
             if cls._instance is None:
-                cls._instance = cls()
+                cls._instance = cls(native)
                 atexit.register(cls._instance.stop)
             return cls._instance
 
@@ -98,7 +99,8 @@ class _PrologThread:
             self.queue.put(_Stop())
             self.thread.join(timeout=10)
 
-    def __init__(self) -> None:
+    def __init__(self, native: bool = True) -> None:
+        self.use_native = native
         self.queue: "queue.Queue[Any]" = queue.Queue()
         self.owner: Optional["Engine"] = None
         self.loaded: list[Path] = []
@@ -161,13 +163,28 @@ class _PrologThread:
         return self.owner.memory
 
     def _register_foreign(self, pyswip: Any) -> None:
-        from queries._foreign import PoseForeign
+        from queries._native import NATIVE_LIB, NativePoses
 
-        self.foreign = PoseForeign(pyswip.core._lib, lambda tag: self._memory().poses(tag))
+        tables = lambda tag: self._memory().poses(tag)  # noqa: E731
+        if self.use_native and NATIVE_LIB.exists():
+            self.native: Optional[NativePoses] = NativePoses(tables)
+            self.foreign: Any = None
+        else:
+            from queries._foreign import PoseForeign
 
-    def load(self, wanted: list[Path]) -> None:
-        """Make exactly ``wanted`` the loaded fact files."""
-        self.foreign.clear()
+            self.native = None
+            self.foreign = PoseForeign(pyswip.core._lib, tables)
+
+    def forget_poses(self) -> None:
+        """Drop cached pose tracks (facts are about to change, or another engine takes over)."""
+        if self.native is not None:
+            self.native.clear()
+        else:
+            self.foreign.clear()
+
+    def load(self, wanted: list[Path], tags: list[str]) -> None:
+        """Make exactly ``wanted`` the loaded fact files and ``tags`` the episodes with poses."""
+        self.forget_poses()
         for f in self.loaded:
             if f not in wanted:
                 # A .qlf loaded from a private copy is recorded under that copy's source name.
@@ -177,6 +194,8 @@ class _PrologThread:
             if f not in self.loaded:
                 self._load_compiled(f)
         self.loaded = list(wanted)
+        if self.native is not None:
+            self.native.register(tags)
 
     def _load_compiled(self, source: Path) -> None:
         """Load a fact file from its ``.qlf`` (compiling it first when missing or stale)."""
@@ -216,7 +235,7 @@ class Engine:
         self.settings = settings or memory.settings
         self.mirror = Mirror(memory)
         self._vars: dict[int, list[str]] = {}
-        self._pt = _PrologThread.get()
+        self._pt = _PrologThread.get(native=self.settings.native_poses)
         self._closed = False
         self.call(lambda: None)
         memory.add_listener(lambda kind, info: None if self._closed else self.call(self._sync))
@@ -230,12 +249,12 @@ class Engine:
 
     def _sync(self) -> None:
         self.memory.refresh()
-        self._pt.load(self.mirror.files())
+        self._pt.load(self.mirror.files(), [i.id for i in self.memory.episodes() if i.samples])
 
     def _activate(self) -> None:
         if self._pt.owner is not self:
             self._pt.owner = self
-            self._pt.foreign.clear()
+            self._pt.forget_poses()
             self._sync()
 
     # -- calling into the thread -------------------------------------------------------------
