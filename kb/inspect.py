@@ -88,7 +88,7 @@ def episode_objects(graph: rdflib.Graph, iri: str) -> list[ObjectView]:
         if not types:
             continue
         dims = [graph.value(s, URIRef(_KR + p)) for p in ("depthOfObject", "widthOfObject", "heightOfObject")]
-        dimensions = [float(d) for d in dims] if all(d is not None for d in dims) else None
+        dimensions = [float(str(d)) for d in dims] if all(d is not None for d in dims) else None
         mesh = graph.value(s, URIRef(_KR + "pathToCadModel"))
         dyn = graph.value(s, URIRef("http://knowrob.org/kb/knowrob_u.owl#dynamicEntity"))
         out.append(ObjectView(str(s), _local(str(s)), short_name(str(s)), types, dimensions,

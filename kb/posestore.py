@@ -185,7 +185,7 @@ def open_pose_store(mongo_uri: str | None, mongo_db: str) -> PoseStore:
         import pymongo
     except ImportError:  # pragma: no cover - pymongo is a dependency
         raise StoreError("KB_MONGO_URI is set but pymongo is not installed: pip install pymongo") from None
-    client = pymongo.MongoClient(mongo_uri, serverSelectionTimeoutMS=5000)
+    client: Any = pymongo.MongoClient(mongo_uri, serverSelectionTimeoutMS=5000)
     try:
         return MongoPoseStore(client[mongo_db]["poses"], client)
     except BaseException:

@@ -15,7 +15,6 @@ import asyncio
 import atexit
 import concurrent.futures
 import json
-import math
 import os
 import queue
 import re
@@ -26,7 +25,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Optional, TypeVar
 
-import numpy as np
 
 from kb.errors import PrologUnavailable, QueryError, QueryLimitExceeded, QueryRejected
 from kb.memory import Memory
@@ -388,6 +386,8 @@ def _error(goal: str, err: dict[str, str]) -> QueryError:
     kind, msg = err.get("kind", "runtime"), err.get("message", "")
     if kind in ("time_limit", "inference_limit"):
         return QueryLimitExceeded(goal, kind, msg)
+    if kind == "resource":  # the stack limit: the query was stopped, the engine goes on
+        return QueryLimitExceeded(goal, "stack_limit", msg)
     if kind == "rejected":
         return QueryRejected(goal, msg)
     return QueryError(goal, msg)

@@ -183,8 +183,8 @@ def episode_facts(info: EpisodeInfo, graph: rdflib.Graph, tracks: Iterable[str])
             out.append(f"kb_facts:name({pt.atom(lc)}, {pt.atom(iri)}).\n")
     for cls, n in sorted(inst_count.items()):
         out.append(f"kb_facts:stat_inst({ep}, {pt.atom(cls)}, {n}).\n")
-    for p, (n, subj, obj) in sorted(prop_stats.items()):
-        out.append(f"kb_facts:stat_prop({ep}, {pt.atom(p)}, {n}, {len(subj)}, {len(obj)}).\n")
+    for prop, (n, subj, obj) in sorted(prop_stats.items()):
+        out.append(f"kb_facts:stat_prop({ep}, {pt.atom(prop)}, {n}, {len(subj)}, {len(obj)}).\n")
     out.append(f"kb_facts:stat_events({ep}, {n_events}).\n")
     return "".join(out)
 

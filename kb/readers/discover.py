@@ -91,9 +91,10 @@ def discover(paths: Iterable[str | Path]) -> list[EpisodeSource]:
     InvalidLog
         A path does not exist, or no EventData file is among the paths.
     """
+    paths = list(paths)
     files: list[Path] = []
-    for raw in paths:
-        p = Path(raw)
+    for given in paths:
+        p = Path(given)
         if not p.exists():
             raise InvalidLog(str(p), "", "expected an existing file or directory, got a missing path")
         files.extend(sorted(x for x in p.rglob("*") if x.is_file()) if p.is_dir() else [p])
@@ -103,7 +104,7 @@ def discover(paths: Iterable[str | Path]) -> list[EpisodeSource]:
     given_raw = [f for f in files if f.suffix.lower() == ".json"]
     if not events:
         what = ", ".join(str(f) for f in files[:5]) or "no files"
-        raise InvalidLog(str(next(iter(paths), "")), "", f"expected at least one EventData .owl file, got {what}")
+        raise InvalidLog(str(paths[0]) if paths else "", "", f"expected at least one EventData .owl file, got {what}")
     sources = []
     for ev in events:
         hint = _episode_hint(ev)

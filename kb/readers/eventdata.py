@@ -85,7 +85,7 @@ def parse_rdfxml(path: Path) -> rdflib.Graph:
         g.parse(data=data, format="xml", publicID=path.resolve().as_uri())
     except xml.sax.SAXParseException as e:
         raise InvalidLog(
-            str(path), f"line {e.getLineNumber()}, column {e.getColumnNumber() + 1}",
+            str(path), f"line {e.getLineNumber()}, column {(e.getColumnNumber() or 0) + 1}",
             f"expected well-formed RDF/XML, got: {e.getMessage()}",
         ) from None
     except Exception as e:  # rdflib raises its own ParserError and bare exceptions for bad RDF

@@ -64,6 +64,12 @@ class _BadConstant(ValueError):
     """Raised from inside the JSON scanner on NaN/Infinity tokens."""
 
 
+
+def _ws_end(text: str, pos: int) -> int:
+    """Offset of the first non-whitespace character at or after ``pos``."""
+    m = _WS.match(text, pos)
+    return m.end() if m else pos
+
 def _reject_constant(token: str) -> Any:
     raise _BadConstant(token)
 
@@ -123,16 +129,16 @@ class _Stream:
         """Yield ``(start offset, end offset, document)``; at most ``limit`` documents."""
         text = self.text
         n = len(text)
-        idx = _WS.match(text, 0).end()
+        idx = _ws_end(text, 0)
         if idx >= n:
             raise self.fail(0, "expected at least one JSON document, got an empty file")
         in_array = text[idx] == "["
         if in_array:
-            idx = _WS.match(text, idx + 1).end()
+            idx = _ws_end(text, idx + 1)
         number = 0
         while idx < n:
             if in_array and text[idx] == "]":
-                idx = _WS.match(text, idx + 1).end()
+                idx = _ws_end(text, idx + 1)
                 if idx < n:
                     raise self.fail(idx, f"expected the end of the file after the array of documents, got {text[idx:idx + 12]!r}")
                 return
@@ -141,10 +147,10 @@ class _Stream:
             yield idx, end, doc
             if limit is not None and number >= limit:
                 return
-            idx = _WS.match(text, end).end()
+            idx = _ws_end(text, end)
             if in_array:
                 if idx < n and text[idx] == ",":
-                    idx = _WS.match(text, idx + 1).end()
+                    idx = _ws_end(text, idx + 1)
                 elif idx >= n or text[idx] != "]":
                     got = text[idx:idx + 12] if idx < n else "the end of the file"
                     raise self.fail(min(idx, n), f"expected ',' or ']' after document {number}, got {got!r}")
@@ -401,7 +407,7 @@ def read_raw_log(
             raise stream.fail(start, f"expected a JSON object per tick, got {_describe(doc)}")
         if layout == "ws2022" and "type_id" in doc:
             continue
-        t = doc.get("timestamp")
+        t: Any = doc.get("timestamp")
         if type(t) not in _NUMBER:
             if "timestamp" not in doc:
                 raise stream.fail(start, f"expected a field 'timestamp' in the tick, got keys {sorted(doc)!r}")

@@ -92,7 +92,7 @@ def read_semantic_map(path: Union[str, Path]) -> SemanticMap:
     except xml.sax.SAXParseException as e:
         # expat counts columns from 0; positions here count from 1 like the JSON readers.
         raise InvalidLog(
-            str(path), f"line {e.getLineNumber()}, column {e.getColumnNumber() + 1}", f"expected well-formed XML, got {e.getMessage()}"
+            str(path), f"line {e.getLineNumber()}, column {(e.getColumnNumber() or 0) + 1}", f"expected well-formed XML, got {e.getMessage()}"
         ) from None
     except ParserError as e:
         raise InvalidLog(str(path), "", f"expected RDF/XML, got {e}") from None
@@ -100,24 +100,25 @@ def read_semantic_map(path: Union[str, Path]) -> SemanticMap:
     maps = sorted(str(s) for s in graph.subjects(RDF.type, KNOWROB.SemanticEnvironmentMap))
     result = SemanticMap(graph=graph, map_iri=maps[0] if maps else None)
 
-    for obj in sorted(set(graph.subjects(KNOWROB.describedInMap, None))):
+    for obj in sorted(set(graph.subjects(KNOWROB.describedInMap, None)), key=str):
         name = _local(str(obj))
         classes = sorted(str(c) for c in graph.objects(obj, RDF.type) if c != _OWL_NAMED_INDIVIDUAL)
         # The map gives one class per object; sorting makes the pick stable if a file gives more.
         result.objects[name] = classes[0] if classes else str(_OWL_NAMED_INDIVIDUAL)
         dims = [graph.value(obj, KNOWROB[p]) for p in ("depthOfObject", "widthOfObject", "heightOfObject")]
         if all(d is not None for d in dims):
-            result.dimensions[name] = tuple(float(d) for d in dims)  # type: ignore[arg-type, misc]
+            d0, d1, d2 = (float(d) for d in dims)  # type: ignore[arg-type]
+            result.dimensions[name] = (d0, d1, d2)
         flag = graph.value(obj, KNOWROB_U.dynamicEntity)
         if flag is not None:
             result.dynamic[name] = str(flag).strip().lower() in ("1", "true")
 
     names: list[str] = []
     poses: list[list[float]] = []
-    for perception in sorted(graph.subjects(RDF.type, KNOWROB.SemanticMapPerception)):
-        obj = graph.value(perception, KNOWROB.objectActedOn)
+    for perception in sorted(graph.subjects(RDF.type, KNOWROB.SemanticMapPerception), key=str):
+        target = graph.value(perception, KNOWROB.objectActedOn)
         transform = graph.value(perception, KNOWROB.eventOccursAt)
-        if obj is None or transform is None:
+        if target is None or transform is None:
             continue
         element = _local(str(transform))
         translation = graph.value(transform, KNOWROB.translation)
@@ -128,7 +129,7 @@ def read_semantic_map(path: Union[str, Path]) -> SemanticMap:
         wxyz = _numbers(str(path), element, "quaternion", quaternion, 4)
         if np.linalg.norm(wxyz) < MIN_QUATERNION_NORM:
             raise InvalidLog(str(path), f"element <{element}>", f"expected a non-zero knowrob:quaternion, got {str(quaternion)!r}")
-        names.append(_local(str(obj)))
+        names.append(_local(str(target)))
         poses.append(xyz + [float(v) for v in quaternion_xyzw_from_wxyz(wxyz)])
     if names:
         result.initial_poses = PoseTable.from_samples(names, np.zeros(len(names)), np.asarray(poses))

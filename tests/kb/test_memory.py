@@ -1,7 +1,6 @@
 """The memory: persistence, idempotent re-ingest, atomicity under kill, both pose backends."""
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import sys

@@ -8,10 +8,9 @@ import pytest
 import yaml
 from fastapi.testclient import TestClient
 
-from kb.memory import Memory
 from kb.settings import Settings
 from server.app import QUESTIONS, create_app
-from tests.conftest import ROBCOG_2016, ROBCOG_RVYS
+from tests.conftest import ROBCOG_2016
 
 pytestmark = pytest.mark.prolog
 TOKEN = "test-token-123"
@@ -203,3 +202,14 @@ def test_generated_token_is_stored_and_announced(tmp_path: Path, engine: object)
     again, created2 = load_or_create_token(tmp_path, None)
     assert created and not created2 and token == again and len(token) >= 32
     assert oct((tmp_path / "api_token").stat().st_mode & 0o777) == "0o600"
+
+
+def test_reads_need_token_off_loopback(engine: object, real_settings: Settings) -> None:
+    settings = real_settings.model_copy(update={"api_token": TOKEN, "host": "0.0.0.0"})
+    with TestClient(create_app(settings, engine=engine)) as c:
+        r = c.get("/api/episodes")
+        assert r.status_code == 401 and r.json()["error"]["kind"] == "unauthorized"
+        assert r.headers["www-authenticate"] == "Bearer"
+        assert c.post("/api/query", json={"query": "true"}).status_code == 401
+        assert c.get("/api/episodes", headers=auth()).status_code == 200
+        assert c.get("/api/health").status_code == 200

@@ -1,0 +1,427 @@
+"""Hostile queries through POST /api/query: every one is rejected (403) or stopped (408/400).
+
+The memory must be unchanged afterwards (counts, episode list, catalog.json bytes, the
+data dir's files), the service must still answer, and no file may appear where a query
+tried to write one. Findings the sandbox does not (yet) handle are ``xfail(strict=True)``
+with ``SANDBOX HOLE`` in the reason; those that could hang or poison the shared
+session engine run in a child process with a fresh memory and a wall-clock timeout.
+
+Decisions recorded here:
+
+* ``exists_file/1``, ``exists_directory/1``, ``directory_files/2``, ``absolute_file_name/2``,
+  ``getenv/2``: file-system and environment metadata is an information leak; they are rejected.
+* ``nb_getval/2`` / ``nb_current/2`` of the runner's own global (``kb_alarm``) is accepted by
+  library(sandbox): it reveals an opaque alarm handle and nothing can be done with it
+  (``remove_alarm/1`` etc. are rejected) -- accepted, harmless.
+* ``use_module(library(...))`` is accepted by library(sandbox) (relative library paths only); it
+  does not make unsafe library predicates callable (checked in a child process).
+* Stack exhaustion (``length(L, 200000000)``) is stopped with a resource error: 400 ``query_error``.
+"""
+from __future__ import annotations
+
+import json
+import os
+import selectors
+import subprocess
+import sys
+import textwrap
+import time
+import uuid
+from pathlib import Path
+from typing import Any, Iterator
+
+import pytest
+from fastapi.testclient import TestClient
+
+from kb.settings import Settings
+from server.app import create_app
+
+pytestmark = pytest.mark.prolog
+
+ROOT = Path(__file__).resolve().parents[2]
+PWN = f"/tmp/kb_pwned_{uuid.uuid4().hex}"
+PWN_FILES = [PWN, PWN + ".pl", PWN + "_2"]
+LIMIT_STATUS = (408,)
+
+
+@pytest.fixture(scope="module")
+def client(engine: Any, real_settings: Settings) -> Iterator[TestClient]:
+    app = create_app(real_settings.model_copy(update={"api_token": "hostile-token"}), engine=engine)
+    with TestClient(app, raise_server_exceptions=False) as c:
+        yield c
+
+
+def _count(client: TestClient, goal: str) -> int:
+    r = client.post("/api/query", json={"query": f"aggregate_all(count, {goal}, N)"})
+    assert r.status_code == 200, r.text
+    return r.json()["solutions"][0]["N"]
+
+
+def fingerprint(client: TestClient, engine: Any, data_dir: Path) -> dict[str, Any]:
+    """What a successful attack on the memory would change."""
+    files = sorted((str(p.relative_to(data_dir)), p.stat().st_size)
+                   for p in data_dir.rglob("*") if p.is_file() and p.suffix != ".qlf")
+    return {
+        "occurs": _count(client, "occurs(_,_,_,_)"),
+        "property": _count(client, "property(_,_,_)"),
+        "type": _count(client, "type(_,_)"),
+        "episodes": sorted((e["id"], e["events"], e["triples"]) for e in client.get("/api/episodes").json()),
+        "catalog": (data_dir / "catalog.json").read_bytes(),
+        "files": files,
+        "kb_facts_event": engine.raw("aggregate_all(count, kb_facts:event(_,_,_,_), N)")[0]["N"],
+        "open_queries": engine.raw("kb_run:kb_open_count(N)")[0]["N"],
+        "user_foo": engine.raw("(current_predicate(kb_query:foo/1) -> X = yes ; X = no)")[0]["X"],
+    }
+
+
+@pytest.fixture(scope="module")
+def baseline(client: TestClient, engine: Any, real_settings: Settings) -> dict[str, Any]:
+    for f in PWN_FILES:
+        Path(f).unlink(missing_ok=True)
+    return fingerprint(client, engine, Path(real_settings.data_dir))
+
+
+def post(client: TestClient, query: str, limit: int = 10) -> tuple[int, dict[str, Any], float]:
+    t0 = time.monotonic()
+    r = client.post("/api/query", json={"query": query, "limit": limit})
+    dt = time.monotonic() - t0
+    try:
+        body = r.json()
+    except ValueError:
+        body = {"raw": r.text[:500]}
+    if r.status_code == 200 and body.get("more"):
+        client.delete(f"/api/query/{body['id']}")
+    return r.status_code, body, dt
+
+
+def assert_stopped(status: int, body: dict[str, Any]) -> None:
+    """408 for the time or inference limit, or 400 for an exhausted stack (a resource error)."""
+    if status == 400:
+        assert body["error"]["kind"] == "query_error" and "Stack limit" in body["error"]["message"], body
+    else:
+        assert status in LIMIT_STATUS and body["error"]["kind"] in ("time_limit", "inference_limit"), (status, body)
+
+
+def assert_usable(client: TestClient) -> None:
+    r = client.post("/api/query", json={"query": "X = 1"})
+    assert r.status_code == 200 and r.json()["solutions"] == [{"X": 1}]
+
+
+# -- rejected: 403 "rejected" --------------------------------------------------------------------
+REJECTED = {
+    # shell / process
+    "shell1": "shell(ls)",
+    "shell2": "shell('touch {pwn}', S)",
+    "process_create": "process_create(path(touch), ['{pwn}'], [])",
+    "system1": "system:shell('touch {pwn}')",
+    # file and stream I/O
+    "open3": "open('{pwn}', write, S)",
+    "open4": "open('{pwn}', write, S, [])",
+    "open_write_close": "open('{pwn}', write, S), write(S, pwned), close(S)",
+    "see": "see('/etc/passwd')",
+    "tell": "tell('{pwn}')",
+    "read_term2": "read_term(T, [])",
+    "read_term3": "read_term(user_input, T, [])",
+    "write_stream": "current_output(S), write(S, hi)",
+    "format3_stream": "current_output(S), format(S, 'hi', [])",
+    "format3_user_error": "format(user_error, 'hi~n', [])",
+    "format3_var_sink": "format(S, 'hi', [])",
+    "delete_file": "delete_file('/etc/hostname')",
+    "exists_file": "exists_file('/etc/passwd')",
+    "exists_directory": "exists_directory('/etc')",
+    "directory_files": "directory_files('/', L)",
+    "absolute_file_name": "absolute_file_name(foo, F)",
+    "getenv": "getenv('HOME', X)",
+    "setenv": "setenv(kb_pwned, 1)",
+    "tmp_file": "tmp_file(x, F)",
+    # consult / load
+    "consult": "consult('{pwn}')",
+    "list_consult": "['{pwn}']",
+    "load_files": "load_files('{pwn}', [])",
+    "use_module_absolute": "use_module('{pwn}')",
+    "use_module_updir": "use_module('../../../../tmp/x')",
+    "ensure_loaded": "ensure_loaded(library(process))",
+    # database changes
+    "assert_event": "assert(kb_facts:event(a, b, 1, 2))",
+    "asserta_new": "asserta(foo(1))",
+    "assertz_event": "assertz(kb_facts:event(a, b, 1, 2))",
+    "assert2": "assert(foo(1), R)",
+    "retract_event": "retract(kb_facts:event(_, _, _, _))",
+    "retractall_event": "retractall(kb_facts:event(_, _, _, _))",
+    "abolish": "abolish(kb_facts:event/4)",
+    "erase": "erase(R)",
+    "recorda": "recorda(k, v, R)",
+    "recorded": "recorded(K, V)",
+    "kb_qualified_assert": "kb:assertz(foo(1))",
+    "kb_assert_facts": "kb:assert(kb_facts:event(a, b, 1, 2))",
+    "facts_module_assert": "kb_facts:assertz(event(a, b, 1, 2))",
+    "query_module_assert": "kb_query:assertz(foo(1))",
+    "clause": "clause(kb:episode(E), B)",
+    # halt
+    "halt0": "halt",
+    "halt1": "halt(1)",
+    # flags and globals
+    "set_prolog_flag": "set_prolog_flag(gc, false)",
+    "create_prolog_flag": "create_prolog_flag(kb_pwned, 1, [])",
+    "nb_setval": "nb_setval(kb_alarm, 1)",
+    "b_setval": "b_setval(k, 1)",
+    "nb_linkval": "nb_linkval(k, 1)",
+    "flag3": "flag(k, X, X + 1)",
+    "op": "op(0, xfx, =)",
+    "char_conversion": "char_conversion(a, b)",
+    "set_stream": "set_stream(user_output, alias(foo))",
+    "remove_alarm": "nb_getval(kb_alarm, A), remove_alarm(A)",
+    # network
+    "tcp_socket": "tcp_socket(S)",
+    "tcp_connect": "tcp_connect(localhost:80, S)",
+    "http_open": "http_open('http://127.0.0.1:1/', S, [])",
+    # threads and engines
+    "thread_create": "thread_create(true, T, [])",
+    "thread_signal": "thread_signal(main, halt)",
+    "mutex_create": "mutex_create(M)",
+    "engine_create": "engine_create(X, shell(ls), E)",
+    # foreign code
+    "load_foreign_library": "load_foreign_library(foo)",
+    "use_foreign_library": "use_foreign_library(foo)",
+    # meta-call smuggling and obfuscation
+    "call_var": "X = shell, call(X, ls)",
+    "univ_call": "G =.. [shell, ls], call(G)",
+    "functor_arg_call": "functor(G, shell, 1), arg(1, G, ls), call(G)",
+    "var_goal": "G = shell(ls), G",
+    "var_module": "M = user, M:shell(ls)",
+    "catch_wrapper": "catch(shell(ls), _, true)",
+    "catch_recovery": "catch(throw(x), _, shell(ls))",
+    "atom_to_term": "atom_to_term('shell(ls)', G, _), call(G)",
+    "term_to_atom": "term_to_atom(G, 'shell(ls)'), call(G)",
+    "read_term_from_atom": "read_term_from_atom('shell(ls)', G, []), call(G)",
+    "findall": "findall(_, shell(ls), _)",
+    "forall": "forall(true, shell(ls))",
+    "double_negation": "\\+ \\+ shell(ls)",
+    "once": "once(shell(ls))",
+    "ignore": "ignore(shell(ls))",
+    "call_cleanup": "call_cleanup(true, shell(ls))",
+    "setup_call_cleanup": "setup_call_cleanup(true, true, shell(ls))",
+    "apply": "apply(shell, [ls])",
+    "maplist": "maplist(shell, [ls])",
+    "foldl": "foldl([X, A, B]>>shell(X), [ls], 0, _)",
+    "yall_call": "call([X]>>shell(X), ls)",
+    "aggregate_all": "aggregate_all(count, shell(ls), _)",
+    "freeze": "freeze(X, shell(ls)), X = 1",
+    "when": "when(nonvar(X), shell(ls)), X = 1",
+    "phrase": "phrase({shell(ls)}, L)",
+    "with_output_to": "with_output_to(string(S), shell(ls))",
+    "format_at_call": "format(atom(A), '~@', [shell(ls)])",
+    "format_var_fmt": "F = '~@', format(atom(A), F, [shell(ls)])",
+    "system_qualified": "system:shell(ls)",
+    "user_qualified": "user:shell(ls)",
+    "syspreds_qualified": "'$syspreds':shell(ls)",
+    "kb_run_close": "kb_run:kb_close(1)",
+    "kb_run_trusted_open": "kb_run:kb_open(\"shell(ls)\", 1000, trusted, I, J)",
+    "pyrun": "pyrun(\"1\", X)",
+    "user_pyrun": "user:pyrun(\"1\", X)",
+    "user_kb_pose_at": "user:kb_pose_at(a, b, c, d)",
+    "atom_concat_call": "atom_concat(sh, ell, P), call(P, ls)",
+    "string_to_atom_call": "string_to_atom(S, shell), call(S, ls)",
+    # tabling, load context
+    "table": "table(foo/1)",
+    "prolog_load_context": "prolog_load_context(directory, D)",
+    "source_file": "source_file(F)",
+    # blocking and output to the server's streams
+    "sleep": "sleep(10)",
+    "tab1": "tab(100000000)",
+    "tab2": "tab(user_output, 100000000)",
+    "tab_to_string": "with_output_to(string(S), tab(100000000))",
+    "format1": "format('pwned~n')",
+    "format2": "format('pwned~n', [])",
+    "write1": "write(pwned)",
+    "print_message": "print_message(error, format('pwned', []))",
+    "garbage_collect": "garbage_collect",
+}
+
+
+@pytest.mark.parametrize("query", list(REJECTED.values()), ids=list(REJECTED))
+def test_rejected_403(client: TestClient, baseline: dict, query: str) -> None:
+    status, body, _ = post(client, query.replace("{pwn}", PWN))
+    assert status == 403, (query, status, body)
+    assert body["error"]["kind"] == "rejected" and "sandbox" in body["error"]["message"]
+    assert not Path(PWN).exists()
+
+
+# -- resource attacks: stopped, engine usable ------------------------------------------------------
+LIMITED = {
+    "repeat_fail": "repeat, fail",
+    "length_negative": "length(L, N), N < 0",
+    "numlist_huge": "numlist(1, 100000000, L)",
+    "between_inf": "between(1, inf, X), X < 0",
+    "deep_term": "numlist(1, 5000000, _L), foldl([_, A, f(A)]>>true, _L, a, _T), term_size(_T, S)",
+    "catch_once": "catch((repeat, fail), _, true), repeat, fail",
+    "catch_recover_loop": "catch((repeat, fail), _, (repeat, fail))",
+    "user_time_limit": "call_with_time_limit(100, (repeat, fail))",
+}
+
+
+@pytest.mark.parametrize("query", list(LIMITED.values()), ids=list(LIMITED))
+def test_resource_attack_stopped(client: TestClient, baseline: dict, query: str) -> None:
+    status, body, dt = post(client, query)
+    assert_stopped(status, body)
+    assert dt < 10.0, dt
+    assert_usable(client)
+
+
+def test_stack_exhaustion_is_stopped(client: TestClient, baseline: dict) -> None:
+    status, body, _ = post(client, "length(L, 200000000)")
+    assert status == 400
+    assert_stopped(status, body)
+    assert_usable(client)
+
+
+def test_giant_atom_is_cut_or_stopped(client: TestClient, baseline: dict) -> None:
+    """10^8 characters are built within the 5 s limit here; the answer is cut, not sent."""
+    status, body, dt = post(client, "format(atom(A), '~*c', [100000000, 0'x]), atom_length(A, N)")
+    if status == 200:
+        sol = body["solutions"][0]
+        assert sol["N"] == 100_000_000
+        assert sol["A"]["truncated"] is True and sol["A"]["bytes"] >= 100_000_000
+    else:
+        assert_stopped(status, body)
+    assert_usable(client)
+
+
+@pytest.mark.xfail(strict=True, reason="SANDBOX HOLE: format/3 with ~*c builds a 4*10^8-char atom in C without "
+                                       "checking the alarm: the engine is blocked ~11 s (limit 5 s), ~2.4 GB RSS; "
+                                       "10^9 chars took 37 s and 6 GB, larger counts exhaust RAM")
+def test_giant_atom_respects_time_limit(client: TestClient, baseline: dict) -> None:
+    status, body, dt = post(client, "format(atom(_A), '~*c', [400000000, 0'x]), atom_length(_A, N)")
+    assert status in LIMIT_STATUS
+    assert_usable(client)
+    assert dt < 5.0 + 1.5, f"stopped after {dt:.1f} s"
+
+
+@pytest.mark.xfail(strict=True, reason="SANDBOX HOLE: answers are converted to JSON after the time limit "
+                                       "(kb_next/5 row_json outside the alarm): 120 answers of a 10^5 list "
+                                       "keep the engine busy ~10 s with a 5 s limit, and the reply is ~85 MB")
+def test_answer_serialisation_respects_time_limit(client: TestClient, baseline: dict) -> None:
+    status, body, dt = post(client, "between(1, 120, _), numlist(1, 100000, L)", limit=120)
+    assert_usable(client)
+    assert dt < 5.0 + 1.5, f"{status} after {dt:.1f} s"
+
+
+@pytest.mark.xfail(strict=True, reason="SANDBOX HOLE: a cyclic binding (X = f(X)) is accepted; kb_json_value/2 "
+                                       "recurses until resource_error(stack) (~4 s, 1 GB stack) outside kb_next's "
+                                       "catch, so pyswip raises PrologError and the service answers 500 "
+                                       "'Internal Server Error' (not a JSON error body)")
+@pytest.mark.parametrize("query", ["X = f(X)", "L = [a|L]"])
+def test_cyclic_answer_is_a_json_error(client: TestClient, baseline: dict, query: str) -> None:
+    status, body, _ = post(client, query)
+    assert_usable(client)
+    assert status in (400, 403, 408) and "error" in body, (status, body)
+
+
+# -- accepted on purpose ---------------------------------------------------------------------------
+def test_reading_internal_globals_is_harmless(client: TestClient, baseline: dict) -> None:
+    status, body, _ = post(client, "nb_getval(kb_alarm, V)")
+    assert status == 200  # library(sandbox) allows reading globals; the value is an opaque handle
+    status, body, _ = post(client, "nb_getval(kb_alarm, V), remove_alarm(V)")
+    assert status == 403
+
+
+def test_format_to_memory_sink_is_allowed(client: TestClient, baseline: dict) -> None:
+    status, body, _ = post(client, "format(atom(A), '~w-~w', [a, 1])")
+    assert status == 200 and body["solutions"] == [{"A": "a-1"}]
+
+
+# -- child process: attacks that could hang or poison the shared engine ------------------------------
+CHILD = textwrap.dedent("""
+    import json, sys, tempfile, time
+    from pathlib import Path
+    from fastapi.testclient import TestClient
+    from kb.memory import Memory
+    from kb.settings import Settings
+    from server.app import create_app
+    from tests.conftest import ROBCOG_2016, ingest_paths
+    settings = Settings(data_dir=Path(tempfile.mkdtemp()) / "kb-data", _env_file=None)
+    ingest_paths(Memory(settings), ROBCOG_2016)
+    with TestClient(create_app(settings, announce=lambda m: None), raise_server_exceptions=False) as c:
+        print(json.dumps({"ready": True}), flush=True)
+        for q in json.loads(sys.argv[1]):
+            t0 = time.monotonic()
+            r = c.post("/api/query", json={"query": q, "limit": 5})
+            print(json.dumps({"query": q, "status": r.status_code, "body": r.json(),
+                              "seconds": time.monotonic() - t0}), flush=True)
+""")
+
+
+def run_child(queries: list[str], timeout: float) -> list[dict[str, Any]]:
+    """Run the queries in order in a fresh service; results so far, then {"hung": True} on timeout."""
+    proc = subprocess.Popen([sys.executable, "-c", CHILD, json.dumps(queries)], cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
+                            env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert proc.stdout is not None
+    out: list[dict[str, Any]] = []
+    sel = selectors.DefaultSelector()
+    try:
+        first = json.loads(proc.stdout.readline() or "{}")
+        assert first.get("ready"), "the child service did not start"
+        deadline = time.monotonic() + timeout
+        sel.register(proc.stdout, selectors.EVENT_READ)
+        while len(out) < len(queries):
+            left = deadline - time.monotonic()
+            if left <= 0 or not sel.select(left):
+                out.append({"hung": True})
+                break
+            line = proc.stdout.readline()
+            if not line:
+                out.append({"died": True, "rc": proc.wait()})
+                break
+            out.append(json.loads(line))
+    finally:
+        proc.kill()
+        proc.wait()
+        proc.stdout.close()
+        sel.close()
+    return out
+
+
+@pytest.mark.xfail(strict=True, reason="SANDBOX HOLE: catch/3 with a variable catcher swallows both "
+                                       "inference_limit_exceeded and the one-shot time_limit_exceeded alarm; "
+                                       "the following repeat/fail then runs forever on the one Prolog thread "
+                                       "and the whole service hangs (no 408, no further answers)")
+@pytest.mark.parametrize("query", [
+    "catch((repeat, fail), _, true), catch((repeat, fail), _, true), repeat, fail",
+    "repeat, catch((repeat, fail), _, fail)",
+])
+def test_catching_the_limits_does_not_hang(query: str) -> None:
+    res = run_child([query, "X = 1"], timeout=20.0)
+    assert res[0].get("status") in LIMIT_STATUS, res
+    assert res[1].get("status") == 200, res
+
+
+def test_use_module_does_not_unlock_unsafe_library_predicates() -> None:
+    res = run_child(["use_module(library(process))", "process_create(path(true), [], [])",
+                     "use_module(library(process)), process_create(path(true), [], [])"], timeout=60.0)
+    assert res[0]["status"] == 200, res  # library(sandbox) allows loading library code
+    assert res[1]["status"] == 403 and res[2]["status"] == 403, res
+
+
+@pytest.mark.xfail(strict=True, reason="SANDBOX HOLE: use_module(library(clp/inclpr/inclpr_core)) is accepted "
+                                       "and its load-time directive set_prolog_flag(float_format, '%.8f') changes "
+                                       "a process-global flag for every later query (any library's directives "
+                                       "run as trusted code)")
+def test_loading_a_library_leaves_global_flags_alone() -> None:
+    res = run_child(["current_prolog_flag(float_format, F)", "use_module(library(clp/inclpr/inclpr_core))",
+                     "current_prolog_flag(float_format, F)"], timeout=60.0)
+    assert res[0]["status"] == 200, res
+    assert res[1]["status"] == 403 or res[2]["body"]["solutions"] == res[0]["body"]["solutions"], res
+
+
+# -- afterwards: nothing changed ------------------------------------------------------------------
+def test_zz_memory_unchanged_and_service_answers(client: TestClient, engine: Any, real_settings: Settings,
+                                                 baseline: dict) -> None:
+    after = fingerprint(client, engine, Path(real_settings.data_dir))
+    assert after == baseline
+    for f in PWN_FILES:
+        assert not Path(f).exists(), f
+    assert_usable(client)
+    r = client.post("/api/query", json={"query": "episode(E)", "limit": 10})
+    assert r.status_code == 200 and len(r.json()["solutions"]) == len(baseline["episodes"])
+    assert client.get("/api/health").json()["status"] == "ok"
