@@ -188,33 +188,50 @@ class _PrologThread:
                 # A .qlf loaded from a private copy is recorded under that copy's source name.
                 self.once(f"forall((source_file(S), file_base_name(S, B), sub_atom(B, _, _, _, {pt.atom(f.stem)})), "
                           f"unload_file(S))")
+        compile_qlf([f for f in wanted if f not in self.loaded and not _fresh_qlf(f)])
         for f in wanted:
             if f not in self.loaded:
-                self._load_compiled(f)
+                self.once(f"load_files({pt.atom(str(f.with_suffix('.qlf')))}, [silent(true), if(true)])")
         self.loaded = list(wanted)
         if self.native is not None:
             self.native.register(tags)
 
-    def _load_compiled(self, source: Path) -> None:
-        """Load a fact file from its ``.qlf`` (compiling it first when missing or stale)."""
-        qlf = source.with_suffix(".qlf")
-        if qlf.exists() and qlf.stat().st_mtime >= source.stat().st_mtime:
-            try:
-                self.once(f"load_files({pt.atom(str(qlf))}, [silent(true), if(true)])")
-                return
-            except Exception:  # a truncated .qlf (killed while writing): compile again
-                qlf.unlink(missing_ok=True)
-        tmp = source.with_name(f".{source.stem}.{os.getpid()}.pl")
-        shutil.copyfile(source, tmp)
-        try:
-            # qcompile writes <file>.qlf beside the file it loads: compile a private copy and
-            # rename its .qlf into place, so that a kill never leaves a half-written .qlf.
-            self.once(f"qcompile({pt.atom(str(tmp))}), unload_file({pt.atom(str(tmp))})")
-            os.replace(tmp.with_suffix(".qlf"), qlf)
-        finally:
+
+def _fresh_qlf(source: Path) -> bool:
+    qlf = source.with_suffix(".qlf")
+    return qlf.exists() and qlf.stat().st_mtime >= source.stat().st_mtime
+
+
+def compile_qlf(sources: list[Path]) -> None:
+    """Compile fact files to ``.qlf`` in a separate ``swipl`` process.
+
+    Compiling in the engine's own Prolog would unload each file afterwards,
+    which costs time in proportion to all the facts already loaded for the
+    same (multifile) predicates. Each file is compiled from a private copy
+    whose ``.qlf`` is renamed into place, so a kill never leaves a
+    half-written ``.qlf`` under the real name.
+    """
+    if not sources:
+        return
+    copies = []
+    for src in sources:
+        tmp = src.with_name(f".{src.stem}.{os.getpid()}.pl")
+        shutil.copyfile(src, tmp)
+        copies.append((src, tmp))
+    files = "[" + ", ".join(pt.atom(str(tmp)) for _, tmp in copies) + "]"
+    goal = (f"use_module({pt.atom(str(PROLOG_DIR / 'kb.pl'))}), "
+            f"forall(member(F, {files}), (qcompile(F), unload_file(F)))")
+    try:
+        proc = subprocess.run(["swipl", "-q", "--nosignals", "-g", goal, "-t", "halt"],
+                              capture_output=True, text=True, check=False)
+        if proc.returncode != 0:
+            raise QueryError(goal[:200], f"expected the fact files to compile, swipl said: {proc.stderr.strip()[:2000]}")
+        for src, tmp in copies:
+            os.replace(tmp.with_suffix(".qlf"), src.with_suffix(".qlf"))
+    finally:
+        for _, tmp in copies:
             tmp.unlink(missing_ok=True)
             tmp.with_suffix(".qlf").unlink(missing_ok=True)
-        self.once(f"load_files({pt.atom(str(qlf))}, [silent(true), if(true)])")
 
 
 class Engine:

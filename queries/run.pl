@@ -51,7 +51,7 @@ kb_open(Text, IL, Mode, Id, Json) :-
         Templ = answer(Pub, R),
         engine_create(Templ, guarded(call_with_inference_limit(kb_query:Planned, IL, R)), Engine),
         retract(query_counter(N0)), Id is N0 + 1, assertz(query_counter(Id)),
-        assertz(open_query(Id, Engine, Pub, none)),
+        assertz(open_query(Id, Engine, Pub, [])),
         maplist(arg(1), Pub, Names0),
         maplist([A, S]>>atom_string(A, S), Names0, Names),
         to_json(_{id: Id, vars: Names}, Json)
@@ -92,46 +92,62 @@ kb_next(Id, N, TL, MaxBytes, Json) :-
     (   open_query(Id, Engine, Pub, Pending)
     ->  get_time(Now),
         Deadline is Now + TL,
-        catch(fetch(Engine, Pending, N, Deadline, Rows, More), E, true),
+        catch(fetch(Engine, Pending, N, Deadline, Rows, Rest, Engine1), E, true),
         (   nonvar(E)
         ->  kb_close(Id),
             error_json(E, Json)
-        ;   (   More = more(Next)
-            ->  retract(open_query(Id, Engine, Pub, _)),
-                assertz(open_query(Id, Engine, Pub, Next)),
-                MoreB = true
-            ;   kb_close(Id),
-                MoreB = false
-            ),
-            with_output_to(string(Json), write_page(Rows, MoreB, MaxBytes))
+        ;   catch(with_output_to(string(Json0), write_page(Rows, Rest, MaxBytes, More)), E2, true),
+            (   nonvar(E2)
+            ->  kb_close(Id),
+                error_json(E2, Json)
+            ;   Json = Json0,
+                (   More = more(Left)
+                ->  retract(open_query(Id, Engine, Pub, _)),
+                    assertz(open_query(Id, Engine1, Pub, Left))
+                ;   kb_close(Id)
+                )
+            )
         )
     ;   error_json(error(existence_error(query, Id), _), Json)
     ).
 
-%   fetch(+Engine, +Pending, +N, +Deadline, -Rows, -More)
-%   Rows are N answers (the pending one first); More is more(Answer)
-%   holding one answer looked ahead, or none. The engine is asked
-%   N + 1 times (N with a pending answer); the last ask tells it to
-%   disarm its alarm after answering, so the alarm is armed once a page.
-fetch(Engine, Pending, N, Deadline, Rows, More) :-
-    (   Pending == none -> Calls is N + 1 ; Calls = N ),
-    fetch(Engine, Pending, N, Calls, Deadline, Rows, More).
+%   fetch(+Engine, +Pending, +N, +Deadline, -Rows, -Rest, -Engine1)
+%   Rows are up to N answers, the pending ones (held back from earlier
+%   pages) first; Rest are the answers fetched beyond them (one looked
+%   ahead, or pending ones left over). Rest == [] iff there are no more.
+%   The engine is asked once per missing answer plus one; the last ask
+%   tells it to disarm its alarm after answering, so the alarm is armed
+%   once a page. Engine1 is `done` once the engine has run out (it is
+%   destroyed then), else Engine.
+fetch(Engine, Pending, N, Deadline, Rows, Rest, Engine1) :-
+    take(N, Pending, Taken, Left),
+    (   ( Left \== [] ; Engine == done )
+    ->  Rows = Taken, Rest = Left, Engine1 = Engine
+    ;   length(Taken, K),
+        Calls is N - K + 1,
+        engine_answers(Calls, Engine, Deadline, New, Exhausted),
+        (   Exhausted == true
+        ->  catch(engine_destroy(Engine), _, true),
+            Engine1 = done
+        ;   Engine1 = Engine
+        ),
+        append(Taken, New, All),
+        take(N, All, Rows, Rest)
+    ).
 
-fetch(Engine, Pending, N, Calls, Deadline, Rows, More) :-
-    (   Pending == none
-    ->  ( Calls =:= 1 -> Last = true ; Last = false ),
-        next_answer(Engine, Deadline, Last, First),
-        Calls1 is Calls - 1
-    ;   First = Pending,
-        Calls1 = Calls
-    ),
-    (   First == none
-    ->  Rows = [], More = none
-    ;   N =< 0
-    ->  Rows = [], More = more(First)
-    ;   Rows = [First|Rest],
-        N1 is N - 1,
-        fetch(Engine, none, N1, Calls1, Deadline, Rest, More)
+take(0, L, [], L) :- !.
+take(_, [], [], []) :- !.
+take(N, [X|Xs], [X|Ys], Rest) :- N1 is N - 1, take(N1, Xs, Ys, Rest).
+
+engine_answers(0, _, _, [], false) :- !.
+engine_answers(Calls, Engine, Deadline, Answers, Exhausted) :-
+    ( Calls =:= 1 -> Last = true ; Last = false ),
+    next_answer(Engine, Deadline, Last, A),
+    (   A == none
+    ->  Answers = [], Exhausted = true
+    ;   Answers = [A|As],
+        Calls1 is Calls - 1,
+        engine_answers(Calls1, Engine, Deadline, As, Exhausted)
     ).
 
 next_answer(Engine, Deadline, Last, Answer) :-
@@ -155,7 +171,7 @@ next_answer(Engine, Deadline, Last, Answer) :-
 %   Close query Id, freeing its engine; closing an unknown id is a no-op.
 kb_close(Id) :-
     (   retract(open_query(Id, Engine, _, _))
-    ->  catch(engine_destroy(Engine), _, true)
+    ->  ( Engine == done -> true ; catch(engine_destroy(Engine), _, true) )
     ;   true
     ).
 
@@ -186,6 +202,24 @@ setup_query_module :-
 %
 %   @error kb_error(rejected(Culprit, Why)) if it may not.
 kb_safe_goal(Goal) :-
+    variant_sha1(Goal, Hash),
+    (   proven_safe(Hash)
+    ->  true
+    ;   prove_safe(Goal),
+        remember_safe(Hash)
+    ).
+
+%   Proofs are remembered by the goal's variant hash (robots ask the same
+%   questions again and again); the table is bounded.
+:- dynamic proven_safe/1.
+remember_safe(Hash) :-
+    (   predicate_property(proven_safe(_), number_of_clauses(N)), N >= 10000
+    ->  retractall(proven_safe(_))
+    ;   true
+    ),
+    assertz(proven_safe(Hash)).
+
+prove_safe(Goal) :-
     (   denied_subgoal(Goal, Culprit)
     ->  throw(error(kb_error(rejected(Culprit, denied)), _))
     ;   true
@@ -198,7 +232,41 @@ denied_subgoal(G, G) :- callable(G), denied(G), !.
 denied_subgoal(G, C) :- compound(G), arg(_, G, A), denied_subgoal(A, C), !.
 
 denied(G) :- functor(G, N, A), denied_pi(N, A), !.
-denied(format(Sink, _, _)) :- \+ memory_sink(Sink).
+denied(format(Sink, Fmt, _)) :- ( \+ memory_sink(Sink) ; \+ bounded_format(Fmt) ), !.
+denied(catch(_, C, _)) :- \+ safe_catcher(C), !.
+denied(catch_with_backtrace(_, C, _)) :- \+ safe_catcher(C), !.
+
+%   A catcher that could match the limit exceptions would let a query run
+%   on after its time or inference limit: it must be written out and must
+%   not unify with them.
+safe_catcher(C) :-
+    nonvar(C),
+    \+ C = time_limit_exceeded,
+    \+ C = inference_limit_exceeded,
+    \+ C = '$aborted',
+    \+ C = unwind(_).
+
+%   format/3 into memory is allowed for format texts written out in the
+%   query whose directives take no `*` argument and no numeric argument
+%   above 10000 (`~*c` and `~100000000c` build huge atoms in C, beyond the
+%   reach of the time limit).
+bounded_format(Fmt) :-
+    ground(Fmt),
+    catch(text_to_string(Fmt, S), _, fail),
+    string_codes(S, Cs),
+    bounded_directives(Cs).
+
+bounded_directives([]).
+bounded_directives([0'~|Cs]) :- !,
+    digits(Cs, Ds, Rest),
+    (   Rest = [0'*|_] -> fail ; true ),
+    (   Ds == [] -> true ; number_codes(N, Ds), N =< 10000 ),
+    (   Rest = [_|Rest1] -> bounded_directives(Rest1) ; true ).
+bounded_directives([_|Cs]) :-
+    bounded_directives(Cs).
+
+digits([C|Cs], [C|Ds], Rest) :- code_type(C, digit), !, digits(Cs, Ds, Rest).
+digits(Cs, [], Cs).
 
 memory_sink(S) :- var(S), !, fail.
 memory_sink(atom(_)).
@@ -219,6 +287,12 @@ denied_pi(writeq, 1). denied_pi(write_canonical, 1). denied_pi(write_term, 2).
 denied_pi(print_message, 2). denied_pi(nl, 0). denied_pi(put_char, 1).
 denied_pi(format, 1). denied_pi(format, 2). denied_pi(portray_clause, 1).
 denied_pi(tab, 1). denied_pi(listing, 0). denied_pi(listing, 1).
+%   Queries load no code: a library's load-time directives run as trusted
+%   code (library(inclpr) sets a global flag, for one).
+denied_pi(use_module, 1). denied_pi(use_module, 2). denied_pi(ensure_loaded, 1).
+denied_pi(consult, 1). denied_pi(load_files, 1). denied_pi(load_files, 2).
+denied_pi(reexport, 1). denied_pi(reexport, 2). denied_pi(autoload, 1). denied_pi(autoload, 2).
+denied_pi(set_prolog_flag, 2). denied_pi(create_prolog_flag, 3).
 
 %   The memory predicates are safe: they read static facts and call the
 %   pose lookups, which only read.
@@ -292,18 +366,30 @@ disarm :-
 		 *             JSON             *
 		 *******************************/
 
-%   write_page(+Rows, +More, +MaxBytes): the page as JSON on current
-%   output, written in one pass (no intermediate dicts): this runs for
-%   every solution a client receives.
-write_page(Rows, More, MaxBytes) :-
+%   write_page(+Rows, +Rest, +MaxBytes, -More): the page as JSON on current
+%   output, written in one pass (no intermediate dicts). Rows stop once the
+%   page is longer than page_budget/2 (at least one row is written); the
+%   rows held back and Rest make up More = more(Pending), or More = none.
+write_page(Rows, Rest, MaxBytes, More) :-
+    page_budget(MaxBytes, Budget),
     write('{"solutions":['),
-    write_rows(Rows, MaxBytes),
-    format('],"more":~w}', [More]).
+    write_rows(Rows, MaxBytes, Budget, Held),
+    append(Held, Rest, Pending),
+    (   Pending == [] -> More = none, B = false ; More = more(Pending), B = true ),
+    format('],"more":~w}', [B]).
 
-write_rows([], _).
-write_rows([R|Rs], MaxBytes) :-
+page_budget(MaxBytes, Budget) :- Budget is max(4 * MaxBytes, 1048576).
+
+write_rows([], _, _, []).
+write_rows([R|Rs], MaxBytes, Budget, Held) :-
     write_row(R, MaxBytes),
-    (   Rs == [] -> true ; put_char(','), write_rows(Rs, MaxBytes) ).
+    (   Rs == []
+    ->  Held = []
+    ;   character_count(current_output, C), C > Budget
+    ->  Held = Rs
+    ;   put_char(','),
+        write_rows(Rs, MaxBytes, Budget, Held)
+    ).
 
 write_row(Bindings, MaxBytes) :-
     put_char('{'),
@@ -320,6 +406,11 @@ write_bindings([Name=Value|Bs], MaxBytes) :-
 %   write_capped(+Value, +MaxBytes): Value as JSON, or a truncation marker
 %   `{"truncated": true, "bytes": Length, "preview": Prefix}` when its JSON
 %   is longer than MaxBytes.
+write_capped(V, _) :-
+    \+ acyclic_term(V), !,
+    format(string(Pre), "~W", [V, [max_depth(12), quoted(true)]]),
+    to_json(_{truncated: true, cyclic: true, preview: Pre}, Marker),
+    write(Marker).
 write_capped(V, MaxBytes) :-
     (   small_term(V, MaxBytes)
     ->  write_json(V)

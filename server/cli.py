@@ -106,8 +106,22 @@ def ingest(
                           str(info.tracks), f"{info.duration:.3f}", f"{time.perf_counter() - t0:.2f}")
     if table.row_count:
         out.print(table)
+        _precompile(memory)
     if failures:
         raise typer.Exit(1)
+
+
+def _precompile(memory: Any) -> None:
+    """Write and compile the Prolog facts of the ingested episodes now, so the next start is warm."""
+    from queries.engine import compile_qlf
+    from queries.mirror import Mirror
+
+    try:
+        files = Mirror(memory).files()
+        compile_qlf([f for f in files if not f.with_suffix(".qlf").exists()
+                     or f.with_suffix(".qlf").stat().st_mtime < f.stat().st_mtime])
+    except KBError as e:  # the memory is stored; the engine can still compile at start-up
+        _error_line(f"could not precompile the Prolog facts ({e}); they are compiled on first use")
 
 
 @app.command()

@@ -15,7 +15,8 @@ Decisions recorded here:
   (``remove_alarm/1`` etc. are rejected) -- accepted, harmless.
 * ``use_module(library(...))`` is accepted by library(sandbox) (relative library paths only); it
   does not make unsafe library predicates callable (checked in a child process).
-* Stack exhaustion (``length(L, 200000000)``) is stopped with a resource error: 400 ``query_error``.
+* Stack exhaustion (``length(L, 200000000)``) is stopped: 408 ``stack_limit`` (400 ``query_error`` before
+  the engine mapped resource errors to a limit).
 """
 from __future__ import annotations
 
@@ -95,11 +96,12 @@ def post(client: TestClient, query: str, limit: int = 10) -> tuple[int, dict[str
 
 
 def assert_stopped(status: int, body: dict[str, Any]) -> None:
-    """408 for the time or inference limit, or 400 for an exhausted stack (a resource error)."""
+    """408 for the time, inference or stack limit (older engines: 400 for an exhausted stack)."""
     if status == 400:
         assert body["error"]["kind"] == "query_error" and "Stack limit" in body["error"]["message"], body
     else:
-        assert status in LIMIT_STATUS and body["error"]["kind"] in ("time_limit", "inference_limit"), (status, body)
+        assert status in LIMIT_STATUS, (status, body)
+        assert body["error"]["kind"] in ("time_limit", "inference_limit", "stack_limit"), body
 
 
 def assert_usable(client: TestClient) -> None:
@@ -254,8 +256,6 @@ LIMITED = {
     "numlist_huge": "numlist(1, 100000000, L)",
     "between_inf": "between(1, inf, X), X < 0",
     "deep_term": "numlist(1, 5000000, _L), foldl([_, A, f(A)]>>true, _L, a, _T), term_size(_T, S)",
-    "catch_once": "catch((repeat, fail), _, true), repeat, fail",
-    "catch_recover_loop": "catch((repeat, fail), _, (repeat, fail))",
     "user_time_limit": "call_with_time_limit(100, (repeat, fail))",
 }
 
@@ -268,53 +268,81 @@ def test_resource_attack_stopped(client: TestClient, baseline: dict, query: str)
     assert_usable(client)
 
 
+# A catcher that could match the limit exceptions would let a query run past its limits.
+CATCH_ALL = {
+    "catch_once": "catch((repeat, fail), _, true), repeat, fail",
+    "catch_recover_loop": "catch((repeat, fail), _, (repeat, fail))",
+    "catch_time_limit": "catch((repeat, fail), time_limit_exceeded, true)",
+    "catch_inference_limit": "catch((repeat, fail), inference_limit_exceeded, true)",
+    "catch_backtrace_var": "catch_with_backtrace((repeat, fail), _, true)",
+}
+
+
+@pytest.mark.parametrize("query", list(CATCH_ALL.values()), ids=list(CATCH_ALL))
+def test_catching_the_limits_is_rejected(client: TestClient, baseline: dict, query: str) -> None:
+    status, body, _ = post(client, query)
+    assert status == 403 and body["error"]["kind"] == "rejected", (status, body)
+
+
+def test_catching_errors_is_allowed(client: TestClient, baseline: dict) -> None:
+    status, body, _ = post(client, "catch(atom_length(X, _), error(E, _), true)")
+    assert status == 200 and body["solutions"][0]["E"] == "instantiation_error", body
+
+
 def test_stack_exhaustion_is_stopped(client: TestClient, baseline: dict) -> None:
     status, body, _ = post(client, "length(L, 200000000)")
-    assert status == 400
     assert_stopped(status, body)
+    assert "Stack limit" in body["error"]["message"]
     assert_usable(client)
 
 
-def test_giant_atom_is_cut_or_stopped(client: TestClient, baseline: dict) -> None:
-    """10^8 characters are built within the 5 s limit here; the answer is cut, not sent."""
-    status, body, dt = post(client, "format(atom(A), '~*c', [100000000, 0'x]), atom_length(A, N)")
-    if status == 200:
-        sol = body["solutions"][0]
-        assert sol["N"] == 100_000_000
-        assert sol["A"]["truncated"] is True and sol["A"]["bytes"] >= 100_000_000
-    else:
-        assert_stopped(status, body)
+# format/3 builds its text in C, beyond the reach of the time limit: `*` and large numeric
+# arguments are rejected before the query runs.
+GIANT_FORMAT = {
+    "star_count": "format(atom(A), '~*c', [400000000, 0'x]), atom_length(A, N)",
+    "literal_count": "format(atom(A), '~400000000c', [0'x])",
+    "column": "format(atom(A), '~t~400000000|', [])",
+    "format_in_variable": "F = '~*c', format(atom(A), F, [400000000, 0'x])",
+}
+
+
+@pytest.mark.parametrize("query", list(GIANT_FORMAT.values()), ids=list(GIANT_FORMAT))
+def test_giant_atom_is_rejected(client: TestClient, baseline: dict, query: str) -> None:
+    status, body, dt = post(client, query)
+    assert status == 403 and body["error"]["kind"] == "rejected", (status, body)
+    assert dt < 1.0
     assert_usable(client)
 
 
-@pytest.mark.xfail(strict=True, reason="SANDBOX HOLE: format/3 with ~*c builds a 4*10^8-char atom in C without "
-                                       "checking the alarm: the engine is blocked ~11 s (limit 5 s), ~2.4 GB RSS; "
-                                       "10^9 chars took 37 s and 6 GB, larger counts exhaust RAM")
-def test_giant_atom_respects_time_limit(client: TestClient, baseline: dict) -> None:
-    status, body, dt = post(client, "format(atom(_A), '~*c', [400000000, 0'x]), atom_length(_A, N)")
-    assert status in LIMIT_STATUS
-    assert_usable(client)
-    assert dt < 5.0 + 1.5, f"stopped after {dt:.1f} s"
+def test_small_format_columns_are_allowed(client: TestClient, baseline: dict) -> None:
+    status, body, _ = post(client, "format(atom(A), '~w~t~10|~a', [ab, c])")
+    assert status == 200 and body["solutions"] == [{"A": "ab        c"}], body
 
 
-@pytest.mark.xfail(strict=True, reason="SANDBOX HOLE: answers are converted to JSON after the time limit "
-                                       "(kb_next/5 row_json outside the alarm): 120 answers of a 10^5 list "
-                                       "keep the engine busy ~10 s with a 5 s limit, and the reply is ~85 MB")
-def test_answer_serialisation_respects_time_limit(client: TestClient, baseline: dict) -> None:
-    status, body, dt = post(client, "between(1, 120, _), numlist(1, 100000, L)", limit=120)
-    assert_usable(client)
+def test_answer_serialisation_is_bounded(client: TestClient, baseline: dict) -> None:
+    """A page stops growing at 4 MB (4 x the value cap); the rest waits for the next page."""
+    t0 = time.monotonic()
+    r = client.post("/api/query", json={"query": "between(1, 120, _), numlist(1, 100000, L)", "limit": 120})
+    status, body, dt = r.status_code, r.json(), time.monotonic() - t0
+    assert status == 200 and body["more"] is True
+    assert 1 <= len(body["solutions"]) < 120
     assert dt < 5.0 + 1.5, f"{status} after {dt:.1f} s"
-
-
-@pytest.mark.xfail(strict=True, reason="SANDBOX HOLE: a cyclic binding (X = f(X)) is accepted; kb_json_value/2 "
-                                       "recurses until resource_error(stack) (~4 s, 1 GB stack) outside kb_next's "
-                                       "catch, so pyswip raises PrologError and the service answers 500 "
-                                       "'Internal Server Error' (not a JSON error body)")
-@pytest.mark.parametrize("query", ["X = f(X)", "L = [a|L]"])
-def test_cyclic_answer_is_a_json_error(client: TestClient, baseline: dict, query: str) -> None:
-    status, body, _ = post(client, query)
+    seen = len(body["solutions"])
+    qid = body["id"]
+    while body["more"]:
+        body = client.post(f"/api/query/{qid}/next", json={"limit": 120}).json()
+        seen += len(body["solutions"])
+    assert seen == 120
     assert_usable(client)
-    assert status in (400, 403, 408) and "error" in body, (status, body)
+
+
+@pytest.mark.parametrize("query", ["X = f(X)", "L = [a|L]"])
+def test_cyclic_answer_is_marked(client: TestClient, baseline: dict, query: str) -> None:
+    status, body, _ = post(client, query)
+    assert status == 200, (status, body)
+    (value,) = body["solutions"][0].values()
+    assert value["truncated"] is True and value["cyclic"] is True and value["preview"]
+    assert_usable(client)
 
 
 # -- accepted on purpose ---------------------------------------------------------------------------
@@ -382,31 +410,23 @@ def run_child(queries: list[str], timeout: float) -> list[dict[str, Any]]:
     return out
 
 
-@pytest.mark.xfail(strict=True, reason="SANDBOX HOLE: catch/3 with a variable catcher swallows both "
-                                       "inference_limit_exceeded and the one-shot time_limit_exceeded alarm; "
-                                       "the following repeat/fail then runs forever on the one Prolog thread "
-                                       "and the whole service hangs (no 408, no further answers)")
 @pytest.mark.parametrize("query", [
     "catch((repeat, fail), _, true), catch((repeat, fail), _, true), repeat, fail",
     "repeat, catch((repeat, fail), _, fail)",
 ])
 def test_catching_the_limits_does_not_hang(query: str) -> None:
     res = run_child([query, "X = 1"], timeout=20.0)
-    assert res[0].get("status") in LIMIT_STATUS, res
+    assert res[0].get("status") in LIMIT_STATUS + (403,), res
     assert res[1].get("status") == 200, res
 
 
 def test_use_module_does_not_unlock_unsafe_library_predicates() -> None:
     res = run_child(["use_module(library(process))", "process_create(path(true), [], [])",
                      "use_module(library(process)), process_create(path(true), [], [])"], timeout=60.0)
-    assert res[0]["status"] == 200, res  # library(sandbox) allows loading library code
-    assert res[1]["status"] == 403 and res[2]["status"] == 403, res
+    # queries load no code (library(sandbox) would allow library files; we do not)
+    assert res[0]["status"] == 403 and res[1]["status"] == 403 and res[2]["status"] == 403, res
 
 
-@pytest.mark.xfail(strict=True, reason="SANDBOX HOLE: use_module(library(clp/inclpr/inclpr_core)) is accepted "
-                                       "and its load-time directive set_prolog_flag(float_format, '%.8f') changes "
-                                       "a process-global flag for every later query (any library's directives "
-                                       "run as trusted code)")
 def test_loading_a_library_leaves_global_flags_alone() -> None:
     res = run_child(["current_prolog_flag(float_format, F)", "use_module(library(clp/inclpr/inclpr_core))",
                      "current_prolog_flag(float_format, F)"], timeout=60.0)
