@@ -92,62 +92,66 @@ kb_next(Id, N, TL, MaxBytes, Json) :-
     (   open_query(Id, Engine, Pub, Pending)
     ->  get_time(Now),
         Deadline is Now + TL,
-        catch(fetch(Engine, Pending, N, Deadline, Rows, Rest, Engine1), E, true),
+        catch(with_output_to(string(Json0),
+                             write_page(Engine, Pending, N, Deadline, MaxBytes, Engine1, Pending1)),
+              E, true),
         (   nonvar(E)
         ->  kb_close(Id),
             error_json(E, Json)
-        ;   catch(with_output_to(string(Json0), write_page(Rows, Rest, MaxBytes, More)), E2, true),
-            (   nonvar(E2)
-            ->  kb_close(Id),
-                error_json(E2, Json)
-            ;   Json = Json0,
-                (   More = more(Left)
-                ->  retract(open_query(Id, Engine, Pub, _)),
-                    assertz(open_query(Id, Engine1, Pub, Left))
-                ;   kb_close(Id)
-                )
+        ;   Json = Json0,
+            (   Pending1 == []
+            ->  kb_close(Id)
+            ;   retract(open_query(Id, Engine, Pub, _)),
+                assertz(open_query(Id, Engine1, Pub, Pending1))
             )
         )
     ;   error_json(error(existence_error(query, Id), _), Json)
     ).
 
-%   fetch(+Engine, +Pending, +N, +Deadline, -Rows, -Rest, -Engine1)
-%   Rows are up to N answers, the pending ones (held back from earlier
-%   pages) first; Rest are the answers fetched beyond them (one looked
-%   ahead, or pending ones left over). Rest == [] iff there are no more.
-%   The engine is asked once per missing answer plus one; the last ask
+%   write_page(+Engine, +Pending, +N, +Deadline, +MaxBytes, -Engine1, -Pending1)
+%   Write up to N answers as the JSON page `{"solutions": [...], "more": B}`,
+%   fetching them as they are written: the answer held back from the last
+%   page (Pending, [] or [A]) first. The page stops early once it is longer
+%   than page_budget/2 (at least one answer is written). One more answer is
+%   fetched to know whether more remain; it is held back as Pending1 (or
+%   Pending1 = [] when there are no more). The engine's last ask of a page
 %   tells it to disarm its alarm after answering, so the alarm is armed
 %   once a page. Engine1 is `done` once the engine has run out (it is
-%   destroyed then), else Engine.
-fetch(Engine, Pending, N, Deadline, Rows, Rest, Engine1) :-
-    take(N, Pending, Taken, Left),
-    (   ( Left \== [] ; Engine == done )
-    ->  Rows = Taken, Rest = Left, Engine1 = Engine
-    ;   length(Taken, K),
-        Calls is N - K + 1,
-        engine_answers(Calls, Engine, Deadline, New, Exhausted),
-        (   Exhausted == true
-        ->  catch(engine_destroy(Engine), _, true),
-            Engine1 = done
-        ;   Engine1 = Engine
-        ),
-        append(Taken, New, All),
-        take(N, All, Rows, Rest)
+%   destroyed then).
+write_page(Engine, Pending, N, Deadline, MaxBytes, Engine1, Pending1) :-
+    page_budget(MaxBytes, Budget),
+    write('{"solutions":['),
+    page_rows(N, first, Engine, Pending, Deadline, MaxBytes, Budget, Engine1, Pending1),
+    (   Pending1 == [] -> More = false ; More = true ),
+    format('],"more":~w}', [More]).
+
+page_budget(MaxBytes, Budget) :- Budget is max(4 * MaxBytes, 1048576).
+
+page_rows(K, Sep, E0, P0, Deadline, MaxBytes, Budget, E, P) :-
+    ( K =:= 0 -> Last = true ; Last = false ),
+    next_of(E0, P0, Deadline, Last, A, E1),
+    (   A == none
+    ->  E = E1, P = []
+    ;   K =:= 0
+    ->  E = E1, P = [A]
+    ;   ( Sep == first -> true ; put_char(',') ),
+        write_row(A, MaxBytes),
+        K1 is K - 1,
+        (   K1 > 0, character_count(current_output, C), C > Budget
+        ->  page_rows(0, more, E1, [], Deadline, MaxBytes, Budget, E, P)
+        ;   page_rows(K1, more, E1, [], Deadline, MaxBytes, Budget, E, P)
+        )
     ).
 
-take(0, L, [], L) :- !.
-take(_, [], [], []) :- !.
-take(N, [X|Xs], [X|Ys], Rest) :- N1 is N - 1, take(N1, Xs, Ys, Rest).
-
-engine_answers(0, _, _, [], false) :- !.
-engine_answers(Calls, Engine, Deadline, Answers, Exhausted) :-
-    ( Calls =:= 1 -> Last = true ; Last = false ),
-    next_answer(Engine, Deadline, Last, A),
+%   next_of(+Engine, +Pending, +Deadline, +Last, -Answer, -Engine1)
+next_of(E, [A], _, _, A, E) :- !.
+next_of(done, [], _, _, none, done) :- !.
+next_of(E, [], Deadline, Last, A, E1) :-
+    next_answer(E, Deadline, Last, A),
     (   A == none
-    ->  Answers = [], Exhausted = true
-    ;   Answers = [A|As],
-        Calls1 is Calls - 1,
-        engine_answers(Calls1, Engine, Deadline, As, Exhausted)
+    ->  catch(engine_destroy(E), _, true),
+        E1 = done
+    ;   E1 = E
     ).
 
 next_answer(Engine, Deadline, Last, Answer) :-
@@ -365,31 +369,6 @@ disarm :-
 		 /*******************************
 		 *             JSON             *
 		 *******************************/
-
-%   write_page(+Rows, +Rest, +MaxBytes, -More): the page as JSON on current
-%   output, written in one pass (no intermediate dicts). Rows stop once the
-%   page is longer than page_budget/2 (at least one row is written); the
-%   rows held back and Rest make up More = more(Pending), or More = none.
-write_page(Rows, Rest, MaxBytes, More) :-
-    page_budget(MaxBytes, Budget),
-    write('{"solutions":['),
-    write_rows(Rows, MaxBytes, Budget, Held),
-    append(Held, Rest, Pending),
-    (   Pending == [] -> More = none, B = false ; More = more(Pending), B = true ),
-    format('],"more":~w}', [B]).
-
-page_budget(MaxBytes, Budget) :- Budget is max(4 * MaxBytes, 1048576).
-
-write_rows([], _, _, []).
-write_rows([R|Rs], MaxBytes, Budget, Held) :-
-    write_row(R, MaxBytes),
-    (   Rs == []
-    ->  Held = []
-    ;   character_count(current_output, C), C > Budget
-    ->  Held = Rs
-    ;   put_char(','),
-        write_rows(Rs, MaxBytes, Budget, Held)
-    ).
 
 write_row(Bindings, MaxBytes) :-
     put_char('{'),

@@ -178,13 +178,16 @@ def test_mongo_backend_over_the_wire(settings: Settings, tmp_path: Path) -> None
                              "--log-file", str(tmp_path / "nx.log"), "--pid-file", str(tmp_path / "nx.pid")],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        client = pymongo.MongoClient(f"mongodb://127.0.0.1:{port}", serverSelectionTimeoutMS=10000)
-        for _ in range(100):
+        client = pymongo.MongoClient(f"mongodb://127.0.0.1:{port}", serverSelectionTimeoutMS=2000)
+        deadline = time.monotonic() + 60
+        while True:  # the server takes a few seconds to start on a loaded machine
             try:
                 client.admin.command("ping")
                 break
             except pymongo.errors.PyMongoError:
-                time.sleep(0.1)
+                assert proc.poll() is None, (tmp_path / "nx.log").read_text()[-2000:]
+                assert time.monotonic() < deadline, "nx-27017 did not answer within 60 s"
+                time.sleep(0.2)
         s2 = Settings(data_dir=settings.data_dir, mongo_uri=f"mongodb://127.0.0.1:{port}", _env_file=None)
         m = Memory(s2)
         assert m.pose_store.name == "mongo"
