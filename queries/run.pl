@@ -370,17 +370,54 @@ disarm :-
 		 *             JSON             *
 		 *******************************/
 
+%   write_row(+Bindings, +MaxBytes): one answer as a JSON object. The keys
+%   are the same in every row; their JSON text is made once and kept.
 write_row(Bindings, MaxBytes) :-
+    row_keys(Bindings, Keys),
     put_char('{'),
-    write_bindings(Bindings, MaxBytes),
+    (   acyclic_term(Bindings)
+    ->  write_values(Bindings, Keys, MaxBytes)
+    ;   write_values_checked(Bindings, Keys, MaxBytes)
+    ),
     put_char('}').
 
-write_bindings([], _).
-write_bindings([Name=Value|Bs], MaxBytes) :-
-    json:json_write_string(current_output, Name),
-    put_char(':'),
-    write_capped(Value, MaxBytes),
-    (   Bs == [] -> true ; put_char(','), write_bindings(Bs, MaxBytes) ).
+row_keys(Bindings, Keys) :-
+    maplist(arg(1), Bindings, Names),
+    (   nb_current(kb_row_keys, Names-Keys0)
+    ->  Keys = Keys0
+    ;   key_texts(Names, first, Keys),
+        nb_setval(kb_row_keys, Names-Keys)
+    ).
+
+key_texts([], _, []).
+key_texts([N|Ns], Pos, [K|Ks]) :-
+    with_output_to(string(K0), json:json_write_string(current_output, N)),
+    ( Pos == first -> format(string(K), "~w:", [K0]) ; format(string(K), ",~w:", [K0]) ),
+    key_texts(Ns, rest, Ks).
+
+write_values([], [], _).
+write_values([_=V|Bs], [K|Ks], MaxBytes) :-
+    write(K),
+    write_value(V, MaxBytes),
+    write_values(Bs, Ks, MaxBytes).
+
+write_values_checked([], [], _).
+write_values_checked([_=V|Bs], [K|Ks], MaxBytes) :-
+    write(K),
+    write_capped(V, MaxBytes),
+    write_values_checked(Bs, Ks, MaxBytes).
+
+%   write_value(+Value, +MaxBytes): as write_capped/2 for an acyclic value,
+%   with fast paths for the common cases (IRIs, numbers, poses).
+write_value(V, _) :- atom(V), !, json:json_write_string(current_output, V).
+write_value(V, _) :- integer(V), !, write(V).
+write_value(V, MaxBytes) :-
+    is_list(V), V = [_|_], length(V, N), N =< 64,
+    catch(sum_list(V, S), _, fail), float(S), S =:= S, S =\= inf, S =\= -inf, !,
+    atomic_list_concat(V, ',', Text),       % finite numbers only: valid JSON
+    put_char('['), write(Text), put_char(']'),
+    MaxBytes > 0.
+write_value(V, MaxBytes) :- write_capped(V, MaxBytes).
 
 %   write_capped(+Value, +MaxBytes): Value as JSON, or a truncation marker
 %   `{"truncated": true, "bytes": Length, "preview": Prefix}` when its JSON
