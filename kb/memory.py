@@ -129,6 +129,7 @@ class Memory:
         self._graphs: dict[str, rdflib.Graph] = {}
         self._poses: dict[str, PoseTable] = {}
         self._listeners: list[Callable[[str, EpisodeInfo], None]] = []
+        self._stamp: Optional[tuple[int, int, int]] = None
         self._catalog = self._read_catalog()
         with self._write_lock():
             self._collect_garbage()
@@ -138,8 +139,16 @@ class Memory:
     def catalog_path(self) -> Path:
         return self.root / "catalog.json"
 
+    def _catalog_stamp(self) -> Optional[tuple[int, int, int]]:
+        try:
+            st = os.stat(self.catalog_path)
+        except FileNotFoundError:
+            return None
+        return (st.st_ino, st.st_mtime_ns, st.st_size)
+
     def _read_catalog(self) -> dict[str, EpisodeInfo]:
-        if not self.catalog_path.exists():
+        self._stamp = self._catalog_stamp()
+        if self._stamp is None:
             return {}
         try:
             data = json.loads(self.catalog_path.read_text())
@@ -158,9 +167,16 @@ class Memory:
             os.fsync(f.fileno())
         os.replace(tmp, self.catalog_path)
         _fsync_dir(self.root)
+        self._stamp = self._catalog_stamp()
 
     def refresh(self) -> bool:
-        """Re-read the catalog (another process may have ingested); True if it changed."""
+        """Re-read the catalog (another process may have ingested); True if it changed.
+
+        Cheap when nothing changed: the catalog is replaced by rename on every
+        commit, so its inode, time and size say whether to read it again.
+        """
+        if self._catalog_stamp() == self._stamp:
+            return False
         new = self._read_catalog()
         changed = {k: v.version for k, v in new.items()} != {k: v.version for k, v in self._catalog.items()}
         if changed:
