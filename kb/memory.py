@@ -133,6 +133,10 @@ class Memory:
         self._catalog = self._read_catalog()
         with self._write_lock():
             self._collect_garbage()
+            if self._stamp is None:
+                # An (empty) catalog exists before any episode directory is renamed into
+                # place, so a directory without a catalog can only mean hand-made damage.
+                self._write_catalog({})
 
     # -- catalog -----------------------------------------------------------------------------
     @property
@@ -198,6 +202,13 @@ class Memory:
 
     def _collect_garbage(self) -> None:
         keep = {info.dirname for info in self._catalog.values()}
+        orphans = [d.name for d in (self.root / "episodes").iterdir()
+                   if d.name not in keep and not d.name.startswith(".tmp-")]
+        if self._catalog_stamp() is None and orphans:
+            # Never commit-less: a catalog exists once anything was committed. Its absence
+            # with episode directories present means it was removed by hand; keep the data.
+            raise StoreError(f"expected {str(self.catalog_path)!r} beside {len(orphans)} episode "
+                             f"directories, got none; restore it or remove {str(self.root / 'episodes')!r}")
         for d in (self.root / "episodes").iterdir():
             if d.name not in keep:
                 shutil.rmtree(d, ignore_errors=True)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import rdflib
 
-from kb.errors import EpisodeNotFound, InvalidLog
+from kb.errors import EpisodeNotFound, InvalidLog, StoreError
 from kb.memory import Memory
 from kb.model import Episode, PoseTable
 from kb.posestore import MongoPoseStore
@@ -202,3 +202,12 @@ def test_mongo_backend_over_the_wire(settings: Settings, tmp_path: Path) -> None
     finally:
         proc.terminate()
         proc.wait(timeout=10)
+
+
+def test_missing_catalog_keeps_the_data(settings: Settings) -> None:
+    m = Memory(settings)
+    ingest_paths(m, ROBCOG_2016)
+    (m.root / "catalog.json").unlink()
+    with pytest.raises(StoreError, match=r"catalog.json' beside 2 episode directories, got none"):
+        Memory(settings)
+    assert len(list((m.root / "episodes").iterdir())) == 2
