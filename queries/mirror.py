@@ -38,7 +38,7 @@ from queries import _plterm as pt
 __all__ = ["Mirror", "episode_facts", "tbox_facts", "FACTS_FORMAT"]
 
 #: Bump when the fact layout changes, so cached files are regenerated.
-FACTS_FORMAT = 4
+FACTS_FORMAT = 5
 
 _KR = "http://knowrob.org/kb/knowrob.owl#"
 _LOG = "http://knowrob.org/kb/unreal_log.owl#"
@@ -116,7 +116,8 @@ def episode_facts(info: EpisodeInfo, graph: rdflib.Graph, tracks: Iterable[str])
     prop_stats: dict[str, list] = defaultdict(lambda: [0, set(), set()])
     dims: dict[str, dict[str, float]] = defaultdict(dict)
     timepoints: dict[str, float] = {}
-    for s, p, o in graph:
+    # Sorted, so that the facts (and so the order of solutions) do not depend on hashing.
+    for s, p, o in sorted(graph, key=lambda t: (str(t[0]), str(t[1]), str(t[2]))):
         if not isinstance(s, URIRef) or not isinstance(p, URIRef):
             continue
         st, ot = _term(s), _term(o)
@@ -164,7 +165,7 @@ def episode_facts(info: EpisodeInfo, graph: rdflib.Graph, tracks: Iterable[str])
                        f"{pt.number(d['widthOfObject'])}, {pt.number(d['heightOfObject'])}).\n")
     # Pose tracks: an actor's track is keyed by its short name (the individual's local name).
     by_local: dict[str, str] = {}
-    for s in graph.subjects(RDF.type, None):
+    for s in sorted(set(graph.subjects(RDF.type, None)), key=str):
         if isinstance(s, URIRef):
             by_local.setdefault(local_name(str(s)), canonical_iri(str(s)))
     for track in tracks:
