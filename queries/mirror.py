@@ -1,9 +1,11 @@
 """The Prolog mirror of the memory: generated, compiled fact files.
 
-Each committed episode version gets one fact file (``<id>.<version>.pl``,
-compiled to ``.qlf`` on first load) in ``<data_dir>/prolog/``; the TBox plus the
-schema of all episodes gets ``tbox.<hash>.pl``. Files are written atomically and
-are derived data: deleting them only costs regeneration.
+Each committed episode version gets one fact file (``ep-<id>.<version>-f<format>.pl``)
+in ``<data_dir>/prolog/``; the TBox plus the schema of all episodes gets
+``tbox-<hash>.pl``. The engine compiles them to ``.qlf`` in a separate ``swipl``
+(``kb ingest`` does so right away) and loads the ``.qlf``. Files are written
+atomically, with their triples sorted so that the order of solutions is
+reproducible, and are derived data: deleting them only costs regeneration.
 
 Facts (all in module ``kb_facts``, static, multifile; IRIs are canonical, see
 :func:`ontology.canonical_iri`)::
