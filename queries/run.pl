@@ -236,9 +236,24 @@ denied_subgoal(G, G) :- callable(G), denied(G), !.
 denied_subgoal(G, C) :- compound(G), arg(_, G, A), denied_subgoal(A, C), !.
 
 denied(G) :- functor(G, N, A), denied_pi(N, A), !.
+denied(M:_) :- \+ ( atom(M), public_module(M) ), !.
 denied(format(Sink, Fmt, _)) :- ( \+ memory_sink(Sink) ; \+ bounded_format(Fmt) ), !.
 denied(catch(_, C, _)) :- \+ safe_catcher(C), !.
 denied(catch_with_backtrace(_, C, _)) :- \+ safe_catcher(C), !.
+
+%   Module-qualified goals may name only these modules: the memory's
+%   predicates and facts and the plain libraries. Other modules hold the
+%   service's state (kb_run keeps every client's open queries).
+public_module(kb).
+public_module(kb_facts).
+public_module(kb_query).
+public_module(system).
+public_module(lists).
+public_module(apply).
+public_module(aggregate).
+public_module(pairs).
+public_module(strings).
+public_module(solution_sequences).
 
 %   A catcher that could match the limit exceptions would let a query run
 %   on after its time or inference limit: it must be written out and must

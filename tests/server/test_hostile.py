@@ -249,6 +249,30 @@ def test_rejected_403(client: TestClient, baseline: dict, query: str) -> None:
     assert not Path(PWN).exists()
 
 
+# Other modules hold the service's state: kb_run keeps every client's open queries.
+PRIVATE = {
+    "open_queries_of_others": "kb_run:open_query(I, E, V, P)",
+    "proof_cache": "kb_run:proven_safe(H)",
+    "planner_internals": "kb_plan:global_stats(S)",
+    "module_in_variable": "M = kb_run, M:open_query(I, E, V, P)",
+}
+
+
+@pytest.mark.parametrize("query", list(PRIVATE.values()), ids=list(PRIVATE))
+def test_private_modules_are_rejected(client: TestClient, baseline: dict, query: str) -> None:
+    qid = client.post("/api/query", json={"query": "between(1, inf, X)", "limit": 1}).json()["id"]
+    try:
+        status, body, _ = post(client, query)
+        assert status == 403 and body["error"]["kind"] == "rejected", (status, body)
+    finally:
+        client.delete(f"/api/query/{qid}")
+
+
+def test_public_modules_are_allowed(client: TestClient, baseline: dict) -> None:
+    status, body, _ = post(client, "lists:member(X, [1]), kb:episode_tag(E, u_1), kb_facts:episode(E, T)")
+    assert status == 200 and body["solutions"][0]["T"] == "u_1", body
+
+
 # -- resource attacks: stopped, engine usable ------------------------------------------------------
 LIMITED = {
     "repeat_fail": "repeat, fail",
