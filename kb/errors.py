@@ -53,9 +53,10 @@ class EpisodeNotFound(KBError, LookupError):
 class QueryError(KBError, ValueError):
     """A Prolog goal failed with a syntax or runtime error; carries the goal."""
 
-    def __init__(self, goal: str, message: str) -> None:
+    def __init__(self, goal: str, message: str, kind: str = "query_error") -> None:
         self.goal = goal
         self.detail = message
+        self.kind = kind
         super().__init__(f"{message} (in goal {goal!r})")
 
 
@@ -68,7 +69,7 @@ class QueryLimitExceeded(QueryError):
 
     def __init__(self, goal: str, limit: str, message: str) -> None:
         self.limit = limit
-        super().__init__(goal, message)
+        super().__init__(goal, message, limit)
 
 
 class AmbiguousName(KBError, LookupError):

@@ -130,8 +130,10 @@ class Memory:
         self._poses: dict[str, PoseTable] = {}
         self._listeners: list[Callable[[str, EpisodeInfo], None]] = []
         self._stamp: Optional[tuple[int, int, int]] = None
-        self._catalog = self._read_catalog()
+        #: Increases whenever the catalog this object sees changes (own commits or others').
+        self.generation = 0
         with self._write_lock():
+            self._catalog = self._read_catalog()
             self._collect_garbage()
             if self._stamp is None:
                 # An (empty) catalog exists before any episode directory is renamed into
@@ -162,7 +164,9 @@ class Memory:
             raise StoreError(f"expected catalog format {CATALOG_FORMAT}, got {data.get('format')!r}")
         return {k: EpisodeInfo(**v) for k, v in data["episodes"].items()}
 
-    def _write_catalog(self, catalog: dict[str, EpisodeInfo]) -> None:
+    def _write_catalog(self, catalog: dict[str, EpisodeInfo],
+                       commit_hook: Optional[Callable[[], None]] = None) -> None:
+        """Replace the catalog atomically; ``commit_hook`` runs right after the rename (the commit point)."""
         tmp = self.root / f".catalog.{uuid.uuid4().hex}.tmp"
         payload = {"format": CATALOG_FORMAT, "episodes": {k: asdict(v) for k, v in sorted(catalog.items())}}
         with open(tmp, "w") as f:
@@ -170,8 +174,10 @@ class Memory:
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, self.catalog_path)
-        _fsync_dir(self.root)
+        if commit_hook is not None:
+            commit_hook()
         self._stamp = self._catalog_stamp()
+        _fsync_dir(self.root)
 
     def refresh(self) -> bool:
         """Re-read the catalog (another process may have ingested); True if it changed.
@@ -189,6 +195,7 @@ class Memory:
                     self._graphs.pop(k, None)
                     self._poses.pop(k, None)
             self._catalog = new
+            self.generation += 1
         return changed
 
     @contextlib.contextmanager
@@ -291,6 +298,7 @@ class Memory:
             if clash:
                 raise StoreError(f"expected a new experiment IRI for episode {episode.id!r}, "
                                  f"got {episode.iri!r}, which episode {clash[0]!r} already has")
+            committed = False
             try:
                 staging.mkdir(parents=True)
                 data = episode.graph.serialize(format="nt", encoding="utf-8")
@@ -305,13 +313,20 @@ class Memory:
                 _fsync_dir(final.parent)
                 catalog = dict(self._catalog)
                 catalog[episode.id] = info
-                self._write_catalog(catalog)
+
+                def commit() -> None:
+                    nonlocal committed
+                    committed = True
+                    self._catalog = catalog
+                    self.generation += 1
+
+                self._write_catalog(catalog, commit_hook=commit)
             except BaseException:
-                shutil.rmtree(staging, ignore_errors=True)
-                shutil.rmtree(final, ignore_errors=True)
-                self.pose_store.delete(info.id, version)
+                if not committed:  # past the commit point nothing is undone
+                    shutil.rmtree(staging, ignore_errors=True)
+                    shutil.rmtree(final, ignore_errors=True)
+                    self.pose_store.delete(info.id, version)
                 raise
-            self._catalog = catalog
             self._graphs.pop(episode.id, None)
             self._poses.pop(episode.id, None)
             if old is not None:
@@ -330,6 +345,7 @@ class Memory:
             del catalog[info.id]
             self._write_catalog(catalog)
             self._catalog = catalog
+            self.generation += 1
             self._graphs.pop(info.id, None)
             self._poses.pop(info.id, None)
             shutil.rmtree(self.root / "episodes" / info.dirname, ignore_errors=True)

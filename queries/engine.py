@@ -186,9 +186,10 @@ class _PrologThread:
         for f in self.loaded:
             if f not in wanted:
                 # A .qlf loaded from a private copy is recorded under that copy's source name.
-                self.once(f"forall((source_file(S), file_base_name(S, B), sub_atom(B, _, _, _, {pt.atom(f.stem)})), "
+                self.once(f"forall((source_file(S), file_base_name(S, B), "
+                          f"(B == {pt.atom(f.name)} ; sub_atom(B, 0, _, _, {pt.atom('.' + f.stem + '.')}))), "
                           f"unload_file(S))")
-        compile_qlf([f for f in wanted if f not in self.loaded and not _fresh_qlf(f)])
+        compile_qlf([f for f in wanted if f not in self.loaded and not qlf_is_fresh(f)])
         for f in wanted:
             if f not in self.loaded:
                 self.once(f"load_files({pt.atom(str(f.with_suffix('.qlf')))}, [silent(true), if(true)])")
@@ -197,7 +198,8 @@ class _PrologThread:
             self.native.register(tags)
 
 
-def _fresh_qlf(source: Path) -> bool:
+def qlf_is_fresh(source: Path) -> bool:
+    """True if ``source``'s ``.qlf`` exists and is not older than it."""
     qlf = source.with_suffix(".qlf")
     return qlf.exists() and qlf.stat().st_mtime >= source.stat().st_mtime
 
@@ -252,6 +254,7 @@ class Engine:
         self._vars: dict[int, list[str]] = {}
         self._pt = _PrologThread.get(native=self.settings.native_poses)
         self._closed = False
+        self._generation = -1
         self.call(lambda: None)
         memory.add_listener(lambda kind, info: None if self._closed else self.call(self._sync))
 
@@ -265,11 +268,11 @@ class Engine:
     def _sync(self) -> None:
         self.memory.refresh()
         self._pt.load(self.mirror.files(), [i.id for i in self.memory.episodes() if i.samples])
+        self._generation = self.memory.generation
 
     def _activate(self) -> None:
         if self._pt.owner is not self:
             self._pt.owner = self
-            self._pt.forget_poses()
             self._sync()
 
     # -- calling into the thread -------------------------------------------------------------
@@ -305,12 +308,17 @@ class Engine:
             self._closed = True
             for qid in list(self._vars):
                 self.close_query(qid)
-            if self._pt.owner is self:
-                self._pt.owner = None
+
+            def release() -> None:
+                if self._pt.owner is self:
+                    self._pt.owner = None
+
+            self._pt.queue.put((lambda: release(), (), concurrent.futures.Future()))
 
     # -- queries -----------------------------------------------------------------------------
     def _open(self, text: str, sandboxed: bool = False) -> tuple[int, list[str]]:
-        if self.memory.refresh():
+        self.memory.refresh()
+        if self.memory.generation != self._generation:  # another caller may have seen the change first
             self._sync()
         mode = "sandboxed" if sandboxed else "trusted"
         r = self._once(f"kb_run:kb_open({pt.string(text)}, {int(self.settings.query_inference_limit)}, {mode}, Id, Json)")
@@ -378,6 +386,10 @@ class Engine:
         """Close an open query (no-op if it is already closed)."""
         self.call(self._close, qid)
 
+    def close_query_nowait(self, qid: int) -> None:
+        """Schedule closing an open query without waiting (for callbacks)."""
+        self.submit(self._close, qid)
+
     async def aclose_query(self, qid: int) -> None:
         """Awaitable :meth:`close_query`."""
         await self.acall(self._close, qid)
@@ -406,5 +418,5 @@ def _error(goal: str, err: dict[str, str]) -> QueryError:
     if kind == "resource":  # the stack limit: the query was stopped, the engine goes on
         return QueryLimitExceeded(goal, "stack_limit", msg)
     if kind == "rejected":
-        return QueryRejected(goal, msg)
-    return QueryError(goal, msg)
+        return QueryRejected(goal, msg, "rejected")
+    return QueryError(goal, msg, {"runtime": "query_error"}.get(kind, kind))

@@ -37,7 +37,7 @@ plan(G, B, G, B) :-
 plan(G, B0, P, B) :-
     G = (_,_), !,
     conj_list(G, L),
-    (   memberchk(!, L)
+    (   member(X, L), X == !
     ->  P = G, bind(G, B0, B)
     ;   plan_list(L, B0, PL, B),
         list_conj(PL, P)

@@ -89,6 +89,7 @@ kb_next(Id, N, TL, Json) :-
 %   As kb_next/4; a binding whose JSON is longer than MaxValueBytes is
 %   replaced by `{"truncated": true, "bytes": Length, "preview": Prefix}`.
 kb_next(Id, N, TL, MaxBytes, Json) :-
+    must_be(nonneg, N),
     (   open_query(Id, Engine, Pub, Pending)
     ->  get_time(Now),
         Deadline is Now + TL,
@@ -426,12 +427,11 @@ write_values_checked([_=V|Bs], [K|Ks], MaxBytes) :-
 %   with fast paths for the common cases (IRIs, numbers, poses).
 write_value(V, _) :- atom(V), !, json:json_write_string(current_output, V).
 write_value(V, _) :- integer(V), !, write(V).
-write_value(V, MaxBytes) :-
+write_value(V, _) :-
     is_list(V), V = [_|_], length(V, N), N =< 64,
     catch(sum_list(V, S), _, fail), float(S), S =:= S, S =\= inf, S =\= -inf, !,
     atomic_list_concat(V, ',', Text),       % finite numbers only: valid JSON
-    put_char('['), write(Text), put_char(']'),
-    MaxBytes > 0.
+    put_char('['), write(Text), put_char(']').
 write_value(V, MaxBytes) :- write_capped(V, MaxBytes).
 
 %   write_capped(+Value, +MaxBytes): Value as JSON, or a truncation marker
@@ -448,7 +448,7 @@ write_capped(V, MaxBytes) :-
     ;   with_output_to(string(S), write_json(V)),
         string_length(S, L),
         (   L > MaxBytes
-        ->  sub_string(S, 0, 200, _, Pre),
+        ->  Len is min(200, L), sub_string(S, 0, Len, _, Pre),
             to_json(_{truncated: true, bytes: L, preview: Pre}, Marker),
             write(Marker)
         ;   write(S)
@@ -523,8 +523,6 @@ error_kind(_, runtime).
 
 message_text(time_limit_exceeded, "the query exceeded its time limit and was stopped") :- !.
 message_text(inference_limit_exceeded, "the query exceeded its inference limit and was stopped") :- !.
-message_text(error(kb_error(ambiguous_name(Name, Cands)), _), Msg) :- !,
-    format(string(Msg), "name ~q is ambiguous: candidates ~q", [Name, Cands]).
 message_text(error(kb_error(rejected(G, Why)), _), Msg) :- !,
     why_text(Why, WhyText),
     format(string(Msg), "rejected by the sandbox: ~W ~w", [G, [max_depth(6), quoted(true)], WhyText]).

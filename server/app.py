@@ -138,7 +138,10 @@ def create_app(settings: Settings, *, engine: Any = None, announce: Any = print)
     async def _sweep() -> None:
         while True:
             await asyncio.sleep(min(30.0, settings.query_idle_timeout / 2))
-            await close_idle()
+            try:
+                await close_idle()
+            except Exception as e:  # keep sweeping; one failed close must not end the task
+                announce(f"closing idle queries failed: {e}")
 
     async def close_idle() -> None:
         reg: QueryRegistry = state["queries"]
@@ -179,7 +182,17 @@ def create_app(settings: Settings, *, engine: Any = None, announce: Any = print)
             raise ApiError(429, "too_many_queries",
                            f"expected at most {reg.cap} open queries per client, got {reg.count(client) + 1}; "
                            "close one with DELETE /api/query/{id}")
-        page = await state["engine"].aopen_query(body.query, body.limit, sandboxed=True)
+        reg.open[-id(body)] = _Open(client, time.monotonic())  # holds the client's place while Prolog works
+        task = asyncio.ensure_future(state["engine"].aopen_query(body.query, body.limit, sandboxed=True))
+        try:
+            page = await asyncio.shield(task)
+        except asyncio.CancelledError:
+            # The client went away while Prolog worked: close what it opened once it is done.
+            task.add_done_callback(lambda t: t.cancelled() or t.exception() is not None
+                                   or not t.result().more or state["engine"].close_query_nowait(t.result().id))
+            raise
+        finally:
+            reg.open.pop(-id(body), None)
         if page.more:
             reg.open[page.id] = _Open(client, time.monotonic())
         return _page_json(page)
@@ -229,7 +242,7 @@ def create_app(settings: Settings, *, engine: Any = None, announce: Any = print)
         read_access(request)
         memory: Memory = state["memory"]
         info = memory.info(episode)
-        objects = await asyncio.to_thread(episode_objects, memory.graph(info.id), info.iri)
+        objects = await asyncio.to_thread(lambda: episode_objects(memory.graph(info.id), info.iri))
         return {**_episode_json(info), "objects": [as_dict(o) for o in objects]}
 
     @app.get("/api/episodes/{episode}/events", tags=["episodes"])
@@ -238,7 +251,7 @@ def create_app(settings: Settings, *, engine: Any = None, announce: Any = print)
         read_access(request)
         memory: Memory = state["memory"]
         info = memory.info(episode)
-        events = await asyncio.to_thread(episode_events, memory.graph(info.id), info.iri)
+        events = await asyncio.to_thread(lambda: episode_events(memory.graph(info.id), info.iri))
         return [as_dict(e) for e in events]
 
     @app.get("/api/episodes/{episode}/scene", tags=["episodes"])

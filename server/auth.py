@@ -27,7 +27,10 @@ def load_or_create_token(data_dir: Path, configured: Optional[str]) -> tuple[str
         return path.read_text().strip(), False
     path.parent.mkdir(parents=True, exist_ok=True)
     token = secrets.token_urlsafe(32)
-    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    try:
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    except FileExistsError:  # another process started at the same moment and wrote it
+        return path.read_text().strip(), False
     with os.fdopen(fd, "w") as f:
         f.write(token + "\n")
     return token, True

@@ -87,10 +87,9 @@ def ingest(
         for src in sources:
             size = sum(f.stat().st_size for f in src.files)
             task = progress.add_task(src.event_file.name, total=size)
-            done_before = [0]
 
             def report(done: int, total: int) -> None:
-                progress.update(task, completed=done_before[0] + done)
+                progress.update(task, completed=done)
 
             t0 = time.perf_counter()
             try:
@@ -113,13 +112,12 @@ def ingest(
 
 def _precompile(memory: Any) -> None:
     """Write and compile the Prolog facts of the ingested episodes now, so the next start is warm."""
-    from queries.engine import compile_qlf
+    from queries.engine import compile_qlf, qlf_is_fresh
     from queries.mirror import Mirror
 
     try:
         files = Mirror(memory).files()
-        compile_qlf([f for f in files if not f.with_suffix(".qlf").exists()
-                     or f.with_suffix(".qlf").stat().st_mtime < f.stat().st_mtime])
+        compile_qlf([f for f in files if not qlf_is_fresh(f)])
     except KBError as e:  # the memory is stored; the engine can still compile at start-up
         _error_line(f"could not precompile the Prolog facts ({e}); they are compiled on first use")
 

@@ -35,8 +35,7 @@ def status_of(e: KBError) -> tuple[int, str]:
     if isinstance(e, AmbiguousName):
         return 400, "ambiguous_name"
     if isinstance(e, QueryError):
-        kind = "syntax" if "Syntax error" in e.detail else "query_error"
-        return 400, kind
+        return (404 if e.kind == "unknown_query" else 400), e.kind
     return 500, "internal"
 
 
