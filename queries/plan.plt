@@ -199,4 +199,10 @@ test(fast_version_same_answers, true(A == B)) :-
     findall(O-T-Ep-S, kb:G, A0), msort(A0, A),
     findall(O-T-Ep-S, kb:P, B0), msort(B0, B).
 
+%   A goal variable in the conjunction is not mistaken for (or bound to) a cut.
+test(variable_goal_is_not_a_cut, true(N == 1)) :-
+    G = (member(X, [true]), X),
+    kb_plan(G, P),
+    aggregate_all(count, P, N).
+
 :- end_tests(kb_plan).

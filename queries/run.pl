@@ -425,7 +425,9 @@ write_values_checked([_=V|Bs], [K|Ks], MaxBytes) :-
 
 %   write_value(+Value, +MaxBytes): as write_capped/2 for an acyclic value,
 %   with fast paths for the common cases (IRIs, numbers, poses).
-write_value(V, _) :- atom(V), !, json:json_write_string(current_output, V).
+write_value(V, MaxBytes) :-
+    atom(V), atom_length(V, L), L * 6 < MaxBytes, !,  % even fully escaped it fits
+    json:json_write_string(current_output, V).
 write_value(V, _) :- integer(V), !, write(V).
 write_value(V, _) :-
     is_list(V), V = [_|_], length(V, N), N =< 64,

@@ -139,4 +139,21 @@ test(sandboxed_accepts_memory_query, true(Xs == [1])) :-
     next_(Id, 5, 5.0, P),
     xs(P, Xs).
 
+%   A cap below the 200-character preview still gives a marker.
+test(tiny_value_cap_marks_short_values, true(T-B == true-6)) :-
+    open_("X = abcd", Id),
+    kb_run:kb_next(Id, 5, 5.0, 3, Json),
+    atom_json_dict(Json, D, [value_string_as(string)]),
+    [Row] = D.solutions,
+    T = Row.'X'.truncated, B = Row.'X'.bytes.
+test(negative_page_size, error(type_error(nonneg, -1))) :-
+    open_("member(X, [1,2])", Id),
+    kb_run:kb_next(Id, -1, 5.0, 1000, _).
+test(rows_after_the_budget_wait, true(Ns == [2, 2])) :-
+    open_("member(X, [1,2,3,4]), atom_length(abcdefghij, _)", Id),
+    findall(N, ( between(1, 2, _),
+                 kb_run:kb_next(Id, 2, 5.0, 1000000, J),
+                 atom_json_dict(J, D, [value_string_as(string)]),
+                 length(D.solutions, N) ), Ns).
+
 :- end_tests(kb_run).
