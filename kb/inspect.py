@@ -10,7 +10,7 @@ from rdflib import RDF, Literal, URIRef
 
 from kb.memory import Memory
 from kb.model import BONE_SEPARATOR
-from kb.readers.eventdata import time_from_timepoint
+from kb.readers.eventdata import episode_event_nodes, time_from_timepoint
 from ontology import canonical_iri, short_name
 
 __all__ = ["ObjectView", "EventView", "episode_objects", "episode_events", "episode_scene", "actor_kind"]
@@ -51,9 +51,7 @@ class EventView:
 
 
 def _events(graph: rdflib.Graph, iri: str) -> set[URIRef]:
-    ep = URIRef(iri)
-    return {e for e in set(graph.objects(ep, URIRef(_KR + "subAction"))) | set(graph.subjects(URIRef(_KR + "inEpisode"), ep))
-            if isinstance(e, URIRef)}
+    return episode_event_nodes(graph, iri)
 
 
 def episode_events(graph: rdflib.Graph, iri: str) -> list[EventView]:

@@ -32,9 +32,10 @@ from rdflib import URIRef
 
 from kb.errors import EpisodeNotFound, StoreError
 from kb.model import Episode, PoseTable
-from kb.posestore import PoseStore, open_pose_store
-from kb.readers.eventdata import time_from_timepoint
+from kb.posestore import PoseStore, open_pose_store, write_durably
+from kb.readers.eventdata import episode_event_nodes, time_from_timepoint
 from kb.settings import Settings
+from ontology import local_name
 
 __all__ = ["Memory", "EpisodeInfo", "graph_iri"]
 
@@ -89,7 +90,7 @@ def _fsync_dir(path: Path) -> None:
 def summarise(graph: rdflib.Graph, iri: str) -> tuple[float, float, int, dict[str, int]]:
     """Start, end (seconds), event count and events per type local name of an episode graph."""
     ep = URIRef(iri)
-    events = set(graph.objects(ep, URIRef(_KR + "subAction"))) | set(graph.subjects(URIRef(_KR + "inEpisode"), ep))
+    events = episode_event_nodes(graph, iri)
     times: list[float] = []
     types: dict[str, int] = {}
     for ev in events:
@@ -99,7 +100,7 @@ def summarise(graph: rdflib.Graph, iri: str) -> tuple[float, float, int, dict[st
                 if t is not None:
                     times.append(t)
         for c in graph.objects(ev, rdflib.RDF.type):
-            local = re.split(r"[#/]", str(c))[-1]
+            local = local_name(str(c))
             if local != "NamedIndividual":
                 types[local] = types.get(local, 0) + 1
     bounds = []
@@ -301,13 +302,8 @@ class Memory:
             committed = False
             try:
                 staging.mkdir(parents=True)
-                data = episode.graph.serialize(format="nt", encoding="utf-8")
-                with open(staging / "graph.nt", "wb") as f:
-                    f.write(data)
-                    f.flush()
-                    os.fsync(f.fileno())
-                with open(staging / "meta.json", "w") as f:
-                    json.dump(asdict(info), f)
+                write_durably(staging / "graph.nt", episode.graph.serialize(format="nt", encoding="utf-8"))
+                write_durably(staging / "meta.json", json.dumps(asdict(info)).encode())
                 self.pose_store.write(info.id, version, episode.poses, staging)
                 os.rename(staging, final)
                 _fsync_dir(final.parent)

@@ -27,7 +27,7 @@ import numpy as np
 from kb.errors import StoreError
 from kb.model import PoseTable
 
-__all__ = ["PoseStore", "EmbeddedPoseStore", "MongoPoseStore", "BUCKET", "open_pose_store"]
+__all__ = ["PoseStore", "EmbeddedPoseStore", "MongoPoseStore", "BUCKET", "open_pose_store", "write_durably"]
 
 #: Samples per MongoDB bucket document.
 BUCKET = 1000
@@ -54,7 +54,8 @@ class PoseStore(Protocol):
         """Release connections."""
 
 
-def _fsync_write(path: Path, data: bytes) -> None:
+def write_durably(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` and fsync it."""
     with open(path, "wb") as f:
         f.write(data)
         f.flush()
@@ -74,7 +75,7 @@ class EmbeddedPoseStore:
                 np.save(f, np.ascontiguousarray(arr))
                 f.flush()
                 os.fsync(f.fileno())
-        _fsync_write(d / "tracks.json", json.dumps(table.tracks).encode())
+        write_durably(d / "tracks.json", json.dumps(table.tracks).encode())
 
     def read(self, episode: str, version: str, version_dir: Path) -> PoseTable:
         d = version_dir / "poses"

@@ -33,7 +33,7 @@ from rdflib import OWL, RDF, RDFS, Literal, URIRef
 
 from kb.memory import EpisodeInfo, Memory
 from kb.model import BONE_SEPARATOR
-from kb.readers.eventdata import time_from_timepoint
+from kb.readers.eventdata import episode_event_nodes, time_from_timepoint
 from ontology import canonical_iri, class_closure, load_tbox, property_closure
 from queries import _plterm as pt
 
@@ -148,8 +148,7 @@ def episode_facts(info: EpisodeInfo, graph: rdflib.Graph, tracks: Iterable[str])
                 pass
         names[local_name(p_c).lower()].add(p_c)
     # Events: subAction of the episode or inEpisode links, with numeric times.
-    ep_ref = URIRef(info.iri)
-    events = set(graph.objects(ep_ref, URIRef(_KR + "subAction"))) | set(graph.subjects(URIRef(_KR + "inEpisode"), ep_ref))
+    events = episode_event_nodes(graph, info.iri)
     n_events = 0
     for ev in sorted(e for e in events if isinstance(e, URIRef)):
         start = next((time_from_timepoint(x) for x in graph.objects(ev, URIRef(_KR + "startTime"))), None)

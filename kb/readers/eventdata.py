@@ -21,7 +21,7 @@ from rdflib import RDF, URIRef
 
 from kb.errors import InvalidLog
 
-__all__ = ["EventLog", "read_event_log", "time_from_timepoint", "EXPERIMENT_CLASSES"]
+__all__ = ["EventLog", "read_event_log", "time_from_timepoint", "episode_event_nodes", "EXPERIMENT_CLASSES"]
 
 _KR = "http://knowrob.org/kb/knowrob.owl#"
 _KR_U = "http://knowrob.org/kb/knowrob_u.owl#"
@@ -73,6 +73,14 @@ class EventLog:
 
 def _local(iri: str) -> str:
     return re.split(r"[#/]", iri)[-1]
+
+
+def episode_event_nodes(graph: rdflib.Graph, iri: str) -> set[URIRef]:
+    """The events of an episode: its ``knowrob:subAction`` objects and ``knowrob:inEpisode`` subjects."""
+    ep = URIRef(iri)
+    events = {o for o in graph.objects(ep, URIRef(_KR + "subAction")) if isinstance(o, URIRef)}
+    events |= {s for s in graph.subjects(URIRef(_KR + "inEpisode"), ep) if isinstance(s, URIRef)}
+    return events
 
 
 def parse_rdfxml(path: Path) -> rdflib.Graph:
@@ -138,8 +146,7 @@ def read_event_log(path: str | Path) -> EventLog:
         local = _local(str(ep))
         prefix = _local(ep_type) + "_"
         tag = local[len(prefix):] if local.startswith(prefix) and len(local) > len(prefix) else local
-    events = {o for o in g.objects(ep, URIRef(_KR + "subAction")) if isinstance(o, URIRef)}
-    events |= {s for s in g.subjects(URIRef(_KR + "inEpisode"), ep) if isinstance(s, URIRef)}
+    events = episode_event_nodes(g, str(ep))
     for ev in sorted(events):
         starts = list(g.objects(ev, URIRef(_KR + "startTime")))
         if not starts or time_from_timepoint(starts[0]) is None:
