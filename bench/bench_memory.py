@@ -26,7 +26,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from bench.synth import build_memory, make_episode  # noqa: E402
+from bench.synth import add_memory_arguments, build_memory, make_episode, ok  # noqa: E402
 
 TARGET_INGEST = 200_000
 TARGET_REOPEN_S = 10.0
@@ -52,10 +52,6 @@ print("RESULT " + json.dumps(dict(imports_s=t_import - t_start, memory_s=t_mem -
       engine_s=t_eng - t_mem, first_query_s=t_q - t_eng, reopen_s=t_q - t_import,
       solutions=n, peak_rss_bytes=rss)))
 """
-
-
-def ok(flag: bool) -> str:
-    return "OK" if flag else "MISSED"
 
 
 def bench_ingest(n: int, samples_per_episode: int, seed: int) -> dict:
@@ -89,10 +85,7 @@ def restart(data_dir: str, cold: bool) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--dir", default="/tmp/episodic-kb-bench")
-    ap.add_argument("--episodes", type=int, default=90)
-    ap.add_argument("--samples", type=int, default=6_500_000)
-    ap.add_argument("--seed", type=int, default=0)
+    add_memory_arguments(ap)
     ap.add_argument("--ingest-episodes", type=int, default=20)
     ap.add_argument("--json", help="also write the results to this file")
     a = ap.parse_args()

@@ -29,7 +29,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from bench.synth import build_memory  # noqa: E402
+from bench.synth import add_memory_arguments, build_memory, ok  # noqa: E402
 from queries import _plterm as pt  # noqa: E402
 
 VERBATIM = (
@@ -112,16 +112,9 @@ def actor_pose_loop(engine, calls: int, duration: float, seed: int = 1) -> dict:
             "p90_us": pct(us, 90), "mean_us": float(np.mean(us))}
 
 
-def ok(flag: bool) -> str:
-    return "OK" if flag else "MISSED"
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--dir", default="/tmp/episodic-kb-bench")
-    ap.add_argument("--episodes", type=int, default=90)
-    ap.add_argument("--samples", type=int, default=6_500_000)
-    ap.add_argument("--seed", type=int, default=0)
+    add_memory_arguments(ap)
     ap.add_argument("--repeat", type=int, default=50, help="runs of each query")
     ap.add_argument("--calls", type=int, default=20_000, help="actor_pose/4 calls")
     ap.add_argument("--json", help="also write the results to this file")

@@ -210,6 +210,19 @@ def build_memory(data_dir, n_episodes: int = 90, samples_total: int = 6_500_000,
     return mem
 
 
+def add_memory_arguments(ap: "argparse.ArgumentParser") -> None:
+    """The options that pick the synthetic memory (shared by the benchmarks)."""
+    ap.add_argument("--dir", default="/tmp/episodic-kb-bench")
+    ap.add_argument("--episodes", type=int, default=90)
+    ap.add_argument("--samples", type=int, default=6_500_000)
+    ap.add_argument("--seed", type=int, default=0)
+
+
+def ok(flag: bool) -> str:
+    """How the benchmarks mark a target."""
+    return "OK" if flag else "MISSED"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("dir")
