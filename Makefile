@@ -51,6 +51,12 @@ demo: setup
 	$(BIN)/kb --data-dir $(DEMO_DIR) query "subclass_of(Object, 'bowl'), episode(Episode), occurs(Episode, Event, GraspStart, GraspTime), type(Event, 'GraspingSomething'), property(Event, 'objectActedOn', Object), occurs(Episode, TouchEvent, TouchStart, TouchEnd), type(TouchEvent, 'TouchingSituation'), property(TouchEvent, 'inContact', Object), property(TouchEvent, 'inContact', Surface), not(Object==Surface), time_between(GraspStart, TouchStart, TouchEnd)"
 	@echo "--- the right hand of RvYS at the start and at the last timepoint:"
 	$(BIN)/kb --data-dir $(DEMO_DIR) query "member(T, [0.0, 'timepoint_5.742653']), actor_pose('RvYS', 'RightHand_uNGy', T, Pose)"
+	@echo "--- the simulated VR demonstrator: the robot's kitchens and 10 LikeReal table settings:"
+	$(BIN)/kb --data-dir $(DEMO_DIR) demo-data kitchens --out demo-logs/kitchens --ingest
+	$(BIN)/kb --data-dir $(DEMO_DIR) demo-data generate LikeReal --limit 10 --out demo-logs --ingest
+	@echo "--- where the robot should look for the bowl in its kitchen, and how to grasp it:"
+	$(BIN)/kb --data-dir $(DEMO_DIR) params object_likely_location --object bowl --env robot_similar --batch LikeReal --top 3
+	$(BIN)/kb --data-dir $(DEMO_DIR) params grasp --object cup --env robot_similar --batch LikeReal
 	@echo "--- the console: open http://127.0.0.1:8000/ (Ctrl-C stops the service)"
 	$(BIN)/kb --data-dir $(DEMO_DIR) serve --host 127.0.0.1 --port 8000
 
@@ -61,9 +67,12 @@ bench: setup
 	$(BIN)/python bench/bench_rawdata.py
 	$(BIN)/python bench/bench_query.py
 	$(BIN)/python bench/bench_memory.py
+	$(BIN)/python bench/bench_params.py
+	$(BIN)/python bench/bench_demo.py
+	$(BIN)/python bench/bench_sim.py
 
 clean:
-	rm -rf $(VENV) kb-data .pytest_cache
+	rm -rf $(VENV) kb-data demo-logs .pytest_cache
 
 .PHONY: assets browser-deps
 

@@ -145,7 +145,8 @@ class Episode:
     iri : str
         IRI of the experiment individual.
     generation : str
-        Which logger wrote it: ``"2016"``, ``"2017"``, ``"2020"``, ``"2021"`` or ``"robot"``.
+        Which logger wrote it: ``"2016"``, ``"2017"``, ``"2020"``, ``"2021"`` or ``"robot"``; ``"map"``
+        for an environment (a semantic map ingested on its own).
     graph : rdflib.Graph
         All triples of the episode (events, objects, semantic map).
     poses : PoseTable

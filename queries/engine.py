@@ -128,7 +128,7 @@ class _PrologThread:
             pyswip.Prolog._init_prolog_thread()  # attach this thread's engine before registering
             self.prolog = pyswip.Prolog()
             self._register_foreign(pyswip)
-            for name in ("kb.pl", "plan.pl", "run.pl"):
+            for name in ("kb.pl", "plan.pl", "transform.pl", "params.pl", "designators.pl", "run.pl"):
                 self.once(f"use_module(user:{pt.atom(str(PROLOG_DIR / name))})")
         except BaseException as e:  # reported to the constructor's caller
             self._start_error = e
@@ -268,6 +268,9 @@ class Engine:
     def _sync(self) -> None:
         self.memory.refresh()
         self._pt.load(self.mirror.files(), [i.id for i in self.memory.episodes() if i.samples])
+        self._once(f"abolish_all_tables, retractall(kb_params:obstacle_cache(_, _, _)), "
+                   f"retractall(kb_params:default_lookback(_)), "
+                   f"assertz(kb_params:default_lookback({pt.number(float(self.settings.contact_lookback))}))")
         self._generation = self.memory.generation
 
     def _activate(self) -> None:

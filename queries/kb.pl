@@ -33,7 +33,7 @@ Times are seconds since the episode's start. Poses are
 :- use_module(library(solution_sequences)).
 
 :- multifile
-    kb_facts:episode/2, kb_facts:event/4, kb_facts:inst/2, kb_facts:triple/3,
+    kb_facts:episode/2, kb_facts:environment/2, kb_facts:map_object/4, kb_facts:event/4, kb_facts:inst/2, kb_facts:triple/3,
     kb_facts:timepoint/2, kb_facts:track/3, kb_facts:bone/4, kb_facts:dims/4,
     kb_facts:name/2, kb_facts:stat_inst/3, kb_facts:stat_prop/5, kb_facts:stat_events/2,
     kb_facts:sub/2, kb_facts:subprop/2, kb_facts:is_class/1, kb_facts:is_property/1.

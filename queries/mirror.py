@@ -11,6 +11,8 @@ Facts (all in module ``kb_facts``, static, multifile; IRIs are canonical, see
 :func:`ontology.canonical_iri`)::
 
     episode(EpIRI, Tag)                 event(EpIRI, Ev, Start, End)   % seconds
+    environment(MapIRI, Tag)            % a semantic map ingested on its own (generation "map")
+    map_object(EpIRI, MapIRI, Obj, [X,Y,Z,QX,QY,QZ,QW])                % semantic-map poses
     inst(I, Class)                      triple(S, P, O)                % O: IRI atom or literal
     timepoint(TpIRI, Seconds)           track(EpIRI, ActorIRI, Track)  % pose-store track name
     bone(EpIRI, ActorIRI, Bone, Track)  dims(Obj, Depth, Width, Height)
@@ -34,13 +36,14 @@ from rdflib import OWL, RDF, RDFS, Literal, URIRef
 from kb.memory import EpisodeInfo, Memory
 from kb.model import BONE_SEPARATOR
 from kb.readers.eventdata import episode_event_nodes, time_from_timepoint
+from kb.readers.semantic_map import map_object_poses
 from ontology import canonical_iri, class_closure, load_tbox, property_closure
 from queries import _plterm as pt
 
 __all__ = ["Mirror", "episode_facts", "tbox_facts", "FACTS_FORMAT"]
 
 #: Bump when the fact layout changes, so cached files are regenerated.
-FACTS_FORMAT = 5
+FACTS_FORMAT = 6
 
 _KR = "http://knowrob.org/kb/knowrob.owl#"
 _LOG = "http://knowrob.org/kb/unreal_log.owl#"
@@ -111,7 +114,9 @@ def episode_facts(info: EpisodeInfo, graph: rdflib.Graph, tracks: Iterable[str])
     """Prolog source of one episode's facts."""
     ep_iri = canonical_iri(info.iri)
     ep = pt.atom(ep_iri)
-    out: list[str] = [f"kb_facts:episode({ep}, {pt.atom(info.id)}).\n"]
+    # An environment (a semantic map ingested on its own) is no episode: episode/1 skips it.
+    head = "environment" if info.generation == "map" else "episode"
+    out: list[str] = [f"kb_facts:{head}({ep}, {pt.atom(info.id)}).\n"]
     names: dict[str, set[str]] = defaultdict(set)
     names[info.id.lower()].add(ep_iri)
     inst_count: Counter[str] = Counter()
@@ -164,6 +169,11 @@ def episode_facts(info: EpisodeInfo, graph: rdflib.Graph, tracks: Iterable[str])
         if len(d) == 3:
             out.append(f"kb_facts:dims({pt.atom(obj)}, {pt.number(d['depthOfObject'])}, "
                        f"{pt.number(d['widthOfObject'])}, {pt.number(d['heightOfObject'])}).\n")
+    # Objects a semantic map places, with their pose at the map's perception (t = 0).
+    for obj, (in_map, pose) in map_object_poses(graph, info.id).items():
+        if in_map is not None:
+            out.append(f"kb_facts:map_object({ep}, {pt.atom(canonical_iri(in_map))}, {pt.atom(canonical_iri(obj))}, "
+                       f"[{', '.join(pt.number(v) for v in pose)}]).\n")
     # Pose tracks: an actor's track is keyed by its short name (the individual's local name).
     by_local: dict[str, str] = {}
     for s in sorted(set(graph.subjects(RDF.type, None)), key=str):

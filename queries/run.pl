@@ -23,6 +23,8 @@ Results are JSON strings built here: one round trip per page.
 :- use_module(library(lists)).
 :- use_module(library(apply)).
 :- use_module(plan, [kb_plan/2]).
+:- use_module(params, []).
+:- use_module(designators, []).
 :- use_module(library(sandbox)).
 
 :- dynamic open_query/4.                % Id, Engine, VarNames, Pending
@@ -193,9 +195,15 @@ kb_open_count(Count) :-
 %   assert to or retract from.
 setup_query_module :-
     set_module(kb_query:base(system)),
-    module_property(kb, exports(PIs)),
-    forall(member(Name/Arity, PIs),
-           ( functor(H, Name, Arity), kb_query:import(kb:H) )).
+    forall(( query_module(M),
+             module_property(M, exports(PIs)),
+             member(Name/Arity, PIs) ),
+           ( functor(H, Name, Arity), kb_query:import(M:H) )).
+
+%   The modules whose exports user queries may call.
+query_module(kb).
+query_module(kb_params).
+query_module(kb_designators).
 :- initialization(setup_query_module, now).
 
 %!  kb_safe_goal(+Goal) is det.
@@ -247,6 +255,8 @@ denied(catch_with_backtrace(_, C, _)) :- \+ safe_catcher(C), !.
 %   service's state (kb_run keeps every client's open queries).
 public_module(kb).
 public_module(kb_facts).
+public_module(kb_params).
+public_module(kb_designators).
 public_module(kb_query).
 public_module(system).
 public_module(lists).
@@ -332,6 +342,15 @@ sandbox:safe_primitive(kb:bone_pose(_, _, _, _, _)).
 sandbox:safe_primitive(kb:object_dimensions(_, _)).
 sandbox:safe_primitive(kb:kb_resolve(_, _)).
 sandbox:safe_primitive(kb:kb_predicate(_, _, _)).
+%   The motion-parameter predicates read the same facts; the heuristics
+%   reseed the random generator, which only affects later random numbers.
+term_expansion(safe_parameter_predicates, Clauses) :-
+    findall(sandbox:safe_primitive(M:H),
+            ( member(M, [kb_params, kb_designators]),
+              module_property(M, exports(PIs)),
+              member(N/A, PIs), functor(H, N, A) ),
+            Clauses).
+safe_parameter_predicates.
 
 		 /*******************************
 		 *     LIMITS INSIDE ENGINES    *

@@ -27,6 +27,7 @@ from kb.inspect import as_dict, episode_events, episode_objects, episode_scene
 from kb.memory import EpisodeInfo, Memory
 from kb.settings import Settings
 from ontology import short_name
+from queries.params import PARAMETERS, SOURCES, amotion_parameter
 from server.auth import TokenGuard, load_or_create_token
 from server.errors import ApiError, install_error_handlers
 
@@ -95,6 +96,16 @@ def _episode_json(info: EpisodeInfo) -> dict[str, Any]:
         "event_types": info.event_types, "triples": info.triples, "samples": info.samples,
         "tracks": info.tracks, "convention": info.convention, "ingested_at": info.ingested_at,
     }
+
+
+def _pose_arg(name: str, text: Optional[str]) -> Optional[list[float]]:
+    """A pose given as ``x,y,z,qx,qy,qz,qw`` in a query string."""
+    if text is None:
+        return None
+    try:
+        return [float(v) for v in text.split(",")]
+    except ValueError:
+        raise ValueError(f"expected {name} as 7 comma-separated numbers, got {text!r}") from None
 
 
 def _is_loopback(host: str) -> bool:
@@ -297,13 +308,50 @@ def create_app(settings: Settings, *, engine: Any = None, announce: Any = print)
         info = await asyncio.to_thread(state["memory"].delete, episode)
         return {"deleted": info.id}
 
+    # -- motion parameters -------------------------------------------------------------------
+    @app.get("/api/params", tags=["params"])
+    async def list_parameters(request: Request) -> dict[str, Any]:
+        """The seven motion parameters and the sources they can be answered from."""
+        read_access(request)
+        return {"parameters": list(PARAMETERS), "sources": list(SOURCES)}
+
+    @app.get("/api/params/{parameter}", tags=["params"])
+    async def get_parameter(
+        parameter: str, request: Request,
+        object_type: str = Query(..., min_length=1, max_length=200, description="Object class, e.g. `bowl` (subclasses included)."),
+        environment: str = Query(..., min_length=1, max_length=200, description="The robot's environment (semantic map id), e.g. `robot_similar`."),
+        robot: str = Query("pr2", max_length=50, description="Robot body: `pr2` or `boxy`."),
+        source: str = Query("vr", description="`vr`, `heuristics`, `learned` or `auto`."),
+        batch: Optional[str] = Query(None, max_length=100, description="Only VR episodes of this batch (tag prefix), e.g. `LikeReal`."),
+        object_pose: Optional[str] = Query(None, description="The object's pose `x,y,z,qx,qy,qz,qw` (fetching)."),
+        target_pose: Optional[str] = Query(None, description="Where the object goes `x,y,z,qx,qy,qz,qw` (placing)."),
+        reference_pose: Optional[str] = Query(None, description="Where the reference object (bowl) was put."),
+        side: Optional[str] = Query(None, description="Table side the person sits at: `+x`, `-x`, `+y`, `-y`."),
+        seed: int = Query(0, description="Seed of the heuristics' sampling."),
+        samples: int = Query(10, ge=1, le=1000, description="Number of heuristic samples."),
+    ) -> dict[str, Any]:
+        """Ranked candidates for one of the seven motion parameters, poses as `[x,y,z,qx,qy,qz,qw]` in the robot's map."""
+        read_access(request)
+        try:
+            poses = {k: _pose_arg(k, v) for k, v in
+                     (("object_pose", object_pose), ("target_pose", target_pose), ("reference_pose", reference_pose))}
+            cands = await amotion_parameter(state["engine"], parameter, object_type, environment, robot=robot,
+                                            source=source, batch=batch, side=side, seed=seed, samples=samples, **poses)
+        except KBError:
+            raise
+        except ValueError as e:
+            raise ApiError(422, "validation", str(e)) from None
+        return {"parameter": parameter, "object_type": object_type, "environment": environment, "robot": robot,
+                "source": source, "candidates": [c.as_json() for c in cands]}
+
     # -- documentation -----------------------------------------------------------------------
     @app.get("/api/predicates", tags=["docs"])
     async def predicates(request: Request) -> list[dict[str, str]]:
         """The memory's predicates with modes and summaries."""
         read_access(request)
         rows = await state["engine"].aquery(
-            "kb_predicate(Name/Arity, Modes, Summary), format(atom(PI), '~w/~w', [Name, Arity])")
+            "(kb_predicate(Name/Arity, Modes, Summary) ; kb_parameter(Name/Arity, Modes, Summary)), "
+            "format(atom(PI), '~w/~w', [Name, Arity])")
         return [{"name": r["PI"], "modes": r["Modes"], "summary": r["Summary"]} for r in rows]
 
     @app.get("/api/questions", tags=["docs"])

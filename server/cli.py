@@ -209,6 +209,128 @@ def serve(
     uvicorn.run(app_, host=settings.host, port=settings.port, log_level="warning")
 
 
+demo_data = typer.Typer(no_args_is_help=True, help="The simulated VR demonstrator: kitchens, batches, plots.")
+app.add_typer(demo_data, name="demo-data")
+
+
+@demo_data.command("generate")
+def demo_generate(
+    batches: List[str] = typer.Argument(..., help="Batches: LikeReal, 3Var, 3VarThird, LeftSide."),
+    out_dir: Path = typer.Option(Path("demo-logs"), "--out", help="Where the episode LogDirs go (<out>/<batch>/<tag>)."),
+    seed: int = typer.Option(0, help="Batch seed; the same seed writes the same files."),
+    jobs: int = typer.Option(2, help="Worker processes."),
+    limit: Optional[int] = typer.Option(None, help="At most this many episodes per kitchen."),
+    ingest_too: bool = typer.Option(False, "--ingest", help="Ingest the episodes into the memory afterwards."),
+) -> None:
+    """Simulate people setting the table in VR kitchens and write their logs (EventData, RawData, SemanticMap)."""
+    from sim.batches import BATCHES, generate_batch
+
+    unknown = [b for b in batches if b not in BATCHES]
+    if unknown:
+        _fail(f"expected batches among {', '.join(BATCHES)}, got {', '.join(unknown)}", 2)
+    table = Table(title=f"Demonstrations in {out_dir}")
+    for col in ("batch", "episodes", "MB", "seconds"):
+        table.add_column(col, justify="left" if col == "batch" else "right")
+    dirs: list[Path] = []
+    for name in batches:
+        t0 = time.perf_counter()
+        with Progress(TextColumn(name), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+                      TimeRemainingColumn(), console=err, transient=True,
+                      disable=not _settings().progress) as progress:
+            task = progress.add_task(name, total=None)
+            made = generate_batch(name, out_dir, seed=seed, jobs=jobs, limit=limit,
+                                  progress=lambda done, total: progress.update(task, completed=done, total=total))
+        size = sum(f.stat().st_size for d in made for f in d.rglob("*") if f.is_file())
+        table.add_row(name, str(len(made)), f"{size / 1e6:.1f}", f"{time.perf_counter() - t0:.1f}")
+        dirs.extend(made)
+    out.print(table)
+    if ingest_too:
+        ingest(dirs, convention="ros")
+
+
+@demo_data.command("kitchens")
+def demo_kitchens(
+    out_dir: Path = typer.Option(Path("demo-logs/kitchens"), "--out", help="Where <kitchen>/SemanticMap.owl go."),
+    names: Optional[List[str]] = typer.Option(None, "--kitchen", help="Kitchens (default: the robot's two)."),
+    ingest_too: bool = typer.Option(False, "--ingest", help="Ingest the maps as environments afterwards."),
+) -> None:
+    """Write the robot's kitchens (robot_similar, robot_modified) as semantic maps."""
+    from sim.kitchens import KITCHENS, write_kitchen_map
+
+    chosen = list(names or ["robot_similar", "robot_modified"])
+    unknown = [k for k in chosen if k not in KITCHENS]
+    if unknown:
+        _fail(f"expected kitchens among {', '.join(KITCHENS)}, got {', '.join(unknown)}", 2)
+    paths = [write_kitchen_map(KITCHENS[k], out_dir) for k in chosen]
+    for p in paths:
+        out.print(f"wrote {p}", highlight=False)
+    if ingest_too:
+        ingest(paths, convention="ros")
+
+
+@demo_data.command("plot-placements")
+def demo_plot_placements(
+    out_file: Path = typer.Option(Path("spoon-placements.png"), "--out", help="PNG file to write."),
+    batches: Optional[List[str]] = typer.Option(None, "--batch", help="Batches to compare (default 3Var, LeftSide)."),
+    object_type: str = typer.Option("spoon", "--object", help="Object whose placements are drawn."),
+) -> None:
+    """Plot where people put an object relative to the bowl, per batch (the literature's spoon figure)."""
+    from server.plots import placements_relative_to_reference, plot_placements
+
+    chosen = list(batches or ["3Var", "LeftSide"])
+    try:
+        engine = _engine(_memory())
+        series = [(b, placements_relative_to_reference(engine, object_type, b)) for b in chosen]
+    except KBError as e:
+        _fail(str(e))
+    empty = [b for b, pts in series if not pts]
+    if len(empty) == len(series):
+        _fail(f"expected {object_type} placements in the batches {', '.join(chosen)}, got none (ingest them first)")
+    path = plot_placements(series, out_file, object_type)
+    for b, pts in series:
+        if pts:
+            lat = sorted(-p[1] for p in pts)
+            out.print(f"{b}: {len(pts)} placements, median {lat[len(lat) // 2]:+.3f} m to the person's right of the bowl",
+                      highlight=False)
+    out.print(f"wrote {path}", highlight=False)
+
+
+@app.command()
+def params(
+    parameter: str = typer.Argument(..., help="object_likely_location, base_location_for_perceiving, "
+                                              "base_location_for_grasping, grasp, arm, object_placement_location, "
+                                              "base_location_for_placing"),
+    object_type: str = typer.Option(..., "--object", help="Object type, e.g. bowl."),
+    environment: str = typer.Option(..., "--env", help="The robot's environment, e.g. robot_similar."),
+    robot: str = typer.Option("pr2", help="pr2 or boxy."),
+    source: str = typer.Option("vr", help="vr, heuristics, learned or auto."),
+    batch: Optional[str] = typer.Option(None, help="Only VR episodes of this batch."),
+    top: int = typer.Option(5, help="Show this many candidates."),
+    as_json: bool = typer.Option(False, "--json", help="Print all candidates as JSON."),
+) -> None:
+    """Ask for one motion parameter and print its ranked candidates."""
+    from queries.params import motion_parameter
+
+    try:
+        cands = motion_parameter(_engine(_memory()), parameter, object_type, environment, robot=robot,
+                                 source=source, batch=batch)
+    except KBError as e:
+        _fail(str(e))
+    except ValueError as e:
+        _fail(str(e), 2)
+    if as_json:
+        sys.stdout.write(json.dumps([c.as_json() for c in cands]) + "\n")
+        return
+    table = Table(title=f"{parameter} of {object_type} in {environment} ({source}, {len(cands)} candidates)")
+    for col in ("rank", "value", "score", "evidence"):
+        table.add_column(col)
+    for c in cands[:top]:
+        value = c.value if isinstance(c.value, str) else "[" + ", ".join(f"{v:.3f}" for v in c.value) + "]"
+        table.add_row(str(c.rank), value, f"{c.score:.3f}", json.dumps(c.evidence) if isinstance(c.evidence, dict)
+                      else c.evidence)
+    out.print(table)
+
+
 def main() -> None:
     """Console-script entry point."""
     try:

@@ -31,7 +31,8 @@ class Repl:
         self.write.flush()
 
     def help(self) -> None:
-        rows = self.engine.raw("kb:kb_predicate(PI, Modes, Summary), with_output_to(string(S), print(PI))")
+        rows = self.engine.raw("(kb:kb_predicate(PI, Modes, Summary) ; kb_params:kb_parameter(PI, Modes, Summary)), "
+                               "with_output_to(string(S), print(PI))")
         width = max(len(_s(r["Modes"])) for r in rows)
         for r in rows:
             self._print(f"  {_s(r['Modes']).ljust(width)}  {_s(r['Summary'])}")

@@ -13,6 +13,7 @@ and tail excerpts of RvYS); the parts are merged by time.
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable, Optional
@@ -23,9 +24,10 @@ from kb.readers.eventdata import read_event_log
 from kb.readers.rawdata import read_raw_log
 from kb.readers.semantic_map import read_semantic_map
 
-__all__ = ["EpisodeSource", "discover", "read_episode"]
+__all__ = ["EpisodeSource", "discover", "read_episode", "read_environment"]
 
 _MAP_NAMES = ("SemanticMap.owl",)
+_ENV_ID = re.compile(r"^[A-Za-z0-9_.\-]{1,128}$")
 
 
 @dataclass
@@ -35,10 +37,15 @@ class EpisodeSource:
     event_file: Path
     raw_files: list[Path] = field(default_factory=list)
     map_file: Optional[Path] = None
+    #: True for a semantic map given on its own: an environment (e.g. the robot's kitchen),
+    #: stored with generation ``"map"``; ``event_file`` is then the map file.
+    environment: bool = False
 
     @property
     def files(self) -> list[Path]:
         """All files of the episode."""
+        if self.environment:
+            return [self.event_file]
         return [self.event_file, *self.raw_files] + ([self.map_file] if self.map_file else [])
 
 
@@ -102,9 +109,9 @@ def discover(paths: Iterable[str | Path]) -> list[EpisodeSource]:
     maps = [f for f in owl if _is_map(f)]
     events = [f for f in owl if not _is_map(f)]
     given_raw = [f for f in files if f.suffix.lower() == ".json"]
-    if not events:
+    if not events and not maps:
         what = ", ".join(str(f) for f in files[:5]) or "no files"
-        raise InvalidLog(str(paths[0]) if paths else "", "", f"expected at least one EventData .owl file, got {what}")
+        raise InvalidLog(str(paths[0]) if paths else "", "", f"expected at least one EventData or SemanticMap .owl file, got {what}")
     sources = []
     for ev in events:
         hint = _episode_hint(ev)
@@ -114,6 +121,9 @@ def discover(paths: Iterable[str | Path]) -> list[EpisodeSource]:
         elif len(events) == 1 and given_raw:
             raw = given_raw
         sources.append(EpisodeSource(ev, raw, _map_near(ev, hint or "", maps if len(events) == 1 else [])))
+    used = {s.map_file.resolve() for s in sources if s.map_file is not None}
+    # A semantic map no episode uses is an environment of its own (the robot's kitchen).
+    sources.extend(EpisodeSource(m, environment=True) for m in maps if m.resolve() not in used)
     return sources
 
 
@@ -131,6 +141,8 @@ def read_episode(
     """
     if convention not in CONVENTIONS:
         raise ValueError(f"expected a convention among {CONVENTIONS!r}, got {convention!r}")
+    if source.environment:
+        return read_environment(source.event_file)
     log = read_event_log(source.event_file)
     graph = log.graph
     tables: list[PoseTable] = []
@@ -156,6 +168,33 @@ def read_episode(
         convention=convention if tables else None, sources=[str(f) for f in [source.event_file, *raw_files] +
                                                             ([source.map_file] if source.map_file else [])],
     )
+
+
+_MAP_PREFIX = "SemanticEnvironmentMap_"
+
+
+def read_environment(path: Path) -> Episode:
+    """A semantic map on its own as an environment (generation ``"map"``).
+
+    Its id is the map individual's local name without ``SemanticEnvironmentMap_``
+    (``SemanticEnvironmentMap_robot_similar`` is the environment ``robot_similar``);
+    its poses are the map's object poses at t = 0.
+
+    Raises
+    ------
+    InvalidLog
+        The file declares no ``knowrob:SemanticEnvironmentMap`` or its id is not a
+        valid episode id.
+    """
+    smap = read_semantic_map(path)
+    if smap.map_iri is None:
+        raise InvalidLog(str(path), "", "expected a knowrob:SemanticEnvironmentMap individual, got none")
+    local = smap.map_iri.rsplit("#", 1)[-1]
+    env_id = local[len(_MAP_PREFIX):] if local.startswith(_MAP_PREFIX) and len(local) > len(_MAP_PREFIX) else local
+    if not _ENV_ID.match(env_id):
+        raise InvalidLog(str(path), f"element <{local}>", f"expected a map id of letters, digits, '_', '.', '-', got {env_id!r}")
+    return Episode(id=env_id, iri=smap.map_iri, generation="map", graph=smap.graph, poses=smap.initial_poses,
+                   convention=None, sources=[str(path)])
 
 
 def _raw_matches(f: Path, ep_id: str) -> bool:

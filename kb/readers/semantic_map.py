@@ -23,7 +23,7 @@ from kb.errors import InvalidLog
 from kb.model import PoseTable
 from kb.pose import MIN_QUATERNION_NORM, quaternion_xyzw_from_wxyz
 
-__all__ = ["SemanticMap", "read_semantic_map", "KNOWROB", "KNOWROB_U"]
+__all__ = ["SemanticMap", "read_semantic_map", "map_object_poses", "KNOWROB", "KNOWROB_U"]
 
 KNOWROB = rdflib.Namespace("http://knowrob.org/kb/knowrob.owl#")
 KNOWROB_U = rdflib.Namespace("http://knowrob.org/kb/knowrob_u.owl#")
@@ -115,6 +115,30 @@ def read_semantic_map(path: Union[str, Path]) -> SemanticMap:
 
     names: list[str] = []
     poses: list[list[float]] = []
+    for obj, (_map, pose) in map_object_poses(graph, str(path)).items():
+        names.append(_local(obj))
+        poses.append(pose)
+    if names:
+        result.initial_poses = PoseTable.from_samples(names, np.zeros(len(names)), np.asarray(poses))
+    return result
+
+
+def map_object_poses(graph: rdflib.Graph, path: str = "") -> dict[str, tuple[Optional[str], list[float]]]:
+    """Pose of every object a ``SemanticMapPerception`` in ``graph`` places.
+
+    Returns
+    -------
+    dict
+        Object IRI to ``(map IRI or None, [x, y, z, qx, qy, qz, qw])``: metres, map
+        frame, quaternion x-y-z-w (reordered from the file's w-x-y-z); sorted by IRI.
+
+    Raises
+    ------
+    InvalidLog
+        A transformation without both translation and quaternion, with other
+        than 3/4 finite numbers, or with a zero quaternion (``path`` names the file).
+    """
+    out: dict[str, tuple[Optional[str], list[float]]] = {}
     for perception in sorted(graph.subjects(RDF.type, KNOWROB.SemanticMapPerception), key=str):
         target = graph.value(perception, KNOWROB.objectActedOn)
         transform = graph.value(perception, KNOWROB.eventOccursAt)
@@ -124,13 +148,12 @@ def read_semantic_map(path: Union[str, Path]) -> SemanticMap:
         translation = graph.value(transform, KNOWROB.translation)
         quaternion = graph.value(transform, KNOWROB.quaternion)
         if translation is None or quaternion is None:
-            raise InvalidLog(str(path), f"element <{element}>", "expected knowrob:translation and knowrob:quaternion, got only one or neither")
-        xyz = _numbers(str(path), element, "translation", translation, 3)
-        wxyz = _numbers(str(path), element, "quaternion", quaternion, 4)
+            raise InvalidLog(path, f"element <{element}>", "expected knowrob:translation and knowrob:quaternion, got only one or neither")
+        xyz = _numbers(path, element, "translation", translation, 3)
+        wxyz = _numbers(path, element, "quaternion", quaternion, 4)
         if np.linalg.norm(wxyz) < MIN_QUATERNION_NORM:
-            raise InvalidLog(str(path), f"element <{element}>", f"expected a non-zero knowrob:quaternion, got {str(quaternion)!r}")
-        names.append(_local(str(target)))
-        poses.append(xyz + [float(v) for v in quaternion_xyzw_from_wxyz(wxyz)])
-    if names:
-        result.initial_poses = PoseTable.from_samples(names, np.zeros(len(names)), np.asarray(poses))
-    return result
+            raise InvalidLog(path, f"element <{element}>", f"expected a non-zero knowrob:quaternion, got {str(quaternion)!r}")
+        in_map = graph.value(target, KNOWROB.describedInMap)
+        out[str(target)] = (str(in_map) if in_map is not None else None,
+                            xyz + [float(v) for v in quaternion_xyzw_from_wxyz(wxyz)])
+    return dict(sorted(out.items()))

@@ -90,5 +90,5 @@ def test_discover_missing_path(tmp_path: Path) -> None:
 
 def test_discover_no_event_file(tmp_path: Path) -> None:
     (tmp_path / "notes.txt").write_text("x")
-    with pytest.raises(InvalidLog, match=r"expected at least one EventData \.owl file"):
+    with pytest.raises(InvalidLog, match=r"expected at least one EventData or SemanticMap \.owl file"):
         discover([tmp_path])

@@ -1,0 +1,132 @@
+"""The seven motion parameters from Python: one call of ``motion_parameter/4`` per question.
+
+The answers are computed in Prolog (``queries/params.pl``); this module builds the goal from
+typed arguments (so no user text is ever spliced into Prolog source) and turns the ranked
+``candidate(Value, Score, Evidence)`` terms into :class:`Candidate` objects.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Optional, Sequence, Union
+
+from kb.errors import QueryError
+from queries import _plterm as pt
+from queries.engine import Engine
+
+__all__ = ["PARAMETERS", "SOURCES", "Candidate", "motion_parameter", "amotion_parameter", "parameter_goal"]
+
+#: The seven parameters, in the order a transporting action needs them.
+PARAMETERS = (
+    "object_likely_location", "base_location_for_perceiving", "base_location_for_grasping",
+    "grasp", "arm", "object_placement_location", "base_location_for_placing",
+)
+#: Where answers come from.
+SOURCES = ("vr", "heuristics", "learned", "auto")
+
+Value = Union[str, list[float]]
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One ranked answer.
+
+    Attributes
+    ----------
+    rank : int
+        1 for the best.
+    value : list of float or str
+        A pose ``[x, y, z, qx, qy, qz, qw]`` (metres, the environment's map frame) or a
+        name (``"top"``, ``"right"``).
+    score : float
+        In (0, 1]; higher is better.
+    evidence : str or dict
+        The episode tag a pose comes from, ``{"demonstrations": N}`` for counts, or
+        ``"heuristic"``.
+    """
+
+    rank: int
+    value: Value
+    score: float
+    evidence: Union[str, dict[str, int]]
+
+    def as_json(self) -> dict[str, Any]:
+        """The JSON object the HTTP API returns for this candidate."""
+        return {"rank": self.rank, "value": self.value, "score": self.score, "evidence": self.evidence}
+
+
+def _pose(name: str, pose: Optional[Sequence[float]]) -> str:
+    if pose is None:
+        return ""
+    values = [float(v) for v in pose]
+    if len(values) != 7 or not all(math.isfinite(v) for v in values):
+        raise ValueError(f"expected {name} as 7 finite numbers [x, y, z, qx, qy, qz, qw], got {list(pose)!r}")
+    return f"{name}([{', '.join(pt.number(v) for v in values)}])"
+
+
+def parameter_goal(parameter: str, object_type: str, environment: str, *, robot: str = "pr2",
+                   source: str = "vr", batch: Optional[str] = None, object_pose: Optional[Sequence[float]] = None,
+                   target_pose: Optional[Sequence[float]] = None, reference_pose: Optional[Sequence[float]] = None,
+                   side: Optional[str] = None, seed: int = 0, samples: int = 10) -> str:
+    """The Prolog goal ``motion_parameter(P, Type, Options, Candidates)`` for typed arguments.
+
+    Raises
+    ------
+    ValueError
+        An unknown parameter or source, a pose that is not 7 finite numbers, a bad side.
+    """
+    if parameter not in PARAMETERS:
+        raise ValueError(f"expected a parameter among {', '.join(PARAMETERS)}, got {parameter!r}")
+    if source not in SOURCES:
+        raise ValueError(f"expected a source among {', '.join(SOURCES)}, got {source!r}")
+    if side is not None and side not in ("+x", "-x", "+y", "-y"):
+        raise ValueError(f"expected side among '+x', '-x', '+y', '-y', got {side!r}")
+    if not 1 <= samples <= 1000:
+        raise ValueError(f"expected 1 <= samples <= 1000, got {samples!r}")
+    opts = [f"environment({pt.atom(environment)})", f"robot({pt.atom(robot)})", f"source({source})",
+            f"seed({int(seed)})", f"samples({int(samples)})"]
+    if batch:
+        opts.append(f"batch({pt.atom(batch)})")
+    if side:
+        opts.append(f"side({pt.atom(side)})")
+    opts += [o for o in (_pose("object_pose", object_pose), _pose("target_pose", target_pose),
+                         _pose("reference_pose", reference_pose)) if o]
+    return f"kb_params:motion_parameter({parameter}, {pt.atom(object_type)}, [{', '.join(opts)}], Candidates)"
+
+
+def _evidence(e: Any) -> Union[str, dict[str, int]]:
+    if isinstance(e, dict) and e.get("functor") == "demonstrations":
+        return {"demonstrations": int(e["args"][0])}
+    return str(e)
+
+
+def _candidates(goal: str, rows: list[dict[str, Any]]) -> list[Candidate]:
+    if not rows:
+        raise QueryError(goal, "expected motion_parameter/4 to succeed, it failed")
+    out = []
+    for i, c in enumerate(rows[0]["Candidates"], start=1):
+        value, score, evidence = c["args"]
+        out.append(Candidate(rank=i, value=value, score=float(score), evidence=_evidence(evidence)))
+    return out
+
+
+def motion_parameter(engine: Engine, parameter: str, object_type: str, environment: str,
+                     **options: Any) -> list[Candidate]:
+    """Ranked candidates of one parameter (see :func:`parameter_goal` for the options).
+
+    Raises
+    ------
+    ValueError
+        Bad arguments (see :func:`parameter_goal`).
+    QueryError
+        Unknown names (environment, robot, class) or no model for the learned source.
+    """
+    goal = parameter_goal(parameter, object_type, environment, **options)
+    return _candidates(goal, engine.query(goal, limit=1))
+
+
+async def amotion_parameter(engine: Engine, parameter: str, object_type: str, environment: str,
+                            **options: Any) -> list[Candidate]:
+    """Awaitable :func:`motion_parameter`."""
+    goal = parameter_goal(parameter, object_type, environment, **options)
+    return _candidates(goal, await engine.aquery(goal, limit=1))
