@@ -910,32 +910,12 @@ seed_random(Param, TypeIRI, Map, Opts) :-
     set_random(seed(H)).
 
 heuristic_answer(object_likely_location, TypeIRI, Map, _, Opts, Cs) :-
-    seed_random(object_likely_location, TypeIRI, Map, Opts),
-    known(object_size, TypeIRI, [_,_,OH]),
     kr('HorizontalSupportingSurface', HSS),
-    findall(S-P-D, env_surface(Map, HSS, S, P, D), Surfaces),
-    (   Surfaces == [] -> existence_error(supporting_surface, Map) ; true ),
-    option(samples(N), Opts, 10),
-    findall(candidate(Pose, Score, heuristic),
-            ( between(1, N, _),
-              random_member(_-SP-SD, Surfaces),
-              point_on_top(SP, SD, 0.08, OH, Pose),
-              Score is 1 / N
-            ), Cs).
+    sample_on_surfaces(object_likely_location, TypeIRI, Map, HSS, 0.08, Opts, Cs).
 heuristic_answer(object_placement_location, TypeIRI, Map, _, Opts, Cs) :-
-    seed_random(object_placement_location, TypeIRI, Map, Opts),
-    known(object_size, TypeIRI, [_,_,OH]),
     option(destination(DstName), Opts, 'DiningTable'),
     type_iri(DstName, DstClass),
-    findall(S-P-D, env_surface(Map, DstClass, S, P, D), Surfaces),
-    (   Surfaces == [] -> existence_error(supporting_surface, DstName) ; true ),
-    option(samples(N), Opts, 10),
-    findall(candidate(Pose, Score, heuristic),
-            ( between(1, N, _),
-              random_member(_-SP-SD, Surfaces),
-              point_on_top(SP, SD, 0.10, OH, Pose),
-              Score is 1 / N
-            ), Cs).
+    sample_on_surfaces(object_placement_location, TypeIRI, Map, DstClass, 0.10, Opts, Cs).
 heuristic_answer(Param, TypeIRI, Map, Robot, Opts, Cs) :-
     base_target(Param, TargetParam, TargetOpt), !,
     (   option(TargetOpt, Opts)
@@ -965,6 +945,22 @@ heuristic_answer(arm, TypeIRI, Map, _, Opts, Cs) :-
     seed_random(arm, TypeIRI, Map, Opts),
     random_permutation([left, right], Ps),
     findall(candidate(A, 0.5, heuristic), member(A, Ps), Cs).
+
+%   sample_on_surfaces(+Param, +TypeIRI, +Map, +Class, +Margin, +Opts, -Cs):
+%   poses standing on the tops of random surfaces of Class, Margin metres
+%   in from their edges.
+sample_on_surfaces(Param, TypeIRI, Map, Class, Margin, Opts, Cs) :-
+    seed_random(Param, TypeIRI, Map, Opts),
+    known(object_size, TypeIRI, [_,_,OH]),
+    findall(S-P-D, env_surface(Map, Class, S, P, D), Surfaces),
+    (   Surfaces == [] -> existence_error(supporting_surface, Class) ; true ),
+    option(samples(N), Opts, 10),
+    findall(candidate(Pose, Score, heuristic),
+            ( between(1, N, _),
+              random_member(_-SP-SD, Surfaces),
+              point_on_top(SP, SD, Margin, OH, Pose),
+              Score is 1 / N
+            ), Cs).
 
 %   Which targets a base location is sampled around: the given pose, or
 %   the heuristic candidates of the parameter it serves.

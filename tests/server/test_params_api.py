@@ -75,3 +75,20 @@ def test_same_answers_through_the_query_api(client: TestClient) -> None:
     r = client.post("/api/query", json={"query": "object_likely_location(bowl, rk, Cs)"})
     (sol,) = r.json()["solutions"]
     assert sol["Cs"][0]["args"][0] == pytest.approx([-1.6, 0.6, 0.955, 0.0, 0.0, S45, S45], abs=1e-6)
+
+
+def test_upload_a_robot_kitchen_as_environment(client: TestClient, tmp_path) -> None:
+    from sim.kitchens import KITCHENS, write_kitchen_map
+
+    path = write_kitchen_map(KITCHENS["robot_modified"], tmp_path)
+    with open(path, "rb") as f:
+        r = client.post("/api/episodes", files={"files": ("SemanticMap.owl", f)},
+                        headers={"Authorization": "Bearer t0k3n"})
+    assert r.status_code == 201, r.text
+    (info,) = r.json()["ingested"]
+    assert info["id"] == "robot_modified" and info["generation"] == "map" and info["events"] == 0
+    # the robot's sink counter in that kitchen now receives the VR bowl location
+    sink = KITCHENS["robot_modified"].surface("SinkArea")
+    r = client.get("/api/params/object_likely_location", params={"object_type": "bowl", "environment": "robot_modified"})
+    (c,) = r.json()["candidates"]
+    assert abs(c["value"][2] - (sink.top_z + 0.035)) < 1e-6
