@@ -1,0 +1,463 @@
+"""The robot's plan executive: transporting = searching -> fetching -> delivering.
+
+The robot asks the service for every motion parameter over HTTP only
+(``GET /api/params/{parameter}``) and acts in a :class:`sim.world.World` with the
+primitives of :mod:`sim.actions`. Each parameter comes as a ranked list of
+candidates; a recoverable failure (a :class:`~sim.actions.NavigationFailure`,
+:class:`~sim.actions.PerceptionFailure` or :class:`~sim.actions.ManipulationFailure`)
+takes the next candidate, at most ``max_retries`` times per asked parameter.
+Running out of candidates (or retries) is the non-recoverable failure of that
+phase, and the object is given up.
+
+Poses are ``[x, y, z, qx, qy, qz, qw]``, metres, in the kitchen's map frame.
+The ``client`` is any ``httpx.Client``-like object with a base URL (an
+``httpx.Client(base_url=...)`` or a ``fastapi.testclient.TestClient``).
+"""
+from __future__ import annotations
+
+import math
+import random
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import httpx
+
+from sim import actions
+from sim.actions import (
+    ActionFailure,
+    ManipulationFailure,
+    NavigationFailure,
+    PerceptionFailure,
+)
+from sim.kitchens import kitchen as kitchen_by_name
+from sim.objects import OBJECTS
+from sim.robots import Robot
+from sim.world import World
+
+__all__ = ["FAILURE_KINDS", "PHASES", "TABLE_SETTING", "Decision", "RunResult",
+           "ask", "close_worlds", "spawn_on_sink", "table_setting", "transporting"]
+
+#: The phases of a transporting action, in order.
+PHASES = ("search", "fetch", "deliver")
+#: Kinds of recoverable failures counted per run.
+FAILURE_KINDS = ("perception", "navigation", "manipulation")
+#: Objects of a table-setting run, in the order they are carried (the bowl first: the
+#: other placements are relative to it).
+TABLE_SETTING = ("Bowl", "Cup", "Spoon")
+#: Default retries per asked parameter (so at most ``1 + DEFAULT_RETRIES`` candidates each).
+DEFAULT_RETRIES = 3
+#: Depth behind the SinkArea's front edge the table-setting objects are spawned in, metres
+#: (a PR2 standing at the counter reaches about this far; humans reach the whole top).
+FRONT_BAND = 0.30
+
+_KIND = {NavigationFailure: "navigation", PerceptionFailure: "perception", ManipulationFailure: "manipulation"}
+
+
+@dataclass
+class Decision:
+    """One asked parameter: what was asked, the candidates received, which ones were tried.
+
+    Attributes
+    ----------
+    parameter : e.g. ``"grasp"``.
+    phase : ``"search"``, ``"fetch"`` or ``"deliver"``.
+    query : the query-string options sent (poses as ``x,y,z,...`` text).
+    candidates : the answer's candidates as received (``rank``, ``value``, ``score``, ``evidence``).
+    tried : indices into ``candidates`` that were acted on, in order.
+    chosen : index of the candidate that led to success, or None.
+    error : the service's error text when it did not answer, else None.
+    """
+
+    parameter: str
+    phase: str
+    query: dict[str, Any]
+    candidates: list[dict[str, Any]]
+    tried: list[int] = field(default_factory=list)
+    chosen: int | None = None
+    error: str | None = None
+
+    @property
+    def chosen_value(self) -> Any:
+        """The chosen candidate's value, or None."""
+        return None if self.chosen is None else self.candidates[self.chosen]["value"]
+
+
+@dataclass
+class RunResult:
+    """The outcome of transporting one object.
+
+    Attributes
+    ----------
+    object_name, object_type : the world's name (``"bowl"``) and the type asked for (``"bowl"``).
+    success : the object stands at its chosen placement.
+    failures : recoverable failures by kind (``perception``, ``navigation``, ``manipulation``).
+    failure_reasons : ``(kind, parameter, reason)`` of every recoverable failure, in order.
+    non_recoverable : the phase that ran out of candidates (``search``/``fetch``/``deliver``), or None.
+    reason : one sentence on why that phase failed, else None.
+    retries : recoverable failures that were followed by another attempt (a next
+        candidate or combination); equals the failure count on success, and is one
+        less when the phase gave up right after a failure.
+    wall_time : seconds of wall-clock time of the run.
+    log : every asked parameter (:class:`Decision`), in order.
+    final_pose : the object's pose at the end, metres, map.
+    support : name of the furniture it stands on at the end, or None.
+    phase_times : seconds per phase reached.
+    warnings : things that went wrong after success (arms not parked).
+    """
+
+    object_name: str
+    object_type: str
+    success: bool = False
+    failures: dict[str, int] = field(default_factory=lambda: dict.fromkeys(FAILURE_KINDS, 0))
+    failure_reasons: list[tuple[str, str, str]] = field(default_factory=list)
+    non_recoverable: str | None = None
+    reason: str | None = None
+    retries: int = 0
+    wall_time: float = 0.0
+    log: list[Decision] = field(default_factory=list)
+    final_pose: list[float] | None = None
+    support: str | None = None
+    phase_times: dict[str, float] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def failure_count(self) -> int:
+        """All recoverable failures."""
+        return sum(self.failures.values())
+
+    def asked(self) -> list[str]:
+        """The parameters asked, in order (with repeats)."""
+        return [d.parameter for d in self.log]
+
+    def summary(self) -> dict[str, Any]:
+        """A JSON-friendly digest (no candidate lists)."""
+        return {"object": self.object_name, "success": self.success, "failures": dict(self.failures),
+                "non_recoverable": self.non_recoverable, "reason": self.reason, "retries": self.retries,
+                "wall_time": round(self.wall_time, 3), "asked": len(self.log), "support": self.support}
+
+
+class _PhaseFailed(Exception):
+    def __init__(self, phase: str, reason: str) -> None:
+        super().__init__(reason)
+        self.phase, self.reason = phase, reason
+
+
+def _pose_text(pose: Sequence[float]) -> str:
+    return ",".join(repr(float(v)) for v in pose)
+
+
+def ask(client: Any, parameter: str, *, object_type: str, environment: str, robot: str, source: str,
+        batch: str | None = None, seed: int = 0, object_pose: Sequence[float] | None = None,
+        target_pose: Sequence[float] | None = None, reference_pose: Sequence[float] | None = None,
+        phase: str = "") -> Decision:
+    """Ask the service for one motion parameter; returns the :class:`Decision` with its candidates.
+
+    An HTTP error or a malformed answer gives a Decision with no candidates and ``error`` set
+    (the caller treats it as "no candidates").
+    """
+    query: dict[str, Any] = {"object_type": object_type, "environment": environment, "robot": robot,
+                             "source": source, "seed": seed}
+    if batch is not None:
+        query["batch"] = batch
+    for key, pose in (("object_pose", object_pose), ("target_pose", target_pose), ("reference_pose", reference_pose)):
+        if pose is not None:
+            query[key] = _pose_text(pose)
+    try:
+        resp = client.get(f"/api/params/{parameter}", params=query)
+    except httpx.HTTPError as e:  # transport errors: the robot cannot get the parameter
+        return Decision(parameter, phase, query, [], error=f"{type(e).__name__}: {e}")
+    if resp.status_code != 200:
+        return Decision(parameter, phase, query, [], error=f"HTTP {resp.status_code}: {resp.text[:300]}")
+    try:
+        cands = resp.json()["candidates"]
+        if not isinstance(cands, list):
+            raise TypeError("candidates is not a list")
+    except (ValueError, KeyError, TypeError) as e:
+        return Decision(parameter, phase, query, [], error=f"malformed answer: {e}")
+    return Decision(parameter, phase, query, cands)
+
+
+class _Run:
+    """State of one transporting action."""
+
+    def __init__(self, client: Any, world: World, robot: Robot, object_name: str, object_type: str, *,
+                 environment: str, source: str, batch: str | None, seed: int, max_retries: int,
+                 reference_pose: Sequence[float] | None) -> None:
+        self.client, self.world, self.robot = client, world, robot
+        self.name = object_name
+        self.opts = {"object_type": object_type, "environment": environment, "robot": robot.name,
+                     "source": source, "batch": batch, "seed": seed}
+        self.limit = max_retries + 1
+        self.reference_pose = reference_pose
+        self.result = RunResult(object_name, object_type)
+        self.pending = False  # a recoverable failure not yet followed by another attempt
+
+    # -- bookkeeping ------------------------------------------------------------------------
+
+    def ask(self, parameter: str, phase: str, **poses: Any) -> Decision:
+        d = ask(self.client, parameter, phase=phase, **{**self.opts, **poses})
+        self.result.log.append(d)
+        return d
+
+    def tries(self, d: Decision):
+        """Indices and values of the candidates to try (at most ``max_retries + 1``)."""
+        for i in range(min(len(d.candidates), self.limit)):
+            d.tried.append(i)
+            yield i, d.candidates[i]["value"]
+
+    def attempt(self) -> None:
+        """An action sequence starts: a retry if it follows a recoverable failure."""
+        if self.pending:
+            self.result.retries += 1
+            self.pending = False
+
+    def failed(self, f: ActionFailure, parameter: str) -> None:
+        kind = _KIND[type(f)]
+        self.result.failures[kind] += 1
+        self.result.failure_reasons.append((kind, parameter, f.reason))
+        self.pending = True
+
+    @staticmethod
+    def exhausted(d: Decision) -> str:
+        if d.error:
+            return f"{d.parameter} unavailable ({d.error})"
+        if not d.candidates:
+            return f"no candidates for {d.parameter}"
+        return f"{d.parameter}: {len(d.tried)} candidate(s) of {len(d.candidates)} failed"
+
+    # -- phases -----------------------------------------------------------------------------
+
+    def search(self) -> list[float]:
+        """Find the object: likely location -> base to perceive from -> navigate -> perceive."""
+        locs = self.ask("object_likely_location", "search")
+        last = None
+        for _, loc in self.tries(locs):
+            bases = self.ask("base_location_for_perceiving", "search", object_pose=loc)
+            last = bases
+            for _, base in self.tries(bases):
+                self.attempt()
+                moved = actions.navigate(self.robot, self.world, base)
+                if not moved:
+                    self.failed(moved, bases.parameter)
+                    continue
+                seen = actions.perceive(self.robot, self.world, self.name)
+                if not seen:
+                    self.failed(seen, bases.parameter)
+                    continue
+                bases.chosen = bases.tried[-1]
+                locs.chosen = locs.tried[-1]
+                return seen
+        if last is None:
+            raise _PhaseFailed("search", self.exhausted(locs))
+        raise _PhaseFailed("search", f"the {self.name} was not perceived from any base for "
+                                     f"{len(locs.tried)} likely location(s) ({self.exhausted(last)})")
+
+    def fetch(self, perceived: Sequence[float]) -> str:
+        """Take the object: base for grasping -> navigate -> (arm, grasp) combinations. Returns the arm."""
+        bases = self.ask("base_location_for_grasping", "fetch", object_pose=perceived)
+        arms = self.ask("arm", "fetch")
+        grasps = self.ask("grasp", "fetch")
+        for d in (bases, arms, grasps):
+            if not d.candidates:
+                raise _PhaseFailed("fetch", self.exhausted(d))
+        arm_values = [(i, c["value"]) for i, c in enumerate(arms.candidates[:self.limit])]
+        grasp_values = [(i, c["value"]) for i, c in enumerate(grasps.candidates[:self.limit])]
+        for _, base in self.tries(bases):
+            self.attempt()
+            moved = actions.navigate(self.robot, self.world, base)
+            if not moved:
+                self.failed(moved, bases.parameter)
+                continue
+            for ai, arm in arm_values:
+                if ai not in arms.tried:
+                    arms.tried.append(ai)
+                if arm not in self.robot.arms:
+                    self.failed(ManipulationFailure(f"the robot has no {arm!r} arm"), arms.parameter)
+                    continue
+                for gi, g in grasp_values:
+                    self.attempt()
+                    if gi not in grasps.tried:
+                        grasps.tried.append(gi)
+                    got = actions.grasp(self.robot, self.world, self.name, g, arm)
+                    if not got:
+                        self.failed(got, grasps.parameter)
+                        continue
+                    bases.chosen, arms.chosen, grasps.chosen = bases.tried[-1], ai, gi
+                    return arm
+        raise _PhaseFailed("fetch", f"no (base, arm, grasp) of {len(bases.tried)} x {len(arm_values)} x "
+                                    f"{len(grasp_values)} candidates took the {self.name}")
+
+    def deliver(self, arm: str) -> list[float]:
+        """Put the object down: placement -> base for placing -> navigate -> place."""
+        ref = None if self.opts["object_type"] == "bowl" else self.reference_pose
+        places = self.ask("object_placement_location", "deliver", reference_pose=ref)
+        last = None
+        for _, target in self.tries(places):
+            bases = self.ask("base_location_for_placing", "deliver", target_pose=target)
+            last = bases
+            for _, base in self.tries(bases):
+                self.attempt()
+                moved = actions.navigate(self.robot, self.world, base)
+                if not moved:
+                    self.failed(moved, bases.parameter)
+                    continue
+                rest = actions.place(self.robot, self.world, self.name, target, arm)
+                if not rest:
+                    self.failed(rest, places.parameter)
+                    if arm not in self.robot.held:  # let go and fell: nothing left to retry with
+                        raise _PhaseFailed("deliver", f"{self.name} dropped: {rest.reason}")
+                    continue
+                places.chosen, bases.chosen = places.tried[-1], bases.tried[-1]
+                return rest
+        if last is None:
+            raise _PhaseFailed("deliver", self.exhausted(places))
+        raise _PhaseFailed("deliver", f"the {self.name} was not placed at any of {len(places.tried)} "
+                                      f"placement(s) ({self.exhausted(last)})")
+
+    def run(self) -> RunResult:
+        r = self.result
+        t0 = time.perf_counter()
+        phase_start = t0
+        phase = "search"
+        arm: str | None = None
+        try:
+            perceived = self.search()
+            r.phase_times["search"] = time.perf_counter() - phase_start
+            phase, phase_start = "fetch", time.perf_counter()
+            arm = self.fetch(perceived)
+            r.phase_times["fetch"] = time.perf_counter() - phase_start
+            phase, phase_start = "deliver", time.perf_counter()
+            self.deliver(arm)
+            r.phase_times["deliver"] = time.perf_counter() - phase_start
+            r.success = True
+            parked = actions.park_arms(self.robot, self.world)
+            if not parked:  # the object is placed; a blocked parking is noted, not counted
+                r.warnings.append(f"park_arms: {parked.reason}")
+        except _PhaseFailed as e:
+            r.phase_times[phase] = time.perf_counter() - phase_start
+            r.non_recoverable, r.reason = e.phase, e.reason
+            if arm is not None and arm in self.robot.held:  # give the object up where the robot stands
+                self.robot.release(arm)
+                self.world.settle()
+        r.final_pose = self.world.object_pose(self.name)
+        piece = self.world.supports(self.name)
+        r.support = piece.name if piece is not None else None
+        r.wall_time = time.perf_counter() - t0
+        return r
+
+
+def transporting(client: Any, world: World, robot: Robot, object_type: str, *, environment: str, source: str,
+                 batch: str | None = None, seed: int = 0, max_retries: int = DEFAULT_RETRIES,
+                 object_name: str | None = None,
+                 reference_pose: Sequence[float] | None = None) -> RunResult:
+    """Transport one object: searching -> fetching -> delivering.
+
+    Parameters
+    ----------
+    client : httpx.Client-like with a base URL of the service.
+    world, robot : the simulation the robot acts in (the robot belongs to ``world``).
+    object_type : the type asked for (``"bowl"``, ``"Cup"`` …; sent lower-case).
+    environment : the robot's semantic map id in the memory, e.g. ``"robot_similar"``.
+    source : ``vr``, ``heuristics``, ``learned`` or ``auto``.
+    batch : only VR episodes of this batch.
+    seed : the heuristics' sampling seed, passed with every query.
+    max_retries : next candidates taken per asked parameter after a failure (>= 0).
+    object_name : the world object to act on; default the single object of that class.
+    reference_pose : where the bowl was put (for the other objects' placements).
+
+    Returns the :class:`RunResult`; raises ValueError for misuse (no such object).
+    """
+    if max_retries < 0:
+        raise ValueError(f"expected max_retries >= 0, got {max_retries!r}")
+    cls = next((c for c in OBJECTS if c.lower() == object_type.lower()), None)
+    if object_name is None:
+        names = [n for n, o in world.objects.items() if cls is not None and o.model.cls == cls]
+        if len(names) != 1:
+            raise ValueError(f"expected one {object_type} in the world (or an object_name), got {names!r}")
+        object_name = names[0]
+    world.object(object_name)
+    run = _Run(client, world, robot, object_name, object_type.lower(), environment=environment, source=source,
+               batch=batch, seed=seed, max_retries=max_retries, reference_pose=reference_pose)
+    return run.run()
+
+
+# -- table setting ---------------------------------------------------------------------------
+
+_WORLDS: dict[str, World] = {}
+
+
+def _world(kitchen_name: str) -> World:
+    """The process's world of a kitchen, built once and reused."""
+    w = _WORLDS.get(kitchen_name)
+    if w is None or w.client is None or w.client < 0:
+        w = _WORLDS[kitchen_name] = World(kitchen_by_name(kitchen_name))
+    return w
+
+
+def close_worlds() -> None:
+    """Disconnect the worlds :func:`table_setting` built and forget them."""
+    while _WORLDS:
+        _WORLDS.popitem()[1].close()
+
+
+def spawn_on_sink(world: World, seed: int, classes: Sequence[str] = TABLE_SETTING,
+                  front_band: float | None = FRONT_BAND) -> dict[str, list[float]]:
+    """Put one object of each class at a random (seeded) resting pose on the SinkArea top,
+    apart from each other, +x away from the counter's front within 25 degrees. Earlier
+    objects of those classes are removed. Returns name -> spawn pose.
+
+    ``front_band`` (metres) keeps the objects' centres within that depth behind the
+    counter's front edge (where a robot arm reaches); None uses the whole top.
+    """
+    for name in [n for n, o in world.objects.items() if o.model.cls in classes]:
+        world.remove(name)
+    rng = random.Random(seed)
+    sink = world.piece("SinkArea")
+    spots: list[tuple[float, float, float]] = []
+    out: dict[str, list[float]] = {}
+    for cls in classes:
+        r = OBJECTS[cls].radius
+        mu, mv = sink.size[0] / 2 - r - 0.05, sink.size[1] / 2 - r - 0.05
+        lo = -mu if front_band is None else max(-mu, min(mu, sink.size[0] / 2 - front_band))
+        for _ in range(500):
+            u, v = rng.uniform(lo, mu), rng.uniform(-mv, mv)
+            if all(math.hypot(u - a, v - b) >= r + rb + 0.04 for a, b, rb in spots):
+                break
+        else:
+            raise RuntimeError(f"expected room for a {cls} on {sink.name}")
+        spots.append((u, v, r))
+        pose = world.pose_on(sink, cls, u, v, math.pi + rng.uniform(-1, 1) * math.radians(25))
+        world.spawn(cls, pose, name=cls.lower())
+        out[cls.lower()] = pose
+    world.settle()
+    for name in out:  # reset() returns to the settled pose
+        obj = world.objects[name]
+        obj.spawn_pose = world.object_pose(name)
+    return out
+
+
+def table_setting(client: Any, kitchen_name: str, robot_name: str, source: str, seed: int,
+                  batch: str | None = None, *, max_retries: int = DEFAULT_RETRIES,
+                  world: World | None = None, front_band: float | None = FRONT_BAND) -> list[RunResult]:
+    """Set the breakfast table: bowl, cup and spoon from the SinkArea to the DiningTable.
+
+    The world of ``kitchen_name`` is built once per process and reused (or ``world`` is
+    used); the objects are respawned at poses drawn with ``seed``, the robot is reset.
+    The bowl goes first, the cup and spoon are placed relative to where it was put.
+    Returns one :class:`RunResult` per object, in carrying order.
+    """
+    w = world if world is not None else _world(kitchen_name)
+    robot = w.robots.get(robot_name) or Robot(w, robot_name)
+    spawn_on_sink(w, seed, front_band=front_band)
+    w.reset()
+    results: list[RunResult] = []
+    bowl_pose: list[float] | None = None
+    for cls in TABLE_SETTING:
+        res = transporting(client, w, robot, cls.lower(), environment=kitchen_name, source=source, batch=batch,
+                           seed=seed, max_retries=max_retries, object_name=cls.lower(), reference_pose=bowl_pose)
+        if cls == "Bowl" and res.success:
+            bowl_pose = res.final_pose
+        results.append(res)
+    return results
