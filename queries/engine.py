@@ -268,8 +268,7 @@ class Engine:
     def _sync(self) -> None:
         self.memory.refresh()
         self._pt.load(self.mirror.files(), [i.id for i in self.memory.episodes() if i.samples])
-        self._once(f"abolish_all_tables, retractall(kb_params:obstacle_cache(_, _, _)), "
-                   f"retractall(kb_params:default_lookback(_)), "
+        self._once(f"abolish_all_tables, retractall(kb_params:default_lookback(_)), "
                    f"assertz(kb_params:default_lookback({pt.number(float(self.settings.contact_lookback))}))")
         self._generation = self.memory.generation
 

@@ -222,21 +222,17 @@ base_pose_free(Map, footprint(HL, HW), [X,Y,_|Q]) :-
          rectangles_overlap(Robot, Yaw, Box, OYaw) ).
 
 %   map_obstacles(+Map, -Room, -Boxes): the floor rectangle (or `none`)
-%   and the obstacles' floor-plan rectangles `box(Corners, Yaw)`; computed
-%   once per map and fact load (the engine clears the cache on reload).
-:- dynamic obstacle_cache/3.
+%   and the obstacles' floor-plan rectangles `box(Corners, Yaw, X, Y,
+%   Radius)`; tabled, so computed once per map and fact load.
+:- table map_obstacles/3 as shared.
 map_obstacles(Map, Room, Boxes) :-
-    (   obstacle_cache(Map, Room0, Boxes0)
-    ->  Room = Room0, Boxes = Boxes0
-    ;   (   room(Map, X0, Y0, X1, Y1) -> Room = room(X0, Y0, X1, Y1) ; Room = none ),
-        findall(box(Box, OYaw, OX, OY, BR),
-                ( obstacle(Map, _, [OX,OY,_|OQ], [D,W,_]),
-                  quaternion_yaw(OQ, OYaw),
-                  HD is D/2, HWo is W/2,
-                  BR is sqrt(HD*HD + HWo*HWo),
-                  rectangle(OX, OY, OYaw, HD, HWo, Box) ), Boxes),
-        assertz(obstacle_cache(Map, Room, Boxes))
-    ).
+    (   room(Map, X0, Y0, X1, Y1) -> Room = room(X0, Y0, X1, Y1) ; Room = none ),
+    findall(box(Box, OYaw, OX, OY, BR),
+            ( obstacle(Map, _, [OX,OY,_|OQ], [D,W,_]),
+              quaternion_yaw(OQ, OYaw),
+              HD is D/2, HWo is W/2,
+              BR is sqrt(HD*HD + HWo*HWo),
+              rectangle(OX, OY, OYaw, HD, HWo, Box) ), Boxes).
 
 %   rectangle(+X, +Y, +Yaw, +HalfLength, +HalfWidth, -Corners)
 rectangle(X, Y, Yaw, HL, HW, Corners) :-
@@ -425,7 +421,7 @@ query_side(Map, Opts, Side) :-
     option(destination(DstName), Opts, 'DiningTable'),
     type_iri(DstName, DstClass),
     env_surface(Map, DstClass, _, RTable, RDims), !,
-    findall(C-S, ( table_side(S), side_clearance(Map, RTable, RDims, S, C) ), Clearances),
+    side_clearances(Map, RTable, RDims, Clearances),
     findall(Sd, ( vr_demo(RefIRI, Opts, D), demo_side(D, VS), mapped_side(VS, Clearances, Sd) ), Sides),
     Sides \== [],
     msort(Sides, Sorted),
@@ -605,27 +601,31 @@ head_near_object(Ep, Obj, Head, S, Src, Map, Opts, H) :-
     (   option(object_pose(RObj), Opts)
     ->  must_be(list(number), RObj),
         RObj = [RX,RY,RZ|_],
-        surface_under(Map, RObj, Class, RSQ)
+        surface_below(Map, RObj, Class, [_,_,_|RSQ], _)
     ;   transfer_at_source(Ep, Obj, S, Src, Map, Obj, [RX,RY,RZ|_]),
         env_surface(Map, Class, _, [_,_,_|RSQ], _)
     ),
     pose_relative([OX,OY,OZ|SQ], H0, HRel),
     pose_multiply([RX,RY,RZ|RSQ], HRel, H).
 
-%   surface_under(+Map, +Pose, +Class, -Q): the orientation of the
-%   supporting surface below Pose (preferring one of Class).
-surface_under(Map, [X,Y,Z|_], Class, Q) :-
+%   surface_below(+Map, +Pose, +Class, -SurfacePose, -Dims): the
+%   supporting surface whose top Pose stands over (5 cm of slack), the
+%   first one of Class if several.
+%
+%   @error existence_error(supporting_surface, [X,Y,Z]) if there is none.
+surface_below(Map, [X,Y,Z|_], Class, SP, Dims) :-
     kr('HorizontalSupportingSurface', HSS),
-    findall(Rank-Q0,
-            ( env_surface(Map, HSS, S, SP, [D,W,H]),
-              SP = [_,_,_|Q0],
-              pose_relative(SP, [X,Y,Z,0.0,0.0,0.0,1.0], [LX,LY,LZ|_]),
-              abs(LX) =< D/2 + 0.05, abs(LY) =< W/2 + 0.05, LZ >= H/2 - 0.1,
-              ( kb_facts:inst(S, C), kb_facts:sub(C, Class) -> Rank = 0 ; Rank = 1 )
+    findall(S-SP0-D0,
+            ( env_surface(Map, HSS, S, SP0, D0),
+              D0 = [D,W,H],
+              pose_relative(SP0, [X,Y,Z,0.0,0.0,0.0,1.0], [LX,LY,LZ|_]),
+              abs(LX) =< D/2 + 0.05, abs(LY) =< W/2 + 0.05, LZ >= H/2 - 0.1
             ), Found),
-    (   Found == []
-    ->  existence_error(supporting_surface, [X,Y,Z])
-    ;   msort(Found, [_-Q|_])
+    (   member(S-SP-Dims, Found), kb_facts:inst(S, C), kb_facts:sub(C, Class)
+    ->  true
+    ;   Found = [_-SP-Dims|_]
+    ->  true
+    ;   existence_error(supporting_surface, [X,Y,Z])
     ).
 
 grasp_name(Obj, Face, G) :-
@@ -681,20 +681,16 @@ placement_in_side_frame(Demo, Opts, Rel) :-
 %   side frames of the tables. For other objects: frames at the reference
 %   object, oriented as the side frames.
 placement_frame(Demo, Map, Opts, VrFrame, RobotFrame) :-
-    Demo = demo(Ep, _, Obj, _, _, _, _, Dst),
+    Demo = demo(_, _, Obj, _, _, _, _, Dst),
+    vr_frame(Demo, Opts, VrFrame),
     reference_type(Opts, RefIRI),
-    direct_class(Dst, Class),
-    env_surface(Map, Class, _, RTable, RDims),
     (   is_reference(Obj, RefIRI)
-    ->  demo_side(Demo, Side),
-        side_frame_at(Ep, Dst, Demo, VSide),
+    ->  direct_class(Dst, Class),
+        env_surface(Map, Class, _, RTable, RDims),
+        demo_side(Demo, Side),
         robot_side(Map, RTable, RDims, Side, Opts, RSide),
-        VrFrame = VSide,
         side_frame(RTable, RDims, RSide, RobotFrame)
-    ;   reference_end_pose(Demo, RefIRI, [BX,BY,BZ|_]),
-        side_frame_at(Ep, Dst, Demo, [_,_,_|VQ]),
-        VrFrame = [BX,BY,BZ|VQ],
-        option(reference_pose(RP), Opts),
+    ;   option(reference_pose(RP), Opts),
         must_be(list(number), RP),
         frame_at_table_side(Map, RP, RobotFrame)
     ).
@@ -714,15 +710,12 @@ target_frames(Demo, Map, Target, [X,Y,Z|VQ], RobotFrame) :-
 %   that Pose is nearest to.
 frame_at_table_side(Map, [X,Y,Z|_], [X,Y,Z|Q]) :-
     kr('HorizontalSupportingSurface', HSS),
-    (   env_surface(Map, HSS, _, SP, [D,W,H]),
-        pose_relative(SP, [X,Y,Z,0.0,0.0,0.0,1.0], Rel),
-        Rel = [LX,LY,LZ|_],
-        abs(LX) =< D/2 + 0.05, abs(LY) =< W/2 + 0.05, LZ >= H/2 - 0.1
-    ->  box_side(Rel, [D,W,H], Side),
-        side_frame(SP, [D,W,H], Side, [_,_,_|Q])
-    ;   existence_error(supporting_surface, [X,Y,Z])
-    ).
+    surface_below(Map, [X,Y,Z], HSS, SP, Dims),
+    pose_relative(SP, [X,Y,Z,0.0,0.0,0.0,1.0], Rel),
+    box_side(Rel, Dims, Side),
+    side_frame(SP, Dims, Side, [_,_,_|Q]).
 
+%   vr_frame(+Demo, +Opts, -Frame): the VR side of placement_frame/5.
 vr_frame(Demo, Opts, Frame) :-
     Demo = demo(Ep, _, Obj, _, _, _, _, Dst),
     reference_type(Opts, RefIRI),
@@ -801,8 +794,13 @@ robot_side(_, _, _, _, Opts, Side) :-
     must_be(oneof(['+x', '-x', '+y', '-y']), Side0),
     Side = Side0.
 robot_side(Map, Table, Dims, VrSide, _, Side) :-
-    findall(C-S, ( table_side(S), side_clearance(Map, Table, Dims, S, C) ), Clearances),
+    side_clearances(Map, Table, Dims, Clearances),
     mapped_side(VrSide, Clearances, Side).
+
+%   side_clearances(+Map, +Table, +Dims, -Clearances): Metres-Side of
+%   every side, in table_side/1 order.
+side_clearances(Map, Table, Dims, Clearances) :-
+    findall(C-S, ( table_side(S), side_clearance(Map, Table, Dims, S, C) ), Clearances).
 
 %   side_clearance(+Map, +Table, +Dims, +Side, -Metres): free floor in
 %   front of the middle of a table side, up to 1.5 m, in steps of 0.1 m.
