@@ -39,7 +39,7 @@ approach direction (into the object) and are in the map frame.
 :- use_module(library(lists)).
 :- use_module(library(apply)).
 :- use_module(kb, [kb_resolve/2]).
-:- use_module(params, [motion_parameter/4, object_grasps/2, object_model/4]).
+:- use_module(params, [motion_parameter/4, type_model/4, handle_face/2]).
 :- use_module(transform).
 
 :- multifile kb_facts:environment/2, kb_facts:sub/2.
@@ -174,12 +174,7 @@ type_name(Name, IRI) :-
 
 knowledge(Type, Size, Force) :-
     type_name(Type, IRI),
-    (   object_model(Local, Size, _, Force),
-        atom_concat('http://knowrob.org/kb/knowrob.owl#', Local, C),
-        kb_facts:sub(IRI, C)
-    ->  true
-    ;   existence_error(object_knowledge, Type)
-    ).
+    type_model(IRI, Size, _, Force).
 
 %!  gripper_opening(+ObjectType, -Metres) is det.
 %
@@ -201,13 +196,7 @@ grasping_force(Type, F) :-
 %
 %   @error domain_error(grasp, G) for a grasp the type does not have.
 picking_trajectory(Type, Arm, Grasp, ObjPose, [Pre, At, Lift]) :-
-    must_be(oneof([left, right]), Arm),
-    must_be(list(number), ObjPose),
-    gripper_in_object(Type, Grasp, 0.10, PreRel),
-    gripper_in_object(Type, Grasp, 0.0, AtRel),
-    pose_multiply(ObjPose, PreRel, Pre),
-    pose_multiply(ObjPose, AtRel, At),
-    At = [X,Y,Z|Q], LZ is Z + 0.10, Lift = [X,Y,LZ|Q].
+    grasp_frames(Type, Arm, Grasp, ObjPose, At, Pre, Lift).
 
 %!  placing_trajectory(+ObjectType, +Arm, +Grasp, +PlacePose, -Trajectory) is det.
 %
@@ -215,25 +204,25 @@ picking_trajectory(Type, Arm, Grasp, ObjPose, [Pre, At, Lift]) :-
 %   Grasp at PlacePose: 10 cm above, at it, and 10 cm back along the
 %   approach.
 placing_trajectory(Type, Arm, Grasp, PlacePose, [Above, At, Retreat]) :-
+    grasp_frames(Type, Arm, Grasp, PlacePose, At, Retreat, Above).
+
+%   grasp_frames(+Type, +Arm, +Grasp, +ObjPose, -At, -Back, -Up): the
+%   gripper at the grasped face of an object at ObjPose, 10 cm back from
+%   it along the approach, and 10 cm above At.
+grasp_frames(Type, Arm, Grasp, ObjPose, At, Back, Up) :-
     must_be(oneof([left, right]), Arm),
-    must_be(list(number), PlacePose),
+    must_be(list(number), ObjPose),
     gripper_in_object(Type, Grasp, 0.0, AtRel),
     gripper_in_object(Type, Grasp, 0.10, BackRel),
-    pose_multiply(PlacePose, AtRel, At),
-    pose_multiply(PlacePose, BackRel, Retreat),
-    At = [X,Y,Z|Q], AZ is Z + 0.10, Above = [X,Y,AZ|Q].
+    pose_multiply(ObjPose, AtRel, At),
+    pose_multiply(ObjPose, BackRel, Back),
+    At = [X,Y,Z|Q], UZ is Z + 0.10, Up = [X,Y,UZ|Q].
 
 %   gripper_in_object(+Type, +Grasp, +Standoff, -Gripper2Object): the
 %   gripper at the grasped face, Standoff metres out along its normal.
 gripper_in_object(Type, Grasp, Standoff, [X,Y,Z|Q]) :-
-    knowledge(Type, [D,W,H], _),
     type_name(Type, IRI),
-    (   object_grasps(Local, Gs),
-        atom_concat('http://knowrob.org/kb/knowrob.owl#', Local, C),
-        kb_facts:sub(IRI, C)
-    ->  true
-    ;   Gs = []
-    ),
+    type_model(IRI, [D,W,H], Gs, _),
     (   memberchk(Grasp, Gs) -> true ; domain_error(grasp, Grasp) ),
     face_of_grasp(Type, Grasp, Face),
     face_gripper(Face, [NX,NY,NZ], Q),
@@ -243,8 +232,9 @@ gripper_in_object(Type, Grasp, Standoff, [X,Y,Z|Q]) :-
     X is NX*Dist, Y is NY*Dist, Z is NZ*Dist.
 
 face_of_grasp(Type, handle, Face) :- !,
-    (   type_name(Type, IRI), kb_facts:sub(IRI, 'http://knowrob.org/kb/knowrob.owl#Cup')
-    ->  Face = 'right-side'
+    type_name(Type, IRI),
+    (   handle_face(C, F), kb_facts:sub(IRI, C)
+    ->  Face = F
     ;   domain_error(grasp, handle)
     ).
 face_of_grasp(_, G, G).

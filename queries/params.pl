@@ -20,6 +20,8 @@
             base_location_for_placing/5,
             object_grasps/2,                    % ?ObjectClass, ?Grasps
             object_model/4,                     % ?ObjectClass, ?Size, ?Grasps, ?Force
+            type_model/4,                       % +TypeIRI, -Size, -Grasps, -Force
+            handle_face/2,                      % ?ClassIRI, ?Face
             kb_parameter/3,                     % ?Parameter, ?Modes, ?Summary
             placement_in_side_frame/3           % +Demonstration, +Options, -Pose2Side
           ]).
@@ -629,7 +631,7 @@ surface_below(Map, [X,Y,Z|_], Class, SP, Dims) :-
     ).
 
 grasp_name(Obj, Face, G) :-
-    (   direct_class(Obj, C), handle_face(C, Face)
+    (   direct_class(Obj, C0), handle_face(C, Face), kb_facts:sub(C0, C)
     ->  G = handle
     ;   G = Face
     ).
@@ -889,17 +891,25 @@ object_model('Fork',  [0.18, 0.03, 0.02],   [top, front], 20).
 
 %!  object_grasps(?ObjectClass, ?Grasps) is nondet.
 object_grasps(C, Gs) :- object_model(C, _, Gs, _).
-object_size(C, S) :- object_model(C, S, _, _).
 
-handle_face('http://knowrob.org/kb/knowrob.owl#Cup', 'right-side').
-
-known(Table, TypeIRI, Value) :-
-    (   call(Table, Local, V),
+%!  type_model(+TypeIRI, -Size, -Grasps, -GraspingForce) is det.
+%
+%   object_model/4 of the first modelled class that TypeIRI is a
+%   subclass of.
+%
+%   @error existence_error(object_knowledge, TypeIRI) if none is.
+type_model(TypeIRI, Size, Grasps, Force) :-
+    (   object_model(Local, Size0, Grasps0, Force0),
         kr(Local, C),
         kb_facts:sub(TypeIRI, C)
-    ->  Value = V
+    ->  Size = Size0, Grasps = Grasps0, Force = Force0
     ;   existence_error(object_knowledge, TypeIRI)
     ).
+
+%!  handle_face(?ClassIRI, ?Face) is nondet.
+%
+%   Objects of the class have a handle sticking out of Face.
+handle_face('http://knowrob.org/kb/knowrob.owl#Cup', 'right-side').
 
 seed_random(Param, TypeIRI, Map, Opts) :-
     option(seed(Seed), Opts, 0),
@@ -935,7 +945,7 @@ heuristic_answer(Param, TypeIRI, Map, Robot, Opts, Cs) :-
     findall(candidate(B, Score, heuristic), ( member(B, Bs), Score is 1 / max(K, 1) ), Cs).
 heuristic_answer(grasp, TypeIRI, Map, _, Opts, Cs) :-
     seed_random(grasp, TypeIRI, Map, Opts),
-    known(object_grasps, TypeIRI, Gs),
+    type_model(TypeIRI, _, Gs, _),
     random_permutation(Gs, Ps),
     length(Ps, N),
     findall(candidate(G, Score, heuristic), ( member(G, Ps), Score is 1 / N ), Cs).
@@ -949,7 +959,7 @@ heuristic_answer(arm, TypeIRI, Map, _, Opts, Cs) :-
 %   in from their edges.
 sample_on_surfaces(Param, TypeIRI, Map, Class, Margin, Opts, Cs) :-
     seed_random(Param, TypeIRI, Map, Opts),
-    known(object_size, TypeIRI, [_,_,OH]),
+    type_model(TypeIRI, [_,_,OH], _, _),
     findall(S-P-D, env_surface(Map, Class, S, P, D), Surfaces),
     (   Surfaces == [] -> existence_error(supporting_surface, Class) ; true ),
     option(samples(N), Opts, 10),
