@@ -67,7 +67,8 @@ def _pose(name: str, pose: Optional[Sequence[float]]) -> str:
 def parameter_goal(parameter: str, object_type: str, environment: str, *, robot: str = "pr2",
                    source: str = "vr", batch: Optional[str] = None, object_pose: Optional[Sequence[float]] = None,
                    target_pose: Optional[Sequence[float]] = None, reference_pose: Optional[Sequence[float]] = None,
-                   side: Optional[str] = None, seed: int = 0, samples: int = 10) -> str:
+                   side: Optional[str] = None, lookback: Optional[float] = None, seed: int = 0,
+                   samples: int = 10) -> str:
     """The Prolog goal ``motion_parameter(P, Type, Options, Candidates)`` for typed arguments.
 
     Raises
@@ -81,6 +82,8 @@ def parameter_goal(parameter: str, object_type: str, environment: str, *, robot:
         raise ValueError(f"expected a source among {', '.join(SOURCES)}, got {source!r}")
     if side is not None and side not in ("+x", "-x", "+y", "-y"):
         raise ValueError(f"expected side among '+x', '-x', '+y', '-y', got {side!r}")
+    if lookback is not None and not (math.isfinite(lookback) and lookback >= 0):
+        raise ValueError(f"expected lookback as seconds >= 0, got {lookback!r}")
     if not 1 <= samples <= 1000:
         raise ValueError(f"expected 1 <= samples <= 1000, got {samples!r}")
     opts = [f"environment({pt.atom(environment)})", f"robot({pt.atom(robot)})", f"source({source})",
@@ -89,6 +92,8 @@ def parameter_goal(parameter: str, object_type: str, environment: str, *, robot:
         opts.append(f"batch({pt.atom(batch)})")
     if side:
         opts.append(f"side({pt.atom(side)})")
+    if lookback is not None:
+        opts.append(f"lookback({pt.number(float(lookback))})")
     opts += [o for o in (_pose("object_pose", object_pose), _pose("target_pose", target_pose),
                          _pose("reference_pose", reference_pose)) if o]
     return f"kb_params:motion_parameter({parameter}, {pt.atom(object_type)}, [{', '.join(opts)}], Candidates)"

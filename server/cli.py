@@ -209,6 +209,13 @@ def serve(
     uvicorn.run(app_, host=settings.host, port=settings.port, log_level="warning")
 
 
+def _check_names(what: str, given: List[str], known: Any) -> None:
+    """Exit with a usage error naming the unknown ones among ``given``."""
+    unknown = [n for n in given if n not in known]
+    if unknown:
+        _fail(f"expected {what} among {', '.join(known)}, got {', '.join(unknown)}", 2)
+
+
 demo_data = typer.Typer(no_args_is_help=True, help="The simulated VR demonstrator: kitchens, batches, plots.")
 app.add_typer(demo_data, name="demo-data")
 
@@ -225,9 +232,7 @@ def demo_generate(
     """Simulate people setting the table in VR kitchens and write their logs (EventData, RawData, SemanticMap)."""
     from sim.batches import BATCHES, generate_batch
 
-    unknown = [b for b in batches if b not in BATCHES]
-    if unknown:
-        _fail(f"expected batches among {', '.join(BATCHES)}, got {', '.join(unknown)}", 2)
+    _check_names("batches", batches, BATCHES)
     table = Table(title=f"Demonstrations in {out_dir}")
     for col in ("batch", "episodes", "MB", "seconds"):
         table.add_column(col, justify="left" if col == "batch" else "right")
@@ -258,9 +263,7 @@ def demo_kitchens(
     from sim.kitchens import KITCHENS, write_kitchen_map
 
     chosen = list(names or ["robot_similar", "robot_modified"])
-    unknown = [k for k in chosen if k not in KITCHENS]
-    if unknown:
-        _fail(f"expected kitchens among {', '.join(KITCHENS)}, got {', '.join(unknown)}", 2)
+    _check_names("kitchens", chosen, KITCHENS)
     paths = [write_kitchen_map(KITCHENS[k], out_dir) for k in chosen]
     for p in paths:
         out.print(f"wrote {p}", highlight=False)

@@ -121,7 +121,7 @@ def test_base_locations_are_collision_free_in_the_modified_kitchen(demo) -> None
             free = engine.query(
                 "kb_params:motion_parameter(" + p + ", cup, [environment(robot_modified), robot(" + robot +
                 "), batch('3Var')], [candidate(P, _, _)|_]), kb_params:robot_body(" + robot + ", Props), "
-                "member(footprint(L, W), Props), kb_designators:default_context(environment, _), "
+                "member(footprint(L, W), Props), "
                 "kb_params:env_map(robot_modified, M), (kb_params:base_pose_free(M, footprint(L, W), P) -> F = yes ; F = no)")
             assert cands and free[0]["F"] == "yes", (p, robot)
 

@@ -65,10 +65,10 @@ def test_likely_location_reanchored_with_scaling(kitchen_engine) -> None:
 
 def test_lookback_tolerance_decides_the_supporting_surface(kitchen_engine) -> None:
     # The bowl's contact with the sink ended at 1.95 s, 0.05 s before the grasp (2.0 s).
-    goal = parameter_goal("object_likely_location", "bowl", "rk").replace("seed(0)", "lookback(0.04), seed(0)")
-    assert kitchen_engine.query(goal)[0]["Candidates"] == []
-    goal = parameter_goal("object_likely_location", "bowl", "rk").replace("seed(0)", "lookback(0.05), seed(0)")
-    assert len(kitchen_engine.query(goal)[0]["Candidates"]) == 1
+    assert motion_parameter(kitchen_engine, "object_likely_location", "bowl", "rk", lookback=0.04) == []
+    assert len(motion_parameter(kitchen_engine, "object_likely_location", "bowl", "rk", lookback=0.05)) == 1
+    with pytest.raises(ValueError, match="lookback"):
+        parameter_goal("object_likely_location", "bowl", "rk", lookback=-1.0)
 
 
 def test_subclasses_are_included(kitchen_engine) -> None:
