@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 import random
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -227,6 +227,29 @@ class _Run:
             return f"no candidates for {d.parameter}"
         return f"{d.parameter}: {len(d.tried)} candidate(s) of {len(d.candidates)} failed"
 
+    def at_each_base(self, bases: Decision, act: Callable[[], Any], parameter: str,
+                     on_failure: Callable[[ActionFailure], None] | None = None) -> Any:
+        """Navigate to each base candidate in turn and run ``act`` there: the first success, or None.
+
+        A failed navigation counts against ``bases``, a failed ``act`` against ``parameter``
+        (then ``on_failure`` may end the phase).
+        """
+        for _, base in self.tries(bases):
+            self.attempt()
+            moved = actions.navigate(self.robot, self.world, base)
+            if not moved:
+                self.failed(moved, bases.parameter)
+                continue
+            done = act()
+            if not done:
+                self.failed(done, parameter)
+                if on_failure is not None:
+                    on_failure(done)
+                continue
+            bases.chosen = bases.tried[-1]
+            return done
+        return None
+
     # -- phases -----------------------------------------------------------------------------
 
     def search(self) -> list[float]:
@@ -236,17 +259,9 @@ class _Run:
         for _, loc in self.tries(locs):
             bases = self.ask("base_location_for_perceiving", "search", object_pose=loc)
             last = bases
-            for _, base in self.tries(bases):
-                self.attempt()
-                moved = actions.navigate(self.robot, self.world, base)
-                if not moved:
-                    self.failed(moved, bases.parameter)
-                    continue
-                seen = actions.perceive(self.robot, self.world, self.name)
-                if not seen:
-                    self.failed(seen, bases.parameter)
-                    continue
-                bases.chosen = bases.tried[-1]
+            seen = self.at_each_base(bases, lambda: actions.perceive(self.robot, self.world, self.name),
+                                     bases.parameter)
+            if seen is not None:
                 locs.chosen = locs.tried[-1]
                 return seen
         if last is None:
@@ -297,19 +312,16 @@ class _Run:
         for _, target in self.tries(places):
             bases = self.ask("base_location_for_placing", "deliver", target_pose=target)
             last = bases
-            for _, base in self.tries(bases):
-                self.attempt()
-                moved = actions.navigate(self.robot, self.world, base)
-                if not moved:
-                    self.failed(moved, bases.parameter)
-                    continue
-                rest = actions.place(self.robot, self.world, self.name, target, arm)
-                if not rest:
-                    self.failed(rest, places.parameter)
-                    if arm not in self.robot.held:  # let go and fell: nothing left to retry with
-                        raise _PhaseFailed("deliver", f"{self.name} dropped: {rest.reason}")
-                    continue
-                places.chosen, bases.chosen = places.tried[-1], bases.tried[-1]
+
+            def dropped(f: ActionFailure) -> None:
+                if arm not in self.robot.held:  # let go and fell: nothing left to retry with
+                    raise _PhaseFailed("deliver", f"{self.name} dropped: {f.reason}")
+
+            rest = self.at_each_base(
+                bases, lambda target=target: actions.place(self.robot, self.world, self.name, target, arm),
+                places.parameter, on_failure=dropped)
+            if rest is not None:
+                places.chosen = places.tried[-1]
                 return rest
         if last is None:
             raise _PhaseFailed("deliver", self.exhausted(places))
