@@ -556,22 +556,25 @@ vr_answer(arm, TypeIRI, _, _, Opts, Cs) :-
               hand_arm(Hand, A)
             ), As),
     rank_names(As, Cs).
-vr_answer(object_placement_location, TypeIRI, Map, _, Opts, Cs) :-
+vr_answer(object_placement_location, TypeIRI, Map, _, Opts0, Cs) :-
+    findall(Demo, vr_demo(TypeIRI, Opts0, Demo), Demos),
+    with_robot_frames(Demos, Map, Opts0, Opts),
     findall(P-Tag,
-            ( vr_demo(TypeIRI, Opts, Demo),
+            ( member(Demo, Demos),
               Demo = demo(_, Tag, _, _, _, _, _, _),
               placement(Demo, Map, Opts, P)
             ), Pairs),
     rank_poses(Pairs, Cs).
-vr_answer(base_location_for_placing, TypeIRI, Map, Robot, Opts, Cs) :-
+vr_answer(base_location_for_placing, TypeIRI, Map, Robot, Opts0, Cs) :-
     robot_property(Robot, base_offset(Off)),
+    findall(Demo, vr_demo(TypeIRI, Opts0, Demo), Demos),
+    with_robot_frames(Demos, Map, Opts0, Opts),
     findall(B-Tag,
-            ( vr_demo(TypeIRI, Opts, Demo),
+            ( member(Demo, Demos),
               Demo = demo(Ep, Tag, _, _, _, E, _, _),
               head_actor(Ep, Head),
-              (   option(target_pose(Target), Opts)
-              ->  must_be(list(number), Target),
-                  target_frames(Demo, Map, Target, VrFrame, RobotFrame)
+              (   option(target_frame(RobotFrame), Opts)
+              ->  target_vr_frame(Demo, VrFrame)
               ;   placement_frame(Demo, Map, Opts, VrFrame, RobotFrame)
               ),
               actor_pose(Ep, Head, E, H0),
@@ -580,6 +583,28 @@ vr_answer(base_location_for_placing, TypeIRI, Map, Robot, Opts, Cs) :-
               base_from_head(H, Off, B)
             ), Pairs),
     rank_bases(Pairs, Map, Robot, Cs).
+
+%   with_robot_frames(+Demos, +Map, +Opts0, -Opts): the robot-side frames
+%   that are the same for every demonstration, computed once per query:
+%   reference_frame(F) at the reference_pose (when a demonstrated object
+%   is not the reference itself) and target_frame(F) at the target_pose,
+%   both oriented as the side frame of the nearest table side.
+with_robot_frames([], _, Opts, Opts) :- !.
+with_robot_frames(Demos, Map, Opts0, Opts) :-
+    reference_type(Opts0, RefIRI),
+    (   option(reference_pose(RP), Opts0),
+        member(demo(_, _, Obj, _, _, _, _, _), Demos), \+ is_reference(Obj, RefIRI)
+    ->  must_be(list(number), RP),
+        frame_at_table_side(Map, RP, RF),
+        Opts1 = [reference_frame(RF)|Opts0]
+    ;   Opts1 = Opts0
+    ),
+    (   option(target_pose(T), Opts0)
+    ->  must_be(list(number), T),
+        frame_at_table_side(Map, T, TF),
+        Opts = [target_frame(TF)|Opts1]
+    ;   Opts = Opts1
+    ).
 
 %   transfer_at_source(+Ep, +Obj, +T, +Src, +Map, +Actor, -Pose): Actor's
 %   pose at T re-anchored from the VR surface Src onto the map's surface
@@ -617,18 +642,19 @@ head_near_object(Ep, Obj, Head, S, Src, Map, Opts, H) :-
 %   @error existence_error(supporting_surface, [X,Y,Z]) if there is none.
 surface_below(Map, [X,Y,Z|_], Class, SP, Dims) :-
     kr('HorizontalSupportingSurface', HSS),
-    findall(S-SP0-D0,
-            ( env_surface(Map, HSS, S, SP0, D0),
-              D0 = [D,W,H],
-              pose_relative(SP0, [X,Y,Z,0.0,0.0,0.0,1.0], [LX,LY,LZ|_]),
-              abs(LX) =< D/2 + 0.05, abs(LY) =< W/2 + 0.05, LZ >= H/2 - 0.1
-            ), Found),
-    (   member(S-SP-Dims, Found), kb_facts:inst(S, C), kb_facts:sub(C, Class)
+    (   env_surface(Map, HSS, S, SP, Dims),
+        over_top(SP, Dims, X, Y, Z),
+        kb_facts:inst(S, C), kb_facts:sub(C, Class)
     ->  true
-    ;   Found = [_-SP-Dims|_]
+    ;   env_surface(Map, HSS, _, SP, Dims),
+        over_top(SP, Dims, X, Y, Z)
     ->  true
     ;   existence_error(supporting_surface, [X,Y,Z])
     ).
+
+over_top(SP, [D,W,H], X, Y, Z) :-
+    pose_relative(SP, [X,Y,Z,0.0,0.0,0.0,1.0], [LX,LY,LZ|_]),
+    abs(LX) =< D/2 + 0.05, abs(LY) =< W/2 + 0.05, LZ >= H/2 - 0.1.
 
 grasp_name(Obj, Face, G) :-
     (   direct_class(Obj, C0), handle_face(C, Face), kb_facts:sub(C0, C)
@@ -692,20 +718,17 @@ placement_frame(Demo, Map, Opts, VrFrame, RobotFrame) :-
         demo_side(Demo, Side),
         robot_side(Map, RTable, RDims, Side, Opts, RSide),
         side_frame(RTable, RDims, RSide, RobotFrame)
-    ;   option(reference_pose(RP), Opts),
-        must_be(list(number), RP),
-        frame_at_table_side(Map, RP, RobotFrame)
+    ;   option(reference_frame(RobotFrame), Opts)
     ).
 
-%   target_frames(+Demo, +Map, +Target, -VrFrame, -RobotFrame): frames
-%   at the demonstrated object's final pose and at Target, both oriented
-%   as the side frame of the table side nearest to them.
-target_frames(Demo, Map, Target, [X,Y,Z|VQ], RobotFrame) :-
+%   target_vr_frame(+Demo, -VrFrame): the frame at the demonstrated
+%   object's final pose, oriented as the side frame where the person
+%   stood (its robot twin is the target_frame of with_robot_frames/4).
+target_vr_frame(Demo, [X,Y,Z|VQ]) :-
     Demo = demo(Ep, _, Obj, _, _, E, _, Dst),
     TE is E + 1.0,
     actor_pose(Ep, Obj, TE, [X,Y,Z|_]),
-    side_frame_at(Ep, Dst, Demo, [_,_,_|VQ]),
-    frame_at_table_side(Map, Target, RobotFrame).
+    side_frame_at(Ep, Dst, Demo, [_,_,_|VQ]).
 
 %   frame_at_table_side(+Map, +Pose, -Frame): at Pose's position, oriented
 %   as the side frame of the side of the supporting surface below Pose
