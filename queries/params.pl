@@ -54,6 +54,9 @@ Options (all optional):
   * reference_pose(P): where the reference object (the bowl) was put;
     placements of other objects are relative to it.
   * reference(Type): the reference object's type (default `Bowl`).
+  * base_pose(P): where the robot stands now; arm(A), grasp(G): the arm
+    and grasp it will use or holds the object with. The learned models
+    condition on them; the other sources ignore them.
   * side(S): the table side the person sits at (`'+x'`, `'-x'`, `'+y'`,
     `'-y'` in the table's frame); default as demonstrated when that side
     is free, else the freest side.
@@ -121,10 +124,15 @@ kr(Local, IRI) :- atom_concat('http://knowrob.org/kb/knowrob.owl#', Local, IRI).
 %   `base_offset(M)` (how far the base stands back from a person's
 %   projected head, the one per-robot constant of the VR rules),
 %   `reach(Min, Max)` (the heuristics' ring of base-to-target distances),
+%   `arm_reach(Min, Max)` (the base-to-target distances, metres, at which
+%   the arms grasp and place over a counter: bases for grasping and placing
+%   transferred from VR are moved along the line to the target into this
+%   window; bench/bench_reach.py measures it),
 %   `footprint(HalfLength, HalfWidth)` (the base's rectangle, for collision
-%   checks of base poses). The same numbers are in sim/robots.py.
-robot_body(pr2,  [base_offset(0.20), reach(0.45, 0.85), footprint(0.33, 0.33)]).
-robot_body(boxy, [base_offset(0.30), reach(0.50, 0.75), footprint(0.42, 0.32)]).
+%   checks of base poses). sim/robots.py has the same offsets, rings and
+%   footprints; arm_reach is measured on its bodies, not declared there.
+robot_body(pr2,  [base_offset(0.20), reach(0.45, 0.85), arm_reach(0.64, 0.70), footprint(0.33, 0.33)]).
+robot_body(boxy, [base_offset(0.30), reach(0.50, 0.75), arm_reach(0.68, 0.76), footprint(0.42, 0.32)]).
 
 robot_property(Robot, Prop) :-
     (   robot_body(Robot, Props)
@@ -532,13 +540,14 @@ vr_answer(base_location_for_perceiving, TypeIRI, Map, Robot, Opts, Cs) :-
     rank_bases(Pairs, Map, Robot, Cs).
 vr_answer(base_location_for_grasping, TypeIRI, Map, Robot, Opts, Cs) :-
     robot_property(Robot, base_offset(Off)),
-    findall(B-Tag,
+    findall((B-Tag)-Free,
             ( vr_demo(TypeIRI, Opts, demo(Ep, Tag, Obj, _, S, _, Src, _)),
               head_actor(Ep, Head),
-              head_near_object(Ep, Obj, Head, S, Src, Map, Opts, H),
-              base_from_head(H, Off, B)
+              head_near_object(Ep, Obj, Head, S, Src, Map, Opts, H, Target),
+              base_from_head(H, Off, B0),
+              fit_to_reach(Robot, Map, Target, B0, B, Free)
             ), Pairs),
-    rank_bases(Pairs, Map, Robot, Cs).
+    rank_checked_bases(Pairs, Cs).
 vr_answer(grasp, TypeIRI, _, _, Opts, Cs) :-
     findall(G,
             ( vr_demo(TypeIRI, Opts, demo(Ep, _, Obj, Hand, S, _, _, _)),
@@ -556,52 +565,59 @@ vr_answer(arm, TypeIRI, _, _, Opts, Cs) :-
               hand_arm(Hand, A)
             ), As),
     rank_names(As, Cs).
-vr_answer(object_placement_location, TypeIRI, Map, _, Opts0, Cs) :-
+vr_answer(object_placement_location, TypeIRI, Map, Robot, Opts0, Cs) :-
     findall(Demo, vr_demo(TypeIRI, Opts0, Demo), Demos),
     with_robot_frames(Demos, Map, Opts0, Opts),
     findall(P-Tag,
             ( member(Demo, Demos),
               Demo = demo(_, Tag, _, _, _, _, _, _),
-              placement(Demo, Map, Opts, P)
+              placement(Demo, Map, Opts, P0),
+              within_side_reach(Robot, Map, Opts, P0, P)
             ), Pairs),
     rank_poses(Pairs, Cs).
 vr_answer(base_location_for_placing, TypeIRI, Map, Robot, Opts0, Cs) :-
     robot_property(Robot, base_offset(Off)),
     findall(Demo, vr_demo(TypeIRI, Opts0, Demo), Demos),
     with_robot_frames(Demos, Map, Opts0, Opts),
-    findall(B-Tag,
+    findall((B-Tag)-Free,
             ( member(Demo, Demos),
               Demo = demo(Ep, Tag, _, _, _, E, _, _),
               head_actor(Ep, Head),
               (   option(target_frame(RobotFrame), Opts)
-              ->  target_vr_frame(Demo, VrFrame)
-              ;   placement_frame(Demo, Map, Opts, VrFrame, RobotFrame)
+              ->  target_vr_frame(Demo, VrFrame),
+                  option(target_pose(Target), Opts)
+              ;   placement_frame(Demo, Map, Opts, VrFrame, RobotFrame),
+                  placement(Demo, Map, Opts, Target0),
+                  within_side_reach(Robot, Map, Opts, Target0, Target)
               ),
               actor_pose(Ep, Head, E, H0),
               pose_relative(VrFrame, H0, HRel),
               pose_multiply(RobotFrame, HRel, H),
-              base_from_head(H, Off, B)
+              base_from_head(H, Off, B0),
+              fit_to_reach(Robot, Map, Target, B0, B, Free)
             ), Pairs),
-    rank_bases(Pairs, Map, Robot, Cs).
+    rank_checked_bases(Pairs, Cs).
 
 %   with_robot_frames(+Demos, +Map, +Opts0, -Opts): the robot-side frames
 %   that are the same for every demonstration, computed once per query:
 %   reference_frame(F) at the reference_pose (when a demonstrated object
 %   is not the reference itself) and target_frame(F) at the target_pose,
-%   both oriented as the side frame of the nearest table side.
+%   oriented as the side frame of the table side nearest to the reference
+%   (the bowl is where it was put) and of the query's table side (the side
+%   option; else the nearest) at the target.
 with_robot_frames([], _, Opts, Opts) :- !.
 with_robot_frames(Demos, Map, Opts0, Opts) :-
     reference_type(Opts0, RefIRI),
     (   option(reference_pose(RP), Opts0),
         member(demo(_, _, Obj, _, _, _, _, _), Demos), \+ is_reference(Obj, RefIRI)
     ->  must_be(list(number), RP),
-        frame_at_table_side(Map, RP, RF),
+        frame_at_table_side(Map, RP, [], RF),
         Opts1 = [reference_frame(RF)|Opts0]
     ;   Opts1 = Opts0
     ),
     (   option(target_pose(T), Opts0)
     ->  must_be(list(number), T),
-        frame_at_table_side(Map, T, TF),
+        frame_at_table_side(Map, T, Opts0, TF),
         Opts = [target_frame(TF)|Opts1]
     ;   Opts = Opts1
     ).
@@ -619,8 +635,9 @@ transfer_at_source(Ep, _Obj, T, Src, Map, Actor, Pose) :-
 
 %   head_near_object: the head at grasp start placed relative to the
 %   object, in the orientation of the supporting surface: onto the given
-%   object_pose if any, else onto the object's re-anchored pose.
-head_near_object(Ep, Obj, Head, S, Src, Map, Opts, H) :-
+%   object_pose if any, else onto the object's re-anchored pose (Target,
+%   the robot-side object position [X,Y,Z]).
+head_near_object(Ep, Obj, Head, S, Src, Map, Opts, H, [RX,RY,RZ]) :-
     surface_pose(Ep, Src, S, [_,_,_|SQ]),
     actor_pose(Ep, Obj, S, [OX,OY,OZ|_]),
     actor_pose(Ep, Head, S, H0),
@@ -634,6 +651,57 @@ head_near_object(Ep, Obj, Head, S, Src, Map, Opts, H) :-
     ),
     pose_relative([OX,OY,OZ|SQ], H0, HRel),
     pose_multiply([RX,RY,RZ|RSQ], HRel, H).
+
+%   within_side_reach(+Robot, +Map, +Opts, +Pose0, -Pose): Pose0 moved
+%   straight towards the query's table side (the side option) until it is
+%   at most MaxDepth = arm_reach max - footprint half length - 0.03 m
+%   beyond that edge, where the robot standing at the edge still reaches
+%   it (people put a cup up to 0.4 m in; a PR2 reaches 0.34 m). Without a
+%   side option the pose is kept.
+within_side_reach(Robot, Map, Opts, P0, P) :-
+    option(side(Side), Opts),
+    option(destination(DstName), Opts, 'DiningTable'),
+    type_iri(DstName, DstClass),
+    env_surface(Map, DstClass, _, TP, Dims), !,
+    side_frame(TP, Dims, Side, SF),
+    pose_relative(SF, P0, [X,Y,Z|Q]),
+    robot_property(Robot, arm_reach(_, RMax)),
+    robot_property(Robot, footprint(HL, _)),
+    MaxDepth is RMax - HL - 0.03,
+    (   X =< MaxDepth
+    ->  P = P0
+    ;   pose_multiply(SF, [MaxDepth,Y,Z|Q], P)
+    ).
+within_side_reach(_, _, _, P, P).
+
+%   fit_to_reach(+Robot, +Map, +Target, +Base0, -Base, -Free): Base0 moved along
+%   the line from Target through it so that its horizontal distance to
+%   Target lies in the robot's arm_reach window, and turned to face Target.
+%   A person reaches across a counter from farther away than a robot's arm
+%   does; where they stood still gives the side and direction. If the
+%   robot's footprint there overlaps furniture or leaves the room, the
+%   first free pose shifted sideways (along the base's y) by 5 to 20 cm
+%   is taken instead (next to a wall, a person stands where a wider robot
+%   does not fit); if none is free, the blocked pose is kept (Free is
+%   false; such poses are ranked last).
+fit_to_reach(Robot, Map, [TX,TY|_], [X0,Y0|_], Base, Free) :-
+    robot_property(Robot, arm_reach(RMin, RMax)),
+    DX is X0 - TX, DY is Y0 - TY,
+    D is sqrt(DX*DX + DY*DY),
+    (   D < 1.0e-9
+    ->  X = X0, Y = Y0
+    ;   R is min(RMax, max(RMin, D)),
+        X is TX + DX / D * R, Y is TY + DY / D * R
+    ),
+    Yaw is atan2(TY - Y, TX - X),
+    yaw_quaternion(Yaw, Q),
+    robot_property(Robot, footprint(HL, HW)),
+    (   member(S, [0.0, 0.05, -0.05, 0.1, -0.1, 0.15, -0.15, 0.2, -0.2]),
+        SX is X - S * sin(Yaw), SY is Y + S * cos(Yaw),
+        base_pose_free(Map, footprint(HL, HW), [SX,SY,0.0|Q])
+    ->  Base = [SX,SY,0.0|Q], Free = true
+    ;   Base = [X,Y,0.0|Q], Free = false
+    ).
 
 %   surface_below(+Map, +Pose, +Class, -SurfacePose, -Dims): the
 %   supporting surface whose top Pose stands over (5 cm of slack), the
@@ -730,14 +798,19 @@ target_vr_frame(Demo, [X,Y,Z|VQ]) :-
     actor_pose(Ep, Obj, TE, [X,Y,Z|_]),
     side_frame_at(Ep, Dst, Demo, [_,_,_|VQ]).
 
-%   frame_at_table_side(+Map, +Pose, -Frame): at Pose's position, oriented
-%   as the side frame of the side of the supporting surface below Pose
-%   that Pose is nearest to.
-frame_at_table_side(Map, [X,Y,Z|_], [X,Y,Z|Q]) :-
+%   frame_at_table_side(+Map, +Pose, +Opts, -Frame): at Pose's position,
+%   oriented as the side frame of the side(S) option of the supporting
+%   surface below Pose, or without one of the side Pose is nearest to. (A
+%   cup 0.2 m from the table's long edge still belongs to the side the
+%   bowl was put at.)
+frame_at_table_side(Map, [X,Y,Z|_], Opts, [X,Y,Z|Q]) :-
     kr('HorizontalSupportingSurface', HSS),
     surface_below(Map, [X,Y,Z], HSS, SP, Dims),
-    pose_relative(SP, [X,Y,Z,0.0,0.0,0.0,1.0], Rel),
-    box_side(Rel, Dims, Side),
+    (   option(side(Side), Opts)
+    ->  true
+    ;   pose_relative(SP, [X,Y,Z,0.0,0.0,0.0,1.0], Rel),
+        box_side(Rel, Dims, Side)
+    ),
     side_frame(SP, Dims, Side, [_,_,_|Q]).
 
 %   vr_frame(+Demo, +Opts, -Frame): the VR side of placement_frame/5.
@@ -883,6 +956,16 @@ rank_bases(Pairs, Map, Robot, Cs) :-
 
 free_pair(Map, R, P-_) :- base_pose_free(Map, R, P).
 
+%   rank_checked_bases(+Pairs, -Candidates): as rank_bases/4 for pairs
+%   `(Base-Tag)-Free` whose collision check is done (fit_to_reach/6).
+rank_checked_bases(Pairs, Cs) :-
+    findall(B-T, member((B-T)-true, Pairs), Free),
+    findall(B-T, member((B-T)-false, Pairs), Blocked),
+    rank_poses(Free, C1),
+    rank_poses(Blocked, C2),
+    maplist(halve_score, C2, C2h),
+    append(C1, C2h, Cs).
+
 halve_score(candidate(P, S, T), candidate(P, S2, T)) :- S2 is S / 2.
 
 %   rank_names(+Names, -Candidates): by frequency, then name.
@@ -937,7 +1020,12 @@ handle_face('http://knowrob.org/kb/knowrob.owl#Cup', 'right-side').
 seed_random(Param, TypeIRI, Map, Opts) :-
     option(seed(Seed), Opts, 0),
     must_be(integer, Seed),
-    term_hash(h(Param, TypeIRI, Map, Seed), H),
+    (   ( option(arm(A), Opts) ; option(grasp(_), Opts) )
+    ->  option(arm(A), Opts, none),  % another arm or grasp: other samples
+        option(grasp(G), Opts, none),
+        term_hash(h(Param, TypeIRI, Map, Seed, A, G), H)
+    ;   term_hash(h(Param, TypeIRI, Map, Seed), H)
+    ),
     set_random(seed(H)).
 
 heuristic_answer(object_likely_location, TypeIRI, Map, _, Opts, Cs) :-

@@ -14,7 +14,7 @@ from kb.errors import QueryError
 from queries import _plterm as pt
 from queries.engine import Engine
 
-__all__ = ["PARAMETERS", "SOURCES", "Candidate", "motion_parameter", "amotion_parameter", "parameter_goal"]
+__all__ = ["GRASPS", "PARAMETERS", "SOURCES", "Candidate", "motion_parameter", "amotion_parameter", "parameter_goal"]
 
 #: The seven parameters, in the order a transporting action needs them.
 PARAMETERS = (
@@ -23,6 +23,8 @@ PARAMETERS = (
 )
 #: Where answers come from.
 SOURCES = ("vr", "heuristics", "learned", "auto")
+#: Grasp names (the object's sides; ``handle`` is the cup's right side).
+GRASPS = ("top", "bottom", "front", "back", "left-side", "right-side", "handle")
 
 Value = Union[str, list[float]]
 
@@ -68,13 +70,19 @@ def parameter_goal(parameter: str, object_type: str, environment: str, *, robot:
                    source: str = "vr", batch: Optional[str] = None, object_pose: Optional[Sequence[float]] = None,
                    target_pose: Optional[Sequence[float]] = None, reference_pose: Optional[Sequence[float]] = None,
                    side: Optional[str] = None, lookback: Optional[float] = None, seed: int = 0,
-                   samples: int = 10) -> str:
+                   samples: int = 10, base_pose: Optional[Sequence[float]] = None, arm: Optional[str] = None,
+                   grasp: Optional[str] = None) -> str:
     """The Prolog goal ``motion_parameter(P, Type, Options, Candidates)`` for typed arguments.
 
     Raises
     ------
     ValueError
-        An unknown parameter or source, a pose that is not 7 finite numbers, a bad side.
+        An unknown parameter or source, a pose that is not 7 finite numbers, a bad side,
+        arm or grasp name.
+
+    ``base_pose`` is where the robot stands now, ``arm`` and ``grasp`` the ones it will use
+    (or holds the object with); the learned models condition on them, the other sources
+    ignore them.
     """
     if parameter not in PARAMETERS:
         raise ValueError(f"expected a parameter among {', '.join(PARAMETERS)}, got {parameter!r}")
@@ -82,6 +90,10 @@ def parameter_goal(parameter: str, object_type: str, environment: str, *, robot:
         raise ValueError(f"expected a source among {', '.join(SOURCES)}, got {source!r}")
     if side is not None and side not in ("+x", "-x", "+y", "-y"):
         raise ValueError(f"expected side among '+x', '-x', '+y', '-y', got {side!r}")
+    if arm is not None and arm not in ("left", "right"):
+        raise ValueError(f"expected arm 'left' or 'right', got {arm!r}")
+    if grasp is not None and grasp not in GRASPS:
+        raise ValueError(f"expected a grasp among {', '.join(GRASPS)}, got {grasp!r}")
     if lookback is not None and not (math.isfinite(lookback) and lookback >= 0):
         raise ValueError(f"expected lookback as seconds >= 0, got {lookback!r}")
     if not 1 <= samples <= 1000:
@@ -94,8 +106,12 @@ def parameter_goal(parameter: str, object_type: str, environment: str, *, robot:
         opts.append(f"side({pt.atom(side)})")
     if lookback is not None:
         opts.append(f"lookback({pt.number(float(lookback))})")
+    if arm:
+        opts.append(f"arm({arm})")
+    if grasp:
+        opts.append(f"grasp({pt.atom(grasp)})")
     opts += [o for o in (_pose("object_pose", object_pose), _pose("target_pose", target_pose),
-                         _pose("reference_pose", reference_pose)) if o]
+                         _pose("reference_pose", reference_pose), _pose("base_pose", base_pose)) if o]
     return f"kb_params:motion_parameter({parameter}, {pt.atom(object_type)}, [{', '.join(opts)}], Candidates)"
 
 

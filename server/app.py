@@ -329,14 +329,19 @@ def create_app(settings: Settings, *, engine: Any = None, announce: Any = print)
         side: Optional[str] = Query(None, description="Table side the person sits at: `+x`, `-x`, `+y`, `-y`."),
         seed: int = Query(0, description="Seed of the heuristics' sampling."),
         samples: int = Query(10, ge=1, le=1000, description="Number of heuristic samples."),
+        base_pose: Optional[str] = Query(None, description="Where the robot stands now `x,y,z,qx,qy,qz,qw` (learned models)."),
+        arm: Optional[str] = Query(None, description="The arm to be used or holding the object: `left` or `right` (learned models)."),
+        grasp: Optional[str] = Query(None, max_length=50, description="The grasp to be used or held with, e.g. `top` (learned models)."),
     ) -> dict[str, Any]:
         """Ranked candidates for one of the seven motion parameters, poses as `[x,y,z,qx,qy,qz,qw]` in the robot's map."""
         read_access(request)
         try:
             poses = {k: _pose_arg(k, v) for k, v in
-                     (("object_pose", object_pose), ("target_pose", target_pose), ("reference_pose", reference_pose))}
+                     (("object_pose", object_pose), ("target_pose", target_pose), ("reference_pose", reference_pose),
+                      ("base_pose", base_pose))}
             cands = await amotion_parameter(state["engine"], parameter, object_type, environment, robot=robot,
-                                            source=source, batch=batch, side=side, seed=seed, samples=samples, **poses)
+                                            source=source, batch=batch, side=side, seed=seed, samples=samples,
+                                            arm=arm, grasp=grasp, **poses)
         except KBError:
             raise
         except ValueError as e:

@@ -4,9 +4,11 @@ Errors print ``Error: …`` on stderr and exit 1 (2 for usage errors).
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any, List, Optional
 
@@ -296,6 +298,169 @@ def demo_plot_placements(
             out.print(f"{b}: {len(pts)} placements, median {lat[len(lat) // 2]:+.3f} m to the person's right of the bowl",
                       highlight=False)
     out.print(f"wrote {path}", highlight=False)
+
+
+experiment_app = typer.Typer(no_args_is_help=True,
+                              help="The table-setting experiments: many seeded robot runs asking the service.")
+app.add_typer(experiment_app, name="experiment")
+
+
+@contextlib.contextmanager
+def _local_service(settings: Settings) -> Iterator[tuple[str, str]]:
+    """The service over the memory in ``settings.data_dir`` on a free 127.0.0.1 port, in a
+    background thread; yields its URL and API token and shuts it down afterwards."""
+    import socket
+    import threading
+
+    import httpx
+    import uvicorn
+
+    from server.app import create_app
+    from server.auth import load_or_create_token
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    settings = settings.model_copy(update={"host": "127.0.0.1", "port": port})
+    token, created = load_or_create_token(Path(settings.data_dir), settings.api_token)
+    if created:
+        err.print(f"Generated API token (stored in {Path(settings.data_dir) / 'api_token'}): {token}",
+                  markup=False, highlight=False)
+    server = uvicorn.Server(uvicorn.Config(create_app(settings, announce=lambda msg: err.print(msg, markup=False)),
+                                           host="127.0.0.1", port=port, log_level="warning"))
+    thread = threading.Thread(target=server.run, name="kb-experiment-service", daemon=True)
+    thread.start()
+    url = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 120
+        while not server.started:
+            if not thread.is_alive() or time.monotonic() > deadline:
+                _fail(f"expected the service over {settings.data_dir} to start on {url}, it did not")
+            time.sleep(0.05)
+        health = httpx.get(f"{url}/api/health", timeout=30)
+        if health.status_code != 200:
+            _fail(f"expected {url}/api/health to answer 200, got {health.status_code}: {health.text[:200]}")
+        yield url, token
+    finally:
+        server.should_exit = True
+        thread.join(timeout=30)
+
+
+def _stored_token(settings: Settings) -> str | None:
+    """The configured API token or the one stored in the data dir (none is created)."""
+    from server.auth import TOKEN_FILE
+
+    path = Path(settings.data_dir) / TOKEN_FILE
+    return settings.api_token or (path.read_text().strip() if path.exists() else None)
+
+
+def _summaries_table(summaries: list[Any], title: str) -> Table:
+    from sim.experiments import HEADERS, summary_table
+
+    table = Table(title=title, caption="NR/R: non-recoverable/recoverable failures per run; "
+                                       "time: mean ± sd s of the runs placing all three objects")
+    for h in HEADERS:
+        table.add_column(h, justify="left" if h in ("experiment", "robot", "kitchen", "source") else "right")
+    for row in summary_table(summaries):
+        table.add_row(*row)
+    return table
+
+
+@experiment_app.command("list")
+def experiment_list() -> None:
+    """List the experiments: robot, kitchen, where the motion parameters come from."""
+    from sim.experiments import EXPERIMENTS
+
+    table = Table(title="Table-setting experiments")
+    for col in ("name", "robot", "kitchen", "source", "batch", "description"):
+        table.add_column(col)
+    for e in EXPERIMENTS.values():
+        table.add_row(e.name, e.robot, e.kitchen, e.source, e.batch or "", e.description)
+    out.print(table)
+
+
+@experiment_app.command("run")
+def experiment_run(
+    names: list[str] = typer.Argument(..., help="Experiments (kb experiment list), e.g. Pr2HrSim Pr2VrSim."),
+    runs: int = typer.Option(100, min=1, help="Table-setting runs per experiment (run i uses seed + i)."),
+    jobs: int = typer.Option(2, min=1, help="Worker processes running the simulation."),
+    seed: int = typer.Option(0, help="Seed of the first run."),
+    out_dir: Path = typer.Option(Path("results/experiments"), "--out",
+                                 help="Where <name>.csv, .summary.json, .md and .png go."),
+    url: str | None = typer.Option(None, help="A running service (default: start one over --data-dir)."),
+    token: str | None = typer.Option(None, help="API token of --url (default $KB_API_TOKEN or the data dir's)."),
+    no_log: bool = typer.Option(False, "--no-log", help="Do not record the runs as robot episodes in the memory."),
+) -> None:
+    """Run table-setting experiments against the service and write their rows and summaries."""
+    import httpx
+
+    from sim.executive import close_worlds
+    from sim.experiments import (
+        EXPERIMENTS,
+        ExperimentError,
+        check_data,
+        result_paths,
+        run_experiment,
+        write_results,
+    )
+
+    _check_names("experiments", names, EXPERIMENTS)
+    settings = _settings()
+    summaries = []
+    with contextlib.ExitStack() as stack:
+        if url is None:
+            url, token = stack.enter_context(_local_service(settings))
+        elif token is None:
+            token = _stored_token(settings)
+        headers = {"Authorization": f"Bearer {token}"} if token else {}
+        try:
+            with httpx.Client(base_url=url, headers=headers, timeout=60) as client:
+                check_data(client, names)
+            for name in names:
+                t0 = time.perf_counter()
+                with Progress(TextColumn(name), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
+                              TimeRemainingColumn(), console=err, transient=True,
+                              disable=not settings.progress) as progress:
+                    task = progress.add_task(name, total=runs)
+                    rows = run_experiment(name, url, runs=runs, jobs=jobs, seed=seed, token=token, log=not no_log,
+                                          check=False,
+                                          progress=lambda done, total, task=task: progress.update(task, completed=done))
+                summaries.append(write_results(rows, out_dir))
+                err.print(f"{name}: {runs} runs in {time.perf_counter() - t0:.1f} s; wrote "
+                          + ", ".join(str(p) for p in result_paths(out_dir, name).values()), highlight=False)
+        except (ExperimentError, ValueError) as e:
+            _fail(str(e))
+        finally:
+            close_worlds()
+    out.print(_summaries_table(summaries, f"Table setting, {runs} runs per experiment"))
+
+
+@experiment_app.command("report")
+def experiment_report(
+    out_dir: Path = typer.Option(Path("results/experiments"), "--out", help="Where the experiments' results are."),
+) -> None:
+    """Print all experiment summaries side by side; write summary.md and experiments.png beside them."""
+    from sim.experiments import (
+        EXPERIMENTS,
+        plot_summaries,
+        read_summary,
+        summary_markdown,
+    )
+
+    order = {n: i for i, n in enumerate(EXPERIMENTS)}
+    try:
+        summaries = sorted((read_summary(p) for p in Path(out_dir).glob("*.summary.json")),
+                           key=lambda s: (order.get(s.experiment, len(order)), s.experiment))
+    except ValueError as e:
+        _fail(str(e))
+    if not summaries:
+        _fail(f"expected experiment summaries (*.summary.json) in {out_dir}, found none "
+              f"(run `kb experiment run NAME --out {out_dir}` first)")
+    out.print(_summaries_table(summaries, f"Table-setting experiments in {out_dir}"))
+    md = Path(out_dir) / "summary.md"
+    md.write_text("# Table-setting experiments\n\n" + summary_markdown(summaries))
+    png = plot_summaries(summaries, Path(out_dir) / "experiments.png")
+    out.print(f"wrote {md}, {png}", highlight=False)
 
 
 @app.command()

@@ -33,6 +33,7 @@ from sim.actions import (
 )
 from sim.kitchens import kitchen as kitchen_by_name
 from sim.objects import OBJECTS
+from sim.robotlog import Action, EpisodeRecorder, upload
 from sim.robots import Robot
 from sim.world import World
 
@@ -52,6 +53,7 @@ DEFAULT_RETRIES = 3
 #: (a PR2 standing at the counter reaches about this far; humans reach the whole top).
 FRONT_BAND = 0.30
 
+_PHASE_CLASS = {"search": "Searching", "fetch": "Fetching", "deliver": "Delivering"}
 _KIND = {NavigationFailure: "navigation", PerceptionFailure: "perception", ManipulationFailure: "manipulation"}
 
 
@@ -105,6 +107,7 @@ class RunResult:
     support : name of the furniture it stands on at the end, or None.
     phase_times : seconds per phase reached.
     warnings : things that went wrong after success (arms not parked).
+    episode : the robot episode the run was logged in, or None.
     """
 
     object_name: str
@@ -121,6 +124,7 @@ class RunResult:
     support: str | None = None
     phase_times: dict[str, float] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
+    episode: str | None = None
 
     @property
     def failure_count(self) -> int:
@@ -151,8 +155,12 @@ def _pose_text(pose: Sequence[float]) -> str:
 def ask(client: Any, parameter: str, *, object_type: str, environment: str, robot: str, source: str,
         batch: str | None = None, seed: int = 0, object_pose: Sequence[float] | None = None,
         target_pose: Sequence[float] | None = None, reference_pose: Sequence[float] | None = None,
+        base_pose: Sequence[float] | None = None, arm: str | None = None, grasp: str | None = None,
         phase: str = "") -> Decision:
     """Ask the service for one motion parameter; returns the :class:`Decision` with its candidates.
+
+    ``base_pose`` (where the robot stands), ``arm`` and ``grasp`` are sent for the learned
+    models, which condition on them.
 
     An HTTP error or a malformed answer gives a Decision with no candidates and ``error`` set
     (the caller treats it as "no candidates").
@@ -161,9 +169,13 @@ def ask(client: Any, parameter: str, *, object_type: str, environment: str, robo
                              "source": source, "seed": seed}
     if batch is not None:
         query["batch"] = batch
-    for key, pose in (("object_pose", object_pose), ("target_pose", target_pose), ("reference_pose", reference_pose)):
+    for key, pose in (("object_pose", object_pose), ("target_pose", target_pose), ("reference_pose", reference_pose),
+                      ("base_pose", base_pose)):
         if pose is not None:
             query[key] = _pose_text(pose)
+    for key, name in (("arm", arm), ("grasp", grasp)):
+        if name is not None:
+            query[key] = name
     try:
         resp = client.get(f"/api/params/{parameter}", params=query)
     except httpx.HTTPError as e:  # transport errors: the robot cannot get the parameter
@@ -184,8 +196,15 @@ class _Run:
 
     def __init__(self, client: Any, world: World, robot: Robot, object_name: str, object_type: str, *,
                  environment: str, source: str, batch: str | None, seed: int, max_retries: int,
-                 reference_pose: Sequence[float] | None) -> None:
+                 reference_pose: Sequence[float] | None, recorder: EpisodeRecorder | None = None,
+                 arm: str | None = None, target_pose: Sequence[float] | None = None,
+                 location: Sequence[float] | None = None) -> None:
         self.client, self.world, self.robot = client, world, robot
+        self.fixed_arm, self.fixed_target, self.fixed_location = arm, target_pose, location
+        self.rec = recorder
+        self.top: Action | None = None  # the recorded Transporting
+        self.phase: Action | None = None  # the recorded phase running now
+        self.queries: list[tuple[Decision, Action]] = []
         self.name = object_name
         self.opts = {"object_type": object_type, "environment": environment, "robot": robot.name,
                      "source": source, "batch": batch, "seed": seed}
@@ -197,9 +216,27 @@ class _Run:
     # -- bookkeeping ------------------------------------------------------------------------
 
     def ask(self, parameter: str, phase: str, **poses: Any) -> Decision:
+        started = self.rec.now() if self.rec is not None else 0.0
         d = ask(self.client, parameter, phase=phase, **{**self.opts, **poses})
         self.result.log.append(d)
+        if self.rec is not None:
+            a = self.rec.parameter_query(self.phase, parameter, started, candidates=len(d.candidates), error=d.error)
+            self.queries.append((d, a))
         return d
+
+    def do(self, cls: str, call: Callable[[], Any], *, obj: str | None = None, **values: Any) -> Any:
+        """Run one primitive action (``call``), recorded as a ``cls`` action when recording."""
+        if self.rec is None:
+            return call()
+        with self.rec.primitive(cls, self.phase, obj=obj, **values) as a:
+            out = call()
+            a.success = bool(out)
+            if isinstance(out, ActionFailure):
+                a.failure = (_KIND[type(out)], out.reason)
+        return out
+
+    def navigate(self, base: Any) -> Any:
+        return self.do("Navigating", lambda: actions.navigate(self.robot, self.world, base), goalPose=list(base))
 
     def tries(self, d: Decision):
         """Indices and values of the candidates to try (at most ``max_retries + 1``)."""
@@ -236,7 +273,7 @@ class _Run:
         """
         for _, base in self.tries(bases):
             self.attempt()
-            moved = actions.navigate(self.robot, self.world, base)
+            moved = self.navigate(base)
             if not moved:
                 self.failed(moved, bases.parameter)
                 continue
@@ -254,63 +291,98 @@ class _Run:
 
     def search(self) -> list[float]:
         """Find the object: likely location -> base to perceive from -> navigate -> perceive."""
-        locs = self.ask("object_likely_location", "search")
+        locs: Decision | None = None
+        if self.fixed_location is not None:
+            candidates: Any = [(0, list(self.fixed_location))]
+        else:
+            locs = self.ask("object_likely_location", "search")
+            candidates = self.tries(locs)
         last = None
-        for _, loc in self.tries(locs):
+        for _, loc in candidates:
             bases = self.ask("base_location_for_perceiving", "search", object_pose=loc)
             last = bases
-            seen = self.at_each_base(bases, lambda: actions.perceive(self.robot, self.world, self.name),
-                                     bases.parameter)
+            seen = self.at_each_base(
+                bases, lambda: self.do("Perceiving", lambda: actions.perceive(self.robot, self.world, self.name),
+                                       obj=self.name), bases.parameter)
             if seen is not None:
-                locs.chosen = locs.tried[-1]
+                if locs is not None:
+                    locs.chosen = locs.tried[-1]
                 return seen
         if last is None:
-            raise _PhaseFailed("search", self.exhausted(locs))
+            raise _PhaseFailed("search", self.exhausted(locs) if locs is not None else "no location")
+        n = len(locs.tried) if locs is not None else 1
         raise _PhaseFailed("search", f"the {self.name} was not perceived from any base for "
-                                     f"{len(locs.tried)} likely location(s) ({self.exhausted(last)})")
+                                     f"{n} likely location(s) ({self.exhausted(last)})")
 
-    def fetch(self, perceived: Sequence[float]) -> str:
-        """Take the object: base for grasping -> navigate -> (arm, grasp) combinations. Returns the arm."""
-        bases = self.ask("base_location_for_grasping", "fetch", object_pose=perceived)
-        arms = self.ask("arm", "fetch")
-        grasps = self.ask("grasp", "fetch")
-        for d in (bases, arms, grasps):
-            if not d.candidates:
-                raise _PhaseFailed("fetch", self.exhausted(d))
-        arm_values = [(i, c["value"]) for i, c in enumerate(arms.candidates[:self.limit])]
-        grasp_values = [(i, c["value"]) for i, c in enumerate(grasps.candidates[:self.limit])]
-        for _, base in self.tries(bases):
-            self.attempt()
-            moved = actions.navigate(self.robot, self.world, base)
-            if not moved:
-                self.failed(moved, bases.parameter)
+    def fetch(self, perceived: Sequence[float]) -> tuple[str, str]:
+        """Take the object: arm -> grasp -> base for grasping with them -> navigate -> pick up.
+
+        The arm and the grasp are asked where the robot stands (the learned models rank
+        them by the robot's pose relative to the object), the bases for each (arm, grasp)
+        tried. Returns the (arm, grasp) that took the object.
+        """
+        here = self.robot.base_pose()
+        if self.fixed_arm is not None:
+            arm_values = [(0, self.fixed_arm)]
+            arms = None
+        else:
+            arms = self.ask("arm", "fetch", object_pose=perceived, base_pose=here)
+            if not arms.candidates:
+                raise _PhaseFailed("fetch", self.exhausted(arms))
+            arm_values = [(i, c["value"]) for i, c in enumerate(arms.candidates[:self.limit])]
+        tried = 0
+        last: Decision | None = None
+        for ai, arm in arm_values:
+            if arms is not None and ai not in arms.tried:
+                arms.tried.append(ai)
+            if arm not in self.robot.arms:
+                missing = ManipulationFailure(f"the robot has no {arm!r} arm")
+                self.failed(self.do("PickingUp", lambda m=missing: m, obj=self.name, armUsed=arm), "arm")
                 continue
-            for ai, arm in arm_values:
-                if ai not in arms.tried:
-                    arms.tried.append(ai)
-                if arm not in self.robot.arms:
-                    self.failed(ManipulationFailure(f"the robot has no {arm!r} arm"), arms.parameter)
-                    continue
-                for gi, g in grasp_values:
+            grasps = self.ask("grasp", "fetch", object_pose=perceived, base_pose=here, arm=arm)
+            last = grasps
+            for gi, g in self.tries(grasps):
+                bases = self.ask("base_location_for_grasping", "fetch", object_pose=perceived, base_pose=here,
+                                 arm=arm, grasp=g)
+                last = bases
+                for _, base in self.tries(bases):
+                    tried += 1
                     self.attempt()
-                    if gi not in grasps.tried:
-                        grasps.tried.append(gi)
-                    got = actions.grasp(self.robot, self.world, self.name, g, arm)
+                    moved = self.navigate(base)
+                    if not moved:
+                        self.failed(moved, bases.parameter)
+                        continue
+                    got = self.do("PickingUp", lambda g=g, arm=arm: actions.grasp(self.robot, self.world, self.name,
+                                                                                  g, arm),
+                                  obj=self.name, armUsed=arm, graspUsed=g)
                     if not got:
                         self.failed(got, grasps.parameter)
                         continue
-                    bases.chosen, arms.chosen, grasps.chosen = bases.tried[-1], ai, gi
-                    return arm
-        raise _PhaseFailed("fetch", f"no (base, arm, grasp) of {len(bases.tried)} x {len(arm_values)} x "
-                                    f"{len(grasp_values)} candidates took the {self.name}")
+                    bases.chosen, grasps.chosen = bases.tried[-1], gi
+                    if arms is not None:
+                        arms.chosen = ai
+                    return arm, g
+        if tried == 0 and last is not None:
+            raise _PhaseFailed("fetch", self.exhausted(last))
+        raise _PhaseFailed("fetch", f"no (arm, grasp, base) of {len(arm_values)} arm(s) took the {self.name} "
+                                    f"in {tried} attempt(s)")
 
-    def deliver(self, arm: str) -> list[float]:
-        """Put the object down: placement -> base for placing -> navigate -> place."""
-        ref = None if self.opts["object_type"] == "bowl" else self.reference_pose
-        places = self.ask("object_placement_location", "deliver", reference_pose=ref)
+    def deliver(self, arm: str, grasp: str) -> list[float]:
+        """Put the object down: placement -> base for placing (with the arm and grasp held) ->
+        navigate -> place."""
+        places: Decision | None = None
+        if self.fixed_target is not None:
+            targets: Any = [(0, list(self.fixed_target))]
+        else:
+            ref = None if self.opts["object_type"] == "bowl" else self.reference_pose
+            places = self.ask("object_placement_location", "deliver", reference_pose=ref)
+            targets = self.tries(places)
         last = None
-        for _, target in self.tries(places):
-            bases = self.ask("base_location_for_placing", "deliver", target_pose=target)
+        count = 0
+        for i, target in targets:
+            count += 1
+            bases = self.ask("base_location_for_placing", "deliver", target_pose=target,
+                             base_pose=self.robot.base_pose(), arm=arm, grasp=grasp)
             last = bases
 
             def dropped(f: ActionFailure) -> None:
@@ -318,36 +390,60 @@ class _Run:
                     raise _PhaseFailed("deliver", f"{self.name} dropped: {f.reason}")
 
             rest = self.at_each_base(
-                bases, lambda target=target: actions.place(self.robot, self.world, self.name, target, arm),
-                places.parameter, on_failure=dropped)
+                bases, lambda target=target: self.do(
+                    "Placing", lambda: actions.place(self.robot, self.world, self.name, target, arm),
+                    obj=self.name, armUsed=arm, graspUsed=grasp, goalPose=list(target)),
+                "object_placement_location", on_failure=dropped)
             if rest is not None:
-                places.chosen = places.tried[-1]
+                if places is not None:
+                    places.chosen = i
                 return rest
         if last is None:
-            raise _PhaseFailed("deliver", self.exhausted(places))
-        raise _PhaseFailed("deliver", f"the {self.name} was not placed at any of {len(places.tried)} "
+            raise _PhaseFailed("deliver", self.exhausted(places) if places is not None else "no placement")
+        raise _PhaseFailed("deliver", f"the {self.name} was not placed at any of {count} "
                                       f"placement(s) ({self.exhausted(last)})")
+
+    def enter(self, phase: str) -> None:
+        """A phase starts: its recorded action opens under the Transporting."""
+        if self.rec is not None:
+            self.phase = self.rec.begin(_PHASE_CLASS[phase], self.top, obj=self.name)
+
+    def leave(self, success: bool, reason: str | None = None) -> None:
+        if self.rec is not None and self.phase is not None:
+            if reason:
+                self.phase.values.append(("failureReason", reason))
+            self.rec.finish(self.phase, success)
+            self.phase = None
 
     def run(self) -> RunResult:
         r = self.result
+        if self.rec is not None:
+            self.top = self.rec.begin("Transporting", None, obj=self.name, objectType=self.opts["object_type"])
         t0 = time.perf_counter()
         phase_start = t0
         phase = "search"
         arm: str | None = None
         try:
+            self.enter("search")
             perceived = self.search()
+            self.leave(True)
             r.phase_times["search"] = time.perf_counter() - phase_start
             phase, phase_start = "fetch", time.perf_counter()
-            arm = self.fetch(perceived)
+            self.enter("fetch")
+            arm, grasp = self.fetch(perceived)
+            self.leave(True)
             r.phase_times["fetch"] = time.perf_counter() - phase_start
             phase, phase_start = "deliver", time.perf_counter()
-            self.deliver(arm)
+            self.enter("deliver")
+            self.deliver(arm, grasp)
+            self.leave(True)
             r.phase_times["deliver"] = time.perf_counter() - phase_start
             r.success = True
-            parked = actions.park_arms(self.robot, self.world)
+            parked = self.do("ParkingArms", lambda: actions.park_arms(self.robot, self.world))
             if not parked:  # the object is placed; a blocked parking is noted, not counted
                 r.warnings.append(f"park_arms: {parked.reason}")
         except _PhaseFailed as e:
+            self.leave(False, e.reason)
             r.phase_times[phase] = time.perf_counter() - phase_start
             r.non_recoverable, r.reason = e.phase, e.reason
             if arm is not None and arm in self.robot.held:  # give the object up where the robot stands
@@ -357,13 +453,25 @@ class _Run:
         piece = self.world.supports(self.name)
         r.support = piece.name if piece is not None else None
         r.wall_time = time.perf_counter() - t0
+        if self.rec is not None and self.top is not None:
+            for d, a in self.queries:  # what was acted on is known only now
+                a.values += [("triedCount", len(d.tried)), ("chosenRank", -1 if d.chosen is None else d.chosen)]
+                if d.chosen is not None:
+                    a.values.append(("chosenValue", d.chosen_value))
+            if r.reason:
+                self.top.values.append(("failureReason", r.reason))
+            self.rec.sample()
+            self.rec.finish(self.top, r.success)
+            r.episode = self.rec.tag
         return r
 
 
 def transporting(client: Any, world: World, robot: Robot, object_type: str, *, environment: str, source: str,
                  batch: str | None = None, seed: int = 0, max_retries: int = DEFAULT_RETRIES,
-                 object_name: str | None = None,
-                 reference_pose: Sequence[float] | None = None) -> RunResult:
+                 object_name: str | None = None, reference_pose: Sequence[float] | None = None,
+                 recorder: EpisodeRecorder | None = None, arm: str | None = None,
+                 target_pose: Sequence[float] | None = None,
+                 location: Sequence[float] | None = None) -> RunResult:
     """Transport one object: searching -> fetching -> delivering.
 
     Parameters
@@ -378,6 +486,10 @@ def transporting(client: Any, world: World, robot: Robot, object_type: str, *, e
     max_retries : next candidates taken per asked parameter after a failure (>= 0).
     object_name : the world object to act on; default the single object of that class.
     reference_pose : where the bowl was put (for the other objects' placements).
+    recorder : records the actions into this robot episode (:mod:`sim.robotlog`).
+    arm : use this arm (the arm is then not asked).
+    target_pose : put the object here (the placement is then not asked), metres, map.
+    location : look for the object here (the likely location is then not asked).
 
     Returns the :class:`RunResult`; raises ValueError for misuse (no such object).
     """
@@ -391,7 +503,8 @@ def transporting(client: Any, world: World, robot: Robot, object_type: str, *, e
         object_name = names[0]
     world.object(object_name)
     run = _Run(client, world, robot, object_name, object_type.lower(), environment=environment, source=source,
-               batch=batch, seed=seed, max_retries=max_retries, reference_pose=reference_pose)
+               batch=batch, seed=seed, max_retries=max_retries, reference_pose=reference_pose, recorder=recorder,
+               arm=arm, target_pose=target_pose, location=location)
     return run.run()
 
 
@@ -452,24 +565,38 @@ def spawn_on_sink(world: World, seed: int, classes: Sequence[str] = TABLE_SETTIN
 
 def table_setting(client: Any, kitchen_name: str, robot_name: str, source: str, seed: int,
                   batch: str | None = None, *, max_retries: int = DEFAULT_RETRIES,
-                  world: World | None = None, front_band: float | None = FRONT_BAND) -> list[RunResult]:
+                  world: World | None = None, front_band: float | None = FRONT_BAND,
+                  log_episode: str | None = None, token: str | None = None,
+                  experiment_name: str = "") -> list[RunResult]:
     """Set the breakfast table: bowl, cup and spoon from the SinkArea to the DiningTable.
 
     The world of ``kitchen_name`` is built once per process and reused (or ``world`` is
     used); the objects are respawned at poses drawn with ``seed``, the robot is reset.
     The bowl goes first, the cup and spoon are placed relative to where it was put.
     Returns one :class:`RunResult` per object, in carrying order.
+
+    With ``log_episode`` (an episode id) the run is recorded as a robot episode of that
+    id (:mod:`sim.robotlog`) and posted to ``POST /api/episodes`` with ``token``; a
+    refused upload raises RuntimeError.
     """
     w = world if world is not None else _world(kitchen_name)
     robot = w.robots.get(robot_name) or Robot(w, robot_name)
     spawn_on_sink(w, seed, front_band=front_band)
     w.reset()
+    rec = None
+    if log_episode is not None:
+        rec = EpisodeRecorder(log_episode, w, robot, task="table setting", experiment_name=experiment_name,
+                              source=source, batch=batch, seed=seed)
     results: list[RunResult] = []
     bowl_pose: list[float] | None = None
     for cls in TABLE_SETTING:
         res = transporting(client, w, robot, cls.lower(), environment=kitchen_name, source=source, batch=batch,
-                           seed=seed, max_retries=max_retries, object_name=cls.lower(), reference_pose=bowl_pose)
+                           seed=seed, max_retries=max_retries, object_name=cls.lower(), reference_pose=bowl_pose,
+                           recorder=rec)
         if cls == "Bowl" and res.success:
             bowl_pose = res.final_pose
         results.append(res)
+    if rec is not None:
+        rec.close()
+        upload(client, rec, token)
     return results

@@ -89,11 +89,13 @@ def test_base_for_perceiving_is_the_projected_head_moved_back(kitchen_engine) ->
 def test_base_for_grasping_relative_to_the_given_object_pose(kitchen_engine) -> None:
     # The head is (-0.8, 0, 0.765) from the bowl in the sink's axes; on the robot's sink (axes
     # turned by 90 degrees) that is (0, -0.8) from the object: bowl at (-1.0, 0.55) -> head
-    # (-1.0, -0.25), base (-1.0, -0.45).
+    # (-1.0, -0.25), base (-1.0, -0.45): 1.0 m from the bowl, farther than the PR2's arm_reach
+    # window (0.64-0.70), so it moves along that line to 0.70 m: (-1.0, -0.15), facing the bowl.
     c = one(kitchen_engine, "base_location_for_grasping", "bowl", object_pose=[-1.0, 0.55, 0.955, *IDENTITY])
-    assert close(c.value, [-1.0, -0.45, 0.0, *YAW90])
-    # Without a pose: around the re-anchored likely location, i.e. as for perceiving.
-    assert close(one(kitchen_engine, "base_location_for_grasping", "bowl").value, [-1.6, -0.4, 0.0, *YAW90])
+    assert close(c.value, [-1.0, -0.15, 0.0, *YAW90])
+    # Without a pose: around the re-anchored likely location (-1.6, 0.6), i.e. as for perceiving
+    # (-1.6, -0.4), then 0.70 m from it.
+    assert close(one(kitchen_engine, "base_location_for_grasping", "bowl").value, [-1.6, -0.1, 0.0, *YAW90])
 
 
 def test_grasp_side_and_arm(kitchen_engine) -> None:
@@ -123,18 +125,29 @@ def test_spoon_right_of_the_bowl(kitchen_engine) -> None:
     c = one(kitchen_engine, "object_placement_location", "spoon")
     assert close(c.value, [0.74, -1.5 + 0.05 * 0.8 / 0.6 - 0.15, 0.73, *IDENTITY])
     # With the bowl put at the table's +y side instead, "right" turns with the person:
-    # side frame yaw -90, so (0.02, -0.15) -> (-0.15, -0.02).
+    # side frame yaw -90, so (0.02, -0.15) -> (-0.15, -0.02): (0.85, -1.02). The robot still stands
+    # at the query's side (-x, edge x = 0.5), and 0.35 m in is beyond the PR2's reach over an
+    # edge (0.70 - 0.33 - 0.03 = 0.34 m), so the spoon comes 1 cm towards that edge: x = 0.84.
     c = one(kitchen_engine, "object_placement_location", "spoon", reference_pose=[1.0, -1.0, 0.755, *IDENTITY])
-    assert close(c.value, [0.85, -1.02, 0.73, 0.0, 0.0, -S45, S45])
+    assert close(c.value, [0.84, -1.02, 0.73, 0.0, 0.0, -S45, S45])
 
 
 def test_base_for_placing_from_the_head_at_release(kitchen_engine) -> None:
     # head (-0.75, 2.1, 1.7) in the VR side frame (-0.35, 0.1, 0.95) -> robot side frame at
-    # (0.5, -1.5, 0.72): (0.15, -1.4), back by 0.2 along +x: (-0.05, -1.4).
-    assert close(one(kitchen_engine, "base_location_for_placing", "bowl").value, [-0.05, -1.4, 0.0, *IDENTITY])
+    # (0.5, -1.5, 0.72): (0.15, -1.4), back by 0.2 along +x: (-0.05, -1.4). That is
+    # D = hypot(0.77, 0.0333) = 0.7707 m from the placement T = (0.72, -1.4333), beyond the
+    # PR2's arm_reach (0.64-0.70): moved to T + (B - T) * 0.70 / D = (0.02066, -1.40306),
+    # facing T: yaw atan2(-0.03027, 0.69934) = -0.04326 rad.
+    yaw = math.atan2(-1.4333333 + 1.4030588, 0.72 - 0.0206550)
+    assert close(one(kitchen_engine, "base_location_for_placing", "bowl").value,
+                 [0.0206550, -1.4030588, 0.0, 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)])
     c = one(kitchen_engine, "base_location_for_placing", "bowl", target_pose=[0.8, -1.2, 0.755, *IDENTITY])
-    # head 0.57 m before and 0.05 m left of the bowl -> (0.23, -1.15) -> base (0.03, -1.15)
-    assert close(c.value, [0.03, -1.15, 0.0, *IDENTITY])
+    # head 0.57 m before and 0.05 m left of the bowl -> (0.23, -1.15) -> base (0.03, -1.15),
+    # D = hypot(0.77, 0.05) = 0.77162 -> (0.8 - 0.77 * 0.9072, -1.2 + 0.05 * 0.9072).
+    k = 0.70 / math.hypot(0.77, 0.05)
+    x, y = 0.8 - 0.77 * k, -1.2 + 0.05 * k
+    yaw = math.atan2(-1.2 - y, 0.8 - x)
+    assert close(c.value, [x, y, 0.0, 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)])
 
 
 def test_heuristics_sample_surfaces_and_reach_rings(kitchen_engine) -> None:

@@ -29,7 +29,7 @@ pytestmark = [pytest.mark.sim]
 #: The parameters each phase asks, in the order first asked.
 PHASE_PARAMETERS = {
     "search": ["object_likely_location", "base_location_for_perceiving"],
-    "fetch": ["base_location_for_grasping", "arm", "grasp"],
+    "fetch": ["arm", "grasp", "base_location_for_grasping"],
     "deliver": ["object_placement_location", "base_location_for_placing"],
 }
 RETRIES = 3
@@ -127,9 +127,16 @@ def test_poses_are_passed_between_the_questions(run) -> None:
             if d.parameter == "base_location_for_grasping":
                 assert len(d.query["object_pose"].split(",")) == 7
             if d.parameter == "base_location_for_placing":
+                # the k-th base query of a delivery is about the k-th placement tried
                 place = next(x for x in reversed(r.log[:i]) if x.parameter == "object_placement_location")
+                k = sum(1 for x in r.log[r.log.index(place):i] if x.parameter == "base_location_for_placing")
                 sent = [float(v) for v in d.query["target_pose"].split(",")]
-                assert sent == pytest.approx(place.candidates[place.tried[-1]]["value"])
+                assert sent == pytest.approx(place.candidates[place.tried[k]]["value"])
+            if d.parameter in ("grasp", "base_location_for_grasping"):
+                assert d.query["arm"] in ("left", "right") and len(d.query["base_pose"].split(",")) == 7
+            if d.parameter == "base_location_for_grasping":
+                grasp = next(x for x in reversed(r.log[:i]) if x.parameter == "grasp")
+                assert d.query["grasp"] in [c["value"] for c in grasp.candidates]
             if d.parameter == "object_placement_location":
                 if r.object_name == "bowl" or not bowl.success:
                     assert "reference_pose" not in d.query
