@@ -35,3 +35,10 @@ class Settings(BaseSettings):
     contact_lookback: float = Field(0.1, ge=0, description="Seconds a contact may end before a grasp starts and still count.")
     native_poses: bool = Field(True, description="Answer actor_pose/4 in C when queries/native is built (make native).")
     progress: bool = Field(True, description="Show progress bars on large files.")
+    models_dir: Optional[Path] = Field(None, description="Where `kb learn` stores the learned models and the learned "
+                                                         "source reads them; unset = <data_dir>/models.")
+
+    @property
+    def models_path(self) -> Path:
+        """The learned models' directory."""
+        return self.models_dir if self.models_dir is not None else Path(self.data_dir) / "models"

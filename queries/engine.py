@@ -101,6 +101,8 @@ class _PrologThread:
         self.use_native = native
         self.queue: "queue.Queue[Any]" = queue.Queue()
         self.owner: Optional["Engine"] = None
+        #: What the tabled caches were computed over (see Engine._sync).
+        self.tables_key: Optional[tuple[Any, ...]] = None
         self.loaded: list[Path] = []
         self.prolog: Any = None
         self.thread = threading.Thread(target=self._run, name="prolog", daemon=True)
@@ -160,8 +162,15 @@ class _PrologThread:
             raise QueryError("", "no engine owns the Prolog thread")
         return self.owner.memory
 
+    def _learned_handler(self) -> Any:
+        owner = self.owner
+        return None if owner is None else owner.learned
+
     def _register_foreign(self, pyswip: Any) -> None:
+        from queries._learned import LearnedForeign
         from queries._native import NATIVE_LIB, NativePoses
+
+        self.learned_foreign = LearnedForeign(pyswip.core._lib, self._learned_handler)
 
         tables = lambda tag: self._memory().poses(tag)  # noqa: E731
         if self.use_native and NATIVE_LIB.exists():
@@ -245,11 +254,18 @@ class Engine:
         The memory to mirror; the engine follows its ingests.
     settings : Settings
         Time and inference limits of queries.
+
+    Attributes
+    ----------
+    learned : the handler of the ``learned`` and ``auto`` parameter sources (a callable from
+        a question dict to candidate dicts, or None when no model answers; see
+        :mod:`queries._learned`), or None: then only the heuristics answer ``auto``.
     """
 
     def __init__(self, memory: Memory, settings: Optional[Settings] = None) -> None:
         self.memory = memory
         self.settings = settings or memory.settings
+        self.learned: Optional[Callable[[dict[str, Any]], Optional[list[dict[str, Any]]]]] = None
         self.mirror = Mirror(memory)
         self._vars: dict[int, list[str]] = {}
         self._pt = _PrologThread.get(native=self.settings.native_poses)
@@ -267,8 +283,15 @@ class Engine:
 
     def _sync(self) -> None:
         self.memory.refresh()
-        self._pt.load(self.mirror.files(), [i.id for i in self.memory.episodes() if i.samples])
-        self._once(f"abolish_all_tables, retractall(kb_params:default_lookback(_)), "
+        infos = self.memory.episodes()
+        self._pt.load(self.mirror.files(), [i.id for i in infos if i.samples])
+        # The tabled parameter caches depend on the VR episodes and the maps only: a robot
+        # episode (one per executed run) keeps them.
+        key = (id(self.memory), tuple(sorted((i.id, i.ingested_at) for i in infos if i.generation != "robot")))
+        if key != self._pt.tables_key:
+            self._once("abolish_all_tables")
+            self._pt.tables_key = key
+        self._once(f"retractall(kb_params:default_lookback(_)), "
                    f"assertz(kb_params:default_lookback({pt.number(float(self.settings.contact_lookback))}))")
         self._generation = self.memory.generation
 

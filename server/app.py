@@ -131,6 +131,10 @@ def create_app(settings: Settings, *, engine: Any = None, announce: Any = print)
 
         memory = engine.memory if engine is not None else Memory(settings)
         eng = engine if engine is not None else Engine(memory, settings)
+        if eng.learned is None:  # the learned and auto sources answer from `kb learn`'s models
+            from learners.answer import LearnedAnswers
+
+            eng.learned = LearnedAnswers(settings.models_path)
         token, created = load_or_create_token(Path(settings.data_dir), settings.api_token)
         if created:
             announce(f"Generated API token (stored in {Path(settings.data_dir) / 'api_token'}): {token}")

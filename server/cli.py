@@ -63,8 +63,12 @@ def _memory() -> Any:
 
 
 def _engine(memory: Any) -> Any:
+    from learners.answer import LearnedAnswers
     from queries.engine import Engine
-    return Engine(memory)
+
+    engine = Engine(memory)
+    engine.learned = LearnedAnswers(_settings().models_path)
+    return engine
 
 
 @app.command()
@@ -461,6 +465,49 @@ def experiment_report(
     md.write_text("# Table-setting experiments\n\n" + summary_markdown(summaries))
     png = plot_summaries(summaries, Path(out_dir) / "experiments.png")
     out.print(f"wrote {md}, {png}", highlight=False)
+
+
+@app.command()
+def learn(
+    prefix: Optional[List[str]] = typer.Option(None, "--prefix", help="Only robot episodes whose tag starts with "
+                                                                      "this (repeatable); default all."),
+    models: Optional[Path] = typer.Option(None, "--models", help="Model directory (default $KB_MODELS_DIR or "
+                                                                  "<data-dir>/models)."),
+    rules: int = typer.Option(8, help="Print the grasp model's strongest rules."),
+) -> None:
+    """(Re)train the grasp and base-location models from the robot's own episodes."""
+    from learners.features import extract_logged_attempts
+    from learners.store import ModelStore
+
+    settings = _settings()
+    try:
+        memory = _memory()
+        ids = [i.id for i in memory.episodes() if i.generation == "robot"
+               and (not prefix or any(i.id.startswith(p) for p in prefix))]
+        if not ids:
+            _fail(f"expected robot episodes{' with a tag starting ' + ' or '.join(prefix) if prefix else ''} "
+                  "in the memory, found none (run `kb experiment run ...` first)")
+        t0 = time.perf_counter()
+        logged = extract_logged_attempts(_engine(memory), ids)
+    except KBError as e:
+        _fail(str(e))
+    attempts = [a.attempt for a in logged]
+    store = ModelStore(models or settings.models_path)
+    changed = store.update(attempts, grasp_records=[a.attempt for a in logged if a.phase == "fetch"])
+    fetches = sum(1 for a in logged if a.phase == "fetch")
+    out.print(f"{len(ids)} robot episodes: {fetches} fetch and {len(logged) - fetches} deliver attempts, "
+              f"{sum(a.success for a in attempts)} successful; {len(changed)} models (re)trained in "
+              f"{time.perf_counter() - t0:.1f} s into {store.directory}", highlight=False)
+    table = Table(title="Models")
+    for col in ("kind", "key", "version", "success", "failure"):
+        table.add_column(col)
+    for info in store.list():
+        table.add_row(info.kind, info.key, str(info.version), str(info.counts.get("success", "")),
+                      str(info.counts.get("failure", "")))
+    out.print(table)
+    if rules and any(i.kind == "grasp" for i in store.list()):
+        for line in store.grasp_model().rules(top=rules):
+            out.print(f"  {line}", highlight=False)
 
 
 @app.command()

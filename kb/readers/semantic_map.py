@@ -115,8 +115,8 @@ def read_semantic_map(path: Union[str, Path]) -> SemanticMap:
 
     names: list[str] = []
     poses: list[list[float]] = []
-    for obj, (_map, pose) in map_object_poses(graph, str(path)).items():
-        names.append(_local(obj))
+    for obj_iri, (_map, pose) in map_object_poses(graph, str(path)).items():
+        names.append(_local(obj_iri))
         poses.append(pose)
     if names:
         result.initial_poses = PoseTable.from_samples(names, np.zeros(len(names)), np.asarray(poses))
