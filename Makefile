@@ -57,6 +57,12 @@ demo: setup
 	@echo "--- where the robot should look for the bowl in its kitchen, and how to grasp it:"
 	$(BIN)/kb --data-dir $(DEMO_DIR) params object_likely_location --object bowl --env robot_similar --batch LikeReal --top 3
 	$(BIN)/kb --data-dir $(DEMO_DIR) params grasp --object cup --env robot_similar --batch LikeReal
+	@echo "--- the PR2 sets the table 3 times in PyBullet, asking the service; each run is logged as a robot episode:"
+	$(BIN)/kb --data-dir $(DEMO_DIR) experiment run Pr2VrSimLikeReal --runs 3 --jobs 1 --out demo-results
+	@echo "--- the robot's own experience: its grasp attempts in the first run"
+	$(BIN)/kb --data-dir $(DEMO_DIR) query "occurs('Pr2VrSimLikeReal_000', E, S, _), type(E, 'PickingUp'), property(E, armUsed, Arm), property(E, graspUsed, Grasp), property(E, taskSuccess, Success)"
+	@echo "--- models learned from those episodes (kb learn):"
+	$(BIN)/kb --data-dir $(DEMO_DIR) learn --prefix Pr2VrSimLikeReal_ --rules 4
 	@echo "--- the console: open http://127.0.0.1:8000/ (Ctrl-C stops the service)"
 	$(BIN)/kb --data-dir $(DEMO_DIR) serve --host 127.0.0.1 --port 8000
 
@@ -70,9 +76,12 @@ bench: setup
 	$(BIN)/python bench/bench_params.py
 	$(BIN)/python bench/bench_demo.py
 	$(BIN)/python bench/bench_sim.py
+	$(BIN)/python bench/bench_reach.py
+	$(BIN)/python bench/bench_experiment.py
+	$(BIN)/python bench/bench_learned.py
 
 clean:
-	rm -rf $(VENV) kb-data demo-logs .pytest_cache
+	rm -rf $(VENV) kb-data demo-logs demo-results .pytest_cache
 
 .PHONY: assets browser-deps
 

@@ -1035,10 +1035,11 @@ rank_names(Names, Cs) :-
 %   What the robot knows of an object class (a KnowRob local name): its
 %   bounding box `[Depth, Width, Height]` in metres (a cup's width
 %   includes its handle), the grasps it can use (in no particular order)
-%   and the grasping force in newtons. The sizes are those of
-%   sim/objects.py.
-object_model('Bowl',  [0.16, 0.16, 0.07],   [top, front, back, 'left-side', 'right-side'], 40).
-object_model('Cup',   [0.085, 0.115, 0.095], [handle, top, front, back, 'left-side'], 40).
+%   and the grasping force in newtons. The sizes and grasps are those of
+%   sim/objects.py (an object stands with its back away from the robot:
+%   no grasp from the back).
+object_model('Bowl',  [0.16, 0.16, 0.07],   [top, front, 'left-side', 'right-side'], 40).
+object_model('Cup',   [0.085, 0.115, 0.095], [handle, top, front, 'left-side'], 40).
 object_model('Spoon', [0.16, 0.035, 0.02],  [top, front], 20).
 object_model('Fork',  [0.18, 0.03, 0.02],   [top, front], 20).
 

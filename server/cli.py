@@ -380,23 +380,55 @@ def experiment_list() -> None:
         table.add_column(col)
     for e in EXPERIMENTS.values():
         table.add_row(e.name, e.robot, e.kitchen, e.source, e.batch or "", e.description)
+    table.add_row("specialisation", "pr2", "robot_similar", "heuristics vs learned", "",
+                  "issue 6: general vs specialised plan, models trained on the robot's own runs "
+                  "(--variant vr: on its VR-seeded runs)")
     out.print(table)
 
 
 @experiment_app.command("run")
 def experiment_run(
-    names: list[str] = typer.Argument(..., help="Experiments (kb experiment list), e.g. Pr2HrSim Pr2VrSim."),
-    runs: int = typer.Option(100, min=1, help="Table-setting runs per experiment (run i uses seed + i)."),
+    names: list[str] = typer.Argument(..., help="Experiments (kb experiment list), e.g. Pr2HrSim Pr2VrSim; "
+                                                "or specialisation (alone)."),
+    runs: Optional[int] = typer.Option(None, min=1, help="Table-setting runs per experiment (run i uses seed + i; "
+                                                         "default 100); specialisation: training runs (default 500)."),
     jobs: int = typer.Option(2, min=1, help="Worker processes running the simulation."),
     seed: int = typer.Option(0, help="Seed of the first run."),
-    out_dir: Path = typer.Option(Path("results/experiments"), "--out",
-                                 help="Where <name>.csv, .summary.json, .md and .png go."),
-    url: str | None = typer.Option(None, help="A running service (default: start one over --data-dir)."),
+    out_dir: Optional[Path] = typer.Option(None, "--out", help="Where <name>.csv, .summary.json, .md and .png go "
+                                                               "(default results/experiments; specialisation: "
+                                                               "results/specialisation)."),
+    url: str | None = typer.Option(None, help="A running service (default: start one over --data-dir); "
+                                              "specialisation: evaluate it only (no training, no learning)."),
     token: str | None = typer.Option(None, help="API token of --url (default $KB_API_TOKEN or the data dir's)."),
-    no_log: bool = typer.Option(False, "--no-log", help="Do not record the runs as robot episodes in the memory."),
+    no_log: bool = typer.Option(False, "--no-log", help="Do not record the runs as robot episodes in the memory "
+                                                        "(specialisation: its training runs are always recorded)."),
+    eval_runs: int = typer.Option(25, "--eval-runs", min=1,
+                                  help="specialisation: runs per configuration and object of each plan."),
+    skip_training: bool = typer.Option(False, "--skip-training",
+                                       help="specialisation: the training episodes are in the memory already."),
+    variant: str = typer.Option("heuristic", help="specialisation: models from the heuristic training runs "
+                                                  "(heuristic), from the VR experiments' robot runs (vr), or both."),
+    specialised_source: str = typer.Option("auto", "--specialised-source",
+                                           help="specialisation: source of the specialised plan, auto or learned."),
+    vr_prefix: Optional[List[str]] = typer.Option(
+        None, "--vr-prefix", help="specialisation: tag prefixes of the VR variant's robot episodes "
+                                  "(repeatable; default those of the PR2 VR experiments)."),
+    log_eval: bool = typer.Option(False, "--log", help="specialisation: record the evaluation runs too."),
 ) -> None:
-    """Run table-setting experiments against the service and write their rows and summaries."""
+    """Run table-setting experiments (or issue 6's specialisation experiment) against the service and write
+    their rows and summaries."""
     import httpx
+
+    if "specialisation" in names:
+        if len(names) > 1:
+            _fail("expected specialisation alone, got " + " ".join(names), 2)
+        _run_specialisation(runs=runs or 500, eval_runs=eval_runs, jobs=jobs, seed=seed,
+                            out_dir=out_dir or Path("results/specialisation"), url=url, token=token,
+                            skip_training=skip_training, variant=variant, source=specialised_source,
+                            vr_prefixes=vr_prefix, log_eval=log_eval)
+        return
+    runs = runs or 100
+    out_dir = out_dir or Path("results/experiments")
 
     from sim.executive import close_worlds
     from sim.experiments import (
@@ -437,6 +469,167 @@ def experiment_run(
         finally:
             close_worlds()
     out.print(_summaries_table(summaries, f"Table setting, {runs} runs per experiment"))
+
+
+#: Tag prefix of the specialisation experiment's training episodes (what `kb learn --prefix` is given).
+SPEC_TRAIN_PREFIX = "SpecTrain"
+_HEATMAP_TITLE = "{}\nbase locations to grasp a cup from the front, right arm"
+
+
+def _spec_progress(label: str, total: int) -> Any:
+    return Progress(TextColumn(label), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
+                    TimeRemainingColumn(), console=err, transient=True, disable=not _settings().progress)
+
+
+def _spec_runs(label: str, run: Any, total: int) -> tuple[list[Any], float]:
+    """``run(progress=...)`` under a progress bar; its rows and seconds."""
+    t0 = time.perf_counter()
+    with _spec_progress(label, total) as progress:
+        task = progress.add_task(label, total=total)
+        rows = run(progress=lambda done, _total: progress.update(task, completed=done))
+    return rows, time.perf_counter() - t0
+
+
+def _spec_heatmap(url: str, token: str | None, source: str, path: Path, title: str) -> Optional[Path]:
+    """The base-location heatmap of ``source`` for the cup grasped from the front (right arm), or
+    None with a note when the service has no answer (e.g. no learned model for that combination)."""
+    import httpx
+
+    from sim.specialisation import SpecialisationError, base_distribution, plot_base_distribution
+
+    headers = {"Authorization": f"Bearer {token}"} if token else {}
+    try:
+        with httpx.Client(base_url=url, headers=headers, timeout=120) as client:
+            points = base_distribution(client, source, arm="right", grasp="front", samples=1000, seeds=(0, 1, 2))
+    except SpecialisationError as e:
+        err.print(f"no {path.name}: {e}", markup=False, highlight=False)
+        return None
+    return plot_base_distribution(points, path, title)
+
+
+def _spec_table(summaries: list[Any], title: str) -> Table:
+    from sim.specialisation import HEADERS, LEGEND, summary_table
+
+    table = Table(title=title, caption=LEGEND)
+    for h in HEADERS:
+        table.add_column(h, justify="left" if h in ("plan", "source", "object") else "right")
+    for row in summary_table(summaries):
+        table.add_row(*row)
+    return table
+
+
+def _run_specialisation(*, runs: int, eval_runs: int, jobs: int, seed: int, out_dir: Path, url: Optional[str],
+                        token: Optional[str], skip_training: bool, variant: str, source: str,
+                        vr_prefixes: Optional[List[str]], log_eval: bool) -> None:
+    """Issue 6's experiment: training runs (logged) -> `kb learn` -> general vs specialised -> tables, heatmaps.
+
+    Each variant's models go to their own directory beside the settings' models directory
+    (``<models>-specialisation``, ``<models>-specialisation-vr``), and each is evaluated by a
+    service started over it (the service reads its models directory at start). The general
+    plan (heuristics) is run once and compared with each variant's specialised plan.
+    """
+    import httpx
+
+    from sim.executive import close_worlds
+    from sim.experiments import EXPERIMENTS, ExperimentError, check_data
+    from sim.specialisation import SpecialisationError, configurations, run_evaluation, run_training, write_results
+
+    variants = {"heuristic": ["heuristic"], "vr": ["vr"], "both": ["heuristic", "vr"]}.get(variant)
+    if variants is None:
+        _fail(f"expected --variant heuristic, vr or both, got {variant!r}", 2)
+    if source not in ("auto", "learned"):
+        _fail(f"expected --specialised-source auto or learned, got {source!r}", 2)
+    if url is not None and len(variants) != 1:
+        _fail("expected one --variant with --url (the service there has one set of models), got both", 2)
+    settings = _settings()
+    vr = list(vr_prefixes or [f"{e.name}_" for e in EXPERIMENTS.values() if e.source == "vr" and e.robot == "pr2"])
+    prefixes = {"heuristic": [f"{SPEC_TRAIN_PREFIX}_"], "vr": vr}
+    base = settings.models_path
+    models = {"heuristic": base.with_name(f"{base.name}-specialisation"),
+              "vr": base.with_name(f"{base.name}-specialisation-vr")}
+    configs = configurations(seed)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "configurations.json").write_text(json.dumps([c.as_json() for c in configs], indent=1) + "\n")
+    log_prefix = "SpecEval" if log_eval else None
+    timings: dict[str, float] = {}
+    n_eval = eval_runs * len(configs) * 3
+
+    def evaluate(plan: str, src: str, service: str, key: str, tok: Optional[str]) -> list[Any]:
+        rows, secs = _spec_runs(f"{plan} ({src})", lambda progress: run_evaluation(
+            service, plans={plan: src}, configs=configs, runs=eval_runs, jobs=jobs, seed=seed, token=tok,
+            log_prefix=log_prefix, progress=progress), n_eval)
+        timings[f"{key}_s_per_run"] = secs / n_eval
+        return rows
+
+    general: list[Any] = []
+    specialised: dict[str, list[Any]] = {}
+    models_used: dict[str, str] = {}
+    try:
+        if url is not None:  # evaluate the running service only
+            token = token or _stored_token(settings)
+            with httpx.Client(base_url=url, timeout=60,
+                              headers={"Authorization": f"Bearer {token}"} if token else {}) as client:
+                check_data(client, ["Pr2HrSim"])
+            general = evaluate("general", "heuristics", url, "general", token)
+            specialised[variants[0]] = evaluate("specialised", source, url, "specialised", token)
+            _spec_heatmap(url, token, "heuristics", out_dir / "base-heuristic-cup-front.png",
+                          _HEATMAP_TITLE.format("general plan (heuristics)"))
+            _spec_heatmap(url, token, "learned", out_dir / f"base-learned{'-vr' if variants[0] == 'vr' else ''}"
+                          "-cup-front.png", _HEATMAP_TITLE.format("specialised plan (learned)"))
+        else:
+            with _local_service(settings) as (service, tok):
+                with httpx.Client(base_url=service, timeout=60) as client:
+                    check_data(client, ["Pr2HrSim"])  # the robot_similar kitchen
+                    if "vr" in variants:
+                        ids = [e["id"] for e in client.get("/api/episodes").json()]
+                        if not any(i.startswith(p) for i in ids for p in vr):
+                            _fail(f"expected robot episodes with a tag starting {' or '.join(vr)} for --variant "
+                                  "vr, found none (run `kb experiment run Pr2VrSim` first, e.g. with "
+                                  "`kb demo-data generate 3Var --ingest` before it)")
+                if not skip_training:
+                    train, secs = _spec_runs("training", lambda progress: run_training(
+                        service, runs=runs, jobs=jobs, seed=seed, token=tok, prefix=SPEC_TRAIN_PREFIX,
+                        progress=progress), runs)
+                    timings["training_s_per_run"] = secs / runs
+                    write_results(train, out_dir, "specialisation-training", title="Training runs (heuristics)")
+                    err.print(f"training: {runs} runs in {secs:.1f} s, logged as {SPEC_TRAIN_PREFIX}_000…",
+                              highlight=False)
+                general = evaluate("general", "heuristics", service, "general", tok)
+                _spec_heatmap(service, tok, "heuristics", out_dir / "base-heuristic-cup-front.png",
+                              _HEATMAP_TITLE.format("general plan (heuristics)"))
+            for v in variants:
+                # `kb learn --prefix ... --models DIR`: the same code path as the command
+                learn(prefix=prefixes[v], models=models[v], rules=0)
+                models_used[v] = str(models[v])
+                with _local_service(settings.model_copy(update={"models_dir": models[v]})) as (service, tok):
+                    specialised[v] = evaluate("specialised", source, service, f"specialised_{v}", tok)
+                    vr_tail = ("-vr", ", VR-seeded") if v == "vr" else ("", "")
+                    _spec_heatmap(service, tok, "learned", out_dir / f"base-learned{vr_tail[0]}-cup-front.png",
+                                  _HEATMAP_TITLE.format(f"specialised plan (learned{vr_tail[1]})"))
+    except (ExperimentError, SpecialisationError, ValueError) as e:
+        _fail(str(e))
+    finally:
+        close_worlds()
+    for v, rows in specialised.items():
+        name = "specialisation" if v == "heuristic" else "specialisation-vr"
+        what = (f"{runs} heuristic training runs ({SPEC_TRAIN_PREFIX}_…)" if v == "heuristic"
+                else f"the robot episodes {', '.join(p + '…' for p in prefixes[v])}")
+        notes = [(f"Models trained on {what}; {len(configs)} configurations × {eval_runs} run(s) of bowl and "
+                  f"spoon (SinkArea → IslandArea) and cup (IslandArea → SinkArea) per plan; specialised source "
+                  f"`{source}`; seed {seed}."),
+                 "", (f"`kb experiment run specialisation --runs {runs} --eval-runs {eval_runs} --seed {seed}`"
+                      if v == "heuristic" else
+                      f"`kb experiment run specialisation --variant vr --skip-training --eval-runs {eval_runs} "
+                      f"--seed {seed}` (after `kb experiment run {' '.join(p.rstrip('_') for p in prefixes[v])}`)")]
+        summaries = write_results([*general, *rows], out_dir, name,
+                                  title="General vs specialised plan" + (" (VR-seeded models)" if v == "vr" else ""),
+                                  notes=notes, extra={"variant": v, "source": source, "seed": seed,
+                                                      "training_runs": runs, "eval_runs": eval_runs,
+                                                      "prefixes": prefixes[v], "models": models_used.get(v, ""),
+                                                      "timings": timings})
+        out.print(_spec_table(summaries, f"General vs specialised plan ({v} models)"))
+    err.print(f"wrote {out_dir}: " + ", ".join(sorted(p.name for p in out_dir.iterdir())), highlight=False)
 
 
 @experiment_app.command("report")

@@ -85,11 +85,11 @@ def test_learned_grasps_are_what_the_grasp_model_says(trained) -> None:
     # The cup faces away (yaw 180): the robot at +x sees its front; it stands upright.
     assert (robot_facing_face(CUP, HERE), supporting_face(CUP)) == ("front", "bottom")
     want = model.predict("cup", "front", "bottom", "right", 0.85,
-                         allowed_grasps=["front", "handle", "top", "back", "left-side"])
+                         allowed_grasps=["handle", "top", "front", "left-side"])
     assert [c["value"] for c in got] == [g for g, _ in want]
     assert [c["score"] for c in got] == pytest.approx([p for _, p in want])
     heuristic = _ask(client, "grasp", "heuristics")
-    assert {c["score"] for c in heuristic} == {0.2}        # the general plan: a uniform random order
+    assert {c["score"] for c in heuristic} == {0.25}       # the general plan: a uniform random order
     assert len({round(c["score"], 6) for c in got}) > 1    # the specialised one ranks them
 
 

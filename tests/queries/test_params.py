@@ -168,7 +168,7 @@ def test_heuristics_sample_surfaces_and_reach_rings(kitchen_engine) -> None:
         yaw = 2 * math.atan2(c.value[5], c.value[6])   # facing the target
         assert abs(math.remainder(yaw - math.atan2(target[1] - y, target[0] - x), 2 * math.pi)) < 1e-6
     grasps = motion_parameter(kitchen_engine, "grasp", "bowl", "rk", source="heuristics")
-    assert sorted(c.value for c in grasps) == sorted(["top", "front", "back", "left-side", "right-side"])
+    assert sorted(c.value for c in grasps) == sorted(["top", "front", "left-side", "right-side"])
     assert [c.value for c in grasps] != sorted(c.value for c in grasps)      # shuffled, not listed
     assert sorted(c.value for c in motion_parameter(kitchen_engine, "arm", "bowl", "rk", source="heuristics")) == [
         "left", "right"]
