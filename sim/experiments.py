@@ -29,6 +29,7 @@ from typing import Any
 
 import httpx
 
+from sim._plots import pyplot, save_png
 from sim.executive import FAILURE_KINDS, PHASES, TABLE_SETTING, table_setting
 
 __all__ = ["EXPERIMENTS", "HEADERS", "LEGEND", "OBJECTS", "Experiment", "ExperimentError", "MissingData", "Row", "Summary",
@@ -461,13 +462,7 @@ def summary_markdown(summaries: Sequence[Summary]) -> str:
 
 def plot_summaries(summaries: Sequence[Summary], out: Path) -> Path:
     """A bar chart (PNG, matplotlib Agg): per experiment the success rate and each object's success."""
-    try:
-        import matplotlib
-    except ImportError as e:  # pragma: no cover - a dependency of the project
-        raise ImportError("matplotlib is needed for plots: pip install matplotlib") from e
-    matplotlib.use("Agg")
-    from matplotlib import pyplot as plt
-
+    plt = pyplot()
     series = [("all objects", [s.success_rate for s in summaries])]
     series += [(o, [s.object_success.get(o, 0.0) for s in summaries]) for o in OBJECTS]
     n = len(summaries)
@@ -484,11 +479,7 @@ def plot_summaries(summaries: Sequence[Summary], out: Path) -> Path:
     ax.set_title("Table setting: success rate" + (f" ({summaries[0].runs} runs)" if n == 1 else ""))
     ax.legend(fontsize=7, ncol=len(series), loc="upper center", bbox_to_anchor=(0.5, -0.22 if n > 3 else -0.12))
     fig.tight_layout()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, format="png")
-    plt.close(fig)
-    return out
+    return save_png(fig, out)
 
 
 # -- result files ----------------------------------------------------------------------------
