@@ -131,6 +131,8 @@ def experiment_run(
         None, "--vr-prefix", help="specialisation: tag prefixes of the VR variant's robot episodes "
                                   "(repeatable; default those of the PR2 VR experiments)."),
     log_eval: bool = typer.Option(False, "--log", help="specialisation: record the evaluation runs too."),
+    gui: bool = typer.Option(False, "--gui", help="Show the robot in PyBullet's GUI window (needs a display; "
+                                                  "one process).")
 ) -> None:
     """Run table-setting experiments (or issue 6's specialisation experiment) against the service and write
     their rows and summaries."""
@@ -176,6 +178,7 @@ def experiment_run(
                               disable=not settings.progress) as progress:
                     task = progress.add_task(name, total=runs)
                     rows = run_experiment(name, url, runs=runs, jobs=jobs, seed=seed, token=token, log=not no_log,
+                                          gui=gui,
                                           check=False,
                                           progress=lambda done, total, task=task: progress.update(task, completed=done))
                 summaries.append(write_results(rows, out_dir))

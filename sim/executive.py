@@ -38,7 +38,7 @@ from sim.robots import Robot
 from sim.world import World
 
 __all__ = ["FAILURE_KINDS", "PHASES", "TABLE_SETTING", "Decision", "RunResult",
-           "ask", "close_worlds", "spawn_on_sink", "table_setting", "transporting"]
+           "ask", "close_worlds", "spawn_on_sink", "table_setting", "transporting", "use_gui"]
 
 #: The phases of a transporting action, in order.
 PHASES = ("search", "fetch", "deliver")
@@ -511,13 +511,20 @@ def transporting(client: Any, world: World, robot: Robot, object_type: str, *, e
 # -- table setting ---------------------------------------------------------------------------
 
 _WORLDS: dict[str, World] = {}
+_GUI = {"on": False}
+
+
+def use_gui(on: bool = True) -> None:
+    """Build the worlds :func:`table_setting` makes from now on with PyBullet's GUI (needs a
+    display; one GUI per process) instead of DIRECT."""
+    _GUI["on"] = on
 
 
 def _world(kitchen_name: str) -> World:
     """The process's world of a kitchen, built once and reused."""
     w = _WORLDS.get(kitchen_name)
     if w is None or w.client is None or w.client < 0:
-        w = _WORLDS[kitchen_name] = World(kitchen_by_name(kitchen_name))
+        w = _WORLDS[kitchen_name] = World(kitchen_by_name(kitchen_name), gui=_GUI["on"])
     return w
 
 

@@ -30,7 +30,8 @@ from typing import Any
 import httpx
 
 from sim._plots import pyplot, save_png
-from sim.executive import FAILURE_KINDS, PHASES, TABLE_SETTING, table_setting
+from sim import _csv
+from sim.executive import FAILURE_KINDS, PHASES, TABLE_SETTING, table_setting, use_gui
 
 __all__ = ["EXPERIMENTS", "HEADERS", "LEGEND", "OBJECTS", "Experiment", "ExperimentError", "MissingData", "Row", "Summary",
            "check_data", "experiment", "plot_summaries", "read_csv", "read_summary", "result_paths",
@@ -242,7 +243,7 @@ def _one_run(name: str, run: int, seed: int, token: str | None, log: bool,
 
 def run_experiment(name: str, base_url: str, *, runs: int = 100, jobs: int = 2, seed: int = 0,
                    token: str | None = None, log: bool = True, check: bool = True,
-                   progress: Callable[[int, int], None] | None = None) -> list[Row]:
+                   progress: Callable[[int, int], None] | None = None, gui: bool = False) -> list[Row]:
     """Run experiment ``name`` against the service at ``base_url``; one :class:`Row` per object per run.
 
     Parameters
@@ -252,10 +253,11 @@ def run_experiment(name: str, base_url: str, *, runs: int = 100, jobs: int = 2, 
     jobs : worker processes (spawned; each has its own HTTP client and reuses its world);
         1 runs in this process (the executive's world cache stays open: ``close_worlds()``).
     token : bearer token for the service (reads off loopback, the episode uploads).
-    log : record every run as a robot episode ``<name>_<run:03d>`` in the memory (when the
-        executive supports it).
+    log : record every run as a robot episode ``<name>_<run:03d>`` in the memory.
     check : first ask whether the memory holds the environment and batch (:func:`check_data`).
     progress : called as ``progress(done, total)`` after each run.
+    gui : show the runs in PyBullet's GUI window (needs a display; runs in this process,
+        whatever ``jobs`` says).
 
     Returns the rows sorted by run and carrying order: the same for the same seed whatever
     ``jobs`` is (except ``time_s``). Raises ValueError for an unknown name or bad counts,
@@ -268,7 +270,9 @@ def run_experiment(name: str, base_url: str, *, runs: int = 100, jobs: int = 2, 
         raise ValueError(f"expected jobs >= 1, got {jobs!r}")
     rows: list[Row] = []
     done = 0
-    if jobs == 1 or runs == 1:
+    if gui:  # one window, in this process
+        use_gui(True)
+    if jobs == 1 or runs == 1 or gui:
         with _client(base_url, token) as client:
             if check:
                 check_data(client, [name])
@@ -302,15 +306,7 @@ def run_experiment(name: str, base_url: str, *, runs: int = 100, jobs: int = 2, 
 
 def write_csv(rows: Iterable[Row], path: Path) -> Path:
     """Write the rows with a header line (times with full float precision); returns the path."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(_COLUMNS)
-        for r in rows:
-            w.writerow([("true" if v else "false") if isinstance(v, bool) else repr(v) if isinstance(v, float) else v
-                        for v in (getattr(r, c) for c in _COLUMNS)])
-    return path
+    return _csv.write_rows(rows, _COLUMNS, path)
 
 
 def read_csv(path: Path) -> list[Row]:

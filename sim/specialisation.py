@@ -41,6 +41,7 @@ from typing import TYPE_CHECKING, Any
 
 import httpx
 
+from sim import _csv
 from sim.executive import FRONT_BAND, PHASES, RunResult, transporting
 from sim.kitchens import Furniture
 from sim.kitchens import kitchen as kitchen_by_name
@@ -306,15 +307,7 @@ def row_of(t: Transport, r: RunResult) -> SpecRow:
 
 def write_rows(rows: Iterable[SpecRow], path: Path) -> Path:
     """Write the rows as CSV with a header line; returns the path."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(_COLUMNS)
-        for r in rows:
-            w.writerow([("true" if v else "false") if isinstance(v, bool) else repr(v) if isinstance(v, float) else v
-                        for v in (getattr(r, c) for c in _COLUMNS)])
-    return path
+    return _csv.write_rows(rows, _COLUMNS, path)
 
 
 def read_rows(path: Path) -> list[SpecRow]:
