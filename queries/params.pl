@@ -292,11 +292,14 @@ map_obstacles(Map, Room, Boxes) :-
               rectangle(OX, OY, OYaw, HD, HWo, Box) ), Boxes).
 
 %   rectangle(+X, +Y, +Yaw, +HalfLength, +HalfWidth, -Corners)
-rectangle(X, Y, Yaw, HL, HW, Corners) :-
+rectangle(X, Y, Yaw, HL, HW, [X1-Y1, X2-Y2, X3-Y3, X4-Y4]) :-
     C is cos(Yaw), S is sin(Yaw),
-    findall(CX-CY, ( member(SL-SW, [1-1, -1-1, -1-(-1), 1-(-1)]),
-                     LX is SL*HL, LY is SW*HW,
-                     CX is X + C*LX - S*LY, CY is Y + S*LX + C*LY ), Corners).
+    AX is C*HL, AY is S*HL,        % half length along the heading
+    BX is -S*HW, BY is C*HW,       % half width across it
+    X1 is X + AX + BX, Y1 is Y + AY + BY,
+    X2 is X - AX + BX, Y2 is Y - AY + BY,
+    X3 is X - AX - BX, Y3 is Y - AY - BY,
+    X4 is X + AX - BX, Y4 is Y + AY - BY.
 
 %   Two rectangles overlap unless their projections on one of the four
 %   edge normals are apart.
@@ -307,10 +310,11 @@ rectangles_overlap(A, YawA, B, YawB) :-
          projection(B, Axis, MinB, MaxB),
          ( MaxA =< MinB ; MaxB =< MinA ) ).
 
-projection(Corners, Axis, Min, Max) :-
+projection([X1-Y1, X2-Y2, X3-Y3, X4-Y4], Axis, Min, Max) :-
     C is cos(Axis), S is sin(Axis),
-    findall(P, ( member(X-Y, Corners), P is X*C + Y*S ), Ps),
-    min_list(Ps, Min), max_list(Ps, Max).
+    P1 is X1*C + Y1*S, P2 is X2*C + Y2*S, P3 is X3*C + Y3*S, P4 is X4*C + Y4*S,
+    Min is min(min(P1, P2), min(P3, P4)),
+    Max is max(max(P1, P2), max(P3, P4)).
 
 		 /*******************************
 		 *        DEMONSTRATIONS        *
@@ -587,10 +591,12 @@ vr_answer(base_location_for_perceiving, TypeIRI, Map, Robot, Opts, Cs) :-
     rank_bases(Pairs, Map, Robot, Cs).
 vr_answer(base_location_for_grasping, TypeIRI, Map, Robot, Opts, Cs) :-
     robot_property(Robot, base_offset(Off)),
+    findall(D, vr_demo(TypeIRI, Opts, D), Demos),
+    object_surface_turns(Demos, Map, Opts, Turns),
     findall((B-Tag)-Free,
-            ( vr_demo(TypeIRI, Opts, demo(Ep, Tag, Obj, _, S, _, Src, _)),
+            ( member(demo(Ep, Tag, Obj, _, S, _, Src, _), Demos),
               head_actor(Ep, Head),
-              head_near_object(Ep, Obj, Head, S, Src, Map, Opts, H, Target),
+              head_near_object(Ep, Obj, Head, S, Src, Map, Opts-Turns, H, Target),
               base_from_head(H, Off, B0),
               fit_to_reach(Robot, Map, Target, B0, B, Free)
             ), Pairs),
@@ -615,17 +621,19 @@ vr_answer(arm, TypeIRI, _, _, Opts, Cs) :-
 vr_answer(object_placement_location, TypeIRI, Map, Robot, Opts0, Cs) :-
     findall(Demo, vr_demo(TypeIRI, Opts0, Demo), Demos),
     with_robot_frames(Demos, Map, Opts0, Opts),
+    side_reach(Robot, Map, Opts, Reach),
     findall(P-Tag,
             ( member(Demo, Demos),
               Demo = demo(_, Tag, _, _, _, _, _, _),
               placement(Demo, Map, Opts, P0),
-              within_side_reach(Robot, Map, Opts, P0, P)
+              within_reach(Reach, P0, P)
             ), Pairs),
     rank_poses(Pairs, Cs).
 vr_answer(base_location_for_placing, TypeIRI, Map, Robot, Opts0, Cs) :-
     robot_property(Robot, base_offset(Off)),
     findall(Demo, vr_demo(TypeIRI, Opts0, Demo), Demos),
     with_robot_frames(Demos, Map, Opts0, Opts),
+    side_reach(Robot, Map, Opts, Reach),
     findall((B-Tag)-Free,
             ( member(Demo, Demos),
               Demo = demo(Ep, Tag, _, _, _, E, _, _),
@@ -634,16 +642,22 @@ vr_answer(base_location_for_placing, TypeIRI, Map, Robot, Opts0, Cs) :-
               ->  target_vr_frame(Demo, VrFrame),
                   option(target_pose(Target), Opts)
               ;   placement_frame(Demo, Map, Opts, VrFrame, RobotFrame),
-                  placement(Demo, Map, Opts, Target0),
-                  within_side_reach(Robot, Map, Opts, Target0, Target)
+                  placement_in_frames(Demo, Map, Opts, VrFrame, RobotFrame, Target0),
+                  within_reach(Reach, Target0, Target)
               ),
-              actor_pose(Ep, Head, E, H0),
-              pose_relative(VrFrame, H0, HRel),
+              head_in_frame(Ep, Head, E, VrFrame, HRel),
               pose_multiply(RobotFrame, HRel, H),
               base_from_head(H, Off, B0),
               fit_to_reach(Robot, Map, Target, B0, B, Free)
             ), Pairs),
     rank_checked_bases(Pairs, Cs).
+
+%   head_in_frame(+Ep, +Head, +E, +VrFrame, -HRel): the head at E in a
+%   frame of the VR episode (the same for every query: tabled).
+:- table head_in_frame/5 as shared.
+head_in_frame(Ep, Head, E, VrFrame, HRel) :-
+    actor_pose(Ep, Head, E, H0),
+    pose_relative(VrFrame, H0, HRel).
 
 %   with_robot_frames(+Demos, +Map, +Opts0, -Opts): the robot-side frames
 %   that are the same for every demonstration, computed once per query:
@@ -671,7 +685,8 @@ with_robot_frames(Demos, Map, Opts0, Opts) :-
 
 %   transfer_at_source(+Ep, +Obj, +T, +Src, +Map, +Actor, -Pose): Actor's
 %   pose at T re-anchored from the VR surface Src onto the map's surface
-%   of the same class.
+%   of the same class. The same for every query: tabled.
+:- table transfer_at_source/7 as shared.
 transfer_at_source(Ep, _Obj, T, Src, Map, Actor, Pose) :-
     direct_class(Src, Class),
     env_surface(Map, Class, _, RPose, RDims),
@@ -683,43 +698,64 @@ transfer_at_source(Ep, _Obj, T, Src, Map, Actor, Pose) :-
 %   head_near_object: the head at grasp start placed relative to the
 %   object, in the orientation of the supporting surface: onto the given
 %   object_pose if any, else onto the object's re-anchored pose (Target,
-%   the robot-side object position [X,Y,Z]).
-head_near_object(Ep, Obj, Head, S, Src, Map, Opts, H, [RX,RY,RZ]) :-
+%   the robot-side object position [X,Y,Z]). Turns: Class-Rotation of the
+%   robot's surface under the object_pose per source class (computed once
+%   per query by object_surface_turns/4).
+head_near_object(Ep, Obj, Head, S, Src, Map, Opts-Turns, H, [RX,RY,RZ]) :-
+    head_from_object(Ep, Obj, Head, S, Src, Class, HRel),
+    (   option(object_pose([RX,RY,RZ|_]), Opts)
+    ->  memberchk(Class-RSQ, Turns)
+    ;   transfer_at_source(Ep, Obj, S, Src, Map, Obj, [RX,RY,RZ|_]),
+        env_surface(Map, Class, _, [_,_,_|RSQ], _)
+    ),
+    pose_multiply([RX,RY,RZ|RSQ], HRel, H).
+
+%   head_from_object(+Ep, +Obj, +Head, +S, +Src, -Class, -HRel): the head
+%   at S relative to the object in the orientation of the surface Src (of
+%   class Class) under it; the same for every query, so tabled.
+:- table head_from_object/7 as shared.
+head_from_object(Ep, Obj, Head, S, Src, Class, HRel) :-
     surface_pose(Ep, Src, S, [_,_,_|SQ]),
     actor_pose(Ep, Obj, S, [OX,OY,OZ|_]),
     actor_pose(Ep, Head, S, H0),
     direct_class(Src, Class),
+    pose_relative([OX,OY,OZ|SQ], H0, HRel).
+
+object_surface_turns(Demos, Map, Opts, Turns) :-
     (   option(object_pose(RObj), Opts)
     ->  must_be(list(number), RObj),
-        RObj = [RX,RY,RZ|_],
-        surface_below(Map, RObj, Class, [_,_,_|RSQ], _)
-    ;   transfer_at_source(Ep, Obj, S, Src, Map, Obj, [RX,RY,RZ|_]),
-        env_surface(Map, Class, _, [_,_,_|RSQ], _)
-    ),
-    pose_relative([OX,OY,OZ|SQ], H0, HRel),
-    pose_multiply([RX,RY,RZ|RSQ], HRel, H).
+        findall(C, ( member(demo(_, _, _, _, _, _, Src, _), Demos), direct_class(Src, C) ), Cs0),
+        sort(Cs0, Classes),
+        findall(C-RSQ, ( member(C, Classes), surface_below(Map, RObj, C, [_,_,_|RSQ], _) ), Turns)
+    ;   Turns = []
+    ).
 
-%   within_side_reach(+Robot, +Map, +Opts, +Pose0, -Pose): Pose0 moved
-%   straight towards the query's table side (the side option) until it is
-%   at most MaxDepth = arm_reach max - footprint half length - 0.03 m
-%   beyond that edge, where the robot standing at the edge still reaches
-%   it (people put a cup up to 0.4 m in; a PR2 reaches 0.34 m). Without a
-%   side option the pose is kept.
-within_side_reach(Robot, Map, Opts, P0, P) :-
+%   side_reach(+Robot, +Map, +Opts, -Reach): what within_reach/3 needs,
+%   once per query: reach(SideFrame, MaxDepth), or none without a side.
+side_reach(Robot, Map, Opts, reach(SF, MaxDepth)) :-
     option(side(Side), Opts),
     option(destination(DstName), Opts, 'DiningTable'),
     type_iri(DstName, DstClass),
     env_surface(Map, DstClass, _, TP, Dims), !,
     side_frame(TP, Dims, Side, SF),
-    pose_relative(SF, P0, [X,Y,Z|Q]),
     robot_property(Robot, arm_reach(_, RMax)),
     robot_property(Robot, footprint(HL, _)),
-    MaxDepth is RMax - HL - 0.03,
+    MaxDepth is RMax - HL - 0.03.
+side_reach(_, _, _, none).
+
+%   within_reach(+Reach, +Pose0, -Pose): Pose0 moved
+%   straight towards the query's table side (the side option) until it is
+%   at most MaxDepth = arm_reach max - footprint half length - 0.03 m
+%   beyond that edge, where the robot standing at the edge still reaches
+%   it (people put a cup up to 0.4 m in; a PR2 reaches 0.34 m). Without a
+%   side option the pose is kept.
+within_reach(none, P, P).
+within_reach(reach(SF, MaxDepth), P0, P) :-
+    pose_relative(SF, P0, [X,Y,Z|Q]),
     (   X =< MaxDepth
     ->  P = P0
     ;   pose_multiply(SF, [MaxDepth,Y,Z|Q], P)
     ).
-within_side_reach(_, _, _, P, P).
 
 %   fit_to_reach(+Robot, +Map, +Target, +Base0, -Base, -Free): Base0 moved along
 %   the line from Target through it so that its horizontal distance to
@@ -727,7 +763,7 @@ within_side_reach(_, _, _, P, P).
 %   A person reaches across a counter from farther away than a robot's arm
 %   does; where they stood still gives the side and direction. If the
 %   robot's footprint there overlaps furniture or leaves the room, the
-%   first free pose shifted sideways (along the base's y) by 5 to 20 cm
+%   first free pose shifted sideways (along the base's y) by 10 or 20 cm
 %   is taken instead (next to a wall, a person stands where a wider robot
 %   does not fit); if none is free, the blocked pose is kept (Free is
 %   false; such poses are ranked last).
@@ -743,7 +779,7 @@ fit_to_reach(Robot, Map, [TX,TY|_], [X0,Y0|_], Base, Free) :-
     Yaw is atan2(TY - Y, TX - X),
     yaw_quaternion(Yaw, Q),
     robot_property(Robot, footprint(HL, HW)),
-    (   member(S, [0.0, 0.05, -0.05, 0.1, -0.1, 0.15, -0.15, 0.2, -0.2]),
+    (   member(S, [0.0, 0.1, -0.1, 0.2, -0.2]),
         SX is X - S * sin(Yaw), SY is Y + S * cos(Yaw),
         base_pose_free(Map, footprint(HL, HW), [SX,SY,0.0|Q])
     ->  Base = [SX,SY,0.0|Q], Free = true
@@ -796,8 +832,11 @@ hand_arm(Hand, Arm) :-
 %   placement(+Demo, +Map, +Opts, -Pose): where the demonstrated object
 %   goes on the robot's destination surface.
 placement(Demo, Map, Opts, Pose) :-
-    Demo = demo(Ep, _, Obj, _, _, E, _, _),
     placement_frame(Demo, Map, Opts, VrFrame, RobotFrame),
+    placement_in_frames(Demo, Map, Opts, VrFrame, RobotFrame, Pose).
+
+placement_in_frames(Demo, Map, Opts, VrFrame, RobotFrame, Pose) :-
+    Demo = demo(Ep, _, Obj, _, _, E, _, _),
     TE is E + 1.0,
     actor_pose(Ep, Obj, TE, P0),
     pose_relative(VrFrame, P0, Rel0),
@@ -862,8 +901,12 @@ frame_at_table_side(Map, [X,Y,Z|_], Opts, [X,Y,Z|Q]) :-
 
 %   vr_frame(+Demo, +Opts, -Frame): the VR side of placement_frame/5.
 vr_frame(Demo, Opts, Frame) :-
-    Demo = demo(Ep, _, Obj, _, _, _, _, Dst),
     reference_type(Opts, RefIRI),
+    vr_frame_to(Demo, RefIRI, Frame).
+
+:- table vr_frame_to/3 as shared.
+vr_frame_to(Demo, RefIRI, Frame) :-
+    Demo = demo(Ep, _, Obj, _, _, _, _, Dst),
     side_frame_at(Ep, Dst, Demo, VSide),
     (   is_reference(Obj, RefIRI)
     ->  Frame = VSide
