@@ -175,11 +175,16 @@ kr(Local, IRI) :- atom_concat('http://knowrob.org/kb/knowrob.owl#', Local, IRI).
 %   the arms grasp and place over a counter: bases for grasping and placing
 %   transferred from VR are moved along the line to the target into this
 %   window; bench/bench_reach.py measures it),
+%   `arm_shift(M)` (how far aside of the target a base for grasping or
+%   placing with a given arm stands, so that the target is in front of
+%   that arm: bench/bench_reach.py finds it helps the PR2, not Boxy),
 %   `footprint(HalfLength, HalfWidth)` (the base's rectangle, for collision
 %   checks of base poses). sim/robots.py has the same offsets, rings and
 %   footprints; arm_reach is measured on its bodies, not declared there.
-robot_body(pr2,  [base_offset(0.20), reach(0.45, 0.85), arm_reach(0.64, 0.70), footprint(0.33, 0.33)]).
-robot_body(boxy, [base_offset(0.30), reach(0.50, 0.75), arm_reach(0.68, 0.76), footprint(0.42, 0.32)]).
+robot_body(pr2,  [base_offset(0.20), reach(0.45, 0.85), arm_reach(0.64, 0.70), arm_shift(0.10),
+                  footprint(0.33, 0.33)]).
+robot_body(boxy, [base_offset(0.30), reach(0.50, 0.75), arm_reach(0.68, 0.76), arm_shift(0.0),
+                  footprint(0.42, 0.32)]).
 
 robot_property(Robot, Prop) :-
     (   robot_body(Robot, Props)
@@ -598,7 +603,7 @@ vr_answer(base_location_for_grasping, TypeIRI, Map, Robot, Opts, Cs) :-
               head_actor(Ep, Head),
               head_near_object(Ep, Obj, Head, S, Src, Map, Opts-Turns, H, Target),
               base_from_head(H, Off, B0),
-              fit_to_reach(Robot, Map, Target, B0, B, Free)
+              fit_to_reach(Robot, Map, Opts, Target, B0, B, Free)
             ), Pairs),
     rank_checked_bases(Pairs, Cs).
 vr_answer(grasp, TypeIRI, _, _, Opts, Cs) :-
@@ -648,7 +653,7 @@ vr_answer(base_location_for_placing, TypeIRI, Map, Robot, Opts0, Cs) :-
               head_in_frame(Ep, Head, E, VrFrame, HRel),
               pose_multiply(RobotFrame, HRel, H),
               base_from_head(H, Off, B0),
-              fit_to_reach(Robot, Map, Target, B0, B, Free)
+              fit_to_reach(Robot, Map, Opts, Target, B0, B, Free)
             ), Pairs),
     rank_checked_bases(Pairs, Cs).
 
@@ -757,7 +762,19 @@ within_reach(reach(SF, MaxDepth), P0, P) :-
     ;   pose_multiply(SF, [MaxDepth,Y,Z|Q], P)
     ).
 
-%   fit_to_reach(+Robot, +Map, +Target, +Base0, -Base, -Free): Base0 moved along
+%   arm_shift(+Robot, +Opts, -Shift): with the arm given, the base stands
+%   the robot's arm_shift to the other side (along its y), so the target
+%   is in front of that arm's shoulder rather than between the arms
+%   (bench/bench_reach.py: a PR2 top grasp of the bowl from 0.65 m works
+%   7 times in 7 at 0.1 m aside, once in 4 straight ahead).
+arm_shift(Robot, Opts, S) :-
+    robot_property(Robot, arm_shift(M)),
+    (   option(arm(right), Opts) -> S = M
+    ;   option(arm(left), Opts) -> S is -M
+    ;   S = 0.0
+    ).
+
+%   fit_to_reach(+Robot, +Map, +Opts, +Target, +Base0, -Base, -Free): Base0 moved along
 %   the line from Target through it so that its horizontal distance to
 %   Target lies in the robot's arm_reach window, and turned to face Target.
 %   A person reaches across a counter from farther away than a robot's arm
@@ -767,7 +784,7 @@ within_reach(reach(SF, MaxDepth), P0, P) :-
 %   is taken instead (next to a wall, a person stands where a wider robot
 %   does not fit); if none is free, the blocked pose is kept (Free is
 %   false; such poses are ranked last).
-fit_to_reach(Robot, Map, [TX,TY|_], [X0,Y0|_], Base, Free) :-
+fit_to_reach(Robot, Map, Opts, [TX,TY|_], [X0,Y0|_], Base, Free) :-
     robot_property(Robot, arm_reach(RMin, RMax)),
     DX is X0 - TX, DY is Y0 - TY,
     D is sqrt(DX*DX + DY*DY),
@@ -779,7 +796,9 @@ fit_to_reach(Robot, Map, [TX,TY|_], [X0,Y0|_], Base, Free) :-
     Yaw is atan2(TY - Y, TX - X),
     yaw_quaternion(Yaw, Q),
     robot_property(Robot, footprint(HL, HW)),
-    (   member(S, [0.0, 0.1, -0.1, 0.2, -0.2]),
+    arm_shift(Robot, Opts, S0),
+    (   member(S1, [0.0, 0.1, -0.1, 0.2, -0.2]),
+        S is S0 + S1,
         SX is X - S * sin(Yaw), SY is Y + S * cos(Yaw),
         base_pose_free(Map, footprint(HL, HW), [SX,SY,0.0|Q])
     ->  Base = [SX,SY,0.0|Q], Free = true
