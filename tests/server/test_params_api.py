@@ -55,8 +55,9 @@ def test_object_pose_and_robot_arguments(client: TestClient) -> None:
     r = client.get("/api/params/base_location_for_grasping",
                    params={"object_type": "bowl", "environment": "rk", "robot": "pr2", "arm": "left",
                            "grasp": "top", "base_pose": "0,0,0,0,0,0,1", "object_pose": "-1.0,0.55,0.955,0,0,0,1"})
-    assert r.status_code == 200  # arm, grasp and base_pose are for the learned models; vr ignores them
-    assert r.json()["candidates"][0]["value"] == pytest.approx([-1.0, -0.15, 0.0, 0.0, 0.0, S45, S45], abs=1e-6)
+    # with the left arm the PR2 stands its arm_shift (0.1 m) to the right, along its -y: (-0.9, -0.15)
+    assert r.status_code == 200
+    assert r.json()["candidates"][0]["value"] == pytest.approx([-0.9, -0.15, 0.0, 0.0, 0.0, S45, S45], abs=1e-6)
     for bad in ({"arm": "middle"}, {"grasp": "teleport"}, {"base_pose": "1,2"}):
         r = client.get("/api/params/grasp", params={"object_type": "bowl", "environment": "rk", **bad})
         assert r.status_code == 422 and next(iter(bad)) in r.json()["error"]["message"]
