@@ -341,14 +341,27 @@ vr_demonstration(Type, Opts, Demo) :-
     type_iri(Type, TypeIRI),
     vr_demo(TypeIRI, Opts, Demo).
 
-vr_demo(TypeIRI, Opts, demo(Ep, Tag, Obj, Hand, S, E, Src, Dst)) :-
-    kr('GraspingSomething', Grasp),
-    kr('objectActedOn', ActedOn),
-    kr('HorizontalSupportingSurface', Surface),
+vr_demo(TypeIRI, Opts, Demo) :-
     option(destination(DstName), Opts, 'DiningTable'),
     type_iri(DstName, DstClass),
     lookback(Opts, L),
     batch_prefix(Opts, Prefix),
+    vr_demos(TypeIRI, DstClass, L, Prefix, Demos),
+    member(Demo, Demos).
+
+%   vr_demos(+TypeIRI, +DstClass, +Lookback, +Prefix, -Demos): all of
+%   them, in the order found. They change only with the VR episodes and
+%   maps (the engine abolishes the tables then, not when a robot episode
+%   comes, whose objects and actions would otherwise be searched through
+%   on every question): tabled.
+:- table vr_demos/5 as shared.
+vr_demos(TypeIRI, DstClass, L, Prefix, Demos) :-
+    findall(D, vr_demo_(TypeIRI, DstClass, L, Prefix, D), Demos).
+
+vr_demo_(TypeIRI, DstClass, L, Prefix, demo(Ep, Tag, Obj, Hand, S, E, Src, Dst)) :-
+    kr('GraspingSomething', Grasp),
+    kr('objectActedOn', ActedOn),
+    kr('HorizontalSupportingSurface', Surface),
     distinct(Obj, ( kb_facts:sub(D, TypeIRI), kb_facts:inst(Obj, D) )),
     kb_facts:subprop(P0, ActedOn),
     kb_facts:triple(Ev, P0, Obj),
