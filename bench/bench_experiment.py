@@ -18,12 +18,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import socket
 import statistics
 import sys
-import threading
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -67,26 +66,14 @@ def build(dir_: Path, limit: int) -> Path:
     return data
 
 
-def serve(data: Path) -> tuple[str, object, threading.Thread]:
-    """The service over ``data`` in a thread: (URL, uvicorn server, thread)."""
-    import uvicorn
-
+def service(data: Path) -> Any:
+    """The service over ``data`` in a thread (a context manager yielding its URL)."""
     from kb.settings import Settings
     from server.app import create_app
+    from server.live import serving
 
     settings = Settings(data_dir=data, api_token=TOKEN, _env_file=None, progress=False)
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        port = sock.getsockname()[1]
-    server = uvicorn.Server(uvicorn.Config(create_app(settings, announce=lambda _m: None), host="127.0.0.1",
-                                           port=port, log_level="warning"))
-    thread = threading.Thread(target=server.run, daemon=True)
-    thread.start()
-    while not server.started:
-        if not thread.is_alive():
-            sys.exit("the service did not start")
-        time.sleep(0.05)
-    return f"http://127.0.0.1:{port}", server, thread
+    return serving(create_app(settings, announce=lambda _m: None))
 
 
 def one_run(client: object, robot: str, source: str, batch: str | None, seed: int,
@@ -120,11 +107,10 @@ def main() -> None:
     from sim.experiments import run_experiment, summarise
 
     data = build(a.dir, a.limit)
-    url, server, thread = serve(data)
     res: dict = {"runs": a.runs, "limit": a.limit, "log": a.log, "configs": {}}
     print(f"{KITCHEN}, {a.runs} runs per configuration, vr = {BATCH} ({a.limit} demonstrations), "
           f"episode logging {'on' if a.log else 'off'} (s: median / p90 / max)")
-    try:
+    with service(data) as url:
         with httpx.Client(base_url=url, timeout=120, headers={"Authorization": f"Bearer {TOKEN}"}) as client:
             for robot, source, batch in CONFIGS:
                 label = f"{robot}/{source}"
@@ -150,9 +136,6 @@ def main() -> None:
         print(f"run_experiment Pr2HrSim, {a.runs} runs, {a.jobs} workers: {wall:.2f} s "
               f"({wall / a.runs:.3f} s per run incl. worker start-up; 100 runs ~ {100 * wall / a.runs / 60:.1f} min)"
               f"  [{ok(wall / a.runs <= TARGET_RUN_S)} <= {TARGET_RUN_S:g} s per run]")
-    finally:
-        server.should_exit = True
-        thread.join(timeout=30)
     if a.json:
         Path(a.json).write_text(json.dumps(res, indent=1))
 

@@ -30,41 +30,27 @@ experiment_app = typer.Typer(no_args_is_help=True,
 def _local_service(settings: Settings) -> Iterator[tuple[str, str]]:
     """The service over the memory in ``settings.data_dir`` on a free 127.0.0.1 port, in a
     background thread; yields its URL and API token and shuts it down afterwards."""
-    import socket
-    import threading
-
     import httpx
-    import uvicorn
 
     from server.app import create_app
     from server.auth import load_or_create_token
+    from server.live import free_port, serving
 
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        port = sock.getsockname()[1]
+    port = free_port()
     settings = settings.model_copy(update={"host": "127.0.0.1", "port": port})
     token, created = load_or_create_token(Path(settings.data_dir), settings.api_token)
     if created:
         err.print(f"Generated API token (stored in {Path(settings.data_dir) / 'api_token'}): {token}",
                   markup=False, highlight=False)
-    server = uvicorn.Server(uvicorn.Config(create_app(settings, announce=lambda msg: err.print(msg, markup=False)),
-                                           host="127.0.0.1", port=port, log_level="warning"))
-    thread = threading.Thread(target=server.run, name="kb-experiment-service", daemon=True)
-    thread.start()
-    url = f"http://127.0.0.1:{port}"
+    app = create_app(settings, announce=lambda msg: err.print(msg, markup=False))
     try:
-        deadline = time.monotonic() + 120
-        while not server.started:
-            if not thread.is_alive() or time.monotonic() > deadline:
-                _fail(f"expected the service over {settings.data_dir} to start on {url}, it did not")
-            time.sleep(0.05)
-        health = httpx.get(f"{url}/api/health", timeout=30)
-        if health.status_code != 200:
-            _fail(f"expected {url}/api/health to answer 200, got {health.status_code}: {health.text[:200]}")
-        yield url, token
-    finally:
-        server.should_exit = True
-        thread.join(timeout=30)
+        with serving(app, port=port, name="kb-experiment-service") as url:
+            health = httpx.get(f"{url}/api/health", timeout=30)
+            if health.status_code != 200:
+                _fail(f"expected {url}/api/health to answer 200, got {health.status_code}: {health.text[:200]}")
+            yield url, token
+    except RuntimeError as e:
+        _fail(f"{e} (the memory in {settings.data_dir})")
 
 
 def _stored_token(settings: Settings) -> str | None:

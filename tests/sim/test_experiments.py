@@ -8,9 +8,6 @@ from __future__ import annotations
 
 import json
 import math
-import socket
-import threading
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -140,27 +137,14 @@ def _memory_with_kitchen(root: Path) -> Path:
 @pytest.fixture(scope="module")
 def service(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     """The URL of the service over a memory holding the robot_similar map."""
-    import uvicorn
-
     from kb.settings import Settings
     from server.app import create_app
+    from server.live import serving
 
     data_dir = _memory_with_kitchen(tmp_path_factory.mktemp("experiments"))
     settings = Settings(data_dir=data_dir, api_token=TOKEN, _env_file=None, progress=False)
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        port = sock.getsockname()[1]
-    server = uvicorn.Server(uvicorn.Config(create_app(settings, announce=lambda _msg: None), host="127.0.0.1",
-                                           port=port, log_level="warning"))
-    thread = threading.Thread(target=server.run, daemon=True)
-    thread.start()
-    deadline = time.monotonic() + 60
-    while not server.started:
-        assert thread.is_alive() and time.monotonic() < deadline, "the service did not start"
-        time.sleep(0.05)
-    yield f"http://127.0.0.1:{port}"
-    server.should_exit = True
-    thread.join(timeout=30)
+    with serving(create_app(settings, announce=lambda _msg: None)) as url:
+        yield url
     close_worlds()  # the worlds the in-process (jobs=1) runs built
 
 

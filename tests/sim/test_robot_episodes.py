@@ -9,9 +9,6 @@ from __future__ import annotations
 
 import json
 import math
-import socket
-import threading
-import time
 from collections.abc import Iterator
 
 import httpx
@@ -26,44 +23,27 @@ TAG = "E2E_vr_000"
 LOG = "http://knowrob.org/kb/unreal_log.owl#"
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
 @pytest.fixture(scope="module")
 def service(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
-    import uvicorn
-
     from kb.memory import Memory
     from kb.readers import discover, read_episode
     from kb.settings import Settings
     from server.app import create_app
+    from server.live import free_port, serving
     from sim.batches import generate_batch
     from sim.kitchens import KITCHENS, write_kitchen_map
 
     root = tmp_path_factory.mktemp("robot-episodes")
     dirs = generate_batch("LikeReal", root / "logs", limit=3, jobs=1)
     kmap = write_kitchen_map(KITCHENS["robot_similar"], root / "kitchens")
-    port = _free_port()
+    port = free_port()
     settings = Settings(data_dir=root / "kb-data", _env_file=None, progress=False, api_token=TOKEN,
                         port=port)
     memory = Memory(settings)
     for src in discover([*dirs, kmap.parent]):
         memory.ingest(read_episode(src))
-    app = create_app(settings, announce=lambda _msg: None)
-    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning"))
-    thread = threading.Thread(target=server.run, daemon=True)
-    thread.start()
-    deadline = time.monotonic() + 60
-    while not server.started:
-        if time.monotonic() > deadline or not thread.is_alive():
-            raise RuntimeError("expected the service to start within 60 s")
-        time.sleep(0.05)
-    yield f"http://127.0.0.1:{port}"
-    server.should_exit = True
-    thread.join(timeout=30)
+    with serving(create_app(settings, announce=lambda _msg: None), port=port) as url:
+        yield url
     close_worlds()
 
 

@@ -7,9 +7,6 @@ memory holding the robot_similar map and a real Prolog engine; the runs reach it
 from __future__ import annotations
 
 import math
-import socket
-import threading
-import time
 from collections.abc import Iterator
 from dataclasses import replace
 from pathlib import Path
@@ -151,12 +148,11 @@ def test_training_carries_fork_cup_bowl_in_turn_both_ways() -> None:
 @pytest.fixture(scope="module")
 def service(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     """The URL of the service over a memory holding the robot_similar map."""
-    import uvicorn
-
     from kb.memory import Memory
     from kb.readers import discover, read_episode
     from kb.settings import Settings
     from server.app import create_app
+    from server.live import serving
     from sim.kitchens import KITCHENS, write_kitchen_map
 
     root = tmp_path_factory.mktemp("specialisation")
@@ -165,20 +161,8 @@ def service(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     memory = Memory(settings)
     for src in discover([kmap.parent]):
         memory.ingest(read_episode(src))
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        port = sock.getsockname()[1]
-    server = uvicorn.Server(uvicorn.Config(create_app(settings, announce=lambda _msg: None), host="127.0.0.1",
-                                           port=port, log_level="warning"))
-    thread = threading.Thread(target=server.run, daemon=True)
-    thread.start()
-    deadline = time.monotonic() + 60
-    while not server.started:
-        assert thread.is_alive() and time.monotonic() < deadline, "the service did not start"
-        time.sleep(0.05)
-    yield f"http://127.0.0.1:{port}"
-    server.should_exit = True
-    thread.join(timeout=30)
+    with serving(create_app(settings, announce=lambda _msg: None)) as url:
+        yield url
     close_worlds()
 
 
