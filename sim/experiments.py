@@ -15,7 +15,6 @@ Like the executive, this module reaches the memory over HTTP only.
 """
 from __future__ import annotations
 
-import csv
 import inspect
 import json
 import math
@@ -146,8 +145,6 @@ class Row:
         return tuple(getattr(self, f.name) for f in fields(self) if f.name != "time_s")
 
 
-_COLUMNS = [f.name for f in fields(Row)]
-_INT_COLUMNS = {"run", "seed", "perception", "navigation", "manipulation", "retries"}
 
 
 def _rows_of(name: str, run: int, seed: int, results: Sequence[Any]) -> list[Row]:
@@ -306,28 +303,12 @@ def run_experiment(name: str, base_url: str, *, runs: int = 100, jobs: int = 2, 
 
 def write_csv(rows: Iterable[Row], path: Path) -> Path:
     """Write the rows with a header line (times with full float precision); returns the path."""
-    return _csv.write_rows(rows, _COLUMNS, path)
+    return _csv.write_rows(rows, Row, path)
 
 
 def read_csv(path: Path) -> list[Row]:
     """The rows of a file :func:`write_csv` wrote; ValueError naming the file and line otherwise."""
-    path = Path(path)
-    with path.open(newline="") as f:
-        reader = csv.DictReader(f)
-        if reader.fieldnames != _COLUMNS:
-            raise ValueError(f"{path}: line 1: expected the columns {_COLUMNS!r}, got {reader.fieldnames!r}")
-        rows = []
-        for line, rec in enumerate(reader, start=2):
-            try:
-                if rec["success"] not in ("true", "false"):
-                    raise ValueError(f"success {rec['success']!r}")
-                vals = {c: int(v) if c in _INT_COLUMNS else float(v) if c == "time_s" else v
-                        for c, v in rec.items()}
-                vals["success"] = rec["success"] == "true"
-                rows.append(Row(**vals))
-            except (TypeError, ValueError) as e:
-                raise ValueError(f"{path}: line {line}: expected a row of {', '.join(_COLUMNS)}, got {e}") from None
-    return rows
+    return _csv.read_rows(path, Row)
 
 
 # -- summaries -------------------------------------------------------------------------------

@@ -27,7 +27,6 @@ y, and the object's yaw relative to the piece, radians. Times are wall-clock sec
 """
 from __future__ import annotations
 
-import csv
 import json
 import math
 import multiprocessing
@@ -273,11 +272,6 @@ class SpecRow:
         return tuple(getattr(self, f.name) for f in fields(self) if f.name != "time_s")
 
 
-_COLUMNS = [f.name for f in fields(SpecRow)]
-_INTS = {f.name for f in fields(SpecRow) if f.type == "int"}
-_BOOLS = {f.name for f in fields(SpecRow) if f.type == "bool"}
-
-
 def phase_retries(result: RunResult) -> dict[str, int]:
     """Retries per phase of a run: its recoverable failures there, less the last one when the
     phase gave up (that failure was not followed by another attempt)."""
@@ -307,31 +301,12 @@ def row_of(t: Transport, r: RunResult) -> SpecRow:
 
 def write_rows(rows: Iterable[SpecRow], path: Path) -> Path:
     """Write the rows as CSV with a header line; returns the path."""
-    return _csv.write_rows(rows, _COLUMNS, path)
+    return _csv.write_rows(rows, SpecRow, path)
 
 
 def read_rows(path: Path) -> list[SpecRow]:
     """The rows of a file :func:`write_rows` wrote; ValueError naming the file and line otherwise."""
-    path = Path(path)
-    with path.open(newline="") as f:
-        reader = csv.DictReader(f)
-        if reader.fieldnames != _COLUMNS:
-            raise ValueError(f"{path}: line 1: expected the columns {_COLUMNS!r}, got {reader.fieldnames!r}")
-        rows = []
-        for line, rec in enumerate(reader, start=2):
-            try:
-                vals: dict[str, Any] = {}
-                for c, v in rec.items():
-                    if c in _BOOLS:
-                        if v not in ("true", "false"):
-                            raise ValueError(f"{c} {v!r}")
-                        vals[c] = v == "true"
-                    else:
-                        vals[c] = int(v) if c in _INTS else float(v) if c == "time_s" else v
-                rows.append(SpecRow(**vals))
-            except (TypeError, ValueError) as e:
-                raise ValueError(f"{path}: line {line}: expected a row of {', '.join(_COLUMNS)}, got {e}") from None
-    return rows
+    return _csv.read_rows(path, SpecRow)
 
 
 # -- running ---------------------------------------------------------------------------------

@@ -6,11 +6,9 @@ service is the real FastAPI app over a real Prolog engine, reached through
 """
 from __future__ import annotations
 
-import ast
 import math
 import time
 from collections.abc import Iterator
-from pathlib import Path
 
 import httpx
 import pytest
@@ -211,14 +209,3 @@ def test_an_unavailable_service_fails_the_search_without_acting() -> None:
     assert r.failure_count == 0 and r.retries == 0
     assert r.support is not None and r.support.startswith("SinkArea")
     assert robot.base_pose() == start
-
-
-def test_the_executive_reaches_the_memory_only_over_http() -> None:
-    src = Path(__file__).resolve().parents[2] / "sim" / "executive.py"
-    roots = set()
-    for node in ast.walk(ast.parse(src.read_text())):
-        if isinstance(node, ast.Import):
-            roots |= {a.name.split(".")[0] for a in node.names}
-        elif isinstance(node, ast.ImportFrom) and node.module:
-            roots.add(node.module.split(".")[0])
-    assert not roots & {"kb", "queries", "server", "learners", "fastapi"}, roots

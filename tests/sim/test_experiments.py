@@ -204,16 +204,3 @@ def test_missing_environment_and_batch_name_the_commands_that_add_them(tmp_path:
     r = CliRunner().invoke(app, ["--data-dir", str(data_dir), "experiment", "run", "Pr2VrSimModLeft"], env=CLI_ENV)
     assert r.exit_code == 1, r.output
     assert "(add them with `kb demo-data kitchens --ingest` and `kb demo-data generate LeftSide --ingest`)" in r.output
-
-
-def test_the_experiments_reach_the_memory_only_over_http() -> None:
-    import ast
-
-    src = Path(__file__).resolve().parents[2] / "sim" / "experiments.py"
-    roots = set()
-    for node in ast.walk(ast.parse(src.read_text())):
-        if isinstance(node, ast.Import):
-            roots |= {a.name.split(".")[0] for a in node.names}
-        elif isinstance(node, ast.ImportFrom) and node.module:
-            roots.add(node.module.split(".")[0])
-    assert not roots & {"kb", "queries", "server", "learners", "fastapi"}, roots

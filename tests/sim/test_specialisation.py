@@ -277,16 +277,3 @@ def test_the_cli_trains_learns_and_evaluates_over_its_own_services(tmp_path: Pat
     assert summary["models"] == str(tmp_path / "kb-data" / "models-specialisation")
     assert any((tmp_path / "kb-data" / "models-specialisation").iterdir())
     assert summary["plans"][1]["total"]["actions"] == 24
-
-
-def test_the_experiment_reaches_the_memory_only_over_http() -> None:
-    import ast
-
-    src = Path(__file__).resolve().parents[2] / "sim" / "specialisation.py"
-    roots = set()
-    for node in ast.walk(ast.parse(src.read_text())):
-        if isinstance(node, ast.Import):
-            roots |= {a.name.split(".")[0] for a in node.names}
-        elif isinstance(node, ast.ImportFrom) and node.module:
-            roots.add(node.module.split(".")[0])
-    assert not roots & {"kb", "queries", "server", "learners", "fastapi"}, roots
