@@ -77,6 +77,7 @@ class LearnedAnswers:
         self.store = ModelStore(self.directory)
         self._stamp: tuple[int, int] | None = None
         self._grasp: GraspModel | None = None
+        self._grasp_evidence = ""
         self._base: BaseLocationModel | None = None
 
     # -- models ---------------------------------------------------------------------------------
@@ -97,13 +98,15 @@ class LearnedAnswers:
         if stamp == self._stamp:
             return
         self._stamp = stamp
-        kinds = {i.kind for i in self.store.list()} if stamp[1] else set()
+        infos = {i.kind: i for i in self.store.list()} if stamp[1] else {}
         try:
-            self._grasp = self.store.grasp_model() if "grasp" in kinds else None
+            self._grasp = self.store.grasp_model() if "grasp" in infos else None
         except NoModel:
             self._grasp = None
+        if self._grasp is not None:
+            self._grasp_evidence = f"grasp model v{infos['grasp'].version}"
         try:
-            self._base = self.store.base_model() if "base-location" in kinds else None
+            self._base = self.store.base_model() if "base-location" in infos else None
         except NoModel:
             self._base = None
 
@@ -130,8 +133,7 @@ class LearnedAnswers:
         distance = float(math.hypot(obj[0] - base[0], obj[1] - base[1]))
         allowed = request.get("grasps") or None
         ranked = self._grasp.predict(str(request["type"]), rff, sf, str(arm), distance, allowed_grasps=allowed)
-        evidence = f"grasp model v{self.store.info('grasp').version}"
-        return [{"value": g, "score": float(p), "evidence": evidence} for g, p in ranked]
+        return [{"value": g, "score": float(p), "evidence": self._grasp_evidence} for g, p in ranked]
 
     def _bases(self, request: Mapping[str, Any], pose_key: str) -> list[dict[str, Any]] | None:
         target, arm, grasp = _pose(request, pose_key), request.get("arm"), request.get("grasp")
