@@ -28,6 +28,7 @@ from learners.features import (
     logged_attempts_from_solutions,
 )
 from learners.records import ComboKey
+from tests.robot_memory import robot_memory
 
 TOKEN = "feature-test-token"
 SEEDS = (0, 1)
@@ -121,20 +122,13 @@ def logged(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Any, dict
     """The engine over a memory with robot_similar and two logged heuristic runs, and their results."""
     from fastapi.testclient import TestClient
 
-    from kb.memory import Memory
-    from kb.readers import discover, read_episode
-    from kb.settings import Settings
     from queries.engine import Engine
     from server.app import create_app
     from sim.executive import close_worlds, table_setting
-    from sim.kitchens import KITCHENS, write_kitchen_map
 
     root = tmp_path_factory.mktemp("features")
-    kmap = write_kitchen_map(KITCHENS["robot_similar"], root / "kitchens")
-    settings = Settings(data_dir=root / "kb-data", _env_file=None, progress=False, api_token=TOKEN)
-    memory = Memory(settings)
-    for src in discover([kmap.parent]):
-        memory.ingest(read_episode(src))
+    memory = robot_memory(root, api_token=TOKEN)
+    settings = memory.settings
     engine = Engine(memory)
     app = create_app(settings, engine=engine, announce=lambda _msg: None)
     results = {}

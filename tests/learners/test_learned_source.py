@@ -14,6 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.robot_memory import robot_memory
+
 pytestmark = [pytest.mark.sim, pytest.mark.prolog]
 
 TOKEN = "learned-source-token"
@@ -31,22 +33,15 @@ def trained(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[object, 
     from fastapi.testclient import TestClient
     from typer.testing import CliRunner
 
-    from kb.memory import Memory
-    from kb.readers import discover, read_episode
-    from kb.settings import Settings
     from queries.engine import Engine
     from server.app import create_app
     from server.cli import app as cli
     from sim.executive import close_worlds, table_setting
-    from sim.kitchens import KITCHENS, write_kitchen_map
 
     root = tmp_path_factory.mktemp("learned")
-    kmap = write_kitchen_map(KITCHENS["robot_similar"], root / "kitchens")
     data = root / "kb-data"
-    settings = Settings(data_dir=data, _env_file=None, progress=False, api_token=TOKEN)
-    memory = Memory(settings)
-    for src in discover([kmap.parent]):
-        memory.ingest(read_episode(src))
+    memory = robot_memory(root, api_token=TOKEN)
+    settings = memory.settings
     engine = Engine(memory)
     app = create_app(settings, engine=engine, announce=lambda _msg: None)
     with TestClient(app) as client:

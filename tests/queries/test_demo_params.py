@@ -13,6 +13,7 @@ import pytest
 from typer.testing import CliRunner
 
 from queries.params import motion_parameter
+from tests.robot_memory import robot_memory
 
 pytestmark = [pytest.mark.prolog, pytest.mark.sim]
 
@@ -26,22 +27,15 @@ LIKE_REAL = "subclass_of(Object, 'bowl'), episode(Episode), occurs(Episode, Even
 
 @pytest.fixture(scope="module")
 def demo(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[object, Path]]:
-    from kb.memory import Memory
-    from kb.readers import discover, read_episode
-    from kb.settings import Settings
     from queries.engine import Engine
     from sim.batches import generate_batch
-    from sim.kitchens import KITCHENS, write_kitchen_map
 
     root = tmp_path_factory.mktemp("demo")
     dirs = generate_batch("LikeReal", root / "logs", limit=12, jobs=2)
     dirs += generate_batch("3Var", root / "logs", limit=4, jobs=2)
     dirs += generate_batch("LeftSide", root / "logs", limit=3, jobs=2)
-    maps = [write_kitchen_map(KITCHENS[k], root / "kitchens") for k in ("robot_similar", "robot_modified")]
-    settings = Settings(data_dir=root / "kb-data", _env_file=None, progress=False)
-    memory = Memory(settings)
-    for src in discover([*dirs, *maps]):
-        memory.ingest(read_episode(src))
+    memory = robot_memory(root, *dirs, kitchens=("robot_similar", "robot_modified"))
+    settings = memory.settings
     engine = Engine(memory)
     yield engine, settings.data_dir
     engine.close()

@@ -21,6 +21,7 @@ from sim.executive import (
     table_setting,
     transporting,
 )
+from tests.robot_memory import robot_memory
 
 pytestmark = [pytest.mark.sim]
 
@@ -37,21 +38,14 @@ RETRIES = 3
 def client(tmp_path_factory: pytest.TempPathFactory) -> Iterator[object]:
     from fastapi.testclient import TestClient
 
-    from kb.memory import Memory
-    from kb.readers import discover, read_episode
-    from kb.settings import Settings
     from queries.engine import Engine
     from server.app import create_app
     from sim.batches import generate_batch
-    from sim.kitchens import KITCHENS, write_kitchen_map
 
     root = tmp_path_factory.mktemp("executive")
     dirs = generate_batch("LikeReal", root / "logs", limit=6, jobs=2)
-    kmap = write_kitchen_map(KITCHENS["robot_similar"], root / "kitchens")
-    settings = Settings(data_dir=root / "kb-data", _env_file=None, progress=False)
-    memory = Memory(settings)
-    for src in discover([*dirs, kmap.parent]):
-        memory.ingest(read_episode(src))
+    memory = robot_memory(root, *dirs)
+    settings = memory.settings
     engine = Engine(memory)
     app = create_app(settings, engine=engine, announce=lambda _msg: None)
     with TestClient(app) as c:

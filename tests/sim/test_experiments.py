@@ -27,6 +27,7 @@ from sim.experiments import (
     write_csv,
     write_results,
 )
+from tests.robot_memory import robot_memory
 
 pytestmark = [pytest.mark.sim]
 
@@ -122,16 +123,7 @@ def test_the_cli_rejects_an_unknown_experiment() -> None:
 # -- against the real service ------------------------------------------------------------------
 
 def _memory_with_kitchen(root: Path) -> Path:
-    from kb.memory import Memory
-    from kb.readers import discover, read_episode
-    from kb.settings import Settings
-    from sim.kitchens import KITCHENS, write_kitchen_map
-
-    kmap = write_kitchen_map(KITCHENS["robot_similar"], root / "kitchens")
-    memory = Memory(Settings(data_dir=root / "kb-data", _env_file=None, progress=False))
-    for src in discover([kmap.parent]):
-        memory.ingest(read_episode(src))
-    return root / "kb-data"
+    return robot_memory(root).settings.data_dir
 
 
 @pytest.fixture(scope="module")

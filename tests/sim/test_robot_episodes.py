@@ -15,6 +15,7 @@ import httpx
 import pytest
 
 from sim.executive import RunResult, close_worlds, table_setting
+from tests.robot_memory import robot_memory
 
 pytestmark = [pytest.mark.sim, pytest.mark.prolog]
 
@@ -25,23 +26,14 @@ LOG = "http://knowrob.org/kb/unreal_log.owl#"
 
 @pytest.fixture(scope="module")
 def service(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
-    from kb.memory import Memory
-    from kb.readers import discover, read_episode
-    from kb.settings import Settings
     from server.app import create_app
     from server.live import free_port, serving
     from sim.batches import generate_batch
-    from sim.kitchens import KITCHENS, write_kitchen_map
 
     root = tmp_path_factory.mktemp("robot-episodes")
     dirs = generate_batch("LikeReal", root / "logs", limit=3, jobs=1)
-    kmap = write_kitchen_map(KITCHENS["robot_similar"], root / "kitchens")
     port = free_port()
-    settings = Settings(data_dir=root / "kb-data", _env_file=None, progress=False, api_token=TOKEN,
-                        port=port)
-    memory = Memory(settings)
-    for src in discover([*dirs, kmap.parent]):
-        memory.ingest(read_episode(src))
+    settings = robot_memory(root, *dirs, api_token=TOKEN, port=port).settings
     with serving(create_app(settings, announce=lambda _msg: None), port=port) as url:
         yield url
     close_worlds()

@@ -35,6 +35,7 @@ from sim.specialisation import (
     write_results,
     write_rows,
 )
+from tests.robot_memory import robot_memory
 
 pytestmark = [pytest.mark.sim]
 
@@ -148,19 +149,11 @@ def test_training_carries_fork_cup_bowl_in_turn_both_ways() -> None:
 @pytest.fixture(scope="module")
 def service(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     """The URL of the service over a memory holding the robot_similar map."""
-    from kb.memory import Memory
-    from kb.readers import discover, read_episode
-    from kb.settings import Settings
     from server.app import create_app
     from server.live import serving
-    from sim.kitchens import KITCHENS, write_kitchen_map
 
     root = tmp_path_factory.mktemp("specialisation")
-    kmap = write_kitchen_map(KITCHENS["robot_similar"], root / "kitchens")
-    settings = Settings(data_dir=root / "kb-data", api_token=TOKEN, _env_file=None, progress=False)
-    memory = Memory(settings)
-    for src in discover([kmap.parent]):
-        memory.ingest(read_episode(src))
+    settings = robot_memory(root, api_token=TOKEN).settings
     with serving(create_app(settings, announce=lambda _msg: None)) as url:
         yield url
     close_worlds()
@@ -255,16 +248,9 @@ def test_the_cli_lists_and_runs_the_specialisation_against_a_service(service: st
 def test_the_cli_trains_learns_and_evaluates_over_its_own_services(tmp_path: Path) -> None:
     import json
 
-    from kb.memory import Memory
-    from kb.readers import discover, read_episode
-    from kb.settings import Settings
     from server.cli import app
-    from sim.kitchens import KITCHENS, write_kitchen_map
 
-    kmap = write_kitchen_map(KITCHENS["robot_similar"], tmp_path / "kitchens")
-    memory = Memory(Settings(data_dir=tmp_path / "kb-data", _env_file=None, progress=False))
-    for src in discover([kmap.parent]):
-        memory.ingest(read_episode(src))
+    robot_memory(tmp_path)
     out = tmp_path / "out"
     r = CliRunner().invoke(app, ["--data-dir", str(tmp_path / "kb-data"), "experiment", "run", "specialisation",
                                  "--runs", "3", "--eval-runs", "1", "--jobs", "1", "--out", str(out)], env=CLI_ENV)
