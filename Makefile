@@ -66,7 +66,9 @@ demo: setup
 	@echo "--- the console: open http://127.0.0.1:8000/ (Ctrl-C stops the service)"
 	$(BIN)/kb --data-dir $(DEMO_DIR) serve --host 127.0.0.1 --port 8000
 
+# Type-check every package (settings in pyproject.toml), then run the tests.
 test: setup
+	$(BIN)/python -m mypy ontology kb queries learners server sim
 	$(BIN)/python -m pytest -q
 
 bench: setup
@@ -81,7 +83,7 @@ bench: setup
 	$(BIN)/python bench/bench_learned.py
 
 clean:
-	rm -rf $(VENV) kb-data demo-logs demo-results .pytest_cache
+	rm -rf $(VENV) kb-data demo-logs demo-results .pytest_cache .mypy_cache
 
 .PHONY: assets browser-deps
 

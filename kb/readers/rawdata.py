@@ -232,7 +232,7 @@ class _Collector:
         return k
 
 
-def _collect(doc: dict, layout: str, col: _Collector) -> None:
+def _collect(doc: dict[str, Any], layout: str, col: _Collector) -> None:
     """Append one document's samples; raises KeyError/TypeError/... on bad structure."""
     lists, name_key, pos_key, rot_key, bone_key = _LAYOUTS[layout]
     ids = col.ids
@@ -278,7 +278,7 @@ def _describe(value: Any) -> str:
     return repr(value)
 
 
-def _explain(doc: dict, layout: str) -> tuple[str, list[str]]:
+def _explain(doc: dict[str, Any], layout: str) -> tuple[str, list[str]]:
     """What is wrong with a document the fast path rejected, and names to locate it by."""
     lists, name_key, pos_key, rot_key, bone_key = _LAYOUTS[layout]
 
