@@ -21,13 +21,13 @@ from __future__ import annotations
 
 import json
 import math
-import re
 from pathlib import Path
-from typing import Any, Callable, Iterator, Optional, Union
+from typing import Any, Callable, Optional, Union
 
 import numpy as np
 
 from kb.errors import InvalidLog
+from kb.readers._jsonstream import JsonStream, decode_text
 from kb.model import BONE_SEPARATOR, CONVENTIONS, PoseTable
 from kb.pose import MIN_QUATERNION_NORM, pose_from_unreal
 
@@ -43,10 +43,8 @@ PROGRESS_STEP = 1 << 20
 #: float32 values of the file survive bit for bit.
 NORM_TOLERANCE = 1e-5
 
-_WS = re.compile(r"[ \t\n\r]*")
-# Strings are matched first so that "NaN" inside a name is not mistaken for a token.
-_CONSTANT = re.compile(r'"(?:[^"\\]|\\.)*"|(-?Infinity|NaN)')
 _NUMBER = (float, int)
+_NUMBER_SET = frozenset(_NUMBER)
 
 # Per layout: the lists of entities, their name key, position key, rotation key,
 # and the bone name key (bones are read from every entity that has "bones").
@@ -60,102 +58,11 @@ _REQUIRED_LISTS = {"legacy": ("actors",), "ws2020": (), "ws2022": ()}
 PathLike = Union[str, Path]
 
 
-class _BadConstant(ValueError):
-    """Raised from inside the JSON scanner on NaN/Infinity tokens."""
-
-
-
-def _ws_end(text: str, pos: int) -> int:
-    """Offset of the first non-whitespace character at or after ``pos``."""
-    m = _WS.match(text, pos)
-    return m.end() if m else pos
-
-def _reject_constant(token: str) -> Any:
-    raise _BadConstant(token)
-
-
 def _finite(value: float) -> bool:
     try:
         return math.isfinite(value)
     except OverflowError:
         return False
-
-
-def _position(text: str, offset: int) -> str:
-    """The position ``line L, column C`` (both from 1) of a character offset."""
-    line = text.count("\n", 0, offset) + 1
-    column = offset - text.rfind("\n", 0, offset)
-    return f"line {line}, column {column}"
-
-
-def _decode_text(path: Path, data: bytes) -> str:
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError as e:
-        raise InvalidLog(str(path), f"byte {e.start}", f"expected UTF-8 text, got byte {data[e.start:e.start + 1]!r}") from None
-
-
-class _Stream:
-    """Iterates the JSON documents of a text with their start offsets."""
-
-    def __init__(self, path: Path, text: str) -> None:
-        self.path = str(path)
-        self.text = text
-        self.decoder = json.JSONDecoder(parse_constant=_reject_constant)
-
-    def fail(self, offset: int, message: str) -> InvalidLog:
-        return InvalidLog(self.path, _position(self.text, offset), message)
-
-    def _decode(self, idx: int, number: int) -> tuple[Any, int]:
-        text = self.text
-        try:
-            return self.decoder.raw_decode(text, idx)
-        except _BadConstant as e:
-            for m in _CONSTANT.finditer(text, idx):
-                if m.group(1):
-                    idx = m.start(1)
-                    break
-            raise self.fail(idx, f"expected a finite number in document {number}, got {str(e)!r}") from None
-        except json.JSONDecodeError as e:
-            if e.pos >= len(text.rstrip()):
-                msg = f"expected the rest of document {number} (started at {_position(text, idx)}), got the end of the file"
-            else:
-                msg = f"expected well-formed JSON in document {number}, got {e.msg.lower()} at {text[e.pos:e.pos + 12]!r}"
-            raise self.fail(e.pos, msg) from None
-        except RecursionError:
-            raise self.fail(idx, f"expected a tick document, got JSON nested too deeply in document {number}") from None
-
-    def documents(self, limit: Optional[int] = None) -> Iterator[tuple[int, int, Any]]:
-        """Yield ``(start offset, end offset, document)``; at most ``limit`` documents."""
-        text = self.text
-        n = len(text)
-        idx = _ws_end(text, 0)
-        if idx >= n:
-            raise self.fail(0, "expected at least one JSON document, got an empty file")
-        in_array = text[idx] == "["
-        if in_array:
-            idx = _ws_end(text, idx + 1)
-        number = 0
-        while idx < n:
-            if in_array and text[idx] == "]":
-                idx = _ws_end(text, idx + 1)
-                if idx < n:
-                    raise self.fail(idx, f"expected the end of the file after the array of documents, got {text[idx:idx + 12]!r}")
-                return
-            number += 1
-            doc, end = self._decode(idx, number)
-            yield idx, end, doc
-            if limit is not None and number >= limit:
-                return
-            idx = _ws_end(text, end)
-            if in_array:
-                if idx < n and text[idx] == ",":
-                    idx = _ws_end(text, idx + 1)
-                elif idx >= n or text[idx] != "]":
-                    got = text[idx:idx + 12] if idx < n else "the end of the file"
-                    raise self.fail(min(idx, n), f"expected ',' or ']' after document {number}, got {got!r}")
-        if in_array:
-            raise self.fail(n, "expected ']' closing the array of documents, got the end of the file")
 
 
 def _layout_of(doc: Any) -> Optional[str]:
@@ -171,7 +78,7 @@ def _layout_of(doc: Any) -> Optional[str]:
     return None
 
 
-def _unknown_layout(stream: _Stream, offset: int, doc: Any) -> InvalidLog:
+def _unknown_layout(stream: JsonStream, offset: int, doc: Any) -> InvalidLog:
     keys = sorted(doc) if isinstance(doc, dict) else type(doc).__name__
     return stream.fail(
         offset,
@@ -196,7 +103,7 @@ def detect_raw_format(path: PathLike) -> str:
             f.seek(0)
             data = f.read(size)
             complete = len(data) < size
-            stream = _Stream(path, _decode_text(path, data) if complete else data.decode("utf-8", "ignore"))
+            stream = JsonStream(path, decode_text(path, data) if complete else data.decode("utf-8", "ignore"))
             try:
                 first = next(iter(stream.documents(limit=1)))
             except InvalidLog:
@@ -386,15 +293,22 @@ def read_raw_log(
     path = Path(path)
     data = path.read_bytes()
     total = len(data)
-    text = _decode_text(path, data)
+    stream = JsonStream(path, decode_text(path, data))
     del data
-    scale = total / max(len(text), 1)
-    stream = _Stream(path, text)
     col = _Collector()
+    _read_ticks(stream, col, total, progress)
+    if progress is not None:
+        progress(total, total)
+    return _table(stream, col, convention)
+
+
+def _read_ticks(
+    stream: JsonStream, col: _Collector, total: int, progress: Optional[Callable[[int, int], None]]
+) -> None:
+    """Collect every tick of the stream; the first document decides the layout."""
+    scale = total / max(len(stream.text), 1)
     layout: Optional[str] = None
     next_report = PROGRESS_STEP
-    values = col.values
-
     for start, end, doc in stream.documents():
         if progress is not None and end >= next_report:
             progress(int(end * scale), total)
@@ -407,40 +321,46 @@ def read_raw_log(
             raise stream.fail(start, f"expected a JSON object per tick, got {_describe(doc)}")
         if layout == "ws2022" and "type_id" in doc:
             continue
-        t: Any = doc.get("timestamp")
-        if type(t) not in _NUMBER:
-            if "timestamp" not in doc:
-                raise stream.fail(start, f"expected a field 'timestamp' in the tick, got keys {sorted(doc)!r}")
-            raise stream.fail(start, f"expected a number as 'timestamp', got {_describe(t)}")
-        if not _finite(t):
-            raise stream.fail(start, f"expected a finite timestamp, got {t!r}")
-        before_track = len(col.track)
-        before_values = len(values)
-        try:
-            if layout == "legacy" and "actors" not in doc:
-                raise KeyError("actors")
-            _collect(doc, layout, col)
-            # map(type) runs in C; it catches strings, null and booleans that a
-            # numpy conversion would otherwise accept silently.
-            ok = _NUMBER_SET.issuperset(map(type, values[before_values:]))
-        except (KeyError, TypeError, AttributeError, IndexError):
-            ok = False
-        if not ok:
-            message, anchors = _explain(doc, layout)
-            raise stream.fail(_locate(text, start, end, anchors), f"{message} (tick at t={t!r})")
-        col.tick_times.append(t)
-        col.tick_counts.append(len(col.track) - before_track)
-        col.tick_starts.append(start)
-
-    if progress is not None:
-        progress(total, total)
-    return _table(stream, col, convention)
+        _add_tick(stream, col, layout, start, end, doc)
 
 
-_NUMBER_SET = frozenset(_NUMBER)
+def _tick_time(stream: JsonStream, start: int, doc: dict[str, Any]) -> float:
+    """The tick's finite numeric ``timestamp``."""
+    t: Any = doc.get("timestamp")
+    if type(t) not in _NUMBER:
+        if "timestamp" not in doc:
+            raise stream.fail(start, f"expected a field 'timestamp' in the tick, got keys {sorted(doc)!r}")
+        raise stream.fail(start, f"expected a number as 'timestamp', got {_describe(t)}")
+    if not _finite(t):
+        raise stream.fail(start, f"expected a finite timestamp, got {t!r}")
+    return t
 
 
-def _table(stream: _Stream, col: _Collector, convention: str) -> PoseTable:
+def _add_tick(stream: JsonStream, col: _Collector, layout: str, start: int, end: int, doc: dict[str, Any]) -> None:
+    """Append one tick's samples, or raise what is wrong with it at its position."""
+    t = _tick_time(stream, start, doc)
+    values = col.values
+    before_track = len(col.track)
+    before_values = len(values)
+    try:
+        if layout == "legacy" and "actors" not in doc:
+            raise KeyError("actors")
+        _collect(doc, layout, col)
+        # map(type) runs in C; it catches strings, null and booleans that a
+        # numpy conversion would otherwise accept silently.
+        ok = _NUMBER_SET.issuperset(map(type, values[before_values:]))
+    except (KeyError, TypeError, AttributeError, IndexError):
+        ok = False
+    if not ok:
+        message, anchors = _explain(doc, layout)
+        raise stream.fail(_locate(stream.text, start, end, anchors), f"{message} (tick at t={t!r})")
+    col.tick_times.append(t)
+    col.tick_counts.append(len(col.track) - before_track)
+    col.tick_starts.append(start)
+
+
+
+def _table(stream: JsonStream, col: _Collector, convention: str) -> PoseTable:
     """Validate the collected samples numerically and build the sorted table."""
     n = len(col.track)
     if n == 0:
