@@ -27,8 +27,9 @@ import json
 import os
 import re
 from collections import Counter, defaultdict
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable, Optional
+from typing import Any, Iterable, Optional
 
 import rdflib
 from rdflib import OWL, RDF, RDFS, Literal, URIRef
@@ -119,10 +120,35 @@ def episode_facts(info: EpisodeInfo, graph: rdflib.Graph, tracks: Iterable[str])
     out: list[str] = [f"kb_facts:{head}({ep}, {pt.atom(info.id)}).\n"]
     names: dict[str, set[str]] = defaultdict(set)
     names[info.id.lower()].add(ep_iri)
-    inst_count: Counter[str] = Counter()
-    prop_stats: dict[str, list] = defaultdict(lambda: [0, set(), set()])
-    dims: dict[str, dict[str, float]] = defaultdict(dict)
-    timepoints: dict[str, float] = {}
+    scan = _scan_triples(graph, names)
+    out += scan.lines
+    events = _event_facts(ep, graph, info.iri)
+    out += events
+    out += _timepoint_and_dims_facts(scan)
+    out += _map_object_facts(ep, graph, info.id)
+    out += _track_facts(ep, graph, tracks, names)
+    out += _name_facts(graph, names)
+    out += _stat_facts(ep, scan, len(events))
+    return "".join(out)
+
+
+@dataclass
+class _TripleScan:
+    """What one pass over an episode's triples collects: the triple and inst facts, and counts."""
+
+    lines: list[str] = field(default_factory=list)
+    inst_count: Counter[str] = field(default_factory=Counter)
+    # Per property: [triples, subjects, objects].
+    prop_stats: defaultdict[str, list[Any]] = field(default_factory=lambda: defaultdict(lambda: [0, set(), set()]))
+    dims: defaultdict[str, dict[str, float]] = field(default_factory=lambda: defaultdict(dict))
+    timepoints: dict[str, float] = field(default_factory=dict)
+
+
+def _scan_triples(graph: rdflib.Graph, names: dict[str, set[str]]) -> _TripleScan:
+    """The ``triple/3`` and ``inst/2`` facts, and the names, stats, dims and timepoints seen."""
+    scan = _TripleScan()
+    out = scan.lines
+    prop_stats = scan.prop_stats
     # Sorted, so that the facts (and so the order of solutions) do not depend on hashing.
     for s, p, o in sorted(graph, key=lambda t: (str(t[0]), str(t[1]), str(t[2]))):
         if not isinstance(s, URIRef) or not isinstance(p, URIRef):
@@ -142,19 +168,23 @@ def episode_facts(info: EpisodeInfo, graph: rdflib.Graph, tracks: Iterable[str])
             names[local_name(o_c).lower()].add(o_c)
             t = time_from_timepoint(o)
             if t is not None and local_name(o_c).startswith("timepoint_"):
-                timepoints[o_c] = t
+                scan.timepoints[o_c] = t
             if p == RDF.type and str(o) not in _META_TYPES:
                 out.append(f"kb_facts:inst({st}, {pt.atom(o_c)}).\n")
-                inst_count[o_c] += 1
+                scan.inst_count[o_c] += 1
         elif isinstance(o, Literal) and local_name(p_c) in _DIMS:
             try:
-                dims[s_c][local_name(p_c)] = float(o)
+                scan.dims[s_c][local_name(p_c)] = float(o)
             except ValueError:
                 pass
         names[local_name(p_c).lower()].add(p_c)
-    # Events: subAction of the episode or inEpisode links, with numeric times.
-    events = episode_event_nodes(graph, info.iri)
-    n_events = 0
+    return scan
+
+
+def _event_facts(ep: str, graph: rdflib.Graph, episode_iri: str) -> list[str]:
+    """``event/4`` facts: subAction of the episode or inEpisode links, with numeric times."""
+    out = []
+    events = episode_event_nodes(graph, episode_iri)
     for ev in sorted(e for e in events if isinstance(e, URIRef)):
         start = next((time_from_timepoint(x) for x in graph.objects(ev, URIRef(_KR + "startTime"))), None)
         if start is None:
@@ -162,23 +192,36 @@ def episode_facts(info: EpisodeInfo, graph: rdflib.Graph, tracks: Iterable[str])
         end = next((time_from_timepoint(x) for x in graph.objects(ev, URIRef(_KR + "endTime"))), None)
         end = float("inf") if end is None else end
         out.append(f"kb_facts:event({ep}, {pt.atom(canonical_iri(str(ev)))}, {pt.number(start)}, {pt.number(end)}).\n")
-        n_events += 1
-    for tp, t in sorted(timepoints.items()):
-        out.append(f"kb_facts:timepoint({pt.atom(tp)}, {pt.number(t)}).\n")
-    for obj, d in sorted(dims.items()):
+    return out
+
+
+def _timepoint_and_dims_facts(scan: _TripleScan) -> list[str]:
+    """``timepoint/2`` facts, then ``dims/4`` for objects with all three dimensions."""
+    out = [f"kb_facts:timepoint({pt.atom(tp)}, {pt.number(t)}).\n" for tp, t in sorted(scan.timepoints.items())]
+    for obj, d in sorted(scan.dims.items()):
         if len(d) == 3:
             out.append(f"kb_facts:dims({pt.atom(obj)}, {pt.number(d['depthOfObject'])}, "
                        f"{pt.number(d['widthOfObject'])}, {pt.number(d['heightOfObject'])}).\n")
-    # Objects a semantic map places, with their pose at the map's perception (t = 0).
-    for obj, (in_map, pose) in map_object_poses(graph, info.id).items():
-        if in_map is not None:
-            out.append(f"kb_facts:map_object({ep}, {pt.atom(canonical_iri(in_map))}, {pt.atom(canonical_iri(obj))}, "
-                       f"[{', '.join(pt.number(v) for v in pose)}]).\n")
-    # Pose tracks: an actor's track is keyed by its short name (the individual's local name).
+    return out
+
+
+def _map_object_facts(ep: str, graph: rdflib.Graph, episode_id: str) -> list[str]:
+    """Objects a semantic map places, with their pose at the map's perception (t = 0)."""
+    return [
+        f"kb_facts:map_object({ep}, {pt.atom(canonical_iri(in_map))}, {pt.atom(canonical_iri(obj))}, "
+        f"[{', '.join(pt.number(v) for v in pose)}]).\n"
+        for obj, (in_map, pose) in map_object_poses(graph, episode_id).items()
+        if in_map is not None
+    ]
+
+
+def _track_facts(ep: str, graph: rdflib.Graph, tracks: Iterable[str], names: dict[str, set[str]]) -> list[str]:
+    """``track/3`` and ``bone/4`` facts; an actor's track is keyed by the individual's local name."""
     by_local: dict[str, str] = {}
     for s in sorted(set(graph.subjects(RDF.type, None)), key=str):
         if isinstance(s, URIRef):
             by_local.setdefault(local_name(str(s)), canonical_iri(str(s)))
+    out = []
     for track in tracks:
         actor, _, bone = track.partition(BONE_SEPARATOR)
         iri = by_local.get(actor) or _LOG + actor
@@ -187,18 +230,27 @@ def episode_facts(info: EpisodeInfo, graph: rdflib.Graph, tracks: Iterable[str])
             out.append(f"kb_facts:bone({ep}, {pt.atom(iri)}, {pt.atom(bone)}, {pt.atom(track)}).\n")
         else:
             out.append(f"kb_facts:track({ep}, {pt.atom(iri)}, {pt.atom(track)}).\n")
-    # Classes and properties are named once, in the TBox file; here only the episode's individuals.
+    return out
+
+
+def _name_facts(graph: rdflib.Graph, names: dict[str, set[str]]) -> list[str]:
+    """``name/2`` facts for the episode's individuals (classes and properties are named in the TBox file)."""
     schema = schema_of(graph)
     terms = set(schema["classes"]) | set(schema["properties"])
-    for lc, iris in sorted(names.items()):
-        for iri in sorted(iris - terms):
-            out.append(f"kb_facts:name({pt.atom(lc)}, {pt.atom(iri)}).\n")
-    for cls, n in sorted(inst_count.items()):
-        out.append(f"kb_facts:stat_inst({ep}, {pt.atom(cls)}, {n}).\n")
-    for prop, (n, subj, obj) in sorted(prop_stats.items()):
+    return [
+        f"kb_facts:name({pt.atom(lc)}, {pt.atom(iri)}).\n"
+        for lc, iris in sorted(names.items())
+        for iri in sorted(iris - terms)
+    ]
+
+
+def _stat_facts(ep: str, scan: _TripleScan, n_events: int) -> list[str]:
+    """``stat_inst/3``, ``stat_prop/5`` and ``stat_events/2`` facts."""
+    out = [f"kb_facts:stat_inst({ep}, {pt.atom(cls)}, {n}).\n" for cls, n in sorted(scan.inst_count.items())]
+    for prop, (n, subj, obj) in sorted(scan.prop_stats.items()):
         out.append(f"kb_facts:stat_prop({ep}, {pt.atom(prop)}, {n}, {len(subj)}, {len(obj)}).\n")
     out.append(f"kb_facts:stat_events({ep}, {n_events}).\n")
-    return "".join(out)
+    return out
 
 
 def tbox_facts(schemas: Iterable[dict[str, list]]) -> str:
