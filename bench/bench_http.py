@@ -158,7 +158,7 @@ def run_load(base: str, verbatim: str, seconds: float, clients: int, join_every:
     return {"wall_s": wall, "latency": dict(lat), "errors": dict(errors)}
 
 
-def main() -> None:
+def _arguments() -> argparse.Namespace:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dir", default="/tmp/episodic-kb-bench", help="synthetic memory (built or reused)")
     ap.add_argument("--small", action="store_true", help="the real logs in tests/data instead (quick run)")
@@ -167,17 +167,35 @@ def main() -> None:
     ap.add_argument("--join-every", type=int, default=10, help="one verbatim join per N requests of a client (0: none)")
     ap.add_argument("--verbatim-runs", type=int, default=20, help="sequential verbatim runs before the load")
     ap.add_argument("--json", type=Path)
-    a = ap.parse_args()
+    return ap.parse_args()
 
+
+def _memory(a: argparse.Namespace) -> tuple[Path, str]:
+    """The data dir to serve and how to describe it."""
     if a.small:
-        data_dir, what = small_memory(), "real RobCoG logs (tests/data)"
-    else:
-        from bench.synth import build_memory
+        return small_memory(), "real RobCoG logs (tests/data)"
+    from bench.synth import build_memory
 
-        st: dict = {}
-        mem = build_memory(a.dir, stats=st)
-        data_dir = Path(a.dir)
-        what = f"synthetic, {len(mem.episodes())} episodes ({'reused' if st.get('reused') else 'built'})"
+    st: dict = {}
+    mem = build_memory(a.dir, stats=st)
+    return Path(a.dir), f"synthetic, {len(mem.episodes())} episodes ({'reused' if st.get('reused') else 'built'})"
+
+
+def _alone(c: httpx.Client, verbatim: str, runs: int) -> tuple[int, list[float], dict[str, list[float]]]:
+    """Sequential runs before the load: verbatim solutions, verbatim seconds, simple seconds per kind."""
+    ok, _dt, n_sol, _ = one_query(c, verbatim, 1000)  # warm-up
+    if not ok:
+        raise SystemExit(f"the verbatim query failed: {c.post('/api/query', json={'query': verbatim}).text}")
+    alone = []
+    for _ in range(runs):
+        ok, dt, _n, _ = one_query(c, verbatim, 1000)
+        alone.append(dt)
+    simple_alone = {k: [one_query(c, t, lim)[1] for _ in range(50)] for k, (t, lim) in SIMPLE.items()}
+    return n_sol, alone, simple_alone
+
+
+def _measure(a: argparse.Namespace, data_dir: Path) -> dict:
+    """Start the service on a free port, time the queries alone, then under load; stop it."""
     port = free_port()
     base = f"http://127.0.0.1:{port}"
     log = Path(tempfile.mkdtemp(prefix="kb-bench-http-log-")) / "serve.log"
@@ -186,14 +204,7 @@ def main() -> None:
         ready = wait_ready(base, proc)
         verbatim = verbatim_query()
         with httpx.Client(base_url=base, timeout=60.0) as c:
-            ok, _dt, n_sol, _ = one_query(c, verbatim, 1000)  # warm-up
-            if not ok:
-                raise SystemExit(f"the verbatim query failed: {c.post('/api/query', json={'query': verbatim}).text}")
-            alone = []
-            for _ in range(a.verbatim_runs):
-                ok, dt, _n, _ = one_query(c, verbatim, 1000)
-                alone.append(dt)
-            simple_alone = {k: [one_query(c, t, lim)[1] for _ in range(50)] for k, (t, lim) in SIMPLE.items()}
+            n_sol, alone, simple_alone = _alone(c, verbatim, a.verbatim_runs)
         res = run_load(base, verbatim, a.seconds, a.clients, a.join_every)
     finally:
         proc.terminate()
@@ -202,8 +213,12 @@ def main() -> None:
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait()
+    return {"port": port, "ready": ready, "n_sol": n_sol, "alone": alone, "simple_alone": simple_alone, **res}
 
-    lat, errors, wall = res["latency"], res["errors"], res["wall_s"]
+
+def _report(a: argparse.Namespace, what: str, m: dict) -> int:
+    """Print the numbers against the targets (and write ``--json``); the number of errors."""
+    lat, errors, wall, alone, n_sol = m["latency"], m["errors"], m["wall_s"], m["alone"], m["n_sol"]
     n_queries = sum(len(v) for k, v in lat.items() if k != "close")
     n_simple = sum(len(lat.get(k, [])) for k in SIMPLE)
     n_total = n_queries + len(lat.get("close", []))
@@ -212,7 +227,7 @@ def main() -> None:
     v_load = lat.get("verbatim", [])
     v_p50 = pct_ms(alone, 50)
 
-    print(f"memory: {what}; service ready in {ready:.1f} s; port {port} (loopback)")
+    print(f"memory: {what}; service ready in {m['ready']:.1f} s; port {m['port']} (loopback)")
     print(f"load: {a.clients} clients, {wall:.1f} s, one verbatim join per {a.join_every} requests per client")
     print(f"requests {n_total:,} (queries {n_queries:,} + closes {len(lat.get('close', [])):,}); errors {n_err}"
           f"  [must be 0: {'ok' if n_err == 0 else 'FAILED ' + json.dumps(errors)}]")
@@ -222,7 +237,7 @@ def main() -> None:
     print(f"{'kind':<12}{'n':>8}{'p50 ms':>10}{'p99 ms':>10}{'alone p50':>11}")
     for kind in [*SIMPLE, "verbatim", "close"]:
         xs = lat.get(kind, [])
-        solo = simple_alone.get(kind) if kind in SIMPLE else (alone if kind == "verbatim" else None)
+        solo = m["simple_alone"].get(kind) if kind in SIMPLE else (alone if kind == "verbatim" else None)
         solo_s = f"{pct_ms(solo, 50):>11.2f}" if solo else f"{'':>11}"
         print(f"{kind:<12}{len(xs):>8}{pct_ms(xs, 50):>10.2f}{pct_ms(xs, 99):>10.2f}{solo_s}")
     print(f"verbatim query through HTTP ({n_sol} solutions): p50 {v_p50:.1f} ms alone ({a.verbatim_runs} runs), "
@@ -235,7 +250,13 @@ def main() -> None:
             "verbatim_alone_p50_ms": v_p50, "verbatim_solutions": n_sol,
             "kinds": {k: {"n": len(v), "p50_ms": pct_ms(v, 50), "p99_ms": pct_ms(v, 99)} for k, v in lat.items()},
         }, indent=1))
-    if n_err:
+    return n_err
+
+
+def main() -> None:
+    a = _arguments()
+    data_dir, what = _memory(a)
+    if _report(a, what, _measure(a, data_dir)):
         sys.exit(1)
 
 

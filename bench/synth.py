@@ -77,20 +77,9 @@ def make_episode(index: int, samples: int, seed: int) -> Episode:
     g.add((exp, RDF.type, URIRef(KR + "UnrealExperiment")))
     g.add((exp, URIRef(KR + "experiment"), Literal(ep_id, datatype=XSD.string)))
 
-    def individuals(spec: list[tuple[str, int]]) -> list[str]:
-        out = []
-        for cls, n in spec:
-            for _ in range(n):
-                local = f"{cls}_{_uid(rng, used)}"
-                g.add((URIRef(LOG + local), RDF.type, URIRef(KR + cls)))
-                out.append(local)
-        return out
-
-    objects = individuals(OBJECTS) + individuals(FILLERS)      # 22 movable objects
-    surfaces = individuals(SURFACES)                           # 3 surfaces -> 25 objects
-    body = individuals(BODY)
-    hands = body[:2]
-    bowls = [o for o in objects if o.startswith("Bowl_")]
+    objects = _individuals(g, rng, used, OBJECTS) + _individuals(g, rng, used, FILLERS)  # 22 movable objects
+    surfaces = _individuals(g, rng, used, SURFACES)                                     # 3 surfaces -> 25 objects
+    body = _individuals(g, rng, used, BODY)
 
     # Timeline: hands and head at 60 Hz take 60 % of the samples.
     body_samples = int(samples * 0.2)
@@ -99,8 +88,33 @@ def make_episode(index: int, samples: int, seed: int) -> Episode:
     g.add((exp, URIRef(KR + "startTime"), _tp(0.0)))
     g.add((exp, URIRef(KR + "endTime"), _tp(duration)))
 
-    events: list[tuple[str, float, float, list[tuple[str, str]]]] = []
-    # Grasps: mostly bowls; each with a touch of a surface containing its start.
+    events = _events(rng, duration, objects, surfaces, hands=body[:2])
+    _add_events(g, rng, used, exp, events)
+    table = _pose_table(rng, objects + surfaces, body, samples - 3 * body_samples, n_frames)
+    return Episode(id=ep_id, iri=str(exp), generation="2016", graph=g, poses=table,
+                   convention="ros", sources=[f"synthetic:seed={seed}:{index}"])
+
+
+#: One event: class local name, start and end (seconds), and (property, object) pairs.
+_Event = tuple[str, float, float, list[tuple[str, str]]]
+
+
+def _individuals(g: rdflib.Graph, rng: np.random.Generator, used: set[str], spec: list[tuple[str, int]]) -> list[str]:
+    """Add ``n`` individuals of each class in ``spec`` to ``g``; their local names."""
+    out = []
+    for cls, n in spec:
+        for _ in range(n):
+            local = f"{cls}_{_uid(rng, used)}"
+            g.add((URIRef(LOG + local), RDF.type, URIRef(KR + cls)))
+            out.append(local)
+    return out
+
+
+def _events(rng: np.random.Generator, duration: float, objects: list[str], surfaces: list[str],
+            hands: list[str]) -> list[_Event]:
+    """The grasps (mostly of bowls, each with a touch of a surface containing its start), then touches."""
+    bowls = [o for o in objects if o.startswith("Bowl_")]
+    events: list[_Event] = []
     grasp_times = np.sort(rng.uniform(5.0, duration - 10.0, GRASPS_PER_EPISODE))
     for gs in grasp_times:
         obj = str(rng.choice(bowls)) if rng.random() < 0.75 else str(rng.choice(objects))
@@ -120,6 +134,11 @@ def make_episode(index: int, samples: int, seed: int) -> Episode:
         ts = rng.uniform(0.0, duration - 1.0)
         te = min(duration, ts + rng.exponential(8.0) + 0.01)
         events.append(("TouchingSituation", ts, te, [("inContact", b), ("inContact", a)]))
+    return events
+
+
+def _add_events(g: rdflib.Graph, rng: np.random.Generator, used: set[str], exp: URIRef, events: list[_Event]) -> None:
+    """Add each event with its times and properties as a ``knowrob:subAction`` of ``exp``."""
     for cls, ts, te, props in events:
         ev = URIRef(f"{LOG}{cls}_{_uid(rng, used)}")
         g.add((ev, RDF.type, URIRef(KR + cls)))
@@ -129,10 +148,13 @@ def make_episode(index: int, samples: int, seed: int) -> Episode:
             g.add((ev, URIRef(KR + p), URIRef(LOG + o)))
         g.add((exp, URIRef(KR + "subAction"), ev))
 
-    # Poses: body tracks every frame; objects/surfaces frame 0 plus 60 Hz bursts.
-    tracks = sorted(objects + surfaces + body)
+
+def _pose_table(rng: np.random.Generator, things: list[str], body: list[str], object_samples: int,
+                n_frames: int) -> PoseTable:
+    """Body tracks every frame; objects and surfaces (``things``) frame 0 plus 60 Hz bursts."""
+    tracks = sorted(things + body)
     obj_tracks = [t for t in tracks if t not in body]
-    per_obj = max(1, (samples - 3 * body_samples) // len(obj_tracks))
+    per_obj = max(1, object_samples // len(obj_tracks))
     per_obj = min(per_obj, n_frames)
     times_l, counts = [], []
     for name in tracks:
@@ -153,9 +175,7 @@ def make_episode(index: int, samples: int, seed: int) -> Episode:
     quat /= np.linalg.norm(quat, axis=1, keepdims=True)
     poses = np.concatenate([pos, quat], axis=1)
     offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
-    table = PoseTable(tracks, offsets, times, poses)
-    return Episode(id=ep_id, iri=str(exp), generation="2016", graph=g, poses=table,
-                   convention="ros", sources=[f"synthetic:seed={seed}:{index}"])
+    return PoseTable(tracks, offsets, times, poses)
 
 
 def _stamp(data_dir: Path) -> Path:
