@@ -1,4 +1,4 @@
-"""Models that specialise the robot's answers from its own experience (issue 6).
+"""Models that specialise the robot's answers from its own experience.
 
 Faces and the object's horizontal frame (:mod:`learners.faces`), training records
 (:mod:`learners.records`), taxonomy path similarity (:mod:`learners.taxonomy`), the

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from learners.base_model import BaseLocationModel, ring_grid
-from learners.errors import NoModel
+from learners.errors import InvalidRecord, NoModel
 from learners.faces import object_xy_from_map, robot_facing_face, robot_facing_faces, supporting_face
 from learners.grasp_model import GraspModel
 from learners.store import ModelStore
@@ -56,7 +56,7 @@ def _pose(request: Mapping[str, Any], key: str) -> np.ndarray | None:
         return None
     pose = np.asarray(value, dtype=np.float64)
     if pose.shape != (7,) or not np.all(np.isfinite(pose)):
-        raise ValueError(f"expected {key} as 7 finite numbers, got {value!r}")
+        raise InvalidRecord(key, "7 finite numbers [x, y, z, qx, qy, qz, qw]", value)
     return pose
 
 

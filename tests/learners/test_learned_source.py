@@ -163,3 +163,11 @@ def test_learning_again_without_new_episodes_changes_nothing(trained, tmp_path: 
     assert " 0 models (re)trained" in result.output
     result = CliRunner().invoke(cli, ["--data-dir", str(data), "learn", "--prefix", "Nothing_"])
     assert result.exit_code == 1 and "robot episodes" in result.output
+
+
+def test_a_pose_that_is_not_seven_numbers_is_an_invalid_record(tmp_path: Path) -> None:
+    from learners.answer import LearnedAnswers
+    from learners.errors import InvalidRecord
+
+    with pytest.raises(InvalidRecord, match=r"expected object_pose to be 7 finite numbers .*, got \[1, 2, 3\]"):
+        LearnedAnswers(tmp_path)({"parameter": "grasp", "type": "cup", "object_pose": [1, 2, 3]})
