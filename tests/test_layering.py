@@ -34,6 +34,12 @@ ALLOWED_MODULES: dict[str, frozenset[str]] = {
     "sim": frozenset({"kb.pose"}),
 }
 
+#: Room -> outside packages it must not import: the robot side talks HTTP, it serves nothing
+#: and runs no Prolog.
+FORBIDDEN_PACKAGES: dict[str, frozenset[str]] = {
+    "sim": frozenset({"fastapi", "starlette", "uvicorn", "pyswip"}),
+}
+
 #: Module -> reason, for modules that break the room rule today (strict xfail).
 KNOWN_VIOLATIONS: dict[str, str] = {}
 
@@ -113,7 +119,7 @@ def _base(module: str, path: Path, node: ast.ImportFrom) -> str:
 
 @cache
 def imports_of(module: str) -> tuple[Import, ...]:
-    """The project modules ``module`` imports, anywhere in its source."""
+    """The modules ``module`` imports (project and outside ones), anywhere in its source."""
     path = project_modules()[module]
     tree = ast.parse(path.read_text(), filename=str(path))
     top = _module_level_nodes(tree)
@@ -129,7 +135,7 @@ def imports_of(module: str) -> tuple[Import, ...]:
         else:
             continue
         for target in targets:
-            if target.split(".")[0] in RULES:
+            if target:
                 found.setdefault((target, node.lineno), Import(target, node.lineno, id(node) in top))
     return tuple(found.values())
 
@@ -147,10 +153,11 @@ def _allowed(room: str, target: str) -> bool:
 def violations(module: str) -> list[str]:
     """``module:line imports target`` for each import the room table forbids."""
     room = _room(module)
+    forbidden = FORBIDDEN_PACKAGES.get(room, frozenset())
     return [
         f"{module}:{imp.line} imports {imp.target}"
         for imp in imports_of(module)
-        if not _allowed(room, imp.target)
+        if (_room(imp.target) in RULES and not _allowed(room, imp.target)) or _room(imp.target) in forbidden
     ]
 
 
@@ -242,3 +249,11 @@ def test_the_checker_sees_every_kind_of_import() -> None:
     assert _base("kb", ROOT / "kb" / "__init__.py", relative) == "kb"
     assert not _allowed("sim", "kb.model") and _allowed("sim", "kb.pose")
     assert not _allowed("kb", "queries.engine") and _allowed("learners", "queries.engine")
+
+
+def test_the_robot_side_reaches_the_memory_only_over_http() -> None:
+    """sim/ imports no project room but kb.pose, and no web framework or Prolog."""
+    reached = {i.target for m in project_modules() if _room(m) == "sim" for i in imports_of(m)}
+    assert "httpx" in reached
+    assert {_room(t) for t in reached} & (set(RULES) - {"sim", "kb"} | FORBIDDEN_PACKAGES["sim"]) == set()
+    assert {t for t in reached if _room(t) == "kb"} <= {"kb.pose"}
