@@ -19,8 +19,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from bench.synth import ok  # noqa: E402
-from sim.batches import BATCHES, episode_seed, generate_batch, write_demonstration  # noqa: E402
-from sim.demonstrator import demonstrate  # noqa: E402
+from sim.vr.batches import BATCHES, episode_seed, generate_batch, write_demonstration  # noqa: E402
+from sim.vr.demonstrator import demonstrate  # noqa: E402
 
 TARGET_LIKEREAL_S = 600.0
 TARGET_EPISODE_S = 3.0

@@ -5,7 +5,7 @@ Builds (cached under --dir) a memory with the robot_similar kitchen and the firs
 a thread, and prints for pr2/boxy x heuristics/vr (vr: the LikeReal batch):
 
 * the first run of each configuration (world build, Prolog warm-up), not counted;
-* wall time of one table-setting run (``sim.executive.table_setting``: respawn, reset,
+* wall time of one table-setting run (``sim.robot.executive.table_setting``: respawn, reset,
   bowl + cup + spoon with every parameter asked over HTTP), median / p90 / max over
   ``--runs`` seeded runs, against the 5 s target, and the share of objects placed;
 * ``sim.experiments.run_experiment`` of Pr2HrSim with ``--jobs`` spawned workers: seconds
@@ -44,8 +44,8 @@ def build(dir_: Path, limit: int) -> Path:
     from kb.memory import Memory
     from kb.readers import discover, read_episode
     from kb.settings import Settings
-    from sim.batches import generate_batch
-    from sim.kitchens import KITCHENS, write_kitchen_map
+    from sim.vr.batches import generate_batch
+    from sim.vr.kitchens import KITCHENS, write_kitchen_map
 
     logs = dir_ / f"experiment-logs-{limit}"
     stamp = logs / f".{BATCH}.done"
@@ -79,7 +79,7 @@ def service(data: Path) -> Any:
 def one_run(client: object, robot: str, source: str, batch: str | None, seed: int,
             tag: str | None) -> tuple[float, int]:
     """One table-setting run (recorded as ``bench_<robot>_<source>_<tag>`` if ``tag``): (wall s, objects placed)."""
-    from sim.executive import table_setting
+    from sim.robot.executive import table_setting
 
     kw = {"log_episode": f"bench_{robot}_{source}_{tag}", "token": TOKEN} if tag is not None else {}
     t0 = time.perf_counter()
@@ -103,8 +103,8 @@ def main() -> None:
 
     import httpx
 
-    from sim.executive import close_worlds
-    from sim.experiments import run_experiment, summarise
+    from sim.robot.executive import close_worlds
+    from sim.experiments.table_setting import run_experiment, summarise
 
     data = build(a.dir, a.limit)
     res: dict = {"runs": a.runs, "limit": a.limit, "log": a.log, "configs": {}}

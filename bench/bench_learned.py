@@ -40,8 +40,8 @@ def build(data: Path, runs: int) -> float:
     from kb.settings import Settings
     from queries.engine import Engine
     from server.app import create_app
-    from sim.executive import close_worlds, table_setting
-    from sim.kitchens import KITCHENS, write_kitchen_map
+    from sim.robot.executive import close_worlds, table_setting
+    from sim.vr.kitchens import KITCHENS, write_kitchen_map
 
     shutil.rmtree(data, ignore_errors=True)
     kmap = write_kitchen_map(KITCHENS["robot_similar"], data / "kitchens")

@@ -31,8 +31,8 @@ def build(dir_: Path, batch: str) -> "object":
     from kb.memory import Memory
     from kb.readers import discover, read_episode
     from kb.settings import Settings
-    from sim.batches import generate_batch
-    from sim.kitchens import KITCHENS, write_kitchen_map
+    from sim.vr.batches import generate_batch
+    from sim.vr.kitchens import KITCHENS, write_kitchen_map
 
     logs = dir_ / "demo-logs"
     stamp = logs / f".{batch}.done"

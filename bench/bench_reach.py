@@ -23,11 +23,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from kb.pose import yaw_from_quaternion  # noqa: E402
-from sim import actions  # noqa: E402
-from sim.executive import spawn_on_sink  # noqa: E402
-from sim.kitchens import kitchen  # noqa: E402
-from sim.robots import Robot  # noqa: E402
-from sim.world import World  # noqa: E402
+from sim.robot import actions  # noqa: E402
+from sim.robot.executive import spawn_on_sink  # noqa: E402
+from sim.vr.kitchens import kitchen  # noqa: E402
+from sim.robot.robots import Robot  # noqa: E402
+from sim.robot.world import World  # noqa: E402
 
 DISTANCES = (0.55, 0.60, 0.625, 0.65, 0.675, 0.70, 0.725, 0.75, 0.775, 0.80)
 LATERAL = (-0.1, 0.0, 0.1)

@@ -29,10 +29,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from bench.synth import ok  # noqa: E402
-from sim import actions  # noqa: E402
-from sim.kitchens import kitchen  # noqa: E402
-from sim.robots import Robot  # noqa: E402
-from sim.world import World  # noqa: E402
+from sim.robot import actions  # noqa: E402
+from sim.vr.kitchens import kitchen  # noqa: E402
+from sim.robot.robots import Robot  # noqa: E402
+from sim.robot.world import World  # noqa: E402
 
 TARGET_RUN_S = 5.0
 TARGET_PRIMITIVE_MS = 50.0

@@ -10,6 +10,10 @@ Convention (used by every module of episodic-kb):
   (``cup2map`` is the cup's pose in the map), so
   ``cup2map = pose_compose(table2map, cup2table)``.
 
+Trajectories (whole arrays of poses) are a position array ``p`` (shape (..., 3),
+metres) and a quaternion array ``q`` (shape (..., 4), x-y-z-w); the functions
+``quaternion_*`` and ``poses_*`` broadcast over the leading axes.
+
 Every other order or unit goes through one named converter here:
 Unreal Engine (centimetres, left-handed, Y right) via :func:`pose_from_unreal`,
 w-first quaternions via :func:`quaternion_xyzw_from_wxyz`.
@@ -34,6 +38,15 @@ __all__ = [
     "pose_from_unreal",
     "unreal_from_pose",
     "yaw_from_quaternion",
+    "quaternion_multiply",
+    "quaternion_conjugate",
+    "quaternion_rotate",
+    "quaternion_from_yaw",
+    "quaternion_from_pitch",
+    "quaternion_slerp",
+    "quaternion_from_axes",
+    "poses_compose",
+    "poses_relative",
 ]
 
 #: Quaternions with a smaller norm carry no rotation and are rejected.
@@ -111,6 +124,24 @@ def matrix_from_pose(pose: ArrayLike) -> np.ndarray:
     return m
 
 
+def _quaternion_from_rotation(r: np.ndarray) -> list[float]:
+    """The (unnormalised) x-y-z-w quaternion of a 3x3 rotation matrix."""
+    # Shepperd's method: branch on the largest diagonal term to avoid
+    # dividing by a small number near 180-degree rotations.
+    trace = r[0, 0] + r[1, 1] + r[2, 2]
+    if trace > 0:
+        s = 2.0 * math.sqrt(1.0 + trace)
+        return [(r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s, 0.25 * s]
+    if r[0, 0] > r[1, 1] and r[0, 0] > r[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + r[0, 0] - r[1, 1] - r[2, 2])
+        return [0.25 * s, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s, (r[2, 1] - r[1, 2]) / s]
+    if r[1, 1] > r[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + r[1, 1] - r[0, 0] - r[2, 2])
+        return [(r[0, 1] + r[1, 0]) / s, 0.25 * s, (r[1, 2] + r[2, 1]) / s, (r[0, 2] - r[2, 0]) / s]
+    s = 2.0 * math.sqrt(1.0 + r[2, 2] - r[0, 0] - r[1, 1])
+    return [(r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s, (r[1, 0] - r[0, 1]) / s]
+
+
 def pose_from_matrix(m: ArrayLike) -> list[float]:
     """Pose of a homogeneous transform.
 
@@ -125,22 +156,7 @@ def pose_from_matrix(m: ArrayLike) -> list[float]:
     a = np.asarray(m, dtype=np.float64)
     if a.shape != (4, 4):
         raise ValueError(f"expected a matrix of shape (4, 4), got shape {a.shape!r}")
-    r = a[:3, :3]
-    # Shepperd's method: branch on the largest diagonal term to avoid
-    # dividing by a small number near 180-degree rotations.
-    trace = r[0, 0] + r[1, 1] + r[2, 2]
-    if trace > 0:
-        s = 2.0 * math.sqrt(1.0 + trace)
-        q = [(r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s, 0.25 * s]
-    elif r[0, 0] > r[1, 1] and r[0, 0] > r[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + r[0, 0] - r[1, 1] - r[2, 2])
-        q = [0.25 * s, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s, (r[2, 1] - r[1, 2]) / s]
-    elif r[1, 1] > r[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + r[1, 1] - r[0, 0] - r[2, 2])
-        q = [(r[0, 1] + r[1, 0]) / s, 0.25 * s, (r[1, 2] + r[2, 1]) / s, (r[0, 2] - r[2, 0]) / s]
-    else:
-        s = 2.0 * math.sqrt(1.0 + r[2, 2] - r[0, 0] - r[1, 1])
-        q = [(r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s, (r[1, 0] - r[0, 1]) / s]
+    q = _quaternion_from_rotation(a[:3, :3])
     qn = quaternion_normalise(q)
     if qn[3] < 0:
         qn = -qn
@@ -247,3 +263,128 @@ def yaw_from_quaternion(q: Sequence[float]) -> float:
     """
     x, y, z, w = (float(v) for v in quaternion_normalise(q))
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+# -- vectorised forms: quaternion and pose arrays over whole trajectories -------------------
+
+
+def quaternion_multiply(a: ArrayLike, b: ArrayLike) -> np.ndarray:
+    """Hamilton product ``a · b`` (first ``b``, then ``a``), broadcasting.
+
+    Parameters
+    ----------
+    a, b : array-like, shape (..., 4), x-y-z-w
+
+    Returns
+    -------
+    ndarray, shape (..., 4), x-y-z-w.
+    """
+    ax, ay, az, aw = np.moveaxis(np.asarray(a, dtype=float), -1, 0)
+    bx, by, bz, bw = np.moveaxis(np.asarray(b, dtype=float), -1, 0)
+    return np.stack([aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw,
+                     aw * bw - ax * bx - ay * by - az * bz], axis=-1)
+
+
+def quaternion_conjugate(q: ArrayLike) -> np.ndarray:
+    """The inverse rotation of unit quaternions, shape (..., 4), x-y-z-w."""
+    a = np.asarray(q, dtype=float)
+    return np.concatenate([-a[..., :3], a[..., 3:]], axis=-1)
+
+
+def quaternion_rotate(q: ArrayLike, v: ArrayLike) -> np.ndarray:
+    """Vectors ``v`` (shape (..., 3)) rotated by unit quaternions ``q`` (shape (..., 4), x-y-z-w), broadcasting."""
+    qa = np.asarray(q, dtype=float)
+    va = np.asarray(v, dtype=float)
+    u = qa[..., :3]
+    w = qa[..., 3:]
+    t = 2.0 * np.cross(u, va)
+    return va + w * t + np.cross(u, t)
+
+
+def quaternion_from_yaw(yaw: ArrayLike) -> np.ndarray:
+    """Rotations about +Z by ``yaw`` (radians, scalar or shape (...)); shape (..., 4), x-y-z-w."""
+    a = np.asarray(yaw, dtype=float)
+    z = np.zeros_like(a)
+    return np.stack([z, z, np.sin(a / 2), np.cos(a / 2)], axis=-1)
+
+
+def quaternion_from_pitch(pitch: ArrayLike) -> np.ndarray:
+    """Rotations about +Y by ``pitch`` (radians; positive tilts +X downwards); shape (..., 4), x-y-z-w."""
+    a = np.asarray(pitch, dtype=float)
+    z = np.zeros_like(a)
+    return np.stack([z, np.sin(a / 2), z, np.cos(a / 2)], axis=-1)
+
+
+def quaternion_slerp(q0: ArrayLike, q1: ArrayLike, s: ArrayLike) -> np.ndarray:
+    """Spherical interpolation from ``q0`` to ``q1`` (shape (4,), x-y-z-w) at fractions ``s``
+    (shape (n,), 0 gives ``q0``); shape (n, 4), unit norm. The shorter arc is taken."""
+    a = np.asarray(q0, dtype=float)
+    b = np.asarray(q1, dtype=float)
+    d = float(np.dot(a, b))
+    if d < 0:
+        b, d = -b, -d
+    f = np.asarray(s, dtype=float)[:, None]
+    if d > 0.9995:
+        q = a + f * (b - a)
+    else:
+        th = math.acos(min(d, 1.0))
+        q = (np.sin((1 - f) * th) * a + np.sin(f * th) * b) / math.sin(th)
+    return q / np.linalg.norm(q, axis=1, keepdims=True)
+
+
+def quaternion_from_axes(x: ArrayLike, hint: ArrayLike) -> np.ndarray:
+    """The rotation whose X axis is ``x`` and whose Z axis is ``hint`` made orthogonal to it.
+
+    Parameters
+    ----------
+    x, hint : array-like, shape (3,), any length (a ``hint`` along ``x`` picks +Z or +X instead)
+
+    Returns
+    -------
+    ndarray, shape (4,), x-y-z-w, unit norm (the sign is not normalised).
+    """
+    xa = np.asarray(x, dtype=float)
+    xa = xa / np.linalg.norm(xa)
+    h = np.asarray(hint, dtype=float)
+    z = h - np.dot(h, xa) * xa
+    if np.linalg.norm(z) < 1e-6:
+        z = np.array([0.0, 0.0, 1.0]) if abs(xa[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+        z = z - np.dot(z, xa) * xa
+    z = z / np.linalg.norm(z)
+    y = np.cross(z, xa)
+    q = np.array(_quaternion_from_rotation(np.stack([xa, y, z], axis=1)))
+    return q / np.linalg.norm(q)
+
+
+def poses_compose(b2c_p: ArrayLike, b2c_q: ArrayLike, a2b_p: ArrayLike, a2b_q: ArrayLike
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """``a2c = b2c · a2b`` over arrays of poses, broadcasting.
+
+    Parameters
+    ----------
+    b2c_p, a2b_p : array-like, shape (..., 3), metres; b2c_q, a2b_q : shape (..., 4), x-y-z-w
+
+    Returns
+    -------
+    (position, quaternion) of ``a2c``, shapes (..., 3) and (..., 4).
+    """
+    return np.asarray(b2c_p) + quaternion_rotate(b2c_q, a2b_p), quaternion_multiply(b2c_q, a2b_q)
+
+
+def poses_relative(a2c_p: ArrayLike, a2c_q: ArrayLike, b2c_p: ArrayLike, b2c_q: ArrayLike
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """``b2a = a2c⁻¹ · b2c``: poses ``b`` expressed in frame ``a``, both given in ``c``, broadcasting.
+
+    Parameters
+    ----------
+    a2c_p, b2c_p : array-like, shape (..., 3), metres; a2c_q, b2c_q : shape (..., 4), x-y-z-w
+
+    Returns
+    -------
+    (position, quaternion) of ``b2a``, shapes (..., 3) and (..., 4).
+    """
+    c2a_q = quaternion_conjugate(a2c_q)
+    return (quaternion_rotate(c2a_q, np.asarray(b2c_p) - np.asarray(a2c_p)),
+            quaternion_multiply(c2a_q, b2c_q))

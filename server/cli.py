@@ -193,7 +193,7 @@ def demo_generate(
     ingest_too: bool = typer.Option(False, "--ingest", help="Ingest the episodes into the memory afterwards."),
 ) -> None:
     """Simulate people setting the table in VR kitchens and write their logs (EventData, RawData, SemanticMap)."""
-    from sim.batches import BATCHES, generate_batch
+    from sim.vr.batches import BATCHES, generate_batch
 
     _check_names("batches", batches, BATCHES)
     table = Table(title=f"Demonstrations in {out_dir}")
@@ -223,7 +223,7 @@ def demo_kitchens(
     ingest_too: bool = typer.Option(False, "--ingest", help="Ingest the maps as environments afterwards."),
 ) -> None:
     """Write the robot's kitchens (robot_similar, robot_modified) as semantic maps."""
-    from sim.kitchens import KITCHENS, write_kitchen_map
+    from sim.vr.kitchens import KITCHENS, write_kitchen_map
 
     chosen = list(names or ["robot_similar", "robot_modified"])
     _check_names("kitchens", chosen, KITCHENS)

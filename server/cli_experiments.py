@@ -62,7 +62,7 @@ def _stored_token(settings: Settings) -> str | None:
 
 
 def _summaries_table(summaries: list[Any], title: str) -> Table:
-    from sim.experiments import HEADERS, summary_table
+    from sim.experiments.table_setting import HEADERS, summary_table
 
     table = Table(title=title, caption="NR/R: non-recoverable/recoverable failures per run; "
                                        "time: mean ± sd s of the runs placing all three objects")
@@ -76,7 +76,7 @@ def _summaries_table(summaries: list[Any], title: str) -> Table:
 @experiment_app.command("list")
 def experiment_list() -> None:
     """List the experiments: robot, kitchen, where the motion parameters come from."""
-    from sim.experiments import EXPERIMENTS
+    from sim.experiments.table_setting import EXPERIMENTS
 
     table = Table(title="Table-setting experiments")
     for col in ("name", "robot", "kitchen", "source", "batch", "description"):
@@ -135,8 +135,8 @@ def experiment_run(
     runs = runs or 100
     out_dir = out_dir or Path("results/experiments")
 
-    from sim.executive import close_worlds
-    from sim.experiments import (
+    from sim.robot.executive import close_worlds
+    from sim.experiments.table_setting import (
         EXPERIMENTS,
         ExperimentError,
         check_data,
@@ -201,7 +201,7 @@ def _spec_heatmap(url: str, token: str | None, source: str, path: Path, title: s
     None with a note when the service has no answer (e.g. no learned model for that combination)."""
     import httpx
 
-    from sim.specialisation import SpecialisationError, base_distribution, plot_base_distribution
+    from sim.experiments.specialisation import SpecialisationError, base_distribution, plot_base_distribution
 
     headers = {"Authorization": f"Bearer {token}"} if token else {}
     try:
@@ -214,7 +214,7 @@ def _spec_heatmap(url: str, token: str | None, source: str, path: Path, title: s
 
 
 def _spec_table(summaries: list[Any], title: str) -> Table:
-    from sim.specialisation import HEADERS, LEGEND, summary_table
+    from sim.experiments.specialisation import HEADERS, LEGEND, summary_table
 
     table = Table(title=title, caption=LEGEND)
     for h in HEADERS:
@@ -236,9 +236,9 @@ def _run_specialisation(*, runs: int, eval_runs: int, jobs: int, seed: int, out_
     """
     import httpx
 
-    from sim.executive import close_worlds
-    from sim.experiments import EXPERIMENTS, ExperimentError, check_data
-    from sim.specialisation import SpecialisationError, configurations, run_evaluation, run_training, write_results
+    from sim.robot.executive import close_worlds
+    from sim.experiments.table_setting import EXPERIMENTS, ExperimentError, check_data
+    from sim.experiments.specialisation import SpecialisationError, configurations, run_evaluation, run_training, write_results
 
     variants = {"heuristic": ["heuristic"], "vr": ["vr"], "both": ["heuristic", "vr"]}.get(variant)
     if variants is None:
@@ -343,7 +343,7 @@ def experiment_report(
     out_dir: Path = typer.Option(Path("results/experiments"), "--out", help="Where the experiments' results are."),
 ) -> None:
     """Print all experiment summaries side by side; write summary.md and experiments.png beside them."""
-    from sim.experiments import (
+    from sim.experiments.table_setting import (
         EXPERIMENTS,
         plot_summaries,
         read_summary,

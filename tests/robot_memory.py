@@ -14,7 +14,7 @@ def robot_memory(root: Path, *logs: Path, kitchens: tuple[str, ...] = ("robot_si
     ingested."""
     from kb.readers import discover, read_episode
     from kb.settings import Settings
-    from sim.kitchens import KITCHENS, write_kitchen_map
+    from sim.vr.kitchens import KITCHENS, write_kitchen_map
 
     maps = [write_kitchen_map(KITCHENS[k], root / "kitchens") for k in kitchens]
     memory = Memory(Settings(data_dir=root / "kb-data", _env_file=None, progress=False, **settings))

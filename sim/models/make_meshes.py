@@ -1,8 +1,8 @@
 """Generate the object meshes of sim/models/ (bowl, cup with handle, spoon, fork) with trimesh.
 
 Every mesh is written with its bounding box centred at the origin and scaled to the
-unit cube (extent 1 along x, y and z): :class:`sim.world.World` scales it per axis to
-the object's ``size`` (depth, width, height) from :mod:`sim.objects`, so the meshes
+unit cube (extent 1 along x, y and z): :class:`sim.robot.world.World` scales it per axis to
+the object's ``size`` (depth, width, height) from :mod:`sim.vr.objects`, so the meshes
 never go stale when a size changes. The cup's handle sticks out of its -y face
 (``right-side``), the utensils lie along +x with their bowl or tines at +x.
 

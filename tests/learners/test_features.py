@@ -2,7 +2,7 @@
 
 The integration tests run two heuristic table-setting runs of the PR2 in robot_similar
 through the real app (``fastapi.testclient.TestClient``), each logged as a robot episode,
-and compare the extracted attempts with what the runs report (:class:`sim.executive.RunResult`)
+and compare the extracted attempts with what the runs report (:class:`sim.robot.executive.RunResult`)
 and with poses read back through ``actor_pose/4``. The first tests need neither: they feed
 hand-made query solutions to :func:`logged_attempts_from_solutions`.
 """
@@ -124,7 +124,7 @@ def logged(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Any, dict
 
     from queries.engine import Engine
     from server.app import create_app
-    from sim.executive import close_worlds, table_setting
+    from sim.robot.executive import close_worlds, table_setting
 
     root = tmp_path_factory.mktemp("features")
     memory = robot_memory(root, api_token=TOKEN)

@@ -36,7 +36,7 @@ def trained(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[object, 
     from queries.engine import Engine
     from server.app import create_app
     from server.cli import app as cli
-    from sim.executive import close_worlds, table_setting
+    from sim.robot.executive import close_worlds, table_setting
 
     root = tmp_path_factory.mktemp("learned")
     data = root / "kb-data"

@@ -28,7 +28,7 @@ LIKE_REAL = "subclass_of(Object, 'bowl'), episode(Episode), occurs(Episode, Even
 @pytest.fixture(scope="module")
 def demo(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[object, Path]]:
     from queries.engine import Engine
-    from sim.batches import generate_batch
+    from sim.vr.batches import generate_batch
 
     root = tmp_path_factory.mktemp("demo")
     dirs = generate_batch("LikeReal", root / "logs", limit=12, jobs=2)
@@ -63,7 +63,7 @@ def test_verbatim_query_finds_the_sink_in_every_like_real_episode(demo) -> None:
 
 
 def test_like_real_locations_lie_on_the_robot_sink_counter(demo) -> None:
-    from sim.kitchens import KITCHENS
+    from sim.vr.kitchens import KITCHENS
 
     engine, _ = demo
     sink = KITCHENS["robot_similar"].surface("SinkArea")
@@ -80,7 +80,7 @@ def test_like_real_locations_lie_on_the_robot_sink_counter(demo) -> None:
 
 
 def test_placements_set_the_table_for_the_person(demo) -> None:
-    from sim.kitchens import KITCHENS
+    from sim.vr.kitchens import KITCHENS
 
     engine, _ = demo
     table = KITCHENS["robot_similar"].surface("DiningTable")

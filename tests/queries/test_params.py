@@ -245,7 +245,7 @@ def test_parameters_are_allowed_in_the_sandbox(kitchen_engine) -> None:
 
 
 def test_object_knowledge_matches_the_simulated_objects(kitchen_engine) -> None:
-    from sim.objects import OBJECTS
+    from sim.vr.objects import OBJECTS
 
     rows = kitchen_engine.query("kb_params:object_model(C, S, Gs, _)")
     assert {r["C"]: r["S"] for r in rows} == {c: list(m.size) for c, m in OBJECTS.items()}

@@ -88,7 +88,7 @@ def test_same_answers_through_the_query_api(client: TestClient) -> None:
 
 
 def test_upload_a_robot_kitchen_as_environment(client: TestClient, tmp_path) -> None:
-    from sim.kitchens import KITCHENS, write_kitchen_map
+    from sim.vr.kitchens import KITCHENS, write_kitchen_map
 
     path = write_kitchen_map(KITCHENS["robot_modified"], tmp_path)
     with open(path, "rb") as f:

@@ -10,9 +10,9 @@ from rdflib import RDF, URIRef
 
 from kb.readers.discover import discover, read_episode
 from kb.readers.semantic_map import read_semantic_map
-from sim.batches import BATCHES, episode_seed, generate_batch, generate_episode, run_episode
-from sim.demonstrator import TASK_CONTEXT, TICK
-from sim.kitchens import KITCHENS
+from sim.vr.batches import BATCHES, episode_seed, generate_batch, generate_episode, run_episode
+from sim.vr.demonstrator import TASK_CONTEXT, TICK
+from sim.vr.kitchens import KITCHENS
 
 pytestmark = pytest.mark.sim
 

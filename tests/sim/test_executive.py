@@ -13,7 +13,7 @@ from collections.abc import Iterator
 import httpx
 import pytest
 
-from sim.executive import (
+from sim.robot.executive import (
     FAILURE_KINDS,
     PHASES,
     RunResult,
@@ -40,7 +40,7 @@ def client(tmp_path_factory: pytest.TempPathFactory) -> Iterator[object]:
 
     from queries.engine import Engine
     from server.app import create_app
-    from sim.batches import generate_batch
+    from sim.vr.batches import generate_batch
 
     root = tmp_path_factory.mktemp("executive")
     dirs = generate_batch("LikeReal", root / "logs", limit=6, jobs=2)
@@ -184,9 +184,9 @@ def test_no_retries_tries_one_candidate_per_question(client) -> None:
 
 
 def test_an_unavailable_service_fails_the_search_without_acting() -> None:
-    from sim.kitchens import kitchen
-    from sim.robots import Robot
-    from sim.world import World
+    from sim.vr.kitchens import kitchen
+    from sim.robot.robots import Robot
+    from sim.robot.world import World
 
     def down(request: httpx.Request) -> httpx.Response:
         return httpx.Response(503, json={"error": "unavailable"})

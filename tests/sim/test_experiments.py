@@ -15,8 +15,8 @@ import httpx
 import pytest
 from typer.testing import CliRunner
 
-from sim.executive import close_worlds
-from sim.experiments import (
+from sim.robot.executive import close_worlds
+from sim.experiments.table_setting import (
     EXPERIMENTS,
     Row,
     read_csv,

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from kb.readers.semantic_map import read_semantic_map
-from sim.kitchens import FREE_DEPTH, KITCHENS, Furniture, kitchen, polygons_overlap, write_kitchen_map
-from sim.objects import FACES, OBJECTS, face_from_offset
+from sim.vr.kitchens import FREE_DEPTH, KITCHENS, Furniture, kitchen, polygons_overlap, write_kitchen_map
+from sim.vr.objects import FACES, OBJECTS, face_from_offset
 
 pytestmark = pytest.mark.sim
 KR = "http://knowrob.org/kb/knowrob.owl#"

@@ -14,7 +14,7 @@ from collections.abc import Iterator
 import httpx
 import pytest
 
-from sim.executive import RunResult, close_worlds, table_setting
+from sim.robot.executive import RunResult, close_worlds, table_setting
 from tests.robot_memory import robot_memory
 
 pytestmark = [pytest.mark.sim, pytest.mark.prolog]
@@ -28,7 +28,7 @@ LOG = "http://knowrob.org/kb/unreal_log.owl#"
 def service(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     from server.app import create_app
     from server.live import free_port, serving
-    from sim.batches import generate_batch
+    from sim.vr.batches import generate_batch
 
     root = tmp_path_factory.mktemp("robot-episodes")
     dirs = generate_batch("LikeReal", root / "logs", limit=3, jobs=1)

@@ -6,11 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from sim import actions
-from sim.actions import ManipulationFailure
-from sim.kitchens import kitchen
-from sim.robots import ROBOTS, Robot
-from sim.world import World
+from sim.robot import actions
+from sim.robot.actions import ManipulationFailure
+from sim.vr.kitchens import kitchen
+from sim.robot.robots import ROBOTS, Robot
+from sim.robot.world import World
 
 pytestmark = pytest.mark.sim
 

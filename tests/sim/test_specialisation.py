@@ -15,9 +15,9 @@ import httpx
 import pytest
 from typer.testing import CliRunner
 
-from sim.executive import RunResult, close_worlds
-from sim.kitchens import kitchen
-from sim.specialisation import (
+from sim.robot.executive import RunResult, close_worlds
+from sim.vr.kitchens import kitchen
+from sim.experiments.specialisation import (
     CONFIG_BAND,
     EVALUATION_TASKS,
     SpecRow,

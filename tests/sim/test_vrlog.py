@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from sim.vrlog import Actor, Event, event_data_text, raw_data_text, timepoint
+from sim.vr.vrlog import Actor, Event, event_data_text, raw_data_text, timepoint
 
 pytestmark = pytest.mark.sim
 

@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from sim import actions
-from sim.actions import NavigationFailure, PerceptionFailure
-from sim.kitchens import KITCHENS, Furniture, kitchen
-from sim.robots import Robot
-from sim.world import World
+from sim.robot import actions
+from sim.robot.actions import NavigationFailure, PerceptionFailure
+from sim.vr.kitchens import KITCHENS, Furniture, kitchen
+from sim.robot.robots import Robot
+from sim.robot.world import World
 
 pytestmark = pytest.mark.sim
 

@@ -1,6 +1,6 @@
 """Object models of the breakfast items the demonstrator (and the robot) handle.
 
-Conventions (shared with :mod:`sim.kitchens` and the KB's queries):
+Conventions (shared with :mod:`sim.vr.kitchens` and the KB's queries):
 
 * an object's pose is the centre of its bounding box; ``size`` is
   ``(depth, width, height)`` in metres along the object's own x, y, z

@@ -1,10 +1,10 @@
 """The robot's plan executive: transporting = searching -> fetching -> delivering.
 
 The robot asks the service for every motion parameter over HTTP only
-(``GET /api/params/{parameter}``) and acts in a :class:`sim.world.World` with the
-primitives of :mod:`sim.actions`. Each parameter comes as a ranked list of
-candidates; a recoverable failure (a :class:`~sim.actions.NavigationFailure`,
-:class:`~sim.actions.PerceptionFailure` or :class:`~sim.actions.ManipulationFailure`)
+(``GET /api/params/{parameter}``) and acts in a :class:`sim.robot.world.World` with the
+primitives of :mod:`sim.robot.actions`. Each parameter comes as a ranked list of
+candidates; a recoverable failure (a :class:`~sim.robot.actions.NavigationFailure`,
+:class:`~sim.robot.actions.PerceptionFailure` or :class:`~sim.robot.actions.ManipulationFailure`)
 takes the next candidate, at most ``max_retries`` times per asked parameter.
 Running out of candidates (or retries) is the non-recoverable failure of that
 phase, and the object is given up.
@@ -24,18 +24,18 @@ from typing import Any
 
 import httpx
 
-from sim import actions
-from sim.actions import (
+from sim.robot import actions
+from sim.robot.actions import (
     ActionFailure,
     ManipulationFailure,
     NavigationFailure,
     PerceptionFailure,
 )
-from sim.kitchens import kitchen as kitchen_by_name
-from sim.objects import OBJECTS
-from sim.robotlog import Action, EpisodeRecorder, upload
-from sim.robots import Robot
-from sim.world import World
+from sim.vr.kitchens import kitchen as kitchen_by_name
+from sim.vr.objects import OBJECTS
+from sim.robot.robotlog import Action, EpisodeRecorder, upload
+from sim.robot.robots import Robot
+from sim.robot.world import World
 
 __all__ = ["FAILURE_KINDS", "PHASES", "TABLE_SETTING", "Decision", "RunResult",
            "ask", "close_worlds", "spawn_on_sink", "table_setting", "transporting", "use_gui"]
@@ -486,7 +486,7 @@ def transporting(client: Any, world: World, robot: Robot, object_type: str, *, e
     max_retries : next candidates taken per asked parameter after a failure (>= 0).
     object_name : the world object to act on; default the single object of that class.
     reference_pose : where the bowl was put (for the other objects' placements).
-    recorder : records the actions into this robot episode (:mod:`sim.robotlog`).
+    recorder : records the actions into this robot episode (:mod:`sim.robot.robotlog`).
     arm : use this arm (the arm is then not asked).
     target_pose : put the object here (the placement is then not asked), metres, map.
     location : look for the object here (the likely location is then not asked).
@@ -583,11 +583,11 @@ def table_setting(client: Any, kitchen_name: str, robot_name: str, source: str, 
     Returns one :class:`RunResult` per object, in carrying order.
 
     With ``log_episode`` (an episode id) the run is recorded as a robot episode of that
-    id (:mod:`sim.robotlog`) and posted to ``POST /api/episodes`` with ``token``; a
+    id (:mod:`sim.robot.robotlog`) and posted to ``POST /api/episodes`` with ``token``; a
     refused upload raises RuntimeError.
     """
     w = world if world is not None else _world(kitchen_name)
-    robot = w.robots.get(robot_name) or Robot(w, robot_name)
+    robot = Robot.in_world(w, robot_name)
     spawn_on_sink(w, seed, front_band=front_band)
     w.reset()
     rec = None

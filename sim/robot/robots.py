@@ -17,16 +17,12 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
-
 import numpy as np
 from numpy.typing import ArrayLike
 
 from kb.pose import matrix_from_pose, pose_from_matrix
-from sim.kitchens import polygons_overlap
-
-if TYPE_CHECKING:
-    from sim.world import World
+from sim.robot.world import MODELS, World
+from sim.vr.kitchens import polygons_overlap
 
 __all__ = ["ARMS", "ARM_JOINTS", "ROBOTS", "Held", "Robot", "RobotSpec"]
 
@@ -132,7 +128,7 @@ class _Arm:
 
 
 class Robot:
-    """A robot body of :data:`ROBOTS` in a :class:`sim.world.World`.
+    """A robot body of :data:`ROBOTS` in a :class:`sim.robot.world.World`.
 
     It starts off the map (5 m beyond the room's corner) until it is placed with
     :meth:`set_base`; ``home`` (x, y, yaw) places it there on creation and on
@@ -144,8 +140,6 @@ class Robot:
             raise ValueError(f"expected a robot among {sorted(ROBOTS)!r}, got {name!r}")
         if name in world.robots:
             raise ValueError(f"expected one {name} per world, got a second one")
-        from sim.world import MODELS
-
         self.spec = ROBOTS[name]
         self.name = name
         self.world = world
@@ -187,6 +181,12 @@ class Robot:
         self.base = self.home
         world.robots[name] = self
         self.reset()
+
+    @classmethod
+    def in_world(cls, world: World, name: str) -> Robot:
+        """The robot ``name`` already standing in ``world``, or a new one put there."""
+        existing = world.robots.get(name)
+        return existing if isinstance(existing, Robot) else cls(world, name)
 
     # -- state --------------------------------------------------------------------------
 

@@ -20,9 +20,9 @@ from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Callable, Optional
 
-from sim.demonstrator import TASK_CONTEXT, Demonstration, demonstrate
-from sim.kitchens import kitchen as kitchen_by_name, semantic_map_owl
-from sim.vrlog import event_data_text, raw_data_text
+from sim.vr.demonstrator import TASK_CONTEXT, Demonstration, demonstrate
+from sim.vr.kitchens import kitchen as kitchen_by_name, semantic_map_owl
+from sim.vr.vrlog import event_data_text, raw_data_text
 
 __all__ = ["Batch", "BATCHES", "episode_seed", "episode_tags", "generate_batch", "generate_episode",
            "run_episode", "write_demonstration"]

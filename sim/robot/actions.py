@@ -16,17 +16,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from kb.pose import matrix_from_pose, pose_from_matrix, yaw_from_quaternion
-from sim.objects import ObjectModel
+from sim.vr.objects import ObjectModel
+from sim.robot.robots import Robot
+from sim.robot.world import World
 
-if TYPE_CHECKING:
-    from sim.robots import Robot
-    from sim.world import World
 
 __all__ = [
     "APPROACH",

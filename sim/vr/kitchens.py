@@ -1,6 +1,6 @@
 """Kitchen environments (data) and their semantic maps.
 
-Conventions (shared with :mod:`sim.objects`, the demonstrator, the robot world and the KB's queries):
+Conventions (shared with :mod:`sim.vr.objects`, the demonstrator, the robot world and the KB's queries):
 
 * metres, map frame right-handed, Z up; poses are ``[x, y, z, qx, qy, qz, qw]``;
 * every furniture pose is the centre of its bounding box; ``size`` is
@@ -21,16 +21,17 @@ episode its own ids so that no fact repeats across episodes.
 """
 from __future__ import annotations
 
-import hashlib
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
+from sim.vr.vrlog import MapEntity, make_id, semantic_map_text
+
 __all__ = [
     "FREE_DEPTH", "FRONT_FACE", "Furniture", "Kitchen", "KITCHENS", "kitchen", "semantic_map_owl",
-    "write_kitchen_map", "make_id",
+    "write_kitchen_map",
 ]
 
 #: Free floor (metres) required in front of the sink counter and at the seat side.
@@ -40,18 +41,7 @@ FRONT_FACE = "+x"
 #: Wall thickness and height, metres.
 WALL = (0.1, 2.5)
 
-_ALPHABET = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
 _FACE_AXES = {"+x": (0, 1.0), "-x": (0, -1.0), "+y": (1, 1.0), "-y": (1, -1.0)}
-
-
-def make_id(*parts: object, length: int = 8) -> str:
-    """A deterministic base-62 id from ``parts`` (8 characters: unique across thousands of episodes)."""
-    digest = int.from_bytes(hashlib.sha256("|".join(map(str, parts)).encode()).digest(), "big")
-    out = []
-    for _ in range(length):
-        digest, r = divmod(digest, 62)
-        out.append(_ALPHABET[r])
-    return "".join(out)
 
 
 @dataclass(frozen=True)
@@ -331,10 +321,8 @@ def kitchen(name: str) -> Kitchen:
 
 def semantic_map_owl(kitchen: Kitchen, map_id: str, extra: tuple = ()) -> str:
     """SemanticMap.owl text of a kitchen: its furniture (static) plus ``extra``
-    :class:`sim.vrlog.MapEntity` items (the dynamic objects, hands and head of an
+    :class:`sim.vr.vrlog.MapEntity` items (the dynamic objects, hands and head of an
     episode). The map individual is ``u-map:SemanticEnvironmentMap_<map_id>``."""
-    from sim.vrlog import MapEntity, semantic_map_text
-
     entities = [MapEntity(f.name, f.cls, tuple(f.pose()), f.size, False) for f in kitchen.furniture]
     return semantic_map_text([*entities, *extra], map_id)
 

@@ -2,7 +2,7 @@
 
 An experiment (:data:`EXPERIMENTS`) fixes the robot, its kitchen, where the motion
 parameters come from (``heuristics`` or ``vr``) and, for VR, the batch of
-demonstrations. :func:`run_experiment` runs :func:`sim.executive.table_setting`
+demonstrations. :func:`run_experiment` runs :func:`sim.robot.executive.table_setting`
 ``runs`` times (run ``i`` with seed ``seed + i``) in worker processes and returns one
 :class:`Row` per object per run; :func:`summarise` reduces the rows to the columns of the
 literature's results table (success rates, failures per run, execution time).
@@ -28,9 +28,9 @@ from typing import Any
 
 import httpx
 
-from sim._plots import pyplot, save_png
-from sim import _csv
-from sim.executive import FAILURE_KINDS, PHASES, TABLE_SETTING, table_setting, use_gui
+from sim.experiments._plots import pyplot, save_png
+from sim.experiments import _csv
+from sim.robot.executive import FAILURE_KINDS, PHASES, TABLE_SETTING, table_setting, use_gui
 
 __all__ = ["EXPERIMENTS", "HEADERS", "LEGEND", "OBJECTS", "Experiment", "ExperimentError", "MissingData", "Row", "Summary",
            "check_data", "experiment", "plot_summaries", "read_csv", "read_summary", "result_paths",
@@ -60,7 +60,7 @@ class Experiment:
     robot : ``"pr2"`` or ``"boxy"``.
     kitchen : the robot's environment, ``"robot_similar"`` or ``"robot_modified"``.
     source : where the motion parameters come from, ``"heuristics"`` or ``"vr"``.
-    batch : the VR demonstrations used (a batch of :data:`sim.batches.BATCHES`), or None.
+    batch : the VR demonstrations used (a batch of :data:`sim.vr.batches.BATCHES`), or None.
     description : one line for tables.
     """
 

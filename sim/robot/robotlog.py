@@ -28,18 +28,16 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import rdflib
 from rdflib import RDF, XSD, Literal, URIRef
 
-from sim.kitchens import make_id
-from sim.vrlog import Actor, raw_data_text, timepoint
+from sim.vr.vrlog import Actor, make_id, raw_data_text, timepoint
+from sim.robot.robots import Robot
+from sim.robot.world import World
 
-if TYPE_CHECKING:
-    from sim.robots import Robot
-    from sim.world import World
 
 __all__ = ["LOG", "KNOWROB", "MAP", "Action", "EpisodeRecorder", "upload"]
 

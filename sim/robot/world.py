@@ -2,7 +2,7 @@
 
 Poses are ``[x, y, z, qx, qy, qz, qw]``, metres, map frame (right-handed, Z up),
 quaternion x-y-z-w as in :mod:`kb.pose` (PyBullet uses the same order). An
-object's pose is the centre of its bounding box (:mod:`sim.objects`).
+object's pose is the centre of its bounding box (:mod:`sim.vr.objects`).
 
 A world is built once per kitchen and :meth:`World.reset` between runs: it puts
 every spawned object back where it was spawned and resets the robots, in well
@@ -17,21 +17,18 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
-from sim._bullet import require_pybullet
-from sim.kitchens import Furniture, Kitchen
-from sim.objects import OBJECTS, ObjectModel, object_model
+from sim._common.bullet import require_pybullet
+from sim.vr.kitchens import Furniture, Kitchen
+from sim.vr.objects import OBJECTS, ObjectModel, object_model
 
-if TYPE_CHECKING:
-    from sim.robots import Robot
-
-__all__ = ["MODELS", "OBJECT_MASS", "SimObject", "World"]
+__all__ = ["MODELS", "OBJECT_MASS", "RobotBody", "SimObject", "World"]
 
 #: Folder of the project's URDF files and object meshes.
-MODELS = Path(__file__).resolve().parent / "models"
+MODELS = Path(__file__).resolve().parent.parent / "models"
 #: Mass of each object class, kg.
 OBJECT_MASS = {"Bowl": 0.25, "Cup": 0.2, "Spoon": 0.03, "Fork": 0.03}
 #: Physics time step, seconds.
@@ -45,6 +42,23 @@ _OBJECT_COLOURS = {"Bowl": (0.9, 0.9, 0.85, 1), "Cup": (0.2, 0.45, 0.8, 1), "Spo
                    "Fork": (0.65, 0.65, 0.7, 1)}
 _MESH = {"Bowl": "bowl", "Cup": "cup", "Spoon": "spoon", "Fork": "fork"}
 _HULL = {"Bowl", "Cup"}  # the others collide as their bounding box
+
+
+class _HeldBody(Protocol):
+    name: str
+    body: int
+
+
+class RobotBody(Protocol):
+    """What a world needs of a robot standing in it (:class:`sim.robot.robots.Robot` is one):
+    its body id, what each arm holds, letting go and going back to its home state."""
+
+    body: int
+    held: dict[str, _HeldBody]
+
+    def release(self, arm: str) -> None: ...
+
+    def reset(self) -> None: ...
 
 
 @dataclass
@@ -96,7 +110,7 @@ class World:
         self.floor = next((b for b, f in self.furniture.items() if f.cls == "Floor"), None)
         self.objects: dict[str, SimObject] = {}
         self._by_body: dict[int, SimObject] = {}
-        self.robots: dict[str, Robot] = {}
+        self.robots: dict[str, RobotBody] = {}
         self._shapes: dict[str, tuple[int, int]] = {}
 
     # -- building -----------------------------------------------------------------------
@@ -130,7 +144,7 @@ class World:
         return self._shapes[model.cls]
 
     def spawn(self, cls: str, pose: Sequence[float], name: str | None = None) -> int:
-        """Add an object of class ``cls`` (a key of :data:`sim.objects.OBJECTS`) at ``pose``.
+        """Add an object of class ``cls`` (a key of :data:`sim.vr.objects.OBJECTS`) at ``pose``.
 
         Parameters
         ----------

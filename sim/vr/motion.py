@@ -1,7 +1,6 @@
-"""Pose math and walking paths for the demonstrator (numpy only).
+"""Motion profiles and walking paths of the demonstrator (numpy only; the pose maths is :mod:`kb.pose`).
 
-Poses are a position ``p`` (shape (..., 3), metres, map) and a quaternion ``q``
-(shape (..., 4), x-y-z-w); ``compose(a, b)`` is ``a ∘ b`` (b expressed in a's frame).
+Paths are polylines of floor points, shape (k, 2), metres, map frame; angles are radians.
 """
 from __future__ import annotations
 
@@ -11,104 +10,9 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["qmul", "qrot", "qconj", "qyaw", "qslerp", "q_from_axes", "compose", "relative", "min_jerk",
-           "Grid", "grid_for", "wrap", "smoothstep", "resample", "smooth", "qpitch"]
+from sim.vr.kitchens import Kitchen, kitchen as kitchen_by_name
 
-
-def qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton product of x-y-z-w quaternions, broadcasting."""
-    ax, ay, az, aw = np.moveaxis(np.asarray(a, dtype=float), -1, 0)
-    bx, by, bz, bw = np.moveaxis(np.asarray(b, dtype=float), -1, 0)
-    return np.stack([aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw,
-                     aw * bw - ax * bx - ay * by - az * bz], axis=-1)
-
-
-def qconj(q: np.ndarray) -> np.ndarray:
-    """Inverse of a unit quaternion."""
-    q = np.asarray(q, dtype=float)
-    return np.concatenate([-q[..., :3], q[..., 3:]], axis=-1)
-
-
-def qrot(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate vectors ``v`` (..., 3) by unit quaternions ``q`` (..., 4)."""
-    q = np.asarray(q, dtype=float)
-    v = np.asarray(v, dtype=float)
-    u = q[..., :3]
-    w = q[..., 3:]
-    t = 2.0 * np.cross(u, v)
-    return v + w * t + np.cross(u, t)
-
-
-def qyaw(yaw) -> np.ndarray:
-    """Rotation about +z by ``yaw`` radians (scalar or array)."""
-    yaw = np.asarray(yaw, dtype=float)
-    z = np.zeros_like(yaw)
-    return np.stack([z, z, np.sin(yaw / 2), np.cos(yaw / 2)], axis=-1)
-
-
-def qpitch(pitch) -> np.ndarray:
-    """Rotation about +y by ``pitch`` radians (positive tilts +x downwards)."""
-    pitch = np.asarray(pitch, dtype=float)
-    z = np.zeros_like(pitch)
-    return np.stack([z, np.sin(pitch / 2), z, np.cos(pitch / 2)], axis=-1)
-
-
-def qslerp(q0: np.ndarray, q1: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Spherical interpolation from ``q0`` to ``q1`` at fractions ``s`` (shape (n,)); returns (n, 4)."""
-    q0 = np.asarray(q0, dtype=float)
-    q1 = np.asarray(q1, dtype=float)
-    d = float(np.dot(q0, q1))
-    if d < 0:
-        q1, d = -q1, -d
-    s = np.asarray(s, dtype=float)[:, None]
-    if d > 0.9995:
-        q = q0 + s * (q1 - q0)
-    else:
-        th = math.acos(min(d, 1.0))
-        q = (np.sin((1 - s) * th) * q0 + np.sin(s * th) * q1) / math.sin(th)
-    return q / np.linalg.norm(q, axis=1, keepdims=True)
-
-
-def q_from_axes(x: np.ndarray, hint: np.ndarray) -> np.ndarray:
-    """The rotation whose x axis is ``x`` and whose z axis is ``hint`` made orthogonal to it."""
-    x = np.asarray(x, dtype=float)
-    x = x / np.linalg.norm(x)
-    h = np.asarray(hint, dtype=float)
-    z = h - np.dot(h, x) * x
-    if np.linalg.norm(z) < 1e-6:
-        z = np.array([0.0, 0.0, 1.0]) if abs(x[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
-        z = z - np.dot(z, x) * x
-    z = z / np.linalg.norm(z)
-    y = np.cross(z, x)
-    m = np.stack([x, y, z], axis=1)
-    tr = m[0, 0] + m[1, 1] + m[2, 2]
-    if tr > 0:
-        s = math.sqrt(tr + 1.0) * 2
-        q = [(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, 0.25 * s]
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
-        q = [0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s, (m[2, 1] - m[1, 2]) / s]
-    elif m[1, 1] > m[2, 2]:
-        s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
-        q = [(m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s, (m[0, 2] - m[2, 0]) / s]
-    else:
-        s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
-        q = [(m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s, (m[1, 0] - m[0, 1]) / s]
-    q = np.array(q)
-    return q / np.linalg.norm(q)
-
-
-def compose(pa, qa, pb, qb) -> tuple[np.ndarray, np.ndarray]:
-    """``a ∘ b``: pose b (given in frame a) in a's parent frame."""
-    return np.asarray(pa) + qrot(qa, pb), qmul(qa, qb)
-
-
-def relative(pa, qa, pb, qb) -> tuple[np.ndarray, np.ndarray]:
-    """``a⁻¹ ∘ b``: pose b expressed in frame a."""
-    qi = qconj(qa)
-    return qrot(qi, np.asarray(pb) - np.asarray(pa)), qmul(qi, qb)
+__all__ = ["min_jerk", "wrap", "smoothstep", "resample", "smooth", "Grid", "grid_for"]
 
 
 def min_jerk(n: int) -> np.ndarray:
@@ -150,7 +54,7 @@ def smooth(pts: np.ndarray, window: int) -> np.ndarray:
 class Grid:
     """Free-floor occupancy of a kitchen for walking: cells closer than ``clearance`` to furniture are blocked."""
 
-    def __init__(self, kitchen, resolution: float = 0.05, clearance: float = 0.25) -> None:
+    def __init__(self, kitchen: Kitchen, resolution: float = 0.05, clearance: float = 0.25) -> None:
         x0, y0, x1, y1 = kitchen.room
         self.origin = np.array([x0, y0])
         self.res = resolution
@@ -234,7 +138,5 @@ class Grid:
 
 @lru_cache(maxsize=16)
 def grid_for(kitchen_name: str) -> Grid:
-    """The walking grid of a kitchen of :data:`sim.kitchens.KITCHENS` (geometry does not change with renaming)."""
-    from sim.kitchens import kitchen
-
-    return Grid(kitchen(kitchen_name))
+    """The walking grid of a kitchen of :data:`sim.vr.kitchens.KITCHENS` (geometry does not change with renaming)."""
+    return Grid(kitchen_by_name(kitchen_name))

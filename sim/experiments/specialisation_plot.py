@@ -1,4 +1,4 @@
-"""The base-location heatmaps of issue 6's experiment (:mod:`sim.specialisation`, which re-exports them).
+"""The base-location heatmaps of issue 6's experiment (:mod:`sim.experiments.specialisation`, which re-exports them).
 
 :func:`base_distribution` asks the service where to put the PR2's base to grasp a cup from
 the front with a fixed arm and returns the candidates in the cup's frame;
@@ -15,10 +15,10 @@ from typing import Any
 import httpx
 import numpy as np
 
-from sim._plots import pyplot, save_png
-from sim.kitchens import kitchen as kitchen_by_name
-from sim.objects import OBJECTS
-from sim.specialisation import KITCHEN, ROBOT, SpecialisationError, surface_pose
+from sim.experiments._plots import pyplot, save_png
+from sim.vr.kitchens import kitchen as kitchen_by_name
+from sim.vr.objects import OBJECTS
+from sim.experiments.specialisation import KITCHEN, ROBOT, SpecialisationError, surface_pose
 
 __all__ = ["HEATMAP_CUP", "base_distribution", "heatmap_cup_pose", "plot_base_distribution"]
 

@@ -1,7 +1,7 @@
 """Issue 6's experiment: the general plan (heuristics) against the plan specialised by learned models.
 
 The robot (a PR2 in ``robot_similar``) carries one object per run between the SinkArea and
-the IslandArea with :func:`sim.executive.transporting`, asking the service over HTTP only.
+the IslandArea with :func:`sim.robot.executive.transporting`, asking the service over HTTP only.
 
 * **Training** (:func:`run_training`): run ``i`` carries a fork, a cup or a bowl in turn,
   from the SinkArea to the IslandArea for three runs and back for the next three, spawned at
@@ -40,15 +40,15 @@ from typing import TYPE_CHECKING, Any
 
 import httpx
 
-from sim import _csv
-from sim.executive import FRONT_BAND, PHASES, RunResult, transporting
-from sim.kitchens import Furniture
-from sim.kitchens import kitchen as kitchen_by_name
-from sim.objects import OBJECTS
-from sim.world import SPAWN_CLEARANCE
+from sim.experiments import _csv
+from sim.robot.executive import FRONT_BAND, PHASES, RunResult, transporting
+from sim.vr.kitchens import Furniture
+from sim.vr.kitchens import kitchen as kitchen_by_name
+from sim.vr.objects import OBJECTS
+from sim.robot.world import SPAWN_CLEARANCE
 
 if TYPE_CHECKING:  # at run time __getattr__ below imports them (that module imports this one)
-    from sim._specialisation_plot import HEATMAP_CUP, base_distribution, heatmap_cup_pose, plot_base_distribution
+    from sim.experiments.specialisation_plot import HEATMAP_CUP, base_distribution, heatmap_cup_pose, plot_base_distribution
 
 __all__ = ["ACTIONS_PER_RUN", "EVALUATION_TASKS", "HEADERS", "HEATMAP_CUP", "KITCHEN", "LEGEND", "PLANS", "ROBOT",
            "TRAINING_OBJECTS", "Configuration", "Placement", "PlanSummary", "SpecRow", "SpecialisationError",
@@ -74,7 +74,7 @@ CONFIG_ARMS = ("left", "left", "right", "right")
 #: Half the width of the tops' middle part the evaluation poses are drawn from, metres.
 CONFIG_HALF_WIDTH = 0.55
 #: Depth behind a top's front edge the evaluation poses' centres are drawn within, metres
-#: (shallower than the training's :data:`sim.executive.FRONT_BAND`: poses the arm reaches).
+#: (shallower than the training's :data:`sim.robot.executive.FRONT_BAND`: poses the arm reaches).
 CONFIG_BAND = 0.22
 #: Seconds an HTTP request may take.
 HTTP_TIMEOUT = 120.0
@@ -143,7 +143,7 @@ class Transport:
 
 def surface_pose(piece: Furniture, cls: str, u: float, v: float, yaw: float) -> list[float]:
     """The pose of an upright ``cls`` resting on ``piece``'s top at ``(u, v, yaw)`` (as
-    :meth:`sim.world.World.pose_on`), metres, map."""
+    :meth:`sim.robot.world.World.pose_on`), metres, map."""
     xy = piece.from_local([u, v])
     a = piece.yaw + yaw
     z = piece.top_z + OBJECTS[cls].size[2] / 2 + SPAWN_CLEARANCE
@@ -325,13 +325,13 @@ def _worker_init(base_url: str, token: str | None) -> None:
 
 def _run_one(t: Transport, token: str | None, client: Any | None = None) -> SpecRow:
     """Respawn the world for ``t``, carry the object and (with ``t.episode``) upload the episode."""
-    from sim.executive import _world
-    from sim.robotlog import EpisodeRecorder, upload
-    from sim.robots import Robot
+    from sim.robot.executive import _world
+    from sim.robot.robotlog import EpisodeRecorder, upload
+    from sim.robot.robots import Robot
 
     c = client if client is not None else _WORKER["client"]
     world = _world(KITCHEN)
-    robot = world.robots.get(ROBOT) or Robot(world, ROBOT)
+    robot = Robot.in_world(world, ROBOT)
     for name in list(world.objects):
         world.remove(name)
     name = t.cls.lower()
@@ -359,7 +359,7 @@ def _run_one(t: Transport, token: str | None, client: Any | None = None) -> Spec
 def run_transports(base_url: str, tasks: Sequence[Transport], *, jobs: int = 2, token: str | None = None,
                    progress: Callable[[int, int], None] | None = None) -> list[SpecRow]:
     """Run ``tasks`` against the service at ``base_url`` in ``jobs`` spawned worker processes
-    (1: in this process, whose world stays open: ``sim.executive.close_worlds()``).
+    (1: in this process, whose world stays open: ``sim.robot.executive.close_worlds()``).
 
     Returns the rows sorted by :meth:`SpecRow.key`, the same for any ``jobs`` (but ``time_s``).
     """
@@ -528,13 +528,13 @@ def write_results(rows: Sequence[SpecRow], out_dir: Path, name: str = "specialis
 
 
 # -- base-location heatmaps ------------------------------------------------------------------
-# In sim._specialisation_plot, which imports this module's constants: loaded on first use.
+# In sim.experiments.specialisation_plot, which imports this module's constants: loaded on first use.
 
 _HEATMAPS = ("HEATMAP_CUP", "base_distribution", "heatmap_cup_pose", "plot_base_distribution")
 
 
 def __getattr__(name: str) -> Any:
-    """The names of :data:`_HEATMAPS`, from :mod:`sim._specialisation_plot` (imported on first use)."""
+    """The names of :data:`_HEATMAPS`, from :mod:`sim.experiments.specialisation_plot` (imported on first use)."""
     if name in _HEATMAPS:
         from sim import _specialisation_plot
 

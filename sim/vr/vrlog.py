@@ -22,6 +22,7 @@ Poses given to these writers are ``[x, y, z, qx, qy, qz, qw]`` (metres, map).
 """
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
 from typing import Iterable, Sequence
 
@@ -29,11 +30,24 @@ import numpy as np
 
 __all__ = [
     "DISTANCE_THRESHOLD", "MapEntity", "Event", "Actor", "semantic_map_text", "event_data_text",
-    "raw_data_text", "timepoint", "f32",
+    "raw_data_text", "timepoint", "f32", "make_id",
 ]
 
 #: Minimum displacement (metres) for an actor to be written again (legacy default 0.5 cm).
 DISTANCE_THRESHOLD = 0.005
+
+_ALPHABET = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+
+
+def make_id(*parts: object, length: int = 8) -> str:
+    """A deterministic base-62 id from ``parts`` (8 characters: unique across thousands of episodes)."""
+    digest = int.from_bytes(hashlib.sha256("|".join(map(str, parts)).encode()).digest(), "big")
+    out = []
+    for _ in range(length):
+        digest, r = divmod(digest, 62)
+        out.append(_ALPHABET[r])
+    return "".join(out)
+
 
 _DOCTYPE = """<?xml version="1.0" encoding="utf-8"?>
 
@@ -112,8 +126,6 @@ class MapEntity:
 
 def semantic_map_text(entities: Iterable[MapEntity], map_id: str) -> str:
     """SemanticMap.owl text for ``entities``; map individual ``u-map:SemanticEnvironmentMap_<map_id>``."""
-    from sim.kitchens import make_id
-
     out = [_DOCTYPE, """
 \t<!-- Property Definitions -->
 \t<owl:ObjectProperty rdf:about="&knowrob;describedInMap"/>

@@ -1,5 +1,5 @@
-"""CSV files of dataclass rows, the same way for every experiment (``sim.experiments``,
-``sim.specialisation``): a header line of the field names, booleans as ``true``/``false``,
+"""CSV files of dataclass rows, the same way for every experiment (``sim.experiments.table_setting``,
+``sim.experiments.specialisation``): a header line of the field names, booleans as ``true``/``false``,
 floats with full precision (``repr``); reading converts each column back by the field's
 annotation (``bool``, ``int``, ``float``, else text)."""
 from __future__ import annotations
