@@ -51,11 +51,11 @@ def measure(robot_name: str, seeds: int) -> dict[str, dict[float, tuple[int, int
                     o = np.asarray(w.object_pose(name)[:2])
                     b = o + front * d + side * lat
                     ok, n = out.setdefault(name, {}).get(d, (0, 0))
-                    if not actions.navigate(robot, w, (b[0], b[1], math.atan2(o[1] - b[1], o[0] - b[0]))):
+                    if not actions.navigate(robot, w, (b[0], b[1], math.atan2(o[1] - b[1], o[0] - b[0]))).ok:
                         continue
                     n += 1
                     for arm in robot.arms:
-                        if actions.grasp(robot, w, name, "top", arm):
+                        if actions.grasp(robot, w, name, "top", arm).ok:
                             robot.release(arm)
                             ok += 1
                             break

@@ -92,8 +92,8 @@ def transport(w: World, robot: Robot) -> tuple[float, list[str]]:
         failed = None
         for label, step, args in steps:
             result = step(*args)
-            if not result:
-                failed = f"{label}: {result.reason}"
+            if result.failure is not None:
+                failed = f"{label}: {result.failure.reason}"
                 break
         support = w.supports(name)
         lines.append(f"{name:6s} {grasp}/{arm:5s} -> " + (failed or f"on {support.name if support else None} at "
@@ -132,7 +132,7 @@ def main() -> None:
                                ("place", actions.place, (robot, w, "bowl", bowl_on_table, "left"))):
             out, ms = timed(f, *args)
             times[label].append(ms)
-            if out is not None and not out:
+            if out is not None and out.failure is not None:
                 fails[label] += 1
     for k, ts in times.items():
         res[k] = {**summary(ts), "failures": fails[k]}

@@ -1,4 +1,4 @@
-"""The ``kb experiment`` commands (list, run, report; issue 6's specialisation experiment) and ``kb learn``.
+"""The ``kb experiment`` commands (list, run, report; the specialisation experiment) and ``kb learn``.
 
 ``kb learn`` lives here because the specialisation experiment runs it between its training
 and its evaluation; :mod:`server.cli` registers both on the ``kb`` root.
@@ -6,6 +6,7 @@ and its evaluation; :mod:`server.cli` registers both on the ``kb`` root.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import json
 import time
 from collections.abc import Iterator
@@ -84,7 +85,7 @@ def experiment_list() -> None:
     for e in EXPERIMENTS.values():
         table.add_row(e.name, e.robot, e.kitchen, e.source, e.batch or "", e.description)
     table.add_row("specialisation", "pr2", "robot_similar", "heuristics vs learned", "",
-                  "issue 6: general vs specialised plan, models trained on the robot's own runs "
+                  "general vs specialised plan, models trained on the robot's own runs "
                   "(--variant vr: on its VR-seeded runs)")
     out.print(table)
 
@@ -120,10 +121,8 @@ def experiment_run(
     gui: bool = typer.Option(False, "--gui", help="Show the robot in PyBullet's GUI window (needs a display; "
                                                   "one process).")
 ) -> None:
-    """Run table-setting experiments (or issue 6's specialisation experiment) against the service and write
+    """Run table-setting experiments (or the specialisation experiment) against the service and write
     their rows and summaries."""
-    import httpx
-
     if "specialisation" in names:
         if len(names) > 1:
             _fail("expected specialisation alone, got " + " ".join(names), 2)
@@ -132,18 +131,17 @@ def experiment_run(
                             skip_training=skip_training, variant=variant, source=specialised_source,
                             vr_prefixes=vr_prefix, log_eval=log_eval)
         return
-    runs = runs or 100
-    out_dir = out_dir or Path("results/experiments")
+    _run_table_setting(names, runs=runs or 100, jobs=jobs, seed=seed, out_dir=out_dir or Path("results/experiments"),
+                       url=url, token=token, log=not no_log, gui=gui)
 
+
+def _run_table_setting(names: list[str], *, runs: int, jobs: int, seed: int, out_dir: Path, url: Optional[str],
+                       token: Optional[str], log: bool, gui: bool) -> None:
+    """Run the table-setting experiments ``names`` one after the other; write and print their summaries."""
+    import httpx
+
+    from sim.experiments.table_setting import EXPERIMENTS, ExperimentError, check_data, result_paths, write_results
     from sim.robot.executive import close_worlds
-    from sim.experiments.table_setting import (
-        EXPERIMENTS,
-        ExperimentError,
-        check_data,
-        result_paths,
-        run_experiment,
-        write_results,
-    )
 
     _check_names("experiments", names, EXPERIMENTS)
     settings = _settings()
@@ -159,14 +157,8 @@ def experiment_run(
                 check_data(client, names)
             for name in names:
                 t0 = time.perf_counter()
-                with Progress(TextColumn(name), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
-                              TimeRemainingColumn(), console=err, transient=True,
-                              disable=not settings.progress) as progress:
-                    task = progress.add_task(name, total=runs)
-                    rows = run_experiment(name, url, runs=runs, jobs=jobs, seed=seed, token=token, log=not no_log,
-                                          gui=gui,
-                                          check=False,
-                                          progress=lambda done, total, task=task: progress.update(task, completed=done))
+                rows = _experiment_rows(name, url, token, runs=runs, jobs=jobs, seed=seed, log=log, gui=gui,
+                                        show=settings.progress)
                 summaries.append(write_results(rows, out_dir))
                 err.print(f"{name}: {runs} runs in {time.perf_counter() - t0:.1f} s; wrote "
                           + ", ".join(str(p) for p in result_paths(out_dir, name).values()), highlight=False)
@@ -175,6 +167,18 @@ def experiment_run(
         finally:
             close_worlds()
     out.print(_summaries_table(summaries, f"Table setting, {runs} runs per experiment"))
+
+
+def _experiment_rows(name: str, url: str, token: Optional[str], *, runs: int, jobs: int, seed: int, log: bool,
+                     gui: bool, show: bool) -> list[Any]:
+    """The rows of experiment ``name`` (data already checked), under a progress bar."""
+    from sim.experiments.table_setting import run_experiment
+
+    with Progress(TextColumn(name), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
+                  TimeRemainingColumn(), console=err, transient=True, disable=not show) as progress:
+        task = progress.add_task(name, total=runs)
+        return run_experiment(name, url, runs=runs, jobs=jobs, seed=seed, token=token, log=log, gui=gui,
+                              check=False, progress=lambda done, total: progress.update(task, completed=done))
 
 
 #: Tag prefix of the specialisation experiment's training episodes (what `kb learn --prefix` is given).
@@ -201,7 +205,8 @@ def _spec_heatmap(url: str, token: str | None, source: str, path: Path, title: s
     None with a note when the service has no answer (e.g. no learned model for that combination)."""
     import httpx
 
-    from sim.experiments.specialisation import SpecialisationError, base_distribution, plot_base_distribution
+    from sim.experiments.specialisation import SpecialisationError
+    from sim.experiments.specialisation_plot import base_distribution, plot_base_distribution
 
     headers = {"Authorization": f"Bearer {token}"} if token else {}
     try:
@@ -224,21 +229,48 @@ def _spec_table(summaries: list[Any], title: str) -> Table:
     return table
 
 
-def _run_specialisation(*, runs: int, eval_runs: int, jobs: int, seed: int, out_dir: Path, url: Optional[str],
-                        token: Optional[str], skip_training: bool, variant: str, source: str,
-                        vr_prefixes: Optional[List[str]], log_eval: bool) -> None:
-    """Issue 6's experiment: training runs (logged) -> `kb learn` -> general vs specialised -> tables, heatmaps.
+@dataclasses.dataclass
+class _Spec:
+    """One specialisation experiment's settings and what its steps collect."""
 
-    Each variant's models go to their own directory beside the settings' models directory
-    (``<models>-specialisation``, ``<models>-specialisation-vr``), and each is evaluated by a
-    service started over it (the service reads its models directory at start). The general
-    plan (heuristics) is run once and compared with each variant's specialised plan.
-    """
-    import httpx
+    runs: int
+    eval_runs: int
+    jobs: int
+    seed: int
+    out_dir: Path
+    source: str
+    variants: list[str]
+    prefixes: dict[str, list[str]]
+    models: dict[str, Path]
+    configs: list[Any]
+    log_prefix: Optional[str]
+    timings: dict[str, float] = dataclasses.field(default_factory=dict)
+    general: list[Any] = dataclasses.field(default_factory=list)
+    specialised: dict[str, list[Any]] = dataclasses.field(default_factory=dict)
+    models_used: dict[str, str] = dataclasses.field(default_factory=dict)
 
-    from sim.robot.executive import close_worlds
-    from sim.experiments.table_setting import EXPERIMENTS, ExperimentError, check_data
-    from sim.experiments.specialisation import SpecialisationError, configurations, run_evaluation, run_training, write_results
+    @property
+    def n_eval(self) -> int:
+        """Evaluation runs per plan: per configuration and object."""
+        return self.eval_runs * len(self.configs) * 3
+
+    def evaluate(self, plan: str, src: str, service: str, key: str, tok: Optional[str]) -> list[Any]:
+        """The evaluation rows of ``plan`` with source ``src`` at ``service``; times it as ``key``."""
+        from sim.experiments.specialisation import run_evaluation
+
+        rows, secs = _spec_runs(f"{plan} ({src})", lambda progress: run_evaluation(
+            service, plans={plan: src}, configs=self.configs, runs=self.eval_runs, jobs=self.jobs, seed=self.seed,
+            token=tok, log_prefix=self.log_prefix, progress=progress), self.n_eval)
+        self.timings[f"{key}_s_per_run"] = secs / self.n_eval
+        return rows
+
+
+def _spec_setup(*, runs: int, eval_runs: int, jobs: int, seed: int, out_dir: Path, url: Optional[str],
+                variant: str, source: str, vr_prefixes: Optional[List[str]], log_eval: bool) -> _Spec:
+    """Check the options; the experiment's models directories, prefixes and configurations
+    (written to ``configurations.json``)."""
+    from sim.experiments.specialisation import configurations
+    from sim.experiments.table_setting import EXPERIMENTS
 
     variants = {"heuristic": ["heuristic"], "vr": ["vr"], "both": ["heuristic", "vr"]}.get(variant)
     if variants is None:
@@ -247,95 +279,134 @@ def _run_specialisation(*, runs: int, eval_runs: int, jobs: int, seed: int, out_
         _fail(f"expected --specialised-source auto or learned, got {source!r}", 2)
     if url is not None and len(variants) != 1:
         _fail("expected one --variant with --url (the service there has one set of models), got both", 2)
-    settings = _settings()
     vr = list(vr_prefixes or [f"{e.name}_" for e in EXPERIMENTS.values() if e.source == "vr" and e.robot == "pr2"])
-    prefixes = {"heuristic": [f"{SPEC_TRAIN_PREFIX}_"], "vr": vr}
-    base = settings.models_path
+    base = _settings().models_path
     models = {"heuristic": base.with_name(f"{base.name}-specialisation"),
               "vr": base.with_name(f"{base.name}-specialisation-vr")}
     configs = configurations(seed)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "configurations.json").write_text(json.dumps([c.as_json() for c in configs], indent=1) + "\n")
-    log_prefix = "SpecEval" if log_eval else None
-    timings: dict[str, float] = {}
-    n_eval = eval_runs * len(configs) * 3
+    return _Spec(runs, eval_runs, jobs, seed, out_dir, source, variants,
+                 {"heuristic": [f"{SPEC_TRAIN_PREFIX}_"], "vr": vr}, models, configs,
+                 "SpecEval" if log_eval else None)
 
-    def evaluate(plan: str, src: str, service: str, key: str, tok: Optional[str]) -> list[Any]:
-        rows, secs = _spec_runs(f"{plan} ({src})", lambda progress: run_evaluation(
-            service, plans={plan: src}, configs=configs, runs=eval_runs, jobs=jobs, seed=seed, token=tok,
-            log_prefix=log_prefix, progress=progress), n_eval)
-        timings[f"{key}_s_per_run"] = secs / n_eval
-        return rows
 
-    general: list[Any] = []
-    specialised: dict[str, list[Any]] = {}
-    models_used: dict[str, str] = {}
-    try:
-        if url is not None:  # evaluate the running service only
-            token = token or _stored_token(settings)
-            with httpx.Client(base_url=url, timeout=60,
-                              headers={"Authorization": f"Bearer {token}"} if token else {}) as client:
-                check_data(client, ["Pr2HrSim"])
-            general = evaluate("general", "heuristics", url, "general", token)
-            specialised[variants[0]] = evaluate("specialised", source, url, "specialised", token)
-            _spec_heatmap(url, token, "heuristics", out_dir / "base-heuristic-cup-front.png",
-                          _HEATMAP_TITLE.format("general plan (heuristics)"))
-            _spec_heatmap(url, token, "learned", out_dir / f"base-learned{'-vr' if variants[0] == 'vr' else ''}"
-                          "-cup-front.png", _HEATMAP_TITLE.format("specialised plan (learned)"))
-        else:
-            with _local_service(settings) as (service, tok):
-                with httpx.Client(base_url=service, timeout=60) as client:
-                    check_data(client, ["Pr2HrSim"])  # the robot_similar kitchen
-                    if "vr" in variants:
-                        ids = [e["id"] for e in client.get("/api/episodes").json()]
-                        if not any(i.startswith(p) for i in ids for p in vr):
-                            _fail(f"expected robot episodes with a tag starting {' or '.join(vr)} for --variant "
-                                  "vr, found none (run `kb experiment run Pr2VrSim` first, e.g. with "
-                                  "`kb demo-data generate 3Var --ingest` before it)")
-                if not skip_training:
-                    train, secs = _spec_runs("training", lambda progress: run_training(
-                        service, runs=runs, jobs=jobs, seed=seed, token=tok, prefix=SPEC_TRAIN_PREFIX,
-                        progress=progress), runs)
-                    timings["training_s_per_run"] = secs / runs
-                    write_results(train, out_dir, "specialisation-training", title="Training runs (heuristics)")
-                    err.print(f"training: {runs} runs in {secs:.1f} s, logged as {SPEC_TRAIN_PREFIX}_000…",
-                              highlight=False)
-                general = evaluate("general", "heuristics", service, "general", tok)
-                _spec_heatmap(service, tok, "heuristics", out_dir / "base-heuristic-cup-front.png",
-                              _HEATMAP_TITLE.format("general plan (heuristics)"))
-            for v in variants:
-                # `kb learn --prefix ... --models DIR`: the same code path as the command
-                learn(prefix=prefixes[v], models=models[v], rules=0)
-                models_used[v] = str(models[v])
-                with _local_service(settings.model_copy(update={"models_dir": models[v]})) as (service, tok):
-                    specialised[v] = evaluate("specialised", source, service, f"specialised_{v}", tok)
-                    vr_tail = ("-vr", ", VR-seeded") if v == "vr" else ("", "")
-                    _spec_heatmap(service, tok, "learned", out_dir / f"base-learned{vr_tail[0]}-cup-front.png",
-                                  _HEATMAP_TITLE.format(f"specialised plan (learned{vr_tail[1]})"))
-    except (ExperimentError, SpecialisationError, ValueError) as e:
-        _fail(str(e))
-    finally:
-        close_worlds()
-    for v, rows in specialised.items():
+def _spec_remote(spec: _Spec, url: str, token: Optional[str]) -> None:
+    """Evaluate both plans at the running service ``url`` (no training, no learning)."""
+    import httpx
+
+    from sim.experiments.table_setting import check_data
+
+    token = token or _stored_token(_settings())
+    with httpx.Client(base_url=url, timeout=60, headers={"Authorization": f"Bearer {token}"} if token else {}) as client:
+        check_data(client, ["Pr2HrSim"])
+    spec.general = spec.evaluate("general", "heuristics", url, "general", token)
+    spec.specialised[spec.variants[0]] = spec.evaluate("specialised", spec.source, url, "specialised", token)
+    _spec_heatmap(url, token, "heuristics", spec.out_dir / "base-heuristic-cup-front.png",
+                  _HEATMAP_TITLE.format("general plan (heuristics)"))
+    _spec_heatmap(url, token, "learned", spec.out_dir / f"base-learned{'-vr' if spec.variants[0] == 'vr' else ''}"
+                  "-cup-front.png", _HEATMAP_TITLE.format("specialised plan (learned)"))
+
+
+def _spec_general(spec: _Spec, skip_training: bool) -> None:
+    """Over a local service: check the data, run the training (unless skipped) and the general plan."""
+    import httpx
+
+    from sim.experiments.specialisation import run_training, write_results
+    from sim.experiments.table_setting import check_data
+
+    vr = spec.prefixes["vr"]
+    with _local_service(_settings()) as (service, tok):
+        with httpx.Client(base_url=service, timeout=60) as client:
+            check_data(client, ["Pr2HrSim"])  # the robot_similar kitchen
+            if "vr" in spec.variants:
+                ids = [e["id"] for e in client.get("/api/episodes").json()]
+                if not any(i.startswith(p) for i in ids for p in vr):
+                    _fail(f"expected robot episodes with a tag starting {' or '.join(vr)} for --variant "
+                          "vr, found none (run `kb experiment run Pr2VrSim` first, e.g. with "
+                          "`kb demo-data generate 3Var --ingest` before it)")
+        if not skip_training:
+            train, secs = _spec_runs("training", lambda progress: run_training(
+                service, runs=spec.runs, jobs=spec.jobs, seed=spec.seed, token=tok, prefix=SPEC_TRAIN_PREFIX,
+                progress=progress), spec.runs)
+            spec.timings["training_s_per_run"] = secs / spec.runs
+            write_results(train, spec.out_dir, "specialisation-training", title="Training runs (heuristics)")
+            err.print(f"training: {spec.runs} runs in {secs:.1f} s, logged as {SPEC_TRAIN_PREFIX}_000…",
+                      highlight=False)
+        spec.general = spec.evaluate("general", "heuristics", service, "general", tok)
+        _spec_heatmap(service, tok, "heuristics", spec.out_dir / "base-heuristic-cup-front.png",
+                      _HEATMAP_TITLE.format("general plan (heuristics)"))
+
+
+def _spec_specialised(spec: _Spec) -> None:
+    """Per variant: `kb learn` its models, then evaluate the specialised plan over a service started on them."""
+    settings = _settings()
+    for v in spec.variants:
+        # `kb learn --prefix ... --models DIR`: the same code path as the command
+        learn(prefix=spec.prefixes[v], models=spec.models[v], rules=0)
+        spec.models_used[v] = str(spec.models[v])
+        with _local_service(settings.model_copy(update={"models_dir": spec.models[v]})) as (service, tok):
+            spec.specialised[v] = spec.evaluate("specialised", spec.source, service, f"specialised_{v}", tok)
+            vr_tail = ("-vr", ", VR-seeded") if v == "vr" else ("", "")
+            _spec_heatmap(service, tok, "learned", spec.out_dir / f"base-learned{vr_tail[0]}-cup-front.png",
+                          _HEATMAP_TITLE.format(f"specialised plan (learned{vr_tail[1]})"))
+
+
+def _spec_write(spec: _Spec) -> None:
+    """Per variant: the general and its specialised rows as CSV, JSON and Markdown; the table printed."""
+    from sim.experiments.specialisation import write_results
+
+    runs, eval_runs, seed, source, prefixes = spec.runs, spec.eval_runs, spec.seed, spec.source, spec.prefixes
+    for v, rows in spec.specialised.items():
         name = "specialisation" if v == "heuristic" else "specialisation-vr"
         what = (f"{runs} heuristic training runs ({SPEC_TRAIN_PREFIX}_…)" if v == "heuristic"
                 else f"the robot episodes {', '.join(p + '…' for p in prefixes[v])}")
-        notes = [(f"Models trained on {what}; {len(configs)} configurations × {eval_runs} run(s) of bowl and "
+        notes = [(f"Models trained on {what}; {len(spec.configs)} configurations × {eval_runs} run(s) of bowl and "
                   f"spoon (SinkArea → IslandArea) and cup (IslandArea → SinkArea) per plan; specialised source "
                   f"`{source}`; seed {seed}."),
                  "", (f"`kb experiment run specialisation --runs {runs} --eval-runs {eval_runs} --seed {seed}`"
                       if v == "heuristic" else
                       f"`kb experiment run specialisation --variant vr --skip-training --eval-runs {eval_runs} "
                       f"--seed {seed}` (after `kb experiment run {' '.join(p.rstrip('_') for p in prefixes[v])}`)")]
-        summaries = write_results([*general, *rows], out_dir, name,
+        summaries = write_results([*spec.general, *rows], spec.out_dir, name,
                                   title="General vs specialised plan" + (" (VR-seeded models)" if v == "vr" else ""),
                                   notes=notes, extra={"variant": v, "source": source, "seed": seed,
                                                       "training_runs": runs, "eval_runs": eval_runs,
-                                                      "prefixes": prefixes[v], "models": models_used.get(v, ""),
-                                                      "timings": timings})
+                                                      "prefixes": prefixes[v], "models": spec.models_used.get(v, ""),
+                                                      "timings": spec.timings})
         out.print(_spec_table(summaries, f"General vs specialised plan ({v} models)"))
-    err.print(f"wrote {out_dir}: " + ", ".join(sorted(p.name for p in out_dir.iterdir())), highlight=False)
+
+
+def _run_specialisation(*, runs: int, eval_runs: int, jobs: int, seed: int, out_dir: Path, url: Optional[str],
+                        token: Optional[str], skip_training: bool, variant: str, source: str,
+                        vr_prefixes: Optional[List[str]], log_eval: bool) -> None:
+    """The specialisation experiment: training runs (logged) -> `kb learn` -> general vs specialised -> tables,
+    heatmaps.
+
+    Each variant's models go to their own directory beside the settings' models directory
+    (``<models>-specialisation``, ``<models>-specialisation-vr``), and each is evaluated by a
+    service started over it (the service reads its models directory at start). The general
+    plan (heuristics) is run once and compared with each variant's specialised plan.
+    """
+    from sim.experiments.specialisation import SpecialisationError
+    from sim.experiments.table_setting import ExperimentError
+    from sim.robot.executive import close_worlds
+
+    spec = _spec_setup(runs=runs, eval_runs=eval_runs, jobs=jobs, seed=seed, out_dir=out_dir, url=url,
+                       variant=variant, source=source, vr_prefixes=vr_prefixes, log_eval=log_eval)
+    try:
+        if url is not None:
+            _spec_remote(spec, url, token)
+        else:
+            _spec_general(spec, skip_training)
+            _spec_specialised(spec)
+    except (ExperimentError, SpecialisationError, ValueError) as e:
+        _fail(str(e))
+    finally:
+        close_worlds()
+    _spec_write(spec)
+    err.print(f"wrote {spec.out_dir}: " + ", ".join(sorted(p.name for p in spec.out_dir.iterdir())), highlight=False)
 
 
 @experiment_app.command("report")

@@ -1,9 +1,10 @@
-"""PyBullet robot executor and VR demonstrator (talks to the service over HTTP only).
+"""The simulated worlds, three products that reach the memory over HTTP only (and use :mod:`kb.pose`).
 
-Modules: :mod:`sim.vr.kitchens` (kitchen data, semantic maps), :mod:`sim.vr.objects`
-(object models, grasp faces), :mod:`sim.vr.vrlog` (legacy USemLog writers),
-:mod:`sim.robot.world`, :mod:`sim.robot.robots`, :mod:`sim.robot.actions` (the PyBullet robot: world, bodies, primitives),
-:mod:`sim.vr.demonstrator` (the simulated human), :mod:`sim.vr.batches` (episode
-batches). Importing ``sim`` imports none of them, so pybullet loads only when needed.
+* :mod:`sim.vr` — the VR demonstrator: kitchens, objects, the simulated person, legacy log writers, batches;
+* :mod:`sim.robot` — the robot: PyBullet world, bodies, primitive actions, executive, robot episode logs;
+* :mod:`sim.experiments` — the experiments: table setting and specialisation, over one worker-pool runner.
+
+Imports run one way: ``experiments`` -> ``robot`` -> ``vr`` (-> ``_common``). Importing ``sim``
+imports none of them, so pybullet loads only when needed.
 """
-__all__: list[str] = ["kitchens", "objects", "vrlog", "demonstrator", "batches", "world", "robots", "actions"]
+__all__: list[str] = ["vr", "robot", "experiments"]

@@ -1,7 +1,7 @@
 """The simulator's one matplotlib adapter: a headless pyplot and PNG files.
 
 The experiments' bar chart (:func:`sim.experiments.plot_summaries`) and the specialisation
-experiment's base-location heatmaps (:func:`sim.experiments.specialisation.plot_base_distribution`) draw
+experiment's base-location heatmaps (:func:`sim.experiments.specialisation_plot.plot_base_distribution`) draw
 with it; matplotlib is imported only when a figure is drawn.
 """
 from __future__ import annotations

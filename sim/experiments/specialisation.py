@@ -1,4 +1,4 @@
-"""Issue 6's experiment: the general plan (heuristics) against the plan specialised by learned models.
+"""The specialisation experiment: the general plan (heuristics) against the plan specialised by learned models.
 
 The robot (a PR2 in ``robot_similar``) carries one object per run between the SinkArea and
 the IslandArea with :func:`sim.robot.executive.transporting`, asking the service over HTTP only.
@@ -18,8 +18,8 @@ the IslandArea with :func:`sim.robot.executive.transporting`, asking the service
   successful fetches, successful deliveries, successful actions of all (a fetch and a
   delivery per run), retries (recoverable failures followed by another attempt, in
   fetching and delivering) and retries per action.
-* **Heatmaps** (:func:`base_distribution`, :func:`plot_base_distribution`): where the
-  service puts the base to grasp a cup from the front with a fixed arm, in the cup's frame.
+* **Heatmaps** (:mod:`sim.experiments.specialisation_plot`): where the service puts the
+  base to grasp a cup from the front with a fixed arm, in the cup's frame.
 
 Poses are ``[x, y, z, qx, qy, qz, qw]``, metres, map frame; poses on a surface are given as
 ``(u, v, yaw)``: metres from the top's centre along the piece's own x (+x is its front) and
@@ -29,31 +29,27 @@ from __future__ import annotations
 
 import json
 import math
-import multiprocessing
 import random
 from collections import Counter
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
-
-import httpx
+from typing import Any
 
 from sim.experiments import _csv
-from sim.robot.executive import FRONT_BAND, PHASES, RunResult, transporting
+from sim.experiments.runner import run_tasks
+from sim.robot.executive import FRONT_BAND, PHASES, RunResult, transporting, world_for
+from sim.robot.robotlog import EpisodeRecorder, upload
+from sim.robot.robots import Robot
+from sim.robot.world import SPAWN_CLEARANCE
 from sim.vr.kitchens import Furniture
 from sim.vr.kitchens import kitchen as kitchen_by_name
 from sim.vr.objects import OBJECTS
-from sim.robot.world import SPAWN_CLEARANCE
 
-if TYPE_CHECKING:  # at run time __getattr__ below imports them (that module imports this one)
-    from sim.experiments.specialisation_plot import HEATMAP_CUP, base_distribution, heatmap_cup_pose, plot_base_distribution
-
-__all__ = ["ACTIONS_PER_RUN", "EVALUATION_TASKS", "HEADERS", "HEATMAP_CUP", "KITCHEN", "LEGEND", "PLANS", "ROBOT",
+__all__ = ["ACTIONS_PER_RUN", "EVALUATION_TASKS", "HEADERS", "KITCHEN", "LEGEND", "PLANS", "ROBOT",
            "TRAINING_OBJECTS", "Configuration", "Placement", "PlanSummary", "SpecRow", "SpecialisationError",
-           "Tally", "Transport", "base_distribution", "configurations", "evaluation_seed", "evaluation_tasks",
-           "heatmap_cup_pose", "phase_retries", "plot_base_distribution", "read_rows", "row_of", "run_evaluation",
+           "Tally", "Transport", "configurations", "evaluation_seed", "evaluation_tasks",
+           "phase_retries", "read_rows", "row_of", "run_evaluation",
            "run_training", "run_transports", "summarise", "summary_markdown", "summary_table", "surface_pose",
            "training_tasks", "write_results", "write_rows"]
 
@@ -76,8 +72,6 @@ CONFIG_HALF_WIDTH = 0.55
 #: Depth behind a top's front edge the evaluation poses' centres are drawn within, metres
 #: (shallower than the training's :data:`sim.robot.executive.FRONT_BAND`: poses the arm reaches).
 CONFIG_BAND = 0.22
-#: Seconds an HTTP request may take.
-HTTP_TIMEOUT = 120.0
 
 _PHASE_OF = {"object_likely_location": "search", "base_location_for_perceiving": "search",
              "arm": "fetch", "grasp": "fetch", "base_location_for_grasping": "fetch",
@@ -311,26 +305,9 @@ def read_rows(path: Path) -> list[SpecRow]:
 
 # -- running ---------------------------------------------------------------------------------
 
-_WORKER: dict[str, Any] = {}
-
-
-def _client(base_url: str, token: str | None) -> httpx.Client:
-    headers = {"Authorization": f"Bearer {token}"} if token else {}
-    return httpx.Client(base_url=base_url, timeout=HTTP_TIMEOUT, headers=headers)
-
-
-def _worker_init(base_url: str, token: str | None) -> None:
-    _WORKER["client"] = _client(base_url, token)
-
-
-def _run_one(t: Transport, token: str | None, client: Any | None = None) -> SpecRow:
-    """Respawn the world for ``t``, carry the object and (with ``t.episode``) upload the episode."""
-    from sim.robot.executive import _world
-    from sim.robot.robotlog import EpisodeRecorder, upload
-    from sim.robot.robots import Robot
-
-    c = client if client is not None else _WORKER["client"]
-    world = _world(KITCHEN)
+def _run_one(t: Transport, token: str | None, c: Any) -> SpecRow:
+    """Respawn the world for ``t``, carry the object and (with ``t.episode``) upload the episode, over client ``c``."""
+    world = world_for(KITCHEN)
     robot = Robot.in_world(world, ROBOT)
     for name in list(world.objects):
         world.remove(name)
@@ -363,30 +340,7 @@ def run_transports(base_url: str, tasks: Sequence[Transport], *, jobs: int = 2, 
 
     Returns the rows sorted by :meth:`SpecRow.key`, the same for any ``jobs`` (but ``time_s``).
     """
-    if jobs < 1:
-        raise ValueError(f"expected jobs >= 1, got {jobs!r}")
-    rows: list[SpecRow] = []
-    total = len(tasks)
-    if jobs == 1 or total <= 1:
-        with _client(base_url, token) as client:
-            for t in tasks:
-                rows.append(_run_one(t, token, client))
-                if progress:
-                    progress(len(rows), total)
-    else:
-        ctx = multiprocessing.get_context("spawn")  # no fork: the caller may run Prolog threads, PyBullet
-        with ProcessPoolExecutor(max_workers=min(jobs, total), mp_context=ctx, initializer=_worker_init,
-                                 initargs=(base_url, token)) as pool:
-            futures = [pool.submit(_run_one, t, token) for t in tasks]
-            try:
-                for fut in as_completed(futures):
-                    rows.append(fut.result())
-                    if progress:
-                        progress(len(rows), total)
-            except BaseException:
-                for fut in futures:
-                    fut.cancel()
-                raise
+    rows = run_tasks(_run_one, [(t, token) for t in tasks], base_url, token=token, jobs=jobs, progress=progress)
     return sorted(rows, key=SpecRow.key)
 
 
@@ -525,18 +479,3 @@ def write_results(rows: Sequence[SpecRow], out_dir: Path, name: str = "specialis
     (out_dir / f"{name}.summary.json").write_text(json.dumps(doc, indent=1) + "\n")
     (out_dir / f"{name}.md").write_text(summary_markdown(summaries, title, notes))
     return summaries
-
-
-# -- base-location heatmaps ------------------------------------------------------------------
-# In sim.experiments.specialisation_plot, which imports this module's constants: loaded on first use.
-
-_HEATMAPS = ("HEATMAP_CUP", "base_distribution", "heatmap_cup_pose", "plot_base_distribution")
-
-
-def __getattr__(name: str) -> Any:
-    """The names of :data:`_HEATMAPS`, from :mod:`sim.experiments.specialisation_plot` (imported on first use)."""
-    if name in _HEATMAPS:
-        from sim import _specialisation_plot
-
-        return getattr(_specialisation_plot, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

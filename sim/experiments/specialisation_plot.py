@@ -1,4 +1,4 @@
-"""The base-location heatmaps of issue 6's experiment (:mod:`sim.experiments.specialisation`, which re-exports them).
+"""The base-location heatmaps of the specialisation experiment (:mod:`sim.experiments.specialisation`).
 
 :func:`base_distribution` asks the service where to put the PR2's base to grasp a cup from
 the front with a fixed arm and returns the candidates in the cup's frame;
@@ -16,9 +16,9 @@ import httpx
 import numpy as np
 
 from sim.experiments._plots import pyplot, save_png
+from sim.experiments.specialisation import KITCHEN, ROBOT, SpecialisationError, surface_pose
 from sim.vr.kitchens import kitchen as kitchen_by_name
 from sim.vr.objects import OBJECTS
-from sim.experiments.specialisation import KITCHEN, ROBOT, SpecialisationError, surface_pose
 
 __all__ = ["HEATMAP_CUP", "base_distribution", "heatmap_cup_pose", "plot_base_distribution"]
 

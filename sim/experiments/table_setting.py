@@ -18,18 +18,17 @@ from __future__ import annotations
 import inspect
 import json
 import math
-import multiprocessing
 import statistics
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
 import httpx
 
-from sim.experiments._plots import pyplot, save_png
 from sim.experiments import _csv
+from sim.experiments._plots import pyplot, save_png
+from sim.experiments.runner import client as http_client, run_tasks
 from sim.robot.executive import FAILURE_KINDS, PHASES, TABLE_SETTING, table_setting, use_gui
 
 __all__ = ["EXPERIMENTS", "HEADERS", "LEGEND", "OBJECTS", "Experiment", "ExperimentError", "MissingData", "Row", "Summary",
@@ -38,8 +37,6 @@ __all__ = ["EXPERIMENTS", "HEADERS", "LEGEND", "OBJECTS", "Experiment", "Experim
 
 #: The objects of a run, in carrying order (the world's names).
 OBJECTS = tuple(c.lower() for c in TABLE_SETTING)
-#: Seconds an HTTP request of a worker may take.
-HTTP_TIMEOUT = 120.0
 
 
 class ExperimentError(RuntimeError):
@@ -164,11 +161,6 @@ def _logging_options(name: str, run: int, token: str | None) -> dict[str, Any]:
     return {k: v for k, v in kw.items() if k in accepted} if "log_episode" in accepted else {}
 
 
-def _client(base_url: str, token: str | None) -> httpx.Client:
-    headers = {"Authorization": f"Bearer {token}"} if token else {}
-    return httpx.Client(base_url=base_url, timeout=HTTP_TIMEOUT, headers=headers)
-
-
 def _has_batch(client: Any, batch: str) -> bool:
     """Whether the memory lists an episode tagged ``<batch>_…`` (when no environment can be asked)."""
     resp = client.get("/api/episodes")
@@ -217,22 +209,12 @@ def check_data(client: Any, names: Iterable[str]) -> None:
                           f"(add them with `{'` and `'.join(commands)}`)")
 
 
-# Per worker process: the HTTP client (the world is cached by the executive).
-_WORKER: dict[str, Any] = {}
-
-
-def _worker_init(base_url: str, token: str | None) -> None:
-    _WORKER["client"] = _client(base_url, token)
-
-
-def _one_run(name: str, run: int, seed: int, token: str | None, log: bool,
-             client: Any | None = None) -> list[Row]:
-    """Run ``run`` of experiment ``name`` with ``seed``; in a worker unless ``client`` is given."""
+def _one_run(name: str, run: int, seed: int, token: str | None, log: bool, client: Any) -> list[Row]:
+    """Run ``run`` of experiment ``name`` with ``seed`` over ``client`` (the world is cached by the executive)."""
     e = EXPERIMENTS[name]
     kw = _logging_options(name, run, token) if log else {}
     try:
-        results = table_setting(client if client is not None else _WORKER["client"], e.kitchen, e.robot, e.source,
-                                seed, e.batch, **kw)
+        results = table_setting(client, e.kitchen, e.robot, e.source, seed, e.batch, **kw)
     except RuntimeError as err:  # e.g. the service refused the episode upload
         raise ExperimentError(f"expected run {run} of {name} (seed {seed}) to complete, got: {err}") from None
     return _rows_of(name, run, seed, results)
@@ -265,37 +247,14 @@ def run_experiment(name: str, base_url: str, *, runs: int = 100, jobs: int = 2, 
         raise ValueError(f"expected runs >= 1, got {runs!r}")
     if jobs < 1:
         raise ValueError(f"expected jobs >= 1, got {jobs!r}")
-    rows: list[Row] = []
-    done = 0
     if gui:  # one window, in this process
         use_gui(True)
-    if jobs == 1 or runs == 1 or gui:
-        with _client(base_url, token) as client:
-            if check:
-                check_data(client, [name])
-            for i in range(runs):
-                rows.extend(_one_run(name, i, seed + i, token, log, client=client))
-                done += 1
-                if progress:
-                    progress(done, runs)
-    else:
-        if check:
-            with _client(base_url, token) as client:
-                check_data(client, [name])
-        ctx = multiprocessing.get_context("spawn")  # no fork: the caller may run Prolog threads, PyBullet
-        with ProcessPoolExecutor(max_workers=min(jobs, runs), mp_context=ctx, initializer=_worker_init,
-                                 initargs=(base_url, token)) as pool:
-            futures = [pool.submit(_one_run, name, i, seed + i, token, log) for i in range(runs)]
-            try:
-                for fut in as_completed(futures):
-                    rows.extend(fut.result())
-                    done += 1
-                    if progress:
-                        progress(done, runs)
-            except BaseException:  # a failed run or Ctrl-C: do not wait for the runs not started
-                for fut in futures:
-                    fut.cancel()
-                raise
+    if check:
+        with http_client(base_url, token) as c:
+            check_data(c, [name])
+    tasks = [(name, i, seed + i, token, log) for i in range(runs)]
+    per_run = run_tasks(_one_run, tasks, base_url, token=token, jobs=jobs, in_process=gui, progress=progress)
+    rows = [row for rs in per_run for row in rs]
     return sorted(rows, key=Row.key)
 
 

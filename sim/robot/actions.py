@@ -1,12 +1,10 @@
 """Primitive actions of the robot executor: navigate, look, perceive, grasp, place, park.
 
 Poses are ``[x, y, z, qx, qy, qz, qw]``, metres, map frame, quaternion x-y-z-w
-(:mod:`kb.pose`). Each action returns its result (a pose, or True) on success and an
-:class:`ActionFailure` — :class:`NavigationFailure`, :class:`PerceptionFailure` or
-:class:`ManipulationFailure`, with a one-sentence ``reason`` — on failure. Failures are
-falsy, so ``if not (pose := perceive(...)):`` reads naturally, and they are exceptions,
-so an executor may ``raise`` them. A failed action leaves the robot as it found it.
-Misuse (an unknown object or arm) raises KeyError/ValueError instead.
+(:mod:`kb.pose`). Each action returns an :class:`Outcome`: on success ``ok`` and its
+``value`` (a pose, or None), on failure a :class:`Failure` of kind ``navigation``,
+``perception`` or ``manipulation`` with a one-sentence ``reason``. A failed action leaves
+the robot as it found it. Misuse (an unknown object or arm) raises KeyError/ValueError instead.
 
 Arm motions are kinematic: a joint path interpolated in steps of at most
 :data:`JOINT_STEP` radians, each state checked for collisions (arm and held object
@@ -16,6 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -29,10 +28,9 @@ from sim.robot.world import World
 __all__ = [
     "APPROACH",
     "LIFT",
-    "ActionFailure",
-    "ManipulationFailure",
-    "NavigationFailure",
-    "PerceptionFailure",
+    "FAILURE_KINDS",
+    "Failure",
+    "Outcome",
     "grasp",
     "grasp_poses",
     "look_at",
@@ -59,43 +57,45 @@ DROP = 0.004
 PLACE_TOLERANCE = (0.03, math.radians(15))
 
 
-class ActionFailure(Exception):
-    """An action that did not succeed; falsy. ``reason`` says why in one sentence."""
-
-    action = "action"
-
-    def __init__(self, reason: str) -> None:
-        super().__init__(reason)
-        self.reason = reason
-
-    def __bool__(self) -> bool:
-        return False
-
-    def __repr__(self) -> str:
-        return f"{type(self).__name__}({self.reason!r})"
+#: The kinds of failure, in table order.
+FAILURE_KINDS = ("perception", "navigation", "manipulation")
 
 
-class NavigationFailure(ActionFailure):
-    """The base cannot stand at the requested pose."""
+@dataclass(frozen=True)
+class Failure:
+    """Why an action did not succeed: its ``kind`` (one of :data:`FAILURE_KINDS`) and one sentence."""
 
-    action = "navigate"
+    kind: str
+    reason: str
+
+    @property
+    def cls(self) -> str:
+        """The KnowRob class of the failure (``NavigationFailure``, ...)."""
+        return f"{self.kind.title()}Failure"
 
 
-class PerceptionFailure(ActionFailure):
-    """The object is not seen: too far, outside the head's range, or occluded."""
+@dataclass(frozen=True)
+class Outcome:
+    """What an action came to: ``ok`` with its ``value`` (a pose, or None), or a ``failure``."""
 
-    action = "perceive"
+    ok: bool
+    failure: Failure | None = None
+    value: list[float] | None = None
 
+    @staticmethod
+    def success(value: list[float] | None = None) -> Outcome:
+        """A successful outcome with ``value``."""
+        return Outcome(True, None, value)
 
-class ManipulationFailure(ActionFailure):
-    """A grasp or place that is unreachable, colliding, not among the object's grasps, or dropped."""
-
-    action = "manipulate"
+    @staticmethod
+    def failed(kind: str, reason: str) -> Outcome:
+        """A failed outcome of ``kind`` for ``reason``."""
+        return Outcome(False, Failure(kind, reason))
 
 
 # -- navigation ---------------------------------------------------------------------------
 
-def navigate(robot: Robot, world: World, pose: Sequence[float]) -> list[float] | NavigationFailure:
+def navigate(robot: Robot, world: World, pose: Sequence[float]) -> Outcome:
     """Move the base to ``pose``: ``[x, y, z, qx, qy, qz, qw]`` (only x, y and the yaw
     count) or ``(x, y, yaw)``; returns the new base pose."""
     if len(pose) == 7:
@@ -106,9 +106,9 @@ def navigate(robot: Robot, world: World, pose: Sequence[float]) -> list[float] |
         raise ValueError(f"expected a base pose of 7 or (x, y, yaw) 3 numbers, got {list(pose)!r}")
     reason = robot.base_blocked(x, y, yaw)
     if reason is not None:
-        return NavigationFailure(reason)
+        return Outcome.failed("navigation", reason)
     robot.set_base(x, y, yaw)
-    return robot.base_pose()
+    return Outcome.success(robot.base_pose())
 
 
 # -- perception ---------------------------------------------------------------------------
@@ -121,7 +121,7 @@ def _head_angles(robot: Robot, point: np.ndarray) -> tuple[float, float]:
     return pan + math.atan2(d[1], d[0]), tilt + math.atan2(-d[2], math.hypot(d[0], d[1]))
 
 
-def look_at(robot: Robot, world: World, target: str | ArrayLike) -> bool | PerceptionFailure:
+def look_at(robot: Robot, world: World, target: str | ArrayLike) -> Outcome:
     """Point the head at ``target`` (an object's name or a point (3,), metres, map).
 
     Pan and tilt are clamped to their limits; the failure says when the target then
@@ -137,9 +137,9 @@ def look_at(robot: Robot, world: World, target: str | ArrayLike) -> bool | Perce
     h, v = _view_angles(robot, point)
     fh, fv = robot.spec.field_of_view
     if abs(h) > fh / 2 or abs(v) > fv / 2:
-        return PerceptionFailure(f"the head cannot turn to {target!r}: it stays {math.degrees(h):.0f} deg aside and "
+        return Outcome.failed("perception", f"the head cannot turn to {target!r}: it stays {math.degrees(h):.0f} deg aside and "
                                  f"{math.degrees(v):.0f} deg up of the camera's axis")
-    return True
+    return Outcome.success()
 
 
 def _view_angles(robot: Robot, point: np.ndarray) -> tuple[float, float]:
@@ -150,7 +150,7 @@ def _view_angles(robot: Robot, point: np.ndarray) -> tuple[float, float]:
     return math.atan2(d[1], d[0]), math.atan2(d[2], d[0])
 
 
-def perceive(robot: Robot, world: World, object_name: str) -> list[float] | PerceptionFailure:
+def perceive(robot: Robot, world: World, object_name: str) -> Outcome:
     """The pose of ``object_name`` if the camera sees it.
 
     Seen means: its centre is within the spec's ``max_perception_distance`` of the
@@ -166,10 +166,10 @@ def perceive(robot: Robot, world: World, object_name: str) -> list[float] | Perc
     eye = np.asarray(robot.camera_pose()[:3])
     dist = float(np.linalg.norm(centre - eye))
     if dist > robot.spec.max_perception_distance:
-        return PerceptionFailure(f"{object_name!r} is {dist:.2f} m from the camera, farther than "
+        return Outcome.failed("perception", f"{object_name!r} is {dist:.2f} m from the camera, farther than "
                                  f"{robot.spec.max_perception_distance} m")
     looked = look_at(robot, world, centre)
-    if isinstance(looked, PerceptionFailure):
+    if not looked.ok:
         return looked
     eye = np.asarray(robot.camera_pose()[:3])
     lo, hi = (np.asarray(v) for v in p.getAABB(obj.body, physicsClientId=c))
@@ -178,14 +178,14 @@ def perceive(robot: Robot, world: World, object_name: str) -> list[float] | Perc
     fh, fv = robot.spec.field_of_view
     inside = [t for t in targets if all(abs(a) <= f / 2 for a, f in zip(_view_angles(robot, t), (fh, fv)))]
     if not inside:
-        return PerceptionFailure(f"{object_name!r} is outside the camera's field of view")
+        return Outcome.failed("perception", f"{object_name!r} is outside the camera's field of view")
     hits = p.rayTestBatch([eye.tolist()] * len(inside), [t.tolist() for t in inside], physicsClientId=c)
     blockers = []
     for hit in hits:
         if hit[0] in (-1, obj.body):
-            return pose
+            return Outcome.success(pose)
         blockers.append(world.body_name(hit[0]))
-    return PerceptionFailure(f"{object_name!r} is occluded by {', '.join(sorted(set(blockers)))}")
+    return Outcome.failed("perception", f"{object_name!r} is occluded by {', '.join(sorted(set(blockers)))}")
 
 
 # -- arm motion ---------------------------------------------------------------------------
@@ -306,7 +306,7 @@ def grasp_poses(robot: Robot, arm: str, model: ObjectModel, obj2map: np.ndarray,
     return poses
 
 
-def grasp(robot: Robot, world: World, object_name: str, grasp: str, arm: str) -> list[float] | ManipulationFailure:
+def grasp(robot: Robot, world: World, object_name: str, grasp: str, arm: str) -> Outcome:
     """Take ``object_name`` with ``arm`` by ``grasp`` and lift it :data:`LIFT` m; returns its pose.
 
     For each of :func:`grasp_poses` in turn: the pre-grasp (:data:`APPROACH` m back along
@@ -320,12 +320,12 @@ def grasp(robot: Robot, world: World, object_name: str, grasp: str, arm: str) ->
     obj = world.object(object_name)
     model = obj.model
     if grasp not in model.grasps:
-        return ManipulationFailure(f"grasp {grasp!r} is not among the {model.cls}'s grasps {sorted(model.grasps)!r}")
+        return Outcome.failed("manipulation", f"grasp {grasp!r} is not among the {model.cls}'s grasps {sorted(model.grasps)!r}")
     if arm in robot.held:
-        return ManipulationFailure(f"the {arm} arm already holds {robot.held[arm].name!r}")
+        return Outcome.failed("manipulation", f"the {arm} arm already holds {robot.held[arm].name!r}")
     for other, held in robot.held.items():
         if held.name == object_name:
-            return ManipulationFailure(f"{object_name!r} is already in the {other} gripper")
+            return Outcome.failed("manipulation", f"{object_name!r} is already in the {other} gripper")
     at = matrix_from_pose(world.object_pose(object_name))
     start = robot.arm_positions(arm)
     why = None
@@ -354,8 +354,8 @@ def grasp(robot: Robot, world: World, object_name: str, grasp: str, arm: str) ->
                                                     physicsClientId=world.client)
             robot.set_arm(arm, start)
             continue
-        return world.object_pose(object_name)
-    return ManipulationFailure(why or f"no grasp pose for {grasp!r}")
+        return Outcome.success(world.object_pose(object_name))
+    return Outcome.failed("manipulation", why or f"no grasp pose for {grasp!r}")
 
 
 def _split(pose: Sequence[float]) -> tuple[list[float], list[float]]:
@@ -365,7 +365,7 @@ def _split(pose: Sequence[float]) -> tuple[list[float], list[float]]:
 # -- placing ------------------------------------------------------------------------------
 
 def place(robot: Robot, world: World, object_name: str, pose: Sequence[float], arm: str,
-          settle_steps: int = 240) -> list[float] | ManipulationFailure:
+          settle_steps: int = 240) -> Outcome:
     """Put the object held in ``arm`` down at ``pose`` and let go; returns where it rests.
 
     ``pose`` is the object's target pose (shape (7,), metres, map; or (3,) to keep the
@@ -379,7 +379,7 @@ def place(robot: Robot, world: World, object_name: str, pose: Sequence[float], a
         raise ValueError(f"expected an arm among {sorted(robot.arms)!r}, got {arm!r}")
     held = robot.held.get(arm)
     if held is None or held.name != object_name:
-        return ManipulationFailure(f"the {arm} arm does not hold {object_name!r}")
+        return Outcome.failed("manipulation", f"the {arm} arm does not hold {object_name!r}")
     pose = [float(v) for v in pose]
     if len(pose) == 3:
         pose += world.object_pose(object_name)[3:]
@@ -389,19 +389,19 @@ def place(robot: Robot, world: World, object_name: str, pose: Sequence[float], a
              ("retreat", _translated(tool, -APPROACH * tool[:3, 0] + np.array([0, 0, 0.02])))]
     qs, why = _solve(robot, arm, poses)
     if why:
-        return ManipulationFailure(why)
+        return Outcome.failed("manipulation", why)
     start = robot.arm_positions(arm)
     why = _move(robot, arm, qs[0], [], "on the way to the pre-place pose")
     if why is None:
         why = _move(robot, arm, qs[1], [], "lowering the object", tolerance=0.003)
     if why:
         robot.set_arm(arm, start)
-        return ManipulationFailure(why)
+        return Outcome.failed("manipulation", why)
     robot.release(arm)
     robot.open_gripper(arm)
     why = _move(robot, arm, qs[2], [held.body], "retreating")
     if why:
-        return ManipulationFailure(why)
+        return Outcome.failed("manipulation", why)
     world.settle(settle_steps)
     rest = world.object_pose(object_name)
     off = float(np.linalg.norm(np.asarray(rest[:3]) - np.asarray(pose[:3])))
@@ -410,17 +410,17 @@ def place(robot: Robot, world: World, object_name: str, pose: Sequence[float], a
     support = world.supports(object_name)
     if support is None or support.cls == "Floor" or off > PLACE_TOLERANCE[0] or tilt > PLACE_TOLERANCE[1]:
         where = f"on {support.name}" if support else "on no supporting surface"
-        return ManipulationFailure(f"object fell: {object_name!r} ended {where}, {off * 100:.1f} cm from its target "
+        return Outcome.failed("manipulation", f"object fell: {object_name!r} ended {where}, {off * 100:.1f} cm from its target "
                                    f"and tilted {math.degrees(tilt):.0f} deg")
-    return rest
+    return Outcome.success(rest)
 
 
-def park_arms(robot: Robot, world: World, arms: Sequence[str] | None = None) -> bool | ManipulationFailure:
+def park_arms(robot: Robot, world: World, arms: Sequence[str] | None = None) -> Outcome:
     """Move the free arms (or ``arms``) to the spec's parking configuration along checked
     paths; an arm holding an object stays where it is unless named in ``arms``."""
     for arm in arms if arms is not None else [a for a in robot.arms if a not in robot.held]:
         goal = np.asarray(robot.spec.arm_configuration(arm, robot.spec.park))
         why = _move(robot, arm, goal, [], "parking")
         if why:
-            return ManipulationFailure(why)
-    return True
+            return Outcome.failed("manipulation", why)
+    return Outcome.success()

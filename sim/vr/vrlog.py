@@ -124,9 +124,8 @@ class MapEntity:
     skeletal: bool = False
 
 
-def semantic_map_text(entities: Iterable[MapEntity], map_id: str) -> str:
-    """SemanticMap.owl text for ``entities``; map individual ``u-map:SemanticEnvironmentMap_<map_id>``."""
-    out = [_DOCTYPE, """
+#: The semantic map's header: the property, datatype and class declarations.
+_MAP_HEADER = """
 \t<!-- Property Definitions -->
 \t<owl:ObjectProperty rdf:about="&knowrob;describedInMap"/>
 \t<owl:ObjectProperty rdf:about="&knowrob_u;dynamicEntity"/>
@@ -150,39 +149,48 @@ def semantic_map_text(entities: Iterable[MapEntity], map_id: str) -> str:
 \t<owl:Class rdf:about="&knowrob;Vector"/>
 
 \t<!-- Semantic Environment Map -->
-"""]
+"""
+
+
+def _map_entity(e: MapEntity, map_id: str, map_name: str) -> str:
+    """The individuals of one entity: itself, its perception at time 0 and its transformation."""
+    perception = f"SemanticMapPerception_{make_id(map_id, e.name, 'perception')}"
+    transform = f"Transformation_{make_id(map_id, e.name, 'transformation')}"
+    x, y, z, qx, qy, qz, qw = (float(v) for v in e.pose)
+    skel = (f'\t\t<knowrob_u:pathToSkeletalMesh rdf:datatype="&xsd;string">package://robcog/{e.cls}/'
+            '</knowrob_u:pathToSkeletalMesh>\n') if e.skeletal else ""
+    return (
+        f"\n\t<!-- Object {e.name} -->\n"
+        f'\t<owl:NamedIndividual rdf:about="&log;{e.name}">\n'
+        f'\t\t<rdf:type rdf:resource="&knowrob;{e.cls}"/>\n'
+        f'\t\t<knowrob:depthOfObject rdf:datatype="&xsd;double">{_short(e.size[0])}</knowrob:depthOfObject>\n'
+        f'\t\t<knowrob:widthOfObject rdf:datatype="&xsd;double">{_short(e.size[1])}</knowrob:widthOfObject>\n'
+        f'\t\t<knowrob:heightOfObject rdf:datatype="&xsd;double">{_short(e.size[2])}</knowrob:heightOfObject>\n'
+        f'\t\t<knowrob:pathToCadModel rdf:datatype="&xsd;string">package://robcog/{e.cls}.dae</knowrob:pathToCadModel>\n'
+        f"{skel}"
+        f'\t\t<knowrob_u:dynamicEntity rdf:datatype="&xsd;boolean">{1 if e.dynamic else 0}</knowrob_u:dynamicEntity>\n'
+        f'\t\t<knowrob:describedInMap rdf:resource="&u-map;{map_name}"/>\n'
+        "\t</owl:NamedIndividual>\n"
+        f'\t<owl:NamedIndividual rdf:about="&u-map;{perception}">\n'
+        '\t\t<rdf:type rdf:resource="&knowrob;SemanticMapPerception"/>\n'
+        f'\t\t<knowrob:eventOccursAt rdf:resource="&u-map;{transform}"/>\n'
+        '\t\t<knowrob:startTime rdf:resource="&u-map;timepoint_0"/>\n'
+        f'\t\t<knowrob:objectActedOn rdf:resource="&log;{e.name}"/>\n'
+        "\t</owl:NamedIndividual>\n"
+        f'\t<owl:NamedIndividual rdf:about="&u-map;{transform}">\n'
+        '\t\t<rdf:type rdf:resource="&knowrob;Transformation"/>\n'
+        f'\t\t<knowrob:quaternion rdf:datatype="&xsd;string">{_short(qw)} {_short(qx)} {_short(qy)} {_short(qz)}</knowrob:quaternion>\n'
+        f'\t\t<knowrob:translation rdf:datatype="&xsd;string">{_short(x)} {_short(y)} {_short(z)}</knowrob:translation>\n'
+        "\t</owl:NamedIndividual>\n")
+
+
+def semantic_map_text(entities: Iterable[MapEntity], map_id: str) -> str:
+    """SemanticMap.owl text for ``entities``; map individual ``u-map:SemanticEnvironmentMap_<map_id>``."""
     map_name = f"SemanticEnvironmentMap_{map_id}"
-    out.append(f'\t<owl:NamedIndividual rdf:about="&u-map;{map_name}">\n'
-               '\t\t<rdf:type rdf:resource="&knowrob;SemanticEnvironmentMap"/>\n\t</owl:NamedIndividual>\n')
-    for e in entities:
-        perception = f"SemanticMapPerception_{make_id(map_id, e.name, 'perception')}"
-        transform = f"Transformation_{make_id(map_id, e.name, 'transformation')}"
-        x, y, z, qx, qy, qz, qw = (float(v) for v in e.pose)
-        skel = (f'\t\t<knowrob_u:pathToSkeletalMesh rdf:datatype="&xsd;string">package://robcog/{e.cls}/'
-                '</knowrob_u:pathToSkeletalMesh>\n') if e.skeletal else ""
-        out.append(
-            f"\n\t<!-- Object {e.name} -->\n"
-            f'\t<owl:NamedIndividual rdf:about="&log;{e.name}">\n'
-            f'\t\t<rdf:type rdf:resource="&knowrob;{e.cls}"/>\n'
-            f'\t\t<knowrob:depthOfObject rdf:datatype="&xsd;double">{_short(e.size[0])}</knowrob:depthOfObject>\n'
-            f'\t\t<knowrob:widthOfObject rdf:datatype="&xsd;double">{_short(e.size[1])}</knowrob:widthOfObject>\n'
-            f'\t\t<knowrob:heightOfObject rdf:datatype="&xsd;double">{_short(e.size[2])}</knowrob:heightOfObject>\n'
-            f'\t\t<knowrob:pathToCadModel rdf:datatype="&xsd;string">package://robcog/{e.cls}.dae</knowrob:pathToCadModel>\n'
-            f"{skel}"
-            f'\t\t<knowrob_u:dynamicEntity rdf:datatype="&xsd;boolean">{1 if e.dynamic else 0}</knowrob_u:dynamicEntity>\n'
-            f'\t\t<knowrob:describedInMap rdf:resource="&u-map;{map_name}"/>\n'
-            "\t</owl:NamedIndividual>\n"
-            f'\t<owl:NamedIndividual rdf:about="&u-map;{perception}">\n'
-            '\t\t<rdf:type rdf:resource="&knowrob;SemanticMapPerception"/>\n'
-            f'\t\t<knowrob:eventOccursAt rdf:resource="&u-map;{transform}"/>\n'
-            '\t\t<knowrob:startTime rdf:resource="&u-map;timepoint_0"/>\n'
-            f'\t\t<knowrob:objectActedOn rdf:resource="&log;{e.name}"/>\n'
-            "\t</owl:NamedIndividual>\n"
-            f'\t<owl:NamedIndividual rdf:about="&u-map;{transform}">\n'
-            '\t\t<rdf:type rdf:resource="&knowrob;Transformation"/>\n'
-            f'\t\t<knowrob:quaternion rdf:datatype="&xsd;string">{_short(qw)} {_short(qx)} {_short(qy)} {_short(qz)}</knowrob:quaternion>\n'
-            f'\t\t<knowrob:translation rdf:datatype="&xsd;string">{_short(x)} {_short(y)} {_short(z)}</knowrob:translation>\n'
-            "\t</owl:NamedIndividual>\n")
+    out = [_DOCTYPE, _MAP_HEADER,
+           f'\t<owl:NamedIndividual rdf:about="&u-map;{map_name}">\n'
+           '\t\t<rdf:type rdf:resource="&knowrob;SemanticEnvironmentMap"/>\n\t</owl:NamedIndividual>\n']
+    out += [_map_entity(e, map_id, map_name) for e in entities]
     out.append("\n</rdf:RDF>\n")
     return "".join(out)
 

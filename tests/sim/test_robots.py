@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from sim.robot import actions
-from sim.robot.actions import ManipulationFailure
 from sim.vr.kitchens import kitchen
 from sim.robot.robots import ROBOTS, Robot
 from sim.robot.world import World
@@ -72,9 +71,9 @@ def test_bodies_match_their_specs(world, pr2):
 
 
 def test_pr2_grasps_a_bowl_from_the_top_and_it_moves_with_the_gripper(world, pr2):
-    assert actions.navigate(pr2, world, at_sink(world, pr2))
+    assert actions.navigate(pr2, world, at_sink(world, pr2)).ok
     before = world.object_pose("bowl")
-    lifted = actions.grasp(pr2, world, "bowl", "top", "left")
+    lifted = actions.grasp(pr2, world, "bowl", "top", "left").value
     assert lifted, lifted
     held = pr2.held["left"]
     assert held.name == "bowl" and held.grasp == "top"
@@ -95,12 +94,12 @@ def test_pr2_grasps_a_bowl_from_the_top_and_it_moves_with_the_gripper(world, pr2
 
 
 def test_place_on_the_dining_table(world, pr2):
-    assert actions.navigate(pr2, world, at_sink(world, pr2))
-    assert actions.grasp(pr2, world, "bowl", "top", "left")
-    assert actions.park_arms(pr2, world) is True
-    assert actions.navigate(pr2, world, at_table(world, pr2))
+    assert actions.navigate(pr2, world, at_sink(world, pr2)).ok
+    assert actions.grasp(pr2, world, "bowl", "top", "left").ok
+    assert actions.park_arms(pr2, world) == actions.Outcome(True)
+    assert actions.navigate(pr2, world, at_table(world, pr2)).ok
     target = world.pose_on("DiningTable", "Bowl", 0.0, 0.15)
-    rest = actions.place(pr2, world, "bowl", target, "left")
+    rest = actions.place(pr2, world, "bowl", target, "left").value
     assert rest, rest
     assert "left" not in pr2.held and not world.p.getNumConstraints(physicsClientId=world.client)
     assert rest[:3] == pytest.approx(target[:3], abs=0.01)
@@ -110,29 +109,30 @@ def test_place_on_the_dining_table(world, pr2):
 
 
 def test_place_off_the_table_edge_falls(world, pr2):
-    assert actions.navigate(pr2, world, at_sink(world, pr2))
-    assert actions.grasp(pr2, world, "bowl", "top", "left")
-    assert actions.navigate(pr2, world, at_table(world, pr2))
+    assert actions.navigate(pr2, world, at_sink(world, pr2)).ok
+    assert actions.grasp(pr2, world, "bowl", "top", "left").ok
+    assert actions.navigate(pr2, world, at_table(world, pr2)).ok
     target = world.pose_on("DiningTable", "Bowl", 0.0, 0.46)  # centre 6 cm beyond the edge
     fell = actions.place(pr2, world, "bowl", target, "left")
-    assert isinstance(fell, ManipulationFailure) and fell.reason.startswith("object fell: 'bowl' ended on Floor_")
+    assert fell.failure is not None and fell.failure.kind == "manipulation"
+    assert fell.failure.reason.startswith("object fell: 'bowl' ended on Floor_")
 
 
 def test_grasp_refuses_a_grasp_the_object_has_not(world, pr2):
-    assert actions.navigate(pr2, world, at_sink(world, pr2))
+    assert actions.navigate(pr2, world, at_sink(world, pr2)).ok
     no = actions.grasp(pr2, world, "bowl", "handle", "left")
-    assert isinstance(no, ManipulationFailure) and not no
-    assert no.reason == "grasp 'handle' is not among the Bowl's grasps ['front', 'left-side', 'right-side', 'top']"
+    assert no.failure is not None and no.failure.kind == "manipulation" and not no.ok
+    assert no.failure.reason == "grasp 'handle' is not among the Bowl's grasps ['front', 'left-side', 'right-side', 'top']"
     with pytest.raises(ValueError, match="expected an arm among"):
         actions.grasp(pr2, world, "bowl", "top", "middle")
 
 
 def test_failed_grasp_leaves_the_robot_as_it_was(world, pr2):
-    assert actions.navigate(pr2, world, at_sink(world, pr2, gap=0.05))  # too close: the elbow hits the counter
+    assert actions.navigate(pr2, world, at_sink(world, pr2, gap=0.05)).ok  # too close: the elbow hits the counter
     q = pr2.arm_positions("left")
     failed = actions.grasp(pr2, world, "bowl", "top", "left")
-    assert isinstance(failed, ManipulationFailure)
-    assert failed.reason == "the left arm would collide with SinkArea_Szpm on the way to the pre-grasp pose"
+    assert failed.failure is not None and failed.failure.kind == "manipulation"
+    assert failed.failure.reason == "the left arm would collide with SinkArea_Szpm on the way to the pre-grasp pose"
     assert pr2.arm_positions("left") == pytest.approx(q) and not pr2.held
 
 
@@ -141,22 +141,22 @@ def test_an_object_1_2_m_away_is_out_of_reach(world, name):
     world.reset()
     robot = world.robots[name]
     bowl = world.object_pose("bowl")
-    assert actions.navigate(robot, world, (bowl[0] + 1.2, bowl[1], math.pi))
+    assert actions.navigate(robot, world, (bowl[0] + 1.2, bowl[1], math.pi)).ok
     for g in ("top", "front"):
         far = actions.grasp(robot, world, "bowl", g, "left")
-        assert isinstance(far, ManipulationFailure)
-        assert far.reason.startswith("the pre-grasp pose of the left arm is out of reach (IK misses by")
+        assert far.failure is not None and far.failure.kind == "manipulation"
+        assert far.failure.reason.startswith("the pre-grasp pose of the left arm is out of reach (IK misses by")
 
 
 def test_boxy_grasps_the_bowl_closer(world):
     world.reset()
     boxy = world.robots["boxy"]
-    assert actions.navigate(boxy, world, at_sink(world, boxy, gap=0.05))
-    assert actions.grasp(boxy, world, "bowl", "top", "left")
+    assert actions.navigate(boxy, world, at_sink(world, boxy, gap=0.05)).ok
+    assert actions.grasp(boxy, world, "bowl", "top", "left").ok
 
 
 def test_ik_respects_joint_limits(world, pr2):
-    assert actions.navigate(pr2, world, at_sink(world, pr2))
+    assert actions.navigate(pr2, world, at_sink(world, pr2)).ok
     rng = np.random.default_rng(7)
     base = np.array(pr2.base_pose()[:3])
     solved = 0
@@ -184,4 +184,4 @@ def test_runs_are_deterministic(world, pr2):
         return actions.place(pr2, world, "cup", world.pose_on("DiningTable", "Cup", -0.2, 0.15), "right")
 
     first = run()
-    assert first and run() == first
+    assert first.ok and run() == first

@@ -17,15 +17,13 @@ from typer.testing import CliRunner
 
 from sim.robot.executive import RunResult, close_worlds
 from sim.vr.kitchens import kitchen
+from sim.experiments.specialisation_plot import base_distribution, heatmap_cup_pose, plot_base_distribution
 from sim.experiments.specialisation import (
     CONFIG_BAND,
     EVALUATION_TASKS,
     SpecRow,
-    base_distribution,
     configurations,
-    heatmap_cup_pose,
     phase_retries,
-    plot_base_distribution,
     read_rows,
     run_evaluation,
     run_training,

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from sim.robot import actions
-from sim.robot.actions import NavigationFailure, PerceptionFailure
+from sim.robot.actions import Failure
 from sim.vr.kitchens import KITCHENS, Furniture, kitchen
 from sim.robot.robots import Robot
 from sim.robot.world import World
@@ -90,38 +90,39 @@ def test_reset_puts_objects_back(world, pr2):
 def test_navigation_refuses_the_sink_area_and_outside_the_room(world, pr2):
     front = sink_front(world)
     inside = actions.navigate(pr2, world, (0.5, 1.5, 0.0))
-    assert isinstance(inside, NavigationFailure) and not inside
-    assert inside.reason.startswith("footprint collides with SinkArea_")
+    assert inside.failure is not None and inside.failure.kind == "navigation" and not inside.ok
+    assert inside.failure.reason.startswith("footprint collides with SinkArea_")
     outside = actions.navigate(pr2, world, (-1.0, 1.5, 0.0))
-    assert isinstance(outside, NavigationFailure)
-    assert "leaves the room (0.0, 0.0, 5.0, 4.2)" in outside.reason
+    assert outside.failure is not None and outside.failure.kind == "navigation"
+    assert "leaves the room (0.0, 0.0, 5.0, 4.2)" in outside.failure.reason
     assert pr2.base == pr2.home  # refused: not moved
     # 0.6 m in front of the counter's front face, facing it (quaternion form of the pose).
     pose = [front + 0.6, 1.5, 0.0, 0.0, 0.0, 1.0, 0.0]
-    assert actions.navigate(pr2, world, pose) == pytest.approx([front + 0.6, 1.5, 0, 0, 0, 1, 0], abs=1e-9)
+    assert actions.navigate(pr2, world, pose).value == pytest.approx([front + 0.6, 1.5, 0, 0, 0, 1, 0], abs=1e-9)
     assert pr2.set_base(front + 0.2, 1.5, math.pi) is False  # the base's front would be inside the counter
     assert pr2.base == pytest.approx((front + 0.6, 1.5, math.pi))
 
 
 def test_perception_sees_the_bowl_from_in_front_of_the_counter(world, pr2):
-    assert actions.navigate(pr2, world, (sink_front(world) + 0.6, 1.5, math.pi))
-    pose = actions.perceive(pr2, world, "bowl")
+    assert actions.navigate(pr2, world, (sink_front(world) + 0.6, 1.5, math.pi)).ok
+    pose = actions.perceive(pr2, world, "bowl").value
     assert pose == pytest.approx(world.object_pose("bowl"))
     tilt = pr2.joint_positions([pr2.head_tilt])[0]
     assert tilt > 0.3  # looking down at the counter
-    assert actions.perceive(pr2, world, "cup") and actions.perceive(pr2, world, "spoon")
+    assert actions.perceive(pr2, world, "cup").ok and actions.perceive(pr2, world, "spoon").ok
 
 
 def test_perception_fails_too_far_and_outside_the_heads_range(world, pr2):
-    assert actions.navigate(pr2, world, (4.0, 2.0, math.pi))
+    assert actions.navigate(pr2, world, (4.0, 2.0, math.pi)).ok
     far = actions.perceive(pr2, world, "bowl")  # camera at (3.97, 2.0, 1.58), bowl at (0.535, 1.3, 0.896)
-    assert isinstance(far, PerceptionFailure)
-    assert far.reason == "'bowl' is 3.57 m from the camera, farther than 2.5 m"
+    assert far.failure is not None and far.failure.kind == "perception"
+    assert far.failure.reason == "'bowl' is 3.57 m from the camera, farther than 2.5 m"
     # Boxy next to the counter facing away: its head (pan limit pi/2) cannot turn to it.
     boxy = world.robots["boxy"]
-    assert actions.navigate(boxy, world, (sink_front(world) + 0.5, 1.5, 0.0))
+    assert actions.navigate(boxy, world, (sink_front(world) + 0.5, 1.5, 0.0)).ok
     behind = actions.perceive(boxy, world, "bowl")
-    assert isinstance(behind, PerceptionFailure) and behind.reason.startswith("the head cannot turn to")
+    assert behind.failure is not None and behind.failure.kind == "perception"
+    assert behind.failure.reason.startswith("the head cannot turn to")
 
 
 def test_perception_fails_behind_a_wall():
@@ -129,8 +130,8 @@ def test_perception_fails_behind_a_wall():
     with World(dataclasses.replace(base, furniture=base.furniture + (SCREEN,))) as w:
         w.spawn("Bowl", w.pose_on("SinkArea", "Bowl", 0.12, -0.2))
         robot = Robot(w, "pr2")
-        assert actions.navigate(robot, w, (2.1, 1.7, math.pi))
+        assert actions.navigate(robot, w, (2.1, 1.7, math.pi)).ok
         hidden = actions.perceive(robot, w, "bowl")
-        assert isinstance(hidden, PerceptionFailure) and hidden.reason == "'bowl' is occluded by Wall_screen"
-        assert actions.navigate(robot, w, (sink_front(w) + 0.5, 1.5, math.pi))
-        assert actions.perceive(robot, w, "bowl")
+        assert hidden.failure == Failure("perception", "'bowl' is occluded by Wall_screen")
+        assert actions.navigate(robot, w, (sink_front(w) + 0.5, 1.5, math.pi)).ok
+        assert actions.perceive(robot, w, "bowl").ok
