@@ -24,7 +24,6 @@ from sim.vr.objects import ObjectModel
 from sim.robot.robots import Robot
 from sim.robot.world import World
 
-
 __all__ = [
     "APPROACH",
     "LIFT",
@@ -67,11 +66,6 @@ class Failure:
 
     kind: str
     reason: str
-
-    @property
-    def cls(self) -> str:
-        """The KnowRob class of the failure (``NavigationFailure``, ...)."""
-        return f"{self.kind.title()}Failure"
 
 
 @dataclass(frozen=True)

@@ -12,9 +12,18 @@ from kb.pose import (
     pose_from_matrix,
     pose_from_unreal,
     pose_invert,
+    poses_compose,
+    poses_relative,
     position_from_unreal,
+    quaternion_conjugate,
+    quaternion_from_axes,
+    quaternion_from_pitch,
     quaternion_from_unreal,
+    quaternion_from_yaw,
+    quaternion_multiply,
     quaternion_normalise,
+    quaternion_rotate,
+    quaternion_slerp,
     quaternion_xyzw_from_wxyz,
     unreal_from_pose,
     yaw_from_quaternion,
@@ -106,3 +115,75 @@ def test_yaw_from_quaternion() -> None:
     assert yaw_from_quaternion([0, 0, 0, 1]) == 0.0
     assert yaw_from_quaternion(YAW90) == pytest.approx(math.pi / 2)
     assert yaw_from_quaternion([0, 0, 1, 0]) == pytest.approx(math.pi)
+
+
+# -- vectorised forms ------------------------------------------------------------------------
+
+ROLL90 = [S45, 0.0, 0.0, S45]  # +90 degrees about X
+
+
+def test_quaternion_multiply_applies_the_right_factor_first() -> None:
+    # yaw90 · roll90: first roll about X, then yaw about Z; by hand
+    # w = s*s, x = s*s, y = s*s, z = s*s with s = sqrt(1/2): all 0.5.
+    np.testing.assert_allclose(quaternion_multiply(YAW90, ROLL90), [0.5, 0.5, 0.5, 0.5], atol=1e-12)
+    # roll90 · yaw90 = (0.5, -0.5, 0.5, 0.5): the order matters.
+    np.testing.assert_allclose(quaternion_multiply(ROLL90, YAW90), [0.5, -0.5, 0.5, 0.5], atol=1e-12)
+
+
+def test_quaternion_multiply_broadcasts_over_trajectories() -> None:
+    q = quaternion_multiply([[0, 0, 0, 1], YAW90], YAW90)
+    np.testing.assert_allclose(q, [YAW90, [0, 0, 1, 0]], atol=1e-12)  # 90 then 180 degrees
+
+
+def test_quaternion_conjugate_negates_the_vector_part() -> None:
+    assert quaternion_conjugate([[0.1, -0.2, 0.3, 0.9]]).tolist() == [[-0.1, 0.2, -0.3, 0.9]]
+    np.testing.assert_allclose(quaternion_multiply(YAW90, quaternion_conjugate(YAW90)), [0, 0, 0, 1], atol=1e-12)
+
+
+def test_quaternion_rotate_turns_vectors() -> None:
+    # +90 about Z: x -> y, y -> -x; +90 about X: y -> z.
+    np.testing.assert_allclose(quaternion_rotate(YAW90, [[1, 0, 0], [0, 2, 0]]), [[0, 1, 0], [-2, 0, 0]], atol=1e-12)
+    np.testing.assert_allclose(quaternion_rotate(ROLL90, [0, 1, 0]), [0, 0, 1], atol=1e-12)
+
+
+def test_quaternion_from_yaw_and_pitch() -> None:
+    np.testing.assert_allclose(quaternion_from_yaw(math.pi / 2), YAW90, atol=1e-12)
+    np.testing.assert_allclose(quaternion_from_yaw([0.0, math.pi]), [[0, 0, 0, 1], [0, 0, 1, 0]], atol=1e-12)
+    # +90 pitch about Y tilts +X down to -Z.
+    np.testing.assert_allclose(quaternion_from_pitch(math.pi / 2), [0, S45, 0, S45], atol=1e-12)
+    np.testing.assert_allclose(quaternion_rotate(quaternion_from_pitch(math.pi / 2), [1, 0, 0]), [0, 0, -1], atol=1e-12)
+
+
+def test_quaternion_slerp_interpolates_the_angle() -> None:
+    q = quaternion_slerp([0, 0, 0, 1], [0, 0, 1, 0], [0.0, 0.5, 1.0])  # 0 -> 180 degrees about Z
+    np.testing.assert_allclose(q, [[0, 0, 0, 1], YAW90, [0, 0, 1, 0]], atol=1e-12)
+    # The shorter arc: -q1 is the same rotation, the midpoint stays at +90 degrees.
+    np.testing.assert_allclose(quaternion_slerp([0, 0, 0, 1], [0, 0, -S45, -S45], [0.5]),
+                               [[0, 0, math.sin(math.pi / 8), math.cos(math.pi / 8)]], atol=1e-12)
+
+
+def test_quaternion_from_axes_points_x_and_keeps_z_near_the_hint() -> None:
+    # X along +Y, Z up: a yaw of +90 degrees.
+    np.testing.assert_allclose(quaternion_from_axes([0, 2, 0], [0, 0, 1]), YAW90, atol=1e-12)
+    # X straight down with the hint +X: the hint becomes Z; +90 pitch.
+    np.testing.assert_allclose(quaternion_from_axes([0, 0, -1], [1, 0, 0]), [0, S45, 0, S45], atol=1e-12)
+    # A hint along X falls back to +Z: the identity.
+    np.testing.assert_allclose(quaternion_from_axes([1, 0, 0], [3, 0, 0]), [0, 0, 0, 1], atol=1e-12)
+
+
+def test_poses_compose_places_children_in_the_parent() -> None:
+    # table2map: (2, 1, 0.7) turned +90 about Z; cup2table: (0.3, 0, 0.05) and (0, 0.1, 0) unturned.
+    p, q = poses_compose([2, 1, 0.7], YAW90, [[0.3, 0, 0.05], [0, 0.1, 0]], [[0, 0, 0, 1], [0, 0, 0, 1]])
+    np.testing.assert_allclose(p, [[2.0, 1.3, 0.75], [1.9, 1.0, 0.7]], atol=1e-12)
+    np.testing.assert_allclose(q, [YAW90, YAW90], atol=1e-12)
+
+
+def test_poses_relative_expresses_poses_in_a_frame() -> None:
+    # cup2map (2, 1.3, 0.75) turned 180 degrees, table2map as above: cup2table (0.3, 0, 0.05) turned +90.
+    p, q = poses_relative([2, 1, 0.7], YAW90, [2, 1.3, 0.75], [0, 0, 1, 0])
+    np.testing.assert_allclose(p, [0.3, 0, 0.05], atol=1e-12)
+    np.testing.assert_allclose(q, YAW90, atol=1e-12)
+    # relative undoes compose
+    pc, qc = poses_compose([2, 1, 0.7], YAW90, p, q)
+    np.testing.assert_allclose(pc, [2, 1.3, 0.75], atol=1e-12)
+    np.testing.assert_allclose(qc, [0, 0, 1, 0], atol=1e-12)
