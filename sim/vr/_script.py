@@ -92,10 +92,12 @@ class Script:
         self.base = bases[-1].copy()
 
     def ticks(self, seconds: float) -> int:
+        """Ticks in ``seconds`` (at least one)."""
         return max(1, int(round(seconds / TICK)))
 
     # -- phases
     def hold(self, seconds: float) -> tuple[int, int]:
+        """Stand still for ``seconds``; returns the tick range."""
         n = self.ticks(seconds)
         k0 = self.k
         self._emit(np.tile(self.base, (n, 1)))
@@ -159,12 +161,14 @@ class Script:
         return k0, self.k
 
     def attach(self, hand: str, name: str) -> None:
+        """The object ``name`` moves with ``hand`` from now on, as it is held now."""
         p, q = self.last_hand[hand]
         op, oq = self.objects[name]
         rp, rq = poses_relative(p, q, op, oq)
         self.attached[hand] = (name, rp, rq)
 
     def release(self, hand: str) -> None:
+        """``hand`` lets go of what it holds."""
         self.attached[hand] = None
 
     def assemble(self) -> dict:
