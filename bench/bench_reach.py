@@ -23,11 +23,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from kb.pose import yaw_from_quaternion  # noqa: E402
-from sim import actions  # noqa: E402
-from sim.executive import spawn_on_sink  # noqa: E402
-from sim.kitchens import kitchen  # noqa: E402
-from sim.robots import Robot  # noqa: E402
-from sim.world import World  # noqa: E402
+from sim.robot import actions  # noqa: E402
+from sim.robot.executive import spawn_on_sink  # noqa: E402
+from sim.vr.kitchens import kitchen  # noqa: E402
+from sim.robot.robots import Robot  # noqa: E402
+from sim.robot.world import World  # noqa: E402
 
 DISTANCES = (0.55, 0.60, 0.625, 0.65, 0.675, 0.70, 0.725, 0.75, 0.775, 0.80)
 LATERAL = (-0.1, 0.0, 0.1)
@@ -51,11 +51,11 @@ def measure(robot_name: str, seeds: int) -> dict[str, dict[float, tuple[int, int
                     o = np.asarray(w.object_pose(name)[:2])
                     b = o + front * d + side * lat
                     ok, n = out.setdefault(name, {}).get(d, (0, 0))
-                    if not actions.navigate(robot, w, (b[0], b[1], math.atan2(o[1] - b[1], o[0] - b[0]))):
+                    if not actions.navigate(robot, w, (b[0], b[1], math.atan2(o[1] - b[1], o[0] - b[0]))).ok:
                         continue
                     n += 1
                     for arm in robot.arms:
-                        if actions.grasp(robot, w, name, "top", arm):
+                        if actions.grasp(robot, w, name, "top", arm).ok:
                             robot.release(arm)
                             ok += 1
                             break

@@ -1,9 +1,10 @@
-"""PyBullet robot executor and VR demonstrator (talks to the service over HTTP only).
+"""The simulated worlds, three products that reach the memory over HTTP only (and use :mod:`kb.pose`).
 
-Modules: :mod:`sim.kitchens` (kitchen data, semantic maps), :mod:`sim.objects`
-(object models, grasp faces), :mod:`sim.vrlog` (legacy USemLog writers),
-:mod:`sim.world`, :mod:`sim.robots`, :mod:`sim.actions` (the PyBullet robot: world, bodies, primitives),
-:mod:`sim.demonstrator` (the simulated human), :mod:`sim.batches` (episode
-batches). Importing ``sim`` imports none of them, so pybullet loads only when needed.
+* :mod:`sim.vr` — the VR demonstrator: kitchens, objects, the simulated person, legacy log writers, batches;
+* :mod:`sim.robot` — the robot: PyBullet world, bodies, primitive actions, executive, robot episode logs;
+* :mod:`sim.experiments` — the experiments: table setting and specialisation, over one worker-pool runner.
+
+Imports run one way: ``experiments`` -> ``robot`` -> ``vr`` (-> ``_common``). Importing ``sim``
+imports none of them, so pybullet loads only when needed.
 """
-__all__: list[str] = ["kitchens", "objects", "vrlog", "demonstrator", "batches", "world", "robots", "actions"]
+__all__: list[str] = ["vr", "robot", "experiments"]
