@@ -40,6 +40,7 @@ approach direction (into the object) and are in the map frame.
 :- use_module(library(apply)).
 :- use_module(kb, [kb_resolve/2]).
 :- use_module(params, [motion_parameter/4, type_model/4, handle_face/2]).
+:- use_module(params/parameters, [parameter/1, parameter/4]).
 :- use_module(transform).
 
 :- multifile kb_facts:environment/2, kb_facts:sub/2.
@@ -279,12 +280,21 @@ action_grounding(Desc, Params) :-
     action_options(Props, ObjDesc, Opts),
     findall([Name, Cs], ( member(Name, Names), motion_parameter(Name, Type, Opts, Cs) ), Params).
 
-action_parameters(searching, [object_likely_location, base_location_for_perceiving]).
-action_parameters(fetching, [base_location_for_grasping, grasp, arm]).
-action_parameters(delivering, [object_placement_location, base_location_for_placing]).
-action_parameters(transporting, [object_likely_location, base_location_for_perceiving,
-                                 base_location_for_grasping, grasp, arm,
-                                 object_placement_location, base_location_for_placing]).
+%   action_parameters(?Kind, ?Parameters): the parameters an action of
+%   Kind asks for, in the order of params/parameters.json: those of its
+%   phase, all seven for transporting. Static facts, made when this file
+%   loads.
+action_phase(searching, search).
+action_phase(fetching, fetch).
+action_phase(delivering, deliver).
+
+term_expansion(action_parameter_table, Clauses) :-
+    findall(action_parameters(Kind, Names),
+            ( action_phase(Kind, Phase), findall(N, parameter(N, Phase, _, _), Names) ),
+            Clauses0),
+    findall(N, parameter(N), All),
+    append(Clauses0, [action_parameters(transporting, All)], Clauses).
+action_parameter_table.
 
 action_options(Props, ObjDesc, Opts) :-
     context_options(Ctx),

@@ -1,26 +1,66 @@
 """The seven motion parameters from Python: one call of ``motion_parameter/4`` per question.
 
-The answers are computed in Prolog (``queries/params.pl``); this module builds the goal from
-typed arguments (so no user text is ever spliced into Prolog source) and turns the ranked
-``candidate(Value, Score, Evidence)`` terms into :class:`Candidate` objects.
+The answers are computed in Prolog (``queries/params.pl`` and the modules of
+``queries/params/``); this module builds the goal from typed arguments (so no user text is ever
+spliced into Prolog source) and turns the ranked ``candidate(Value, Score, Evidence)`` terms
+into :class:`Candidate` objects. The list of the parameters is read from
+``queries/params/parameters.json``, the file Prolog reads too.
 """
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
-from typing import Any, Optional, Sequence, Union
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Optional, Sequence, Union
 
 from kb.errors import QueryError
 from queries import _plterm as pt
-from queries.engine import Engine
 
-__all__ = ["GRASPS", "PARAMETERS", "SOURCES", "Candidate", "motion_parameter", "amotion_parameter", "parameter_goal"]
+if TYPE_CHECKING:  # the CLI imports this module for its help text: no engine (pyswip, numpy) then
+    from queries.engine import Engine
 
-#: The seven parameters, in the order a transporting action needs them.
-PARAMETERS = (
-    "object_likely_location", "base_location_for_perceiving", "base_location_for_grasping",
-    "grasp", "arm", "object_placement_location", "base_location_for_placing",
-)
+__all__ = ["GRASPS", "PARAMETERS", "PARAMETER_INFO", "SOURCES", "Candidate", "ParameterInfo",
+           "motion_parameter", "amotion_parameter", "parameter_goal"]
+
+#: The file that lists the parameters for Prolog, Python and the CLI.
+PARAMETERS_FILE = Path(__file__).resolve().parent / "params" / "parameters.json"
+
+
+@dataclass(frozen=True)
+class ParameterInfo:
+    """One motion parameter as ``queries/params/parameters.json`` describes it.
+
+    Attributes
+    ----------
+    name : str
+        The parameter, e.g. ``"base_location_for_grasping"``.
+    phase : str
+        The part of a transporting action that needs it: ``"search"``, ``"fetch"`` or
+        ``"deliver"``.
+    robot : bool
+        Whether its predicate takes the robot (the base locations).
+    summary : str
+        One line for help texts.
+    """
+
+    name: str
+    phase: str
+    robot: bool
+    summary: str
+
+
+def _read_parameters(path: Path) -> tuple[ParameterInfo, ...]:
+    rows = json.loads(path.read_text(encoding="utf-8"))
+    return tuple(ParameterInfo(name=r["name"], phase=r["phase"], robot=bool(r["robot"]), summary=r["summary"])
+                 for r in rows)
+
+
+#: The seven parameters with their phase, robot flag and summary, in the order a transporting
+#: action needs them.
+PARAMETER_INFO = _read_parameters(PARAMETERS_FILE)
+#: The seven parameters' names, in the same order.
+PARAMETERS = tuple(p.name for p in PARAMETER_INFO)
 #: Where answers come from.
 SOURCES = ("vr", "heuristics", "learned", "auto")
 #: Grasp names (the object's sides; ``handle`` is the cup's right side).

@@ -344,11 +344,14 @@ sandbox:safe_primitive(kb:kb_resolve(_, _)).
 sandbox:safe_primitive(kb:kb_predicate(_, _, _)).
 %   The motion-parameter predicates read the same facts; the heuristics
 %   reseed the random generator, which only affects later random numbers.
+%   kb_params re-exports predicates of the modules in params/: the
+%   sandbox looks them up in the module that defines them.
 term_expansion(safe_parameter_predicates, Clauses) :-
-    findall(sandbox:safe_primitive(M:H),
+    findall(sandbox:safe_primitive(D:H),
             ( member(M, [kb_params, kb_designators]),
               module_property(M, exports(PIs)),
-              member(N/A, PIs), functor(H, N, A) ),
+              member(N/A, PIs), functor(H, N, A),
+              (   predicate_property(M:H, imported_from(D0)) -> D = D0 ; D = M ) ),
             Clauses).
 safe_parameter_predicates.
 

@@ -16,6 +16,7 @@ from rich.table import Table
 
 from kb.errors import KBError
 from kb.settings import Settings
+from queries.params import PARAMETERS
 from server._cli_common import _check_names, _engine, _error_line, _fail, _memory, _settings, _State, err, out
 from server.cli_experiments import experiment_app, learn
 
@@ -267,9 +268,7 @@ app.command()(learn)  # kb learn: in server.cli_experiments, beside the experime
 
 @app.command()
 def params(
-    parameter: str = typer.Argument(..., help="object_likely_location, base_location_for_perceiving, "
-                                              "base_location_for_grasping, grasp, arm, object_placement_location, "
-                                              "base_location_for_placing"),
+    parameter: str = typer.Argument(..., help=", ".join(PARAMETERS)),
     object_type: str = typer.Option(..., "--object", help="Object type, e.g. bowl."),
     environment: str = typer.Option(..., "--env", help="The robot's environment, e.g. robot_similar."),
     robot: str = typer.Option("pr2", help="pr2 or boxy."),

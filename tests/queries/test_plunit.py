@@ -1,4 +1,4 @@
-"""Run every plunit file ``queries/<name>.plt`` beside its ``queries/<name>.pl``.
+"""Run every plunit file ``queries/<name>.plt`` and ``queries/params/<name>.plt`` beside its ``.pl``.
 
 Each .plt is loaded after its .pl in a fresh ``swipl`` and its tests run;
 the pytest test fails with plunit's output if any test fails or errs, or
@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 QUERIES = Path(__file__).resolve().parents[2] / "queries"
-PLT_FILES = sorted(QUERIES.glob("*.plt"))
+PLT_FILES = sorted(QUERIES.glob("*.plt")) + sorted(QUERIES.glob("params/*.plt"))
 
 pytestmark = pytest.mark.prolog
 
@@ -30,7 +30,7 @@ def test_every_plt_has_a_pl() -> None:
     assert [p.name for p in PLT_FILES if not p.with_suffix(".pl").exists()] == []
 
 
-@pytest.mark.parametrize("plt", PLT_FILES, ids=[p.stem for p in PLT_FILES])
+@pytest.mark.parametrize("plt", PLT_FILES, ids=[p.relative_to(QUERIES).with_suffix("").as_posix() for p in PLT_FILES])
 def test_plunit(plt: Path) -> None:
     swipl = shutil.which("swipl")
     if swipl is None:

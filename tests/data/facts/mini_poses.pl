@@ -13,6 +13,8 @@
 %!  mini_pose(?Tag, ?Track, ?Time, ?Pose) is nondet.
 %
 %   Pose samples, chronological per track. Pose = [X,Y,Z,QX,QY,QZ,QW].
+%   Multifile: kitchen.pl adds the samples of its episode.
+:- multifile mini_pose/4.
 mini_pose(mA, 'Bowl_a1',      0.0, [1.0, 0.5, 0.8,  0.0, 0.0, 0.0, 1.0]).
 mini_pose(mA, 'Bowl_a1',      1.5, [1.1, 0.5, 0.8,  0.0, 0.0, 0.0, 1.0]).
 mini_pose(mA, 'Bowl_a1',      2.0, [1.2, 0.6, 0.85, 0.0, 0.0, 0.6, 0.8]).
