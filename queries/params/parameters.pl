@@ -20,13 +20,12 @@ this module loads; the facts are static.
 %!  parameter(?Parameter) is nondet.
 %
 %   Parameter is one of the seven, in their order.
-parameter(Name) :-
-    parameter(Name, _, _, _).
 
 %!  parameter(?Parameter, ?Phase, ?NeedsRobot, ?Summary) is nondet.
 %
 %   Phase is `search`, `fetch` or `deliver`; NeedsRobot is `true` for the
 %   base locations (their predicates take the robot); Summary is a string.
+%   Both are facts made from parameters.json when this file loads.
 term_expansion(parameter_table, Clauses) :-
     prolog_load_context(directory, Dir),
     directory_file_path(Dir, 'parameters.json', File),
@@ -42,5 +41,7 @@ term_expansion(parameter_table, Clauses) :-
               must_be(oneof([search, fetch, deliver]), Phase),
               must_be(boolean, Robot),
               must_be(string, Summary) ),
-            Clauses).
+            Clauses4),
+    findall(parameter(Name), member(parameter(Name, _, _, _), Clauses4), Clauses1),
+    append(Clauses1, Clauses4, Clauses).
 parameter_table.
