@@ -40,15 +40,6 @@ FORBIDDEN_PACKAGES: dict[str, frozenset[str]] = {
     "sim": frozenset({"fastapi", "starlette", "uvicorn", "pyswip"}),
 }
 
-#: Module -> reason, for modules that break the room rule today (strict xfail).
-KNOWN_VIOLATIONS: dict[str, str] = {}
-
-#: Room -> reason, for rooms with import cycles today (strict xfail).
-KNOWN_CYCLES: dict[str, str] = {
-    "sim": "sim.robots <-> sim.world and sim.specialisation <-> sim._specialisation_plot import each other "
-    "(under TYPE_CHECKING on one side); the sim restructuring removes them",
-}
-
 ROOMS = tuple(RULES)
 
 
@@ -161,20 +152,10 @@ def violations(module: str) -> list[str]:
     ]
 
 
-def _rule_params() -> list[object]:
-    params: list[object] = [pytest.param(room) for room in ROOMS]
-    for module, reason in KNOWN_VIOLATIONS.items():
-        params.append(pytest.param(module, marks=pytest.mark.xfail(strict=True, reason=reason)))
-    return params
-
-
-@pytest.mark.parametrize("scope", _rule_params())
-def test_a_room_imports_only_the_rooms_below_it(scope: str) -> None:
-    if scope in RULES:
-        modules = [m for m in project_modules() if _room(m) == scope and m not in KNOWN_VIOLATIONS]
-    else:
-        modules = [scope]
-    assert modules, f"expected modules in {scope!r}, got none"
+@pytest.mark.parametrize("room", ROOMS)
+def test_a_room_imports_only_the_rooms_below_it(room: str) -> None:
+    modules = [m for m in project_modules() if _room(m) == room]
+    assert modules, f"expected modules in {room!r}, got none"
     found = [v for module in modules for v in violations(module)]
     assert found == [], "\n".join(found)
 
@@ -217,15 +198,7 @@ def cycles(room: str) -> list[list[str]]:
     return sorted(found)
 
 
-@pytest.mark.parametrize(
-    "room",
-    [
-        pytest.param(room, marks=pytest.mark.xfail(strict=True, reason=KNOWN_CYCLES[room]))
-        if room in KNOWN_CYCLES
-        else room
-        for room in ROOMS
-    ],
-)
+@pytest.mark.parametrize("room", ROOMS)
 def test_a_room_has_no_import_cycles(room: str) -> None:
     assert cycles(room) == []
 
