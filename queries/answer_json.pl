@@ -1,0 +1,194 @@
+:- module(answer_json,
+          [ write_row/2,                % +Bindings, +MaxBytes
+            kb_json_value/2,            % +Term, -JsonValue
+            to_json/2,                  % +Dict, -Json
+            error_json/2                % +Error, -Json
+          ]).
+/** <module> Answers and errors of user queries as JSON text
+
+One solution is written as one JSON object (write_row/2) straight to the
+current output, so that a page of answers is one string built in Prolog:
+one round trip per page. A binding longer than the size limit is written
+as a truncation marker. Errors become `{"error": {"kind": K, "message": M}}`.
+*/
+
+:- use_module(library(http/json)).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+
+
+
+%!  write_row(+Bindings, +MaxBytes) is det.
+%
+%   Write one answer (a list of Name=Value) as a JSON object. The keys
+%   are the same in every row; their JSON text is made once and kept.
+write_row(Bindings, MaxBytes) :-
+    row_keys(Bindings, Keys),
+    put_char('{'),
+    (   acyclic_term(Bindings)
+    ->  write_values(Bindings, Keys, MaxBytes)
+    ;   write_values_checked(Bindings, Keys, MaxBytes)
+    ),
+    put_char('}').
+
+row_keys(Bindings, Keys) :-
+    maplist(arg(1), Bindings, Names),
+    (   nb_current(kb_row_keys, Names-Keys0)
+    ->  Keys = Keys0
+    ;   key_texts(Names, first, Keys),
+        nb_setval(kb_row_keys, Names-Keys)
+    ).
+
+key_texts([], _, []).
+key_texts([N|Ns], Pos, [K|Ks]) :-
+    with_output_to(string(K0), json:json_write_string(current_output, N)),
+    ( Pos == first -> format(string(K), "~w:", [K0]) ; format(string(K), ",~w:", [K0]) ),
+    key_texts(Ns, rest, Ks).
+
+write_values([], [], _).
+write_values([_=V|Bs], [K|Ks], MaxBytes) :-
+    write(K),
+    write_value(V, MaxBytes),
+    write_values(Bs, Ks, MaxBytes).
+
+write_values_checked([], [], _).
+write_values_checked([_=V|Bs], [K|Ks], MaxBytes) :-
+    write(K),
+    write_capped(V, MaxBytes),
+    write_values_checked(Bs, Ks, MaxBytes).
+
+%   write_value(+Value, +MaxBytes): as write_capped/2 for an acyclic value,
+%   with fast paths for the common cases (IRIs, numbers, poses).
+write_value(V, MaxBytes) :-
+    atom(V), atom_length(V, L), L * 6 < MaxBytes, !,  % even fully escaped it fits
+    json:json_write_string(current_output, V).
+write_value(V, _) :- integer(V), !, write(V).
+write_value(V, _) :-
+    is_list(V), V = [_|_], length(V, N), N =< 64,
+    catch(sum_list(V, S), _, fail), float(S), S =:= S, S =\= inf, S =\= -inf, !,
+    atomic_list_concat(V, ',', Text),       % finite numbers only: valid JSON
+    put_char('['), write(Text), put_char(']').
+write_value(V, MaxBytes) :- write_capped(V, MaxBytes).
+
+%   write_capped(+Value, +MaxBytes): Value as JSON, or a truncation marker
+%   `{"truncated": true, "bytes": Length, "preview": Prefix}` when its JSON
+%   is longer than MaxBytes.
+write_capped(V, _) :-
+    \+ acyclic_term(V), !,
+    format(string(Pre), "~W", [V, [max_depth(12), quoted(true)]]),
+    to_json(_{truncated: true, cyclic: true, preview: Pre}, Marker),
+    write(Marker).
+write_capped(V, MaxBytes) :-
+    (   small_term(V, MaxBytes)
+    ->  write_json(V)
+    ;   with_output_to(string(S), write_json(V)),
+        string_length(S, L),
+        (   L > MaxBytes
+        ->  Len is min(200, L), sub_string(S, 0, Len, _, Pre),
+            to_json(_{truncated: true, bytes: L, preview: Pre}, Marker),
+            write(Marker)
+        ;   write(S)
+        )
+    ).
+
+small_term(V, _) :- var(V), !.
+small_term(V, _) :- number(V), !.
+small_term(V, MaxBytes) :- atom(V), !, atom_length(V, L), L * 6 < MaxBytes.
+small_term(V, MaxBytes) :- string(V), !, string_length(V, L), L * 6 < MaxBytes.
+small_term(V, _) :- is_list(V), length(V, N), N =< 64, maplist(number, V), !.  % poses
+small_term(V, MaxBytes) :- term_size(V, Cells), Cells * 32 < MaxBytes.
+
+%   write_json(+Term): the JSON form of kb_json_value/2, written directly.
+write_json(V) :- var(V), !, write(null).
+write_json(V) :- float(V), !,
+    (   V =:= inf -> write('"inf"')
+    ;   V =:= -inf -> write('"-inf"')
+    ;   V =\= V -> write('"nan"')
+    ;   write(V)
+    ).
+write_json(V) :- number(V), !, write(V).
+write_json(V) :- atom(V), !, json:json_write_string(current_output, V).
+write_json(V) :- string(V), !, json:json_write_string(current_output, V).
+write_json(V) :- is_list(V), !, put_char('['), write_items(V), put_char(']').
+write_json(V) :- compound(V), !,
+    compound_name_arguments(V, Name, Args),
+    write('{"functor":'), json:json_write_string(current_output, Name),
+    write(',"args":['), write_items(Args), write(']}').
+write_json(V) :- term_string(V, S), json:json_write_string(current_output, S).
+
+write_items([]).
+write_items([X|Xs]) :- write_json(X), ( Xs == [] -> true ; put_char(','), write_items(Xs) ).
+
+%!  kb_json_value(+Term, -Json) is det.
+%
+%   JSON form of a binding: numbers as numbers (infinities and NaN as
+%   strings), atoms and strings as strings, proper lists as arrays,
+%   compound terms as `{"functor": F, "args": [...]}`, unbound as null.
+kb_json_value(V, null) :- var(V), !.
+kb_json_value(V, J) :- float(V), !, ( V =:= inf -> J = "inf" ; V =:= -inf -> J = "-inf" ; V =\= V -> J = "nan" ; J = V ).
+kb_json_value(V, V) :- number(V), !.
+kb_json_value(V, S) :- atom(V), !, atom_string(V, S).
+kb_json_value(V, V) :- string(V), !.
+kb_json_value(V, J) :- is_list(V), !, maplist(kb_json_value, V, J).
+kb_json_value(V, _{functor: F, args: Js}) :-
+    compound(V), !,
+    compound_name_arguments(V, Name, Args),
+    atom_string(Name, F),
+    maplist(kb_json_value, Args, Js).
+kb_json_value(V, S) :- term_string(V, S).
+
+%!  to_json(+Dict, -Json) is det.
+%
+%   Json is the one-line JSON text of Dict.
+to_json(Dict, Json) :-
+    with_output_to(string(Json),
+                   json_write_dict(current_output, Dict,
+                                   [width(0), null(null), true(true), false(false)])).
+
+%!  error_json(+Error, -Json) is det.
+%
+%   Json is `{"error": {"kind": Kind, "message": Message}}` for Error
+%   (a limit, a syntax or existence error, a sandbox rejection, ...).
+error_json(E, Json) :-
+    error_kind(E, Kind),
+    message_text(E, Msg),
+    to_json(_{error: _{kind: Kind, message: Msg}}, Json).
+
+error_kind(time_limit_exceeded, time_limit) :- !.
+error_kind(inference_limit_exceeded, inference_limit) :- !.
+error_kind(error(syntax_error(_), _), syntax) :- !.
+error_kind(error(kb_error(ambiguous_name(_, _)), _), ambiguous_name) :- !.
+error_kind(error(existence_error(query, _), _), unknown_query) :- !.
+error_kind(error(permission_error(_, _, _), _), permission) :- !.
+error_kind(error(kb_error(rejected(_, _)), _), rejected) :- !.
+error_kind(error(resource_error(_), _), resource) :- !.
+error_kind(_, runtime).
+
+message_text(time_limit_exceeded, "the query exceeded its time limit and was stopped") :- !.
+message_text(inference_limit_exceeded, "the query exceeded its inference limit and was stopped") :- !.
+message_text(error(kb_error(rejected(G, Why)), _), Msg) :- !,
+    why_text(Why, WhyText),
+    format(string(Msg), "rejected by the sandbox: ~W ~w", [G, [max_depth(6), quoted(true)], WhyText]).
+message_text(E, Msg) :-
+    catch(message_to_codes(E, Msg0), _, fail), !,
+    Msg = Msg0.
+message_text(E, Msg) :-
+    format(string(Msg), "~q", [E]).
+
+message_to_codes(E, Msg) :-
+    '$messages':translate_message(E, Lines, []),
+    with_output_to(string(Msg0), print_message_lines(current_output, '', Lines)),
+    split_string(Msg0, "", " \n", [Msg]).
+
+why_text(denied, "is not allowed in queries (it changes the database, blocks, or writes to the server's streams)") :- !.
+why_text(permission_error(call, sandboxed, G), T) :- !,
+    format(string(T), "calls ~W, which is not allowed in queries", [G, [max_depth(4), quoted(true)]]).
+why_text(instantiation_error, "calls a goal that is not known until run time (meta-calls must be visible)") :- !.
+why_text(existence_error(procedure, PI), T) :- !,
+    format(string(T), "calls ~q, which does not exist", [PI]).
+why_text(E, T) :-
+    format(string(T), "~q", [E]).
+
+:- multifile prolog:message//1.
+prolog:message(error(kb_error(ambiguous_name(Name, Cands)), _)) -->
+    [ 'name ~q is ambiguous: candidates ~q'-[Name, Cands] ].
