@@ -3,7 +3,7 @@
 Conventions (poses as in :mod:`kb.pose`: ``[x, y, z, qx, qy, qz, qw]``, metres, map frame):
 
 * the six faces of an object are named in its own frame: +z ``top``, -z ``bottom``,
-  -x ``front``, +x ``back``, +y ``left``, -y ``right``. :mod:`sim.objects` spells the side
+  -x ``front``, +x ``back``, +y ``left``, -y ``right``. :mod:`sim.vr.objects` spells the side
   faces ``left-side`` and ``right-side``; :func:`canonical_face` accepts both spellings;
 * the robot base frame has +x forward and +z up;
 * the robot-facing face (RFF) is the face whose outward normal points most nearly toward the

@@ -1,6 +1,6 @@
 """Feature extraction: the training attempts of the robot's own episodes, found with queries.
 
-Every ``PickingUp`` of a robot episode (generation ``"robot"``, :mod:`sim.robotlog`) that names
+Every ``PickingUp`` of a robot episode (generation ``"robot"``, :mod:`sim.robot.robotlog`) that names
 a grasp is one fetching attempt, every ``Placing`` one delivering attempt. Delivering is read
 as reverse fetching with the grasp given: a placing carries its own ``graspUsed`` or, in logs
 without it, the grasp of the successful ``PickingUp`` of the same ``Transporting``; its object

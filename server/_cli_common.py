@@ -5,7 +5,7 @@ Errors print ``Error: …`` on stderr and exit 1 (2 for usage errors).
 from __future__ import annotations
 
 import sys
-from typing import Any, List, Optional
+from typing import Any, List, NoReturn, Optional
 
 import typer
 from rich.console import Console
@@ -32,7 +32,7 @@ def _settings() -> Settings:
     return _State.settings
 
 
-def _fail(message: str, code: int = 1) -> None:
+def _fail(message: str, code: int = 1) -> NoReturn:
     _error_line(message)
     raise typer.Exit(code)
 

@@ -89,19 +89,18 @@ def contact_flags(tracks: dict[str, tuple[np.ndarray, np.ndarray, tuple]], stati
             bodies[name] = world.add_box(size, pose)
         placed = {name: -1 for name in tracks}
         half = {name: _aabb_half(q, size) for name, (p, q, size) in tracks.items()}
-        pairs = []
+        # (object, other, the other's track name if it moves, its centre and AABB half
+        # extents: (3,) for a static box, (T, 3) for a hand)
+        pairs: list[tuple[str, str, str | None, np.ndarray, np.ndarray]] = []
         for o in objects:
             for name, size, pose in statics:
                 fp = np.asarray(pose, dtype=float)
                 pairs.append((o, name, None, fp[:3], _aabb_half(fp[None, 3:], size)[0]))
             for h in hands:
-                pairs.append((o, h, h, None, None))
+                pairs.append((o, h, h, tracks[h][0], half[h]))
         for o, other, moving, fc, fh in pairs:
             po, qo, _ = tracks[o]
-            if moving is None:
-                gap = np.abs(po - fc) - half[o] - fh
-            else:
-                gap = np.abs(po - tracks[moving][0]) - half[o] - half[moving]
+            gap = np.abs(po - fc) - half[o] - fh
             candidates = np.flatnonzero((gap <= distance + 1e-3).all(axis=1))
             flags = np.zeros(n, dtype=bool)
             for i in candidates.tolist():

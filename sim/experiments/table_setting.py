@@ -29,7 +29,7 @@ import httpx
 from sim.experiments import _csv
 from sim.experiments._plots import pyplot, save_png
 from sim.experiments.runner import client as http_client, run_tasks
-from sim.robot.executive import FAILURE_KINDS, PHASES, TABLE_SETTING, table_setting, use_gui
+from sim.robot.executive import FAILURE_KINDS, PHASES, TABLE_SETTING, RunResult, table_setting, use_gui
 
 __all__ = ["EXPERIMENTS", "HEADERS", "LEGEND", "OBJECTS", "Experiment", "ExperimentError", "MissingData", "Row", "Summary",
            "check_data", "experiment", "plot_summaries", "read_csv", "read_summary", "result_paths",
@@ -144,11 +144,14 @@ class Row:
 
 
 
-def _rows_of(name: str, run: int, seed: int, results: Sequence[Any]) -> list[Row]:
-    return [Row(name, run, seed, r.object_name, bool(r.success), r.non_recoverable or "",
-                *(int(r.failures.get(k, 0)) for k in FAILURE_KINDS), int(r.retries), float(r.wall_time),
-                r.reason or "")
-            for r in results]
+def _row_of(name: str, run: int, seed: int, r: RunResult) -> Row:
+    counts = {kind: int(r.failures.get(kind, 0)) for kind in FAILURE_KINDS}  # the fields named by the kinds
+    return Row(name, run, seed, r.object_name, bool(r.success), r.non_recoverable or "", **counts,
+               retries=int(r.retries), time_s=float(r.wall_time), reason=r.reason or "")
+
+
+def _rows_of(name: str, run: int, seed: int, results: Sequence[RunResult]) -> list[Row]:
+    return [_row_of(name, run, seed, r) for r in results]
 
 
 # -- running ---------------------------------------------------------------------------------

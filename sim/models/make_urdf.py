@@ -86,7 +86,8 @@ def arm(side: str, parent: str, mount: tuple[float, float, float], lengths: tupl
     for name, axis, xyz, (lo, hi), shape in zip(names, axes, origins, limits, shapes):
         child = f"{p}_{name}_link"
         out += joint(f"{p}_{name}_joint", "revolute", prev, child, xyz, axis, (lo, hi), 30.0, 2.0)
-        out += link(child, *(shape or (None,)), mass=1.0 if shape else 0.3, rgba=WHITE if "roll" in name else GREY)
+        size, centre = shape if shape else (None, (0.0, 0.0, 0.0))
+        out += link(child, size, centre, mass=1.0 if shape else 0.3, rgba=WHITE if "roll" in name else GREY)
         prev = child
     palm = tool * 0.55
     out += joint(f"{p}_palm_joint", "fixed", prev, f"{p}_palm_link")

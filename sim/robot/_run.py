@@ -171,7 +171,7 @@ class Run:
                 arms.tried.append(ai)
             if arm not in self.robot.arms:
                 missing = Outcome.failed("manipulation", f"the robot has no {arm!r} arm")
-                self.failed(self.do("PickingUp", lambda m=missing: m, obj=self.name, armUsed=arm).failure, "arm")
+                self.failed(self.do("PickingUp", lambda: missing, obj=self.name, armUsed=arm).failure, "arm")
                 continue
             grasps = self.ask("grasp", "fetch", object_pose=perceived, base_pose=here, arm=arm)
             last = grasps
@@ -243,7 +243,7 @@ class Run:
                     raise PhaseFailed("deliver", f"{self.name} dropped: {f.reason}")
 
             rest = self.at_each_base(
-                bases, lambda target=target: self.do(
+                bases, lambda: self.do(
                     "Placing", lambda: actions.place(self.robot, self.world, self.name, target, arm),
                     obj=self.name, armUsed=arm, graspUsed=grasp, goalPose=list(target)),
                 "object_placement_location", on_failure=dropped)

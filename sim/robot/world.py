@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import builtins
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
@@ -45,18 +45,26 @@ _HULL = {"Bowl", "Cup"}  # the others collide as their bounding box
 
 
 class _HeldBody(Protocol):
-    name: str
-    body: int
+    """What a world reads of an object in a gripper: its name and body id."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def body(self) -> int: ...
 
 
 class RobotBody(Protocol):
     """What a world needs of a robot standing in it (:class:`sim.robot.robots.Robot` is one):
-    its body id, what each arm holds, letting go and going back to its home state."""
+    its body id, what each arm holds, letting go (whatever ``release`` returns is unused)
+    and going back to its home state."""
 
     body: int
-    held: dict[str, _HeldBody]
 
-    def release(self, arm: str) -> None: ...
+    @property
+    def held(self) -> Mapping[str, _HeldBody]: ...
+
+    def release(self, arm: str) -> object: ...
 
     def reset(self) -> None: ...
 

@@ -6,6 +6,8 @@ hand and object poses are position arrays (n, 3), metres, map, and quaternion ar
 """
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 
 from kb.pose import (poses_compose, poses_relative, quaternion_from_axes, quaternion_from_yaw, quaternion_multiply,
@@ -17,6 +19,21 @@ __all__ = ["TICK", "Script"]
 
 #: Seconds between raw-log ticks.
 TICK = 1.0 / 60.0
+
+#: A position array (n, 3) and a quaternion array (n, 4).
+_Track = tuple[np.ndarray, np.ndarray]
+
+
+@dataclass
+class _Block:
+    """A run of ticks from tick ``k0``: body (n, 3), gaze point (n, 3), hand and object tracks by name."""
+
+    k0: int
+    base: np.ndarray
+    look: np.ndarray
+    walking: bool
+    hands: dict[str, _Track] = field(default_factory=dict)
+    objects: dict[str, _Track] = field(default_factory=dict)
 
 
 class Script:
@@ -37,7 +54,7 @@ class Script:
         self.objects = {n: (p.copy(), q.copy()) for n, (p, q) in objects.items()}
         self.attached: dict[str, tuple[str, np.ndarray, np.ndarray] | None] = {"right": None, "left": None}
         self.look = np.zeros(3)
-        self.blocks: list[dict] = []
+        self.blocks: list[_Block] = []
         self.tremor = {h: (rng.uniform(*profile.tremor_phase, (2, 3)), rng.uniform(*profile.tremor_frequency, 3))
                        for h in ("right", "left")}
         self.last_hand = {h: self._body_to_world(self.base, *self.offset[h]) for h in ("right", "left")}
@@ -61,8 +78,7 @@ class Script:
         ks = np.arange(self.k, self.k + n)
         hands = dict(hands or {})
         offsets = dict(offsets or {})
-        block = {"k0": self.k, "base": bases, "look": np.tile(self.look, (n, 1)), "walking": walking, "hands": {},
-                 "objects": {}}
+        block = _Block(self.k, bases, np.tile(self.look, (n, 1)), walking)
         for h in ("right", "left"):
             if h in hands:
                 p, q = hands[h]
@@ -76,17 +92,17 @@ class Script:
                 q = quaternion_multiply(qb, q_off)
             if self.attached[h] is None:
                 p = p + self._tremor(h, ks)
-            block["hands"][h] = (p, q)
+            block.hands[h] = (p, q)
             self.last_hand[h] = (p[-1].copy(), q[-1].copy())
             att = self.attached[h]
             if att is not None:
                 name, rp, rq = att
                 op, oq = p + quaternion_rotate(q, np.tile(rp, (n, 1))), quaternion_multiply(q, np.tile(rq, (n, 1)))
-                block["objects"][name] = (op, oq)
+                block.objects[name] = (op, oq)
                 self.objects[name] = (op[-1].copy(), oq[-1].copy())
         for name, (p, q) in self.objects.items():
-            if name not in block["objects"]:
-                block["objects"][name] = (np.tile(p, (n, 1)), np.tile(q, (n, 1)))
+            if name not in block.objects:
+                block.objects[name] = (np.tile(p, (n, 1)), np.tile(q, (n, 1)))
         self.blocks.append(block)
         self.k += n
         self.base = bases[-1].copy()
@@ -171,15 +187,22 @@ class Script:
         """``hand`` lets go of what it holds."""
         self.attached[hand] = None
 
+    def held(self, hand: str) -> tuple[str, np.ndarray, np.ndarray]:
+        """What ``hand`` holds: the object's name and its position (3,) and quaternion (4,) in the wrist frame."""
+        att = self.attached[hand]
+        if att is None:
+            raise ValueError(f"expected the {hand!r} hand to hold an object, it holds none")
+        return att
+
     def assemble(self) -> dict:
         """Concatenate the blocks into per-track arrays."""
-        out: dict = {"base": np.concatenate([b["base"] for b in self.blocks]),
-                     "look": np.concatenate([b["look"] for b in self.blocks]),
-                     "walking": np.concatenate([np.full(len(b["base"]), b["walking"]) for b in self.blocks])}
+        out: dict = {"base": np.concatenate([b.base for b in self.blocks]),
+                     "look": np.concatenate([b.look for b in self.blocks]),
+                     "walking": np.concatenate([np.full(len(b.base), b.walking) for b in self.blocks])}
         for h in ("right", "left"):
-            out[h] = (np.concatenate([b["hands"][h][0] for b in self.blocks]),
-                      np.concatenate([b["hands"][h][1] for b in self.blocks]))
+            out[h] = (np.concatenate([b.hands[h][0] for b in self.blocks]),
+                      np.concatenate([b.hands[h][1] for b in self.blocks]))
         for name in self.objects:
-            out[name] = (np.concatenate([b["objects"][name][0] for b in self.blocks]),
-                         np.concatenate([b["objects"][name][1] for b in self.blocks]))
+            out[name] = (np.concatenate([b.objects[name][0] for b in self.blocks]),
+                         np.concatenate([b.objects[name][1] for b in self.blocks]))
         return out

@@ -299,7 +299,7 @@ def _deliver(rng: np.random.Generator, script: Script, scene: _Scene, setting: _
     script.walk(stand_t, setting.view_yaw + _spread(rng, P.stand_yaw_spread), scene.speed, {hand: carry_body})
     script.hold(rng.uniform(*P.pause_before_place))
     # Put it down: the wrist keeps its grasp on the object, the object ends at the target.
-    _, rp, rq = script.attached[hand]
+    _, rp, rq = script.held(hand)
     tq = quaternion_from_yaw(target_yaw)
     tp = np.array([target_xy[0], target_xy[1], table.top_z + model.size[2] / 2 + 0.0005])
     # wrist2map = target2map ∘ wrist2object, wrist2object = object2wrist⁻¹

@@ -311,8 +311,8 @@ def _formatted(poses: np.ndarray) -> list[list[str]]:
     return [["%.17g" % v for v in row] for row in flat.tolist()]
 
 
-def raw_data_text(times: Sequence[float], actors: Sequence[Actor], threshold: float = DISTANCE_THRESHOLD) -> str:
-    """RawData JSON text: one tick document per time in ``times`` (seconds from 0).
+def raw_data_text(times: Sequence[float] | np.ndarray, actors: Sequence[Actor], threshold: float = DISTANCE_THRESHOLD) -> str:
+    """RawData JSON text: one tick document per time in ``times`` (seconds from 0, shape (T,)).
 
     The first tick lists every actor; a later tick lists the dynamic actors whose
     position moved more than ``threshold`` metres since they were last written (a
