@@ -1,4 +1,4 @@
-"""The ``kb experiment`` commands (list, run, report; issue 6's specialisation experiment) and ``kb learn``.
+"""The ``kb experiment`` commands (list, run, report; the specialisation experiment) and ``kb learn``.
 
 ``kb learn`` lives here because the specialisation experiment runs it between its training
 and its evaluation; :mod:`server.cli` registers both on the ``kb`` root.
@@ -84,7 +84,7 @@ def experiment_list() -> None:
     for e in EXPERIMENTS.values():
         table.add_row(e.name, e.robot, e.kitchen, e.source, e.batch or "", e.description)
     table.add_row("specialisation", "pr2", "robot_similar", "heuristics vs learned", "",
-                  "issue 6: general vs specialised plan, models trained on the robot's own runs "
+                  "general vs specialised plan, models trained on the robot's own runs "
                   "(--variant vr: on its VR-seeded runs)")
     out.print(table)
 
@@ -120,7 +120,7 @@ def experiment_run(
     gui: bool = typer.Option(False, "--gui", help="Show the robot in PyBullet's GUI window (needs a display; "
                                                   "one process).")
 ) -> None:
-    """Run table-setting experiments (or issue 6's specialisation experiment) against the service and write
+    """Run table-setting experiments (or the specialisation experiment) against the service and write
     their rows and summaries."""
     import httpx
 
@@ -227,7 +227,7 @@ def _spec_table(summaries: list[Any], title: str) -> Table:
 def _run_specialisation(*, runs: int, eval_runs: int, jobs: int, seed: int, out_dir: Path, url: Optional[str],
                         token: Optional[str], skip_training: bool, variant: str, source: str,
                         vr_prefixes: Optional[List[str]], log_eval: bool) -> None:
-    """Issue 6's experiment: training runs (logged) -> `kb learn` -> general vs specialised -> tables, heatmaps.
+    """The specialisation experiment: logged training runs -> `kb learn` -> general vs specialised -> tables, heatmaps.
 
     Each variant's models go to their own directory beside the settings' models directory
     (``<models>-specialisation``, ``<models>-specialisation-vr``), and each is evaluated by a

@@ -9,7 +9,8 @@ import yaml
 from fastapi.testclient import TestClient
 
 from kb.settings import Settings
-from server.app import QUESTIONS, create_app
+from server.app import create_app
+from server.routers.docs import QUESTIONS
 from tests.conftest import ROBCOG_2016
 
 pytestmark = pytest.mark.prolog

@@ -1,0 +1,157 @@
+"""What the routers share: the service's handles, the caller's identity and access checks, open queries.
+
+:func:`start_service` builds the handles once at start-up (the memory, the engine with its
+one Prolog thread, the token guard, the registry of open queries) and the application keeps
+them in ``app.state.kb``; the request dependencies (:data:`EngineDep`, :data:`MemoryDep`,
+:data:`QueriesDep`, :data:`SettingsDep`, :data:`CallerDep`) hand them to the routes.
+
+Routes check access in their body (``caller.check_read()``) rather than as a dependency, so a
+malformed request gets its 422 before a missing token gets its 401, as it always has.
+"""
+from __future__ import annotations
+
+import ipaddress
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any, Callable, TypedDict
+
+from fastapi import Depends, Request
+
+from kb.memory import Memory
+from kb.settings import Settings
+from server.auth import TokenGuard, load_or_create_token
+
+__all__ = ["OpenQuery", "QueryRegistry", "ServiceState", "Caller", "start_service", "stop_service", "close_idle",
+           "CallerDep", "EngineDep", "MemoryDep", "QueriesDep", "SettingsDep"]
+
+
+@dataclass
+class OpenQuery:
+    """An open query's owner (the client's host) and when it was last used (monotonic seconds)."""
+
+    client: str
+    last_used: float
+
+
+class QueryRegistry:
+    """Open queries by id, with their client and last use (for the per-client cap and idle closing)."""
+
+    def __init__(self, cap: int, idle: float) -> None:
+        self.cap, self.idle = cap, idle
+        self.open: dict[int, OpenQuery] = {}
+
+    def count(self, client: str) -> int:
+        """How many queries ``client`` holds open."""
+        return sum(1 for q in self.open.values() if q.client == client)
+
+    def expired(self, now: float) -> list[int]:
+        """Ids of the queries unused for longer than ``idle`` seconds at monotonic time ``now``."""
+        return [qid for qid, q in self.open.items() if now - q.last_used > self.idle]
+
+
+class ServiceState(TypedDict):
+    """The handles the routes share, kept in ``app.state.kb`` while the application runs."""
+
+    settings: Settings
+    memory: Memory
+    engine: Any  # queries.engine.Engine: every Prolog call goes through its one thread
+    guard: TokenGuard
+    queries: QueryRegistry
+
+
+def _is_loopback(host: str) -> bool:
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def start_service(settings: Settings, engine: Any, announce: Callable[[str], Any]) -> ServiceState:
+    """The handles over the memory in ``settings.data_dir``, with ``engine`` if given, else a new one.
+
+    ``announce`` receives the one-time message with a newly generated API token.
+    """
+    from queries.engine import Engine
+
+    memory = engine.memory if engine is not None else Memory(settings)
+    eng = engine if engine is not None else Engine(memory, settings)
+    if eng.learned is None:  # the learned and auto sources answer from `kb learn`'s models
+        from learners.answer import LearnedAnswers
+
+        eng.learned = LearnedAnswers(settings.models_path)
+    token, created = load_or_create_token(Path(settings.data_dir), settings.api_token)
+    if created:
+        announce(f"Generated API token (stored in {Path(settings.data_dir) / 'api_token'}): {token}")
+    return ServiceState(settings=settings, memory=memory, engine=eng,
+                        guard=TokenGuard(token, not _is_loopback(settings.host)),
+                        queries=QueryRegistry(settings.max_open_queries_per_client, settings.query_idle_timeout))
+
+
+async def close_idle(state: ServiceState) -> None:
+    """Close every open query unused for longer than the idle timeout."""
+    reg = state["queries"]
+    for qid in reg.expired(time.monotonic()):
+        reg.open.pop(qid, None)
+        await state["engine"].aclose_query(qid)
+
+
+async def stop_service(state: ServiceState, *, close_engine: bool) -> None:
+    """Close the open queries, and the engine too when the service created it."""
+    eng = state["engine"]
+    for qid in list(state["queries"].open):
+        await eng.aclose_query(qid)
+    if close_engine:
+        eng.close()
+
+
+class Caller:
+    """The client of one request: its identity (the host, for per-client limits) and its access checks."""
+
+    def __init__(self, request: Request, guard: TokenGuard) -> None:
+        self.request, self.guard = request, guard
+        self.client = request.client.host if request.client else "unknown"
+
+    def check_read(self) -> None:
+        """Raise a 401 :class:`~server.errors.ApiError` unless reads are open or the request carries the token."""
+        if self.guard.reads_need_token:
+            self.guard.check(self.request)
+
+    def check_write(self) -> None:
+        """Raise a 401 :class:`~server.errors.ApiError` unless the request carries the token."""
+        self.guard.check(self.request)
+
+
+# Async dependencies: FastAPI would run plain functions in its thread pool.
+async def _state(request: Request) -> ServiceState:
+    state: ServiceState = request.app.state.kb
+    return state
+
+
+async def _caller(request: Request, state: Annotated[ServiceState, Depends(_state)]) -> Caller:
+    return Caller(request, state["guard"])
+
+
+async def _engine(state: Annotated[ServiceState, Depends(_state)]) -> Any:
+    return state["engine"]
+
+
+async def _memory(state: Annotated[ServiceState, Depends(_state)]) -> Memory:
+    return state["memory"]
+
+
+async def _queries(state: Annotated[ServiceState, Depends(_state)]) -> QueryRegistry:
+    return state["queries"]
+
+
+async def _settings(state: Annotated[ServiceState, Depends(_state)]) -> Settings:
+    return state["settings"]
+
+
+CallerDep = Annotated[Caller, Depends(_caller)]
+EngineDep = Annotated[Any, Depends(_engine)]
+MemoryDep = Annotated[Memory, Depends(_memory)]
+QueriesDep = Annotated[QueryRegistry, Depends(_queries)]
+SettingsDep = Annotated[Settings, Depends(_settings)]

@@ -1,0 +1,107 @@
+"""Episodes: list, read (objects, events, scene at a time), upload and ingest, delete."""
+from __future__ import annotations
+
+import asyncio
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from fastapi import APIRouter, File, Form, Query, UploadFile
+
+from kb.inspect import as_dict, episode_events, episode_objects, episode_scene
+from kb.memory import EpisodeInfo
+from ontology import short_name
+from server.dependencies import CallerDep, MemoryDep, SettingsDep
+from server.errors import ApiError
+
+__all__ = ["router"]
+
+router = APIRouter(prefix="/api/episodes", tags=["episodes"])
+
+
+def _episode_json(info: EpisodeInfo) -> dict[str, Any]:
+    return {
+        "id": info.id, "iri": info.iri, "short": short_name(info.iri), "generation": info.generation,
+        "start": info.start, "end": info.end, "duration": info.duration, "events": info.events,
+        "event_types": info.event_types, "triples": info.triples, "samples": info.samples,
+        "tracks": info.tracks, "convention": info.convention, "ingested_at": info.ingested_at,
+    }
+
+
+@router.get("")
+async def list_episodes(caller: CallerDep, memory: MemoryDep) -> list[dict[str, Any]]:
+    """All stored episodes with duration and event counts."""
+    caller.check_read()
+    memory.refresh()
+    return [_episode_json(i) for i in memory.episodes()]
+
+
+@router.get("/{episode}")
+async def get_episode(episode: str, caller: CallerDep, memory: MemoryDep) -> dict[str, Any]:
+    """One episode with its objects (types, dimensions, meshes)."""
+    caller.check_read()
+    info = memory.info(episode)
+    objects = await asyncio.to_thread(lambda: episode_objects(memory.graph(info.id), info.iri))
+    return {**_episode_json(info), "objects": [as_dict(o) for o in objects]}
+
+
+@router.get("/{episode}/events")
+async def get_events(episode: str, caller: CallerDep, memory: MemoryDep) -> list[dict[str, Any]]:
+    """The episode's events for a timeline, by start time."""
+    caller.check_read()
+    info = memory.info(episode)
+    events = await asyncio.to_thread(lambda: episode_events(memory.graph(info.id), info.iri))
+    return [as_dict(e) for e in events]
+
+
+@router.get("/{episode}/scene")
+async def get_scene(episode: str, caller: CallerDep, memory: MemoryDep,
+                    t: float = Query(0.0, description="Seconds since the episode's start.")) -> dict[str, Any]:
+    """Every actor's pose at time t (latest sample at or before t) with dimensions and mesh."""
+    caller.check_read()
+    return await asyncio.to_thread(episode_scene, memory, episode, t)
+
+
+async def _save_uploads(files: list[UploadFile], into: Path, max_bytes: int) -> None:
+    """Write the uploaded files into ``into``; 422 for a name that is not a plain file name,
+    413 once they exceed ``max_bytes`` together."""
+    total = 0
+    for f in files:
+        name = Path(f.filename or "upload").name
+        if not name or name.startswith("."):
+            raise ApiError(422, "validation", f"expected a plain file name, got {f.filename!r}")
+        with open(into / name, "wb") as out:
+            while chunk := await f.read(1 << 20):
+                total += len(chunk)
+                if total > max_bytes:
+                    raise ApiError(413, "too_large", f"expected at most {max_bytes} bytes, got more")
+                out.write(chunk)
+
+
+@router.post("", status_code=201)
+async def upload_episodes(caller: CallerDep, memory: MemoryDep, settings: SettingsDep,
+                          files: list[UploadFile] = File(...), convention: str = Form("ros")) -> dict[str, Any]:
+    """Upload VR log files (EventData OWL, SemanticMap, RawData JSON) and ingest them. Needs the token."""
+    caller.check_write()
+    from kb.readers import discover, read_episode
+
+    tmp = Path(tempfile.mkdtemp(prefix="kb-upload-"))
+    try:
+        await _save_uploads(files, tmp, settings.max_upload_bytes)
+
+        def work() -> list[EpisodeInfo]:
+            return [memory.ingest(read_episode(src, convention=convention)) for src in discover([tmp])]
+
+        infos = await asyncio.to_thread(work)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return {"ingested": [_episode_json(i) for i in infos]}
+
+
+@router.delete("/{episode}")
+async def delete_episode(episode: str, caller: CallerDep, memory: MemoryDep) -> dict[str, Any]:
+    """Remove an episode. Needs the token."""
+    caller.check_write()
+    info = await asyncio.to_thread(memory.delete, episode)
+    return {"deleted": info.id}

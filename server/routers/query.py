@@ -1,0 +1,115 @@
+"""The query protocol: open a Prolog query, page through its solutions, finish it."""
+from __future__ import annotations
+
+import asyncio
+import time
+from typing import Any, Optional
+
+from fastapi import APIRouter
+from fastapi.responses import Response
+from pydantic import BaseModel, Field
+
+from kb.errors import KBError
+from ontology import short_name
+from server.dependencies import CallerDep, EngineDep, OpenQuery, QueriesDep, QueryRegistry
+from server.errors import ApiError
+
+__all__ = ["router", "QueryBody", "NextBody"]
+
+router = APIRouter(prefix="/api/query", tags=["query"])
+
+
+class QueryBody(BaseModel):
+    """A query to open."""
+
+    query: str = Field(..., min_length=1, max_length=20_000, description="A Prolog goal, e.g. `episode(E)`.")
+    limit: int = Field(10, ge=1, le=1000, description="Solutions in the first page.")
+
+
+class NextBody(BaseModel):
+    """A request for the next page of an open query."""
+
+    limit: int = Field(10, ge=1, le=1000, description="Solutions in this page.")
+
+
+def _labels(values: Any, out: dict[str, str]) -> None:
+    if isinstance(values, str):
+        if values.startswith(("http://", "https://")):
+            out[values] = short_name(values)
+    elif isinstance(values, list):
+        for v in values:
+            _labels(v, out)
+    elif isinstance(values, dict):
+        for v in values.values():
+            _labels(v, out)
+
+
+def _page_json(page: Any) -> dict[str, Any]:
+    labels: dict[str, str] = {}
+    _labels(page.solutions, labels)
+    return {"id": page.id, "vars": page.vars, "solutions": page.solutions, "more": page.more, "labels": labels}
+
+
+def _owned(queries: QueryRegistry, qid: int, client: str) -> OpenQuery:
+    """The open query ``qid`` of ``client``; a 404 for any other id (closed, unknown or another client's)."""
+    entry = queries.open.get(qid)
+    if entry is None or entry.client != client:
+        raise ApiError(404, "unknown_query", f"expected an open query id, got {qid!r}")
+    return entry
+
+
+@router.post("")
+async def open_query(body: QueryBody, caller: CallerDep, engine: EngineDep, queries: QueriesDep) -> dict[str, Any]:
+    """Open a query: returns its id, the first `limit` solutions and whether more remain.
+
+    Goals are checked by the sandbox first (403 when rejected) and run under the
+    time and inference limits (408 when exceeded). A query without more solutions
+    is closed at once.
+    """
+    caller.check_read()
+    client = caller.client
+    if queries.count(client) >= queries.cap:
+        raise ApiError(429, "too_many_queries",
+                       f"expected at most {queries.cap} open queries per client, got {queries.count(client) + 1}; "
+                       "close one with DELETE /api/query/{id}")
+    queries.open[-id(body)] = OpenQuery(client, time.monotonic())  # holds the client's place while Prolog works
+    task = asyncio.ensure_future(engine.aopen_query(body.query, body.limit, sandboxed=True))
+    try:
+        page = await asyncio.shield(task)
+    except asyncio.CancelledError:
+        # The client went away while Prolog worked: close what it opened once it is done.
+        task.add_done_callback(lambda t: t.cancelled() or t.exception() is not None
+                               or not t.result().more or engine.close_query_nowait(t.result().id))
+        raise
+    finally:
+        queries.open.pop(-id(body), None)
+    if page.more:
+        queries.open[page.id] = OpenQuery(client, time.monotonic())
+    return _page_json(page)
+
+
+@router.post("/{qid}/next")
+async def next_solutions(qid: int, caller: CallerDep, engine: EngineDep, queries: QueriesDep,
+                         body: Optional[NextBody] = None) -> dict[str, Any]:
+    """The next page of solutions of an open query."""
+    caller.check_read()
+    entry = _owned(queries, qid, caller.client)
+    entry.last_used = time.monotonic()
+    try:
+        page = await engine.anext_solutions(qid, (body or NextBody()).limit)
+    except KBError:
+        queries.open.pop(qid, None)
+        raise
+    if not page.more:
+        queries.open.pop(qid, None)
+    return _page_json(page)
+
+
+@router.delete("/{qid}", status_code=204)
+async def finish_query(qid: int, caller: CallerDep, engine: EngineDep, queries: QueriesDep) -> Response:
+    """Close an open query and free its resources."""
+    caller.check_read()
+    _owned(queries, qid, caller.client)
+    queries.open.pop(qid, None)
+    await engine.aclose_query(qid)
+    return Response(status_code=204)
