@@ -2,11 +2,13 @@
 
 :func:`start_service` builds the handles once at start-up (the memory, the engine with its
 one Prolog thread, the token guard, the registry of open queries) and the application keeps
-them in ``app.state.kb``; the request dependencies (:data:`EngineDep`, :data:`MemoryDep`,
-:data:`QueriesDep`, :data:`SettingsDep`, :data:`CallerDep`) hand them to the routes.
+them in ``app.state.kb``; a route takes the ``Request`` and asks :func:`service_of` for the
+:class:`Service` as that request sees it (the handles, the client, the token checks).
 
-Routes check access in their body (``caller.check_read()``) rather than as a dependency, so a
-malformed request gets its 422 before a missing token gets its 401, as it always has.
+Why not ``Depends``: a route checks access in its body (``service.check_read()``), after
+FastAPI has validated the request, so a malformed request gets its 422 before a missing
+token gets its 401, as it always has; and each dependency FastAPI solves costs about 20 µs a
+request (FastAPI 0.168, measured in-process), on a service whose simple queries take ~450 µs.
 """
 from __future__ import annotations
 
@@ -14,16 +16,16 @@ import ipaddress
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any, Callable, TypedDict
+from typing import Any, Callable, TypedDict
 
-from fastapi import Depends, Request
+from fastapi import Request
 
 from kb.memory import Memory
 from kb.settings import Settings
 from server.auth import TokenGuard, load_or_create_token
 
-__all__ = ["OpenQuery", "QueryRegistry", "ServiceState", "Caller", "start_service", "stop_service", "close_idle",
-           "CallerDep", "EngineDep", "MemoryDep", "QueriesDep", "SettingsDep"]
+__all__ = ["OpenQuery", "QueryRegistry", "ServiceState", "Service", "service_of", "start_service", "stop_service",
+           "close_idle"]
 
 
 @dataclass
@@ -107,11 +109,18 @@ async def stop_service(state: ServiceState, *, close_engine: bool) -> None:
         eng.close()
 
 
-class Caller:
-    """The client of one request: its identity (the host, for per-client limits) and its access checks."""
+class Service:
+    """The service as one request sees it: the shared handles, the client and its access checks.
 
-    def __init__(self, request: Request, guard: TokenGuard) -> None:
-        self.request, self.guard = request, guard
+    ``client`` is the client's host; the cap of open queries is per client.
+    """
+
+    __slots__ = ("request", "guard", "settings", "memory", "engine", "queries", "client")
+
+    def __init__(self, request: Request, state: ServiceState) -> None:
+        self.request, self.guard = request, state["guard"]
+        self.settings, self.memory, self.engine = state["settings"], state["memory"], state["engine"]
+        self.queries = state["queries"]
         self.client = request.client.host if request.client else "unknown"
 
     def check_read(self) -> None:
@@ -124,34 +133,7 @@ class Caller:
         self.guard.check(self.request)
 
 
-# Async dependencies: FastAPI would run plain functions in its thread pool.
-async def _state(request: Request) -> ServiceState:
-    state: ServiceState = request.app.state.kb
-    return state
+def service_of(request: Request) -> Service:
+    """The service as ``request`` sees it (the application must have started)."""
+    return Service(request, request.app.state.kb)
 
-
-async def _caller(request: Request, state: Annotated[ServiceState, Depends(_state)]) -> Caller:
-    return Caller(request, state["guard"])
-
-
-async def _engine(state: Annotated[ServiceState, Depends(_state)]) -> Any:
-    return state["engine"]
-
-
-async def _memory(state: Annotated[ServiceState, Depends(_state)]) -> Memory:
-    return state["memory"]
-
-
-async def _queries(state: Annotated[ServiceState, Depends(_state)]) -> QueryRegistry:
-    return state["queries"]
-
-
-async def _settings(state: Annotated[ServiceState, Depends(_state)]) -> Settings:
-    return state["settings"]
-
-
-CallerDep = Annotated[Caller, Depends(_caller)]
-EngineDep = Annotated[Any, Depends(_engine)]
-MemoryDep = Annotated[Memory, Depends(_memory)]
-QueriesDep = Annotated[QueryRegistry, Depends(_queries)]
-SettingsDep = Annotated[Settings, Depends(_settings)]

@@ -5,10 +5,10 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from fastapi import APIRouter
+from fastapi import APIRouter, Request
 from fastapi.responses import FileResponse
 
-from server.dependencies import CallerDep, EngineDep, MemoryDep
+from server.dependencies import service_of
 
 __all__ = ["router", "STATIC", "QUESTIONS"]
 
@@ -20,27 +20,30 @@ router = APIRouter()
 
 
 @router.get("/api/predicates", tags=["docs"])
-async def predicates(caller: CallerDep, engine: EngineDep) -> list[dict[str, str]]:
+async def predicates(request: Request) -> list[dict[str, str]]:
     """The memory's predicates with modes and summaries."""
-    caller.check_read()
-    rows = await engine.aquery(
+    service = service_of(request)
+    service.check_read()
+    rows = await service.engine.aquery(
         "(kb_predicate(Name/Arity, Modes, Summary) ; kb_parameter(Name/Arity, Modes, Summary)), "
         "format(atom(PI), '~w/~w', [Name, Arity])")
     return [{"name": r["PI"], "modes": r["Modes"], "summary": r["Summary"]} for r in rows]
 
 
 @router.get("/api/questions", tags=["docs"])
-async def questions(caller: CallerDep) -> list[dict[str, Any]]:
+async def questions(request: Request) -> list[dict[str, Any]]:
     """The natural-language question library with the Prolog of each question."""
-    caller.check_read()
+    service = service_of(request)
+    service.check_read()
     result: list[dict[str, Any]] = yaml.safe_load(QUESTIONS.read_text())["questions"]
     return result
 
 
 @router.get("/api/health", tags=["docs"])
-async def health(memory: MemoryDep) -> dict[str, Any]:
+async def health(request: Request) -> dict[str, Any]:
     """Liveness: the number of episodes loaded."""
-    return {"status": "ok", "episodes": len(memory.episodes())}
+    service = service_of(request)
+    return {"status": "ok", "episodes": len(service.memory.episodes())}
 
 
 @router.get("/", include_in_schema=False)

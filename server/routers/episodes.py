@@ -7,12 +7,12 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from fastapi import APIRouter, File, Form, Query, UploadFile
+from fastapi import APIRouter, File, Form, Query, Request, UploadFile
 
 from kb.inspect import as_dict, episode_events, episode_objects, episode_scene
 from kb.memory import EpisodeInfo
 from ontology import short_name
-from server.dependencies import CallerDep, MemoryDep, SettingsDep
+from server.dependencies import service_of
 from server.errors import ApiError
 
 __all__ = ["router"]
@@ -30,37 +30,43 @@ def _episode_json(info: EpisodeInfo) -> dict[str, Any]:
 
 
 @router.get("")
-async def list_episodes(caller: CallerDep, memory: MemoryDep) -> list[dict[str, Any]]:
+async def list_episodes(request: Request) -> list[dict[str, Any]]:
     """All stored episodes with duration and event counts."""
-    caller.check_read()
-    memory.refresh()
-    return [_episode_json(i) for i in memory.episodes()]
+    service = service_of(request)
+    service.check_read()
+    service.memory.refresh()
+    return [_episode_json(i) for i in service.memory.episodes()]
 
 
 @router.get("/{episode}")
-async def get_episode(episode: str, caller: CallerDep, memory: MemoryDep) -> dict[str, Any]:
+async def get_episode(episode: str, request: Request) -> dict[str, Any]:
     """One episode with its objects (types, dimensions, meshes)."""
-    caller.check_read()
+    service = service_of(request)
+    service.check_read()
+    memory = service.memory
     info = memory.info(episode)
     objects = await asyncio.to_thread(lambda: episode_objects(memory.graph(info.id), info.iri))
     return {**_episode_json(info), "objects": [as_dict(o) for o in objects]}
 
 
 @router.get("/{episode}/events")
-async def get_events(episode: str, caller: CallerDep, memory: MemoryDep) -> list[dict[str, Any]]:
+async def get_events(episode: str, request: Request) -> list[dict[str, Any]]:
     """The episode's events for a timeline, by start time."""
-    caller.check_read()
+    service = service_of(request)
+    service.check_read()
+    memory = service.memory
     info = memory.info(episode)
     events = await asyncio.to_thread(lambda: episode_events(memory.graph(info.id), info.iri))
     return [as_dict(e) for e in events]
 
 
 @router.get("/{episode}/scene")
-async def get_scene(episode: str, caller: CallerDep, memory: MemoryDep,
+async def get_scene(episode: str, request: Request,
                     t: float = Query(0.0, description="Seconds since the episode's start.")) -> dict[str, Any]:
     """Every actor's pose at time t (latest sample at or before t) with dimensions and mesh."""
-    caller.check_read()
-    return await asyncio.to_thread(episode_scene, memory, episode, t)
+    service = service_of(request)
+    service.check_read()
+    return await asyncio.to_thread(episode_scene, service.memory, episode, t)
 
 
 async def _save_uploads(files: list[UploadFile], into: Path, max_bytes: int) -> None:
@@ -80,15 +86,17 @@ async def _save_uploads(files: list[UploadFile], into: Path, max_bytes: int) -> 
 
 
 @router.post("", status_code=201)
-async def upload_episodes(caller: CallerDep, memory: MemoryDep, settings: SettingsDep,
-                          files: list[UploadFile] = File(...), convention: str = Form("ros")) -> dict[str, Any]:
+async def upload_episodes(request: Request, files: list[UploadFile] = File(...),
+                          convention: str = Form("ros")) -> dict[str, Any]:
     """Upload VR log files (EventData OWL, SemanticMap, RawData JSON) and ingest them. Needs the token."""
-    caller.check_write()
+    service = service_of(request)
+    service.check_write()
+    memory = service.memory
     from kb.readers import discover, read_episode
 
     tmp = Path(tempfile.mkdtemp(prefix="kb-upload-"))
     try:
-        await _save_uploads(files, tmp, settings.max_upload_bytes)
+        await _save_uploads(files, tmp, service.settings.max_upload_bytes)
 
         def work() -> list[EpisodeInfo]:
             return [memory.ingest(read_episode(src, convention=convention)) for src in discover([tmp])]
@@ -100,8 +108,9 @@ async def upload_episodes(caller: CallerDep, memory: MemoryDep, settings: Settin
 
 
 @router.delete("/{episode}")
-async def delete_episode(episode: str, caller: CallerDep, memory: MemoryDep) -> dict[str, Any]:
+async def delete_episode(episode: str, request: Request) -> dict[str, Any]:
     """Remove an episode. Needs the token."""
-    caller.check_write()
-    info = await asyncio.to_thread(memory.delete, episode)
+    service = service_of(request)
+    service.check_write()
+    info = await asyncio.to_thread(service.memory.delete, episode)
     return {"deleted": info.id}

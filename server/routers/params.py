@@ -3,11 +3,11 @@ from __future__ import annotations
 
 from typing import Any, Optional
 
-from fastapi import APIRouter, Query
+from fastapi import APIRouter, Query, Request
 
 from kb.errors import KBError
 from queries.params import PARAMETERS, SOURCES, amotion_parameter
-from server.dependencies import CallerDep, EngineDep
+from server.dependencies import service_of
 from server.errors import ApiError
 
 __all__ = ["router"]
@@ -26,15 +26,16 @@ def _pose_arg(name: str, text: Optional[str]) -> Optional[list[float]]:
 
 
 @router.get("")
-async def list_parameters(caller: CallerDep) -> dict[str, Any]:
+async def list_parameters(request: Request) -> dict[str, Any]:
     """The seven motion parameters and the sources they can be answered from."""
-    caller.check_read()
+    service = service_of(request)
+    service.check_read()
     return {"parameters": list(PARAMETERS), "sources": list(SOURCES)}
 
 
 @router.get("/{parameter}")
 async def get_parameter(
-    parameter: str, caller: CallerDep, engine: EngineDep,
+    parameter: str, request: Request,
     object_type: str = Query(..., min_length=1, max_length=200, description="Object class, e.g. `bowl` (subclasses included)."),
     environment: str = Query(..., min_length=1, max_length=200, description="The robot's environment (semantic map id), e.g. `robot_similar`."),
     robot: str = Query("pr2", max_length=50, description="Robot body: `pr2` or `boxy`."),
@@ -51,12 +52,13 @@ async def get_parameter(
     grasp: Optional[str] = Query(None, max_length=50, description="The grasp to be used or held with, e.g. `top` (learned models)."),
 ) -> dict[str, Any]:
     """Ranked candidates for one of the seven motion parameters, poses as `[x,y,z,qx,qy,qz,qw]` in the robot's map."""
-    caller.check_read()
+    service = service_of(request)
+    service.check_read()
     try:
         poses = {k: _pose_arg(k, v) for k, v in
                  (("object_pose", object_pose), ("target_pose", target_pose), ("reference_pose", reference_pose),
                   ("base_pose", base_pose))}
-        cands = await amotion_parameter(engine, parameter, object_type, environment, robot=robot,
+        cands = await amotion_parameter(service.engine, parameter, object_type, environment, robot=robot,
                                         source=source, batch=batch, side=side, seed=seed, samples=samples,
                                         arm=arm, grasp=grasp, **poses)
     except KBError:

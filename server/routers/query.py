@@ -5,13 +5,13 @@ import asyncio
 import time
 from typing import Any, Optional
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Request
 from fastapi.responses import Response
 from pydantic import BaseModel, Field
 
 from kb.errors import KBError
 from ontology import short_name
-from server.dependencies import CallerDep, EngineDep, OpenQuery, QueriesDep, QueryRegistry
+from server.dependencies import OpenQuery, QueryRegistry, service_of
 from server.errors import ApiError
 
 __all__ = ["router", "QueryBody", "NextBody"]
@@ -59,15 +59,16 @@ def _owned(queries: QueryRegistry, qid: int, client: str) -> OpenQuery:
 
 
 @router.post("")
-async def open_query(body: QueryBody, caller: CallerDep, engine: EngineDep, queries: QueriesDep) -> dict[str, Any]:
+async def open_query(body: QueryBody, request: Request) -> dict[str, Any]:
     """Open a query: returns its id, the first `limit` solutions and whether more remain.
 
     Goals are checked by the sandbox first (403 when rejected) and run under the
     time and inference limits (408 when exceeded). A query without more solutions
     is closed at once.
     """
-    caller.check_read()
-    client = caller.client
+    service = service_of(request)
+    service.check_read()
+    engine, queries, client = service.engine, service.queries, service.client
     if queries.count(client) >= queries.cap:
         raise ApiError(429, "too_many_queries",
                        f"expected at most {queries.cap} open queries per client, got {queries.count(client) + 1}; "
@@ -89,11 +90,12 @@ async def open_query(body: QueryBody, caller: CallerDep, engine: EngineDep, quer
 
 
 @router.post("/{qid}/next")
-async def next_solutions(qid: int, caller: CallerDep, engine: EngineDep, queries: QueriesDep,
-                         body: Optional[NextBody] = None) -> dict[str, Any]:
+async def next_solutions(qid: int, request: Request, body: Optional[NextBody] = None) -> dict[str, Any]:
     """The next page of solutions of an open query."""
-    caller.check_read()
-    entry = _owned(queries, qid, caller.client)
+    service = service_of(request)
+    service.check_read()
+    engine, queries = service.engine, service.queries
+    entry = _owned(queries, qid, service.client)
     entry.last_used = time.monotonic()
     try:
         page = await engine.anext_solutions(qid, (body or NextBody()).limit)
@@ -106,10 +108,11 @@ async def next_solutions(qid: int, caller: CallerDep, engine: EngineDep, queries
 
 
 @router.delete("/{qid}", status_code=204)
-async def finish_query(qid: int, caller: CallerDep, engine: EngineDep, queries: QueriesDep) -> Response:
+async def finish_query(qid: int, request: Request) -> Response:
     """Close an open query and free its resources."""
-    caller.check_read()
-    _owned(queries, qid, caller.client)
-    queries.open.pop(qid, None)
-    await engine.aclose_query(qid)
+    service = service_of(request)
+    service.check_read()
+    _owned(service.queries, qid, service.client)
+    service.queries.open.pop(qid, None)
+    await service.engine.aclose_query(qid)
     return Response(status_code=204)
