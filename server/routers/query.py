@@ -23,13 +23,13 @@ class QueryBody(BaseModel):
     """A query to open."""
 
     query: str = Field(..., min_length=1, max_length=20_000, description="A Prolog goal, e.g. `episode(E)`.")
-    limit: int = Field(10, ge=1, le=1000, description="Solutions in the first page.")
+    limit: int = Field(default=10, ge=1, le=1000, description="Solutions in the first page.")
 
 
 class NextBody(BaseModel):
     """A request for the next page of an open query."""
 
-    limit: int = Field(10, ge=1, le=1000, description="Solutions in this page.")
+    limit: int = Field(default=10, ge=1, le=1000, description="Solutions in this page.")
 
 
 def _labels(values: Any, out: dict[str, str]) -> None:
