@@ -1,51 +1,14 @@
 """KnowRob TBox, namespace constants and the alias rule for episodic-kb.
 
-See ``README.md`` in this folder for the alias rule and how to add a class.
+See ``README.md`` in this folder for the alias rule and how to add a class. The package
+re-exports the public names of its three modules.
 """
 
 from __future__ import annotations
 
-from ontology.aliases import ALIAS_NAMESPACES, TERM_ALIASES, canonical_iri
-from ontology.namespaces import (
-    AMEVA_LOG,
-    KNOWROB,
-    KNOWROB_SIM,
-    KNOWROB_U,
-    LOG,
-    OWL,
-    PREFIXES,
-    RDF,
-    RDFS,
-    ROBOT_LOG,
-    U_MAP,
-    XSD,
-    expand_name,
-    local_name,
-    short_name,
-)
-from ontology.tbox import TBOX_PATH, class_closure, load_tbox, property_closure
+from ontology import aliases, namespaces, tbox
+from ontology.aliases import *  # noqa: F403 - the package's names are its modules' __all__
+from ontology.namespaces import *  # noqa: F403
+from ontology.tbox import *  # noqa: F403
 
-__all__ = [
-    "ALIAS_NAMESPACES",
-    "AMEVA_LOG",
-    "KNOWROB",
-    "KNOWROB_SIM",
-    "KNOWROB_U",
-    "LOG",
-    "OWL",
-    "PREFIXES",
-    "RDF",
-    "RDFS",
-    "ROBOT_LOG",
-    "TBOX_PATH",
-    "TERM_ALIASES",
-    "U_MAP",
-    "XSD",
-    "canonical_iri",
-    "class_closure",
-    "expand_name",
-    "load_tbox",
-    "local_name",
-    "property_closure",
-    "short_name",
-]
+__all__ = sorted([*aliases.__all__, *namespaces.__all__, *tbox.__all__])

@@ -15,6 +15,7 @@ Like the executive, this module reaches the memory over HTTP only.
 """
 from __future__ import annotations
 
+import csv
 import inspect
 import json
 import math
@@ -69,31 +70,23 @@ class Experiment:
     description: str
 
 
+#: Where the experiments are listed, one row each, in the literature's order.
+EXPERIMENTS_FILE = Path(__file__).resolve().with_name("experiments.csv")
+
+
+def _read_experiments(path: Path) -> dict[str, Experiment]:
+    """The experiments of ``path`` (columns as :class:`Experiment`'s fields; an empty batch is None)."""
+    with path.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    expected = [f.name for f in fields(Experiment)]
+    if not rows or list(rows[0]) != expected:
+        raise ExperimentError(f"expected the columns {expected!r} in {path}, got {list(rows[0]) if rows else []!r}")
+    return {r["name"]: Experiment(r["name"], r["robot"], r["kitchen"], r["source"], r["batch"] or None,
+                                  r["description"]) for r in rows}
+
+
 #: The experiments of the literature's table-setting evaluation, in its order.
-EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
-    Experiment("Pr2HrSim", "pr2", "robot_similar", "heuristics", None,
-               "PR2, hand-written heuristics, kitchen like the VR one"),
-    Experiment("Pr2VrSimLikeReal", "pr2", "robot_similar", "vr", "LikeReal",
-               "PR2, VR demonstrations in a kitchen like the robot's"),
-    Experiment("Pr2VrSim", "pr2", "robot_similar", "vr", "3Var",
-               "PR2, VR demonstrations in three varied kitchens"),
-    Experiment("Pr2VrSimThird", "pr2", "robot_similar", "vr", "3VarThird",
-               "PR2, a third of the varied-kitchen demonstrations"),
-    Experiment("Pr2HrSimMod", "pr2", "robot_modified", "heuristics", None,
-               "PR2, heuristics, modified kitchen"),
-    Experiment("Pr2VrSimMod", "pr2", "robot_modified", "vr", "3Var",
-               "PR2, varied-kitchen demonstrations, modified kitchen"),
-    Experiment("BoxyHrSim", "boxy", "robot_similar", "heuristics", None,
-               "Boxy, heuristics"),
-    Experiment("BoxyHrSimMod", "boxy", "robot_modified", "heuristics", None,
-               "Boxy, heuristics, modified kitchen"),
-    Experiment("BoxyVrSim", "boxy", "robot_similar", "vr", "3Var",
-               "Boxy, varied-kitchen demonstrations (of a human, transferred to another body)"),
-    Experiment("Pr2VrSimLeft", "pr2", "robot_similar", "vr", "LeftSide",
-               "PR2, left-handed demonstrations"),
-    Experiment("Pr2VrSimModLeft", "pr2", "robot_modified", "vr", "LeftSide",
-               "PR2, left-handed demonstrations, modified kitchen"),
-)}
+EXPERIMENTS: dict[str, Experiment] = _read_experiments(EXPERIMENTS_FILE)
 
 
 def experiment(name: str) -> Experiment:

@@ -124,32 +124,23 @@ class MapEntity:
     skeletal: bool = False
 
 
+def _declarations(kind: str, terms: str) -> str:
+    """OWL declarations of one kind (``ObjectProperty`` …) of the space-separated ``prefix;Local`` terms."""
+    return "".join(f'\t<owl:{kind} rdf:about="&{t}"/>\n' for t in terms.split())
+
+
 #: The semantic map's header: the property, datatype and class declarations.
-_MAP_HEADER = """
-\t<!-- Property Definitions -->
-\t<owl:ObjectProperty rdf:about="&knowrob;describedInMap"/>
-\t<owl:ObjectProperty rdf:about="&knowrob_u;dynamicEntity"/>
-\t<owl:ObjectProperty rdf:about="&knowrob_u;attachedChild"/>
-\t<owl:ObjectProperty rdf:about="&knowrob_u;attachedParent"/>
-\t<owl:ObjectProperty rdf:about="&knowrob_u;pathToSkeletalMesh"/>
-
-\t<!-- Datatype Definitions -->
-\t<owl:DatatypeProperty rdf:about="&knowrob;depthOfObject"/>
-\t<owl:DatatypeProperty rdf:about="&knowrob;heightOfObject"/>
-\t<owl:DatatypeProperty rdf:about="&knowrob;widthOfObject"/>
-\t<owl:DatatypeProperty rdf:about="&knowrob;vectorX"/>
-\t<owl:DatatypeProperty rdf:about="&knowrob;vectorY"/>
-\t<owl:DatatypeProperty rdf:about="&knowrob;vectorZ"/>
-\t<owl:DatatypeProperty rdf:about="&knowrob;pathToCadModel"/>
-
-\t<!-- Class Definitions -->
-\t<owl:Class rdf:about="&knowrob;SemanticEnvironmentMap"/>
-\t<owl:Class rdf:about="&knowrob;SLMapPerception"/>
-\t<owl:Class rdf:about="&knowrob;TimePoint"/>
-\t<owl:Class rdf:about="&knowrob;Vector"/>
-
-\t<!-- Semantic Environment Map -->
-"""
+_MAP_HEADER = (
+    "\n\t<!-- Property Definitions -->\n"
+    + _declarations("ObjectProperty", "knowrob;describedInMap knowrob_u;dynamicEntity knowrob_u;attachedChild "
+                    "knowrob_u;attachedParent knowrob_u;pathToSkeletalMesh")
+    + "\n\t<!-- Datatype Definitions -->\n"
+    + _declarations("DatatypeProperty", "knowrob;depthOfObject knowrob;heightOfObject knowrob;widthOfObject "
+                    "knowrob;vectorX knowrob;vectorY knowrob;vectorZ knowrob;pathToCadModel")
+    + "\n\t<!-- Class Definitions -->\n"
+    + _declarations("Class", "knowrob;SemanticEnvironmentMap knowrob;SLMapPerception knowrob;TimePoint knowrob;Vector")
+    + "\n\t<!-- Semantic Environment Map -->\n"
+)
 
 
 def _map_entity(e: MapEntity, map_id: str, map_name: str) -> str:
