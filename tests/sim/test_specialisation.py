@@ -1,4 +1,4 @@
-"""Issue 6's experiment: the summary columns on hand-made rows, the fixed configurations, and tiny
+"""The specialisation experiment: the summary columns on hand-made rows, the fixed configurations, and tiny
 real training and evaluation runs against the service.
 
 The service is the FastAPI app served by uvicorn on a free 127.0.0.1 port in a thread, over a
