@@ -17,6 +17,13 @@ metres) and a quaternion array ``q`` (shape (..., 4), x-y-z-w); the functions
 Every other order or unit goes through one named converter here:
 Unreal Engine (centimetres, left-handed, Y right) via :func:`pose_from_unreal`,
 w-first quaternions via :func:`quaternion_xyzw_from_wxyz`.
+
+The faces of an object's bounding box are named in the object's frame (:data:`FACES`):
++z ``top``, -z ``bottom``, -x ``front``, +x ``back``, +y ``left-side``, -y ``right-side``.
+A direction in that frame points through the face of its component largest in magnitude,
+on the side of that component's sign; an exact tie of magnitudes goes to the first axis in
+x, y, z order (numpy's ``argmax``). ``face_of_vector/2`` in ``queries/transform.pl`` is the
+same rule in Prolog.
 """
 from __future__ import annotations
 
@@ -47,6 +54,10 @@ __all__ = [
     "quaternion_from_axes",
     "poses_compose",
     "poses_relative",
+    "FACES",
+    "FACE_NORMALS",
+    "face_of_vector",
+    "faces_of_vectors",
 ]
 
 #: Quaternions with a smaller norm carry no rotation and are rejected.
@@ -388,3 +399,73 @@ def poses_relative(a2c_p: ArrayLike, a2c_q: ArrayLike, b2c_p: ArrayLike, b2c_q: 
     c2a_q = quaternion_conjugate(a2c_q)
     return (quaternion_rotate(c2a_q, np.asarray(b2c_p) - np.asarray(a2c_p)),
             quaternion_multiply(c2a_q, b2c_q))
+
+
+#: The six faces of an object's bounding box, named in the object's frame.
+FACES: tuple[str, ...] = ("top", "bottom", "front", "back", "left-side", "right-side")
+
+#: Outward unit normal of each face, object frame.
+FACE_NORMALS: dict[str, tuple[float, float, float]] = {
+    "top": (0.0, 0.0, 1.0),
+    "bottom": (0.0, 0.0, -1.0),
+    "front": (-1.0, 0.0, 0.0),
+    "back": (1.0, 0.0, 0.0),
+    "left-side": (0.0, 1.0, 0.0),
+    "right-side": (0.0, -1.0, 0.0),
+}
+
+# The face of each axis (x, y, z), on its negative and its positive side.
+_FACE_BY_AXIS = (("front", "back"), ("right-side", "left-side"), ("bottom", "top"))
+
+
+def faces_of_vectors(v: ArrayLike) -> list[str]:
+    """:func:`face_of_vector` of many directions at once.
+
+    Parameters
+    ----------
+    v : array-like, shape (n, 3), directions in the object frame (any length but zero)
+
+    Returns
+    -------
+    list of n names of :data:`FACES`.
+
+    Raises
+    ------
+    ValueError
+        If ``v`` is not of shape (n, 3), or a direction is zero or not finite.
+    """
+    a = np.asarray(v, dtype=np.float64)
+    if a.ndim != 2 or a.shape[1] != 3:
+        raise ValueError(f"expected directions of shape (n, 3), got shape {a.shape!r}")
+    mag = np.abs(a)
+    if not np.all(np.isfinite(a)) or not np.all(mag.max(axis=1, initial=0.0) > 0.0):
+        raise ValueError(f"expected non-zero and finite directions, got {a.tolist()!r}")
+    # argmax takes the first of equal magnitudes: ties go to x, then y. The winning
+    # component is non-zero, so its sign is never that of a (signed) zero.
+    k = np.argmax(mag, axis=1)
+    positive = a[np.arange(len(a)), k] > 0.0
+    return [_FACE_BY_AXIS[i][p] for i, p in zip(k.tolist(), positive.tolist())]
+
+
+def face_of_vector(v: ArrayLike) -> str:
+    """The face of a box that a direction from its centre points through.
+
+    Parameters
+    ----------
+    v : array-like, shape (3,), a direction in the object frame (any length but zero),
+        e.g. the wrist's position in the object frame, metres
+
+    Returns
+    -------
+    str, one of :data:`FACES`: the face of the component largest in magnitude, on the side of
+    its sign; an exact tie of magnitudes goes to the first axis in x, y, z order.
+
+    Raises
+    ------
+    ValueError
+        If ``v`` is not of shape (3,), or is zero or not finite.
+    """
+    a = np.asarray(v, dtype=np.float64)
+    if a.shape != (3,):
+        raise ValueError(f"expected a direction of shape (3,), got shape {a.shape!r}")
+    return faces_of_vectors(a[np.newaxis])[0]

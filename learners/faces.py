@@ -2,15 +2,15 @@
 
 Conventions (poses as in :mod:`kb.pose`: ``[x, y, z, qx, qy, qz, qw]``, metres, map frame):
 
-* the six faces of an object are named in its own frame: +z ``top``, -z ``bottom``,
-  -x ``front``, +x ``back``, +y ``left``, -y ``right``. :mod:`sim.objects` spells the side
-  faces ``left-side`` and ``right-side``; :func:`canonical_face` accepts both spellings;
+* the six faces of an object are named in its own frame (:data:`kb.pose.FACES`): +z ``top``,
+  -z ``bottom``, -x ``front``, +x ``back``, +y ``left-side``, -y ``right-side``;
+  :func:`canonical_face` also accepts the spellings ``left`` and ``right`` of earlier records;
 * the robot base frame has +x forward and +z up;
 * the robot-facing face (RFF) is the face whose outward normal points most nearly toward the
   robot, i.e. against the robot's +x axis; the supporting face (SF) is the face whose outward
   normal points most nearly down, i.e. against the robot's (or the map's) +z axis. Both are
   computed, not learned: the axis is expressed in the object frame and the largest component
-  wins (:func:`face_of_vector`);
+  wins (:func:`kb.pose.face_of_vector`, ties to the first axis in x, y, z order);
 * the object's horizontal frame has its origin below the object's centre (z dropped), +z up,
   and +x along the horizontal part of the object's +x axis; when that axis is vertical
   (the object lies on its front or back), the horizontal part of its +z axis is used instead.
@@ -22,7 +22,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from kb.pose import matrix_from_pose
+from kb.pose import FACE_NORMALS, FACES, face_of_vector, faces_of_vectors, matrix_from_pose
 from learners.errors import InvalidRecord
 
 __all__ = [
@@ -38,31 +38,15 @@ __all__ = [
     "supporting_face",
 ]
 
-#: The six faces of an object's bounding box, named in the object's frame.
-FACES: tuple[str, ...] = ("top", "bottom", "front", "back", "left", "right")
-
-#: Outward unit normal of each face, object frame.
-FACE_NORMALS: dict[str, tuple[float, float, float]] = {
-    "top": (0.0, 0.0, 1.0),
-    "bottom": (0.0, 0.0, -1.0),
-    "front": (-1.0, 0.0, 0.0),
-    "back": (1.0, 0.0, 0.0),
-    "left": (0.0, 1.0, 0.0),
-    "right": (0.0, -1.0, 0.0),
-}
-
-_SPELLINGS = {"left-side": "left", "right-side": "right"}
-
-# (axis index, sign) -> face.
-_BY_AXIS = {(0, 1): "back", (0, -1): "front", (1, 1): "left", (1, -1): "right",
-            (2, 1): "top", (2, -1): "bottom"}
+# Spellings of earlier records and keys.
+_SPELLINGS = {"left": "left-side", "right": "right-side"}
 
 #: Below this horizontal length (of a unit axis) the axis counts as vertical.
 _VERTICAL = 1e-6
 
 
 def canonical_face(name: str) -> str:
-    """The face name of :data:`FACES` for ``name``; ``left-side``/``right-side`` become ``left``/``right``.
+    """The face name of :data:`FACES` for ``name``; ``left``/``right`` become ``left-side``/``right-side``.
 
     Raises
     ------
@@ -73,27 +57,6 @@ def canonical_face(name: str) -> str:
     if face not in FACE_NORMALS:
         raise InvalidRecord("a face", f"one of {list(FACES)!r}", name)
     return face
-
-
-def face_of_vector(v: ArrayLike) -> str:
-    """The face whose outward normal is nearest to a direction.
-
-    Parameters
-    ----------
-    v : array-like, shape (3,), a direction in the object frame (any length but zero)
-
-    Returns
-    -------
-    str, the face of the component largest in magnitude with its sign; an exact tie goes to
-    the first axis in the order x, y, z.
-    """
-    a = np.asarray(v, dtype=np.float64)
-    if a.shape != (3,):
-        raise InvalidRecord("a direction", "of shape (3,)", a.tolist())
-    if not np.all(np.isfinite(a)) or not np.any(a):
-        raise InvalidRecord("a direction", "non-zero and finite", a.tolist())
-    k = int(np.argmax(np.abs(a)))
-    return _BY_AXIS[(k, 1 if a[k] > 0 else -1)]
 
 
 def _rotation(pose: ArrayLike) -> np.ndarray:
@@ -127,12 +90,9 @@ def robot_facing_faces(object_pose: ArrayLike, forward: ArrayLike) -> list[str]:
 
     Returns
     -------
-    list of n face names (ties as in :func:`face_of_vector`).
+    list of n face names (ties as in :func:`kb.pose.face_of_vector`).
     """
-    local = -(np.atleast_2d(np.asarray(forward, dtype=np.float64)) @ _rotation(object_pose))
-    k = np.argmax(np.abs(local), axis=1)
-    sign = np.where(local[np.arange(len(local)), k] > 0, 1, -1)
-    return [_BY_AXIS[(int(a), int(b))] for a, b in zip(k, sign)]
+    return faces_of_vectors(-(np.atleast_2d(np.asarray(forward, dtype=np.float64)) @ _rotation(object_pose)))
 
 
 def supporting_face(object_pose: ArrayLike, base_pose: ArrayLike | None = None) -> str:

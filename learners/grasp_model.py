@@ -169,7 +169,7 @@ class GraspModel:
         Parameters
         ----------
         object_type : lower-case type name; an unseen one is answered through the taxonomy
-        rff, sf : robot-facing and supporting face (``left-side`` spellings accepted)
+        rff, sf : robot-facing and supporting face (the spellings ``left``, ``right`` accepted)
         arm : ``"left"`` or ``"right"``
         distance : float, metres, horizontal distance between robot base and object
 

@@ -98,16 +98,23 @@ yaw_quaternion(Yaw, [0.0, 0.0, QZ, QW]) :-
 %!  face_of_vector(+Vector, -Face) is det.
 %
 %   The face of a box that Vector (in the box's frame, from its centre)
-%   points through: the axis with the largest magnitude, +z `top`, -z
-%   `bottom`, -x `front`, +x `back`, +y `'left-side'`, -y
-%   `'right-side'`. Ties go to the earlier axis in z, x, y order.
+%   points through: the component largest in magnitude, on the side of
+%   its sign, +z `top`, -z `bottom`, -x `front`, +x `back`, +y
+%   `'left-side'`, -y `'right-side'`. An exact tie of magnitudes goes to
+%   the first axis in x, y, z order. kb.pose.face_of_vector is the same
+%   rule in Python (tests/queries/test_face_rule.py compares the two).
+%
+%   @error domain_error(non_zero_vector, Vector) if Vector is zero.
 face_of_vector([X,Y,Z], Face) :-
     AX is abs(X), AY is abs(Y), AZ is abs(Z),
-    (   AZ >= AX, AZ >= AY
-    ->  ( Z >= 0 -> Face = top ; Face = bottom )
-    ;   AX >= AY
-    ->  ( X < 0 -> Face = front ; Face = back )
-    ;   ( Y >= 0 -> Face = 'left-side' ; Face = 'right-side' )
+    (   AX >= AY, AX >= AZ
+    ->  (   AX > 0
+        ->  ( X > 0 -> Face = back ; Face = front )
+        ;   domain_error(non_zero_vector, [X,Y,Z])
+        )
+    ;   AY >= AZ
+    ->  ( Y > 0 -> Face = 'left-side' ; Face = 'right-side' )
+    ;   ( Z > 0 -> Face = top ; Face = bottom )
     ).
 
 %!  scale_in_box(+U, +HalfFrom, +HalfTo, -U2) is det.

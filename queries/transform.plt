@@ -31,6 +31,10 @@ test(yaw_quaternion_roundtrip, true(abs(Y - 2.0) < 1.0e-9)) :-
     yaw_quaternion(2.0, Q), quaternion_yaw(Q, Y).
 test(faces, true(Fs == [top, bottom, front, back, 'left-side', 'right-side'])) :-
     maplist(face_of_vector, [[0,0,1], [0,0,-1], [-1,0.2,0], [1,0,0.3], [0,1,0], [0.1,-1,0.5]], Fs).
+test(face_ties_go_to_x_then_y, true(Fs == [back, front, 'right-side', back, bottom])) :-
+    maplist(face_of_vector, [[1,1,1], [-0.5,0.5,-0.5], [0.0,-1,1], [1,-0.0,-1], [0,-0.0,-2]], Fs).
+test(face_of_zero_vector, error(domain_error(non_zero_vector, [0.0,-0.0,0.0]))) :-
+    face_of_vector([0.0,-0.0,0.0], _).
 test(scale_inside_box, true(U == 0.6)) :-
     scale_in_box(0.3, 0.6, 1.2, U).
 test(scale_outside_keeps_distance_from_edge, true(abs(U + 1.6) < 1.0e-9)) :-

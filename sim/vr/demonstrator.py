@@ -17,7 +17,7 @@ Conventions (see also :mod:`sim.vr.kitchens`, :mod:`sim.vr.objects`):
   object pose is the centre of its bounding box;
 * the hand actors' pose is the wrist; the hand's +x axis points from the wrist to
   the fingers; at grasp start the wrist lies on the side of the grasped face
-  (:func:`sim.vr.objects.face_from_offset` of the wrist in the object frame gives it);
+  (:func:`kb.pose.face_of_vector` of the wrist in the object frame gives it);
 * the head ``CharacterCamera_<id>`` looks along its +X axis (Unreal camera), Z up;
   it yaws toward what the person looks at and pitches down toward it;
 * contacts come from PyBullet proximity (boxes of the bounding boxes, 5 mm) at every

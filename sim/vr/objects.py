@@ -5,12 +5,12 @@ Conventions (shared with :mod:`sim.vr.kitchens` and the KB's queries):
 * an object's pose is the centre of its bounding box; ``size`` is
   ``(depth, width, height)`` in metres along the object's own x, y, z
   (``knowrob:depthOfObject``/``widthOfObject``/``heightOfObject``);
-* object faces, in the object's frame: +z ``top``, -z ``bottom``, -x ``front``,
-  +x ``back``, +y ``left-side``, -y ``right-side``. A person puts an object down
-  with its +x pointing roughly away from where they stand, so ``front`` faces them;
+* object faces, in the object's frame (:data:`kb.pose.FACES`): +z ``top``, -z ``bottom``,
+  -x ``front``, +x ``back``, +y ``left-side``, -y ``right-side``. A person puts an object
+  down with its +x pointing roughly away from where they stand, so ``front`` faces them;
 * a grasp named after a face puts the wrist on that face's side: the
   largest-magnitude component of the wrist position expressed in the object
-  frame identifies the face (:func:`face_from_offset`). The cup's ``handle``
+  frame identifies the face (:func:`kb.pose.face_of_vector`). The cup's ``handle``
   grasp puts the wrist on the handle's face (``right-side``, -y).
 """
 from __future__ import annotations
@@ -19,20 +19,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["FACES", "ObjectModel", "OBJECTS", "face_from_offset", "object_model"]
+from kb.pose import FACE_NORMALS, FACES
 
-#: Faces of a bounding box, named from the object's frame (see the module docstring).
-FACES = ("top", "bottom", "front", "back", "left-side", "right-side")
-
-# Outward unit normal of each face in the object frame.
-_NORMALS: dict[str, tuple[float, float, float]] = {
-    "top": (0.0, 0.0, 1.0),
-    "bottom": (0.0, 0.0, -1.0),
-    "front": (-1.0, 0.0, 0.0),
-    "back": (1.0, 0.0, 0.0),
-    "left-side": (0.0, 1.0, 0.0),
-    "right-side": (0.0, -1.0, 0.0),
-}
+__all__ = ["FACES", "ObjectModel", "OBJECTS", "object_model"]
 
 
 @dataclass(frozen=True)
@@ -59,31 +48,18 @@ class ObjectModel:
             if self.handle_face is None:
                 raise ValueError(f"expected a grasp of {sorted(self.grasps)!r} for {self.cls}, got 'handle'")
             return self.handle_face
-        if grasp not in _NORMALS:
+        if grasp not in FACE_NORMALS:
             raise ValueError(f"expected a grasp among {sorted(self.grasps)!r}, got {grasp!r}")
         return grasp
 
     def face_normal(self, face: str) -> np.ndarray:
         """Outward unit normal of ``face`` in the object frame, shape (3,)."""
-        return np.array(_NORMALS[face])
+        return np.array(FACE_NORMALS[face])
 
     @property
     def radius(self) -> float:
         """Radius of the footprint's circumscribed circle, metres."""
         return float(np.hypot(self.size[0], self.size[1]) / 2)
-
-
-def face_from_offset(offset) -> str:
-    """The face whose side a point lies on.
-
-    Parameters
-    ----------
-    offset : array-like, shape (3,), metres, the point (e.g. the wrist) in the object frame.
-    """
-    v = np.asarray(offset, dtype=float)
-    k = int(np.argmax(np.abs(v)))
-    return {(0, 1): "back", (0, -1): "front", (1, 1): "left-side", (1, -1): "right-side",
-            (2, 1): "top", (2, -1): "bottom"}[(k, 1 if v[k] >= 0 else -1)]
 
 
 #: The objects of the breakfast table-setting task (plus a fork).

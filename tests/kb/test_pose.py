@@ -7,6 +7,10 @@ import numpy as np
 import pytest
 
 from kb.pose import (
+    FACE_NORMALS,
+    FACES,
+    face_of_vector,
+    faces_of_vectors,
     matrix_from_pose,
     pose_compose,
     pose_from_matrix,
@@ -187,3 +191,36 @@ def test_poses_relative_expresses_poses_in_a_frame() -> None:
     pc, qc = poses_compose([2, 1, 0.7], YAW90, p, q)
     np.testing.assert_allclose(pc, [2, 1.3, 0.75], atol=1e-12)
     np.testing.assert_allclose(qc, [0, 0, 1, 0], atol=1e-12)
+
+
+def test_faces_and_their_normals_in_the_object_frame() -> None:
+    assert FACES == ("top", "bottom", "front", "back", "left-side", "right-side")
+    assert list(FACE_NORMALS) == list(FACES)
+    # Each face's own normal points through it.
+    assert [face_of_vector(FACE_NORMALS[f]) for f in FACES] == list(FACES)
+
+
+def test_face_of_vector_picks_the_largest_component_and_breaks_ties_by_axis_order() -> None:
+    assert face_of_vector([0.1, -0.9, 0.3]) == "right-side"
+    assert face_of_vector([0.0, 0.0, -2.0]) == "bottom"
+    # Ties: x before y before z; a signed zero never decides the side.
+    assert face_of_vector([1.0, 1.0, 0.0]) == "back"
+    assert face_of_vector([-0.5, 0.0, 0.5]) == "front"
+    assert face_of_vector([-0.0, -1.0, 1.0]) == "right-side"
+    assert face_of_vector([-0.0, 0.0, 1.0]) == "top"
+    with pytest.raises(ValueError, match="non-zero and finite"):
+        face_of_vector([0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="non-zero and finite"):
+        face_of_vector([float("nan"), 1.0, 0.0])
+    with pytest.raises(ValueError, match=r"of shape \(3,\)"):
+        face_of_vector([1.0, 0.0])
+
+
+def test_faces_of_vectors_is_face_of_vector_row_by_row() -> None:
+    rows = [[0.3, -0.3, 0.1], [0.0, 0.2, -0.2], [-0.1, 0.05, 0.4]]
+    assert faces_of_vectors(rows) == [face_of_vector(r) for r in rows] == ["back", "left-side", "top"]
+    assert faces_of_vectors(np.zeros((0, 3))) == []
+    with pytest.raises(ValueError, match=r"of shape \(n, 3\)"):
+        faces_of_vectors([1.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="non-zero and finite"):
+        faces_of_vectors([[1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])

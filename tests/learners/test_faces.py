@@ -9,7 +9,6 @@ import pytest
 from learners.errors import InvalidRecord
 from learners.faces import (
     canonical_face,
-    face_of_vector,
     map_xy_from_object,
     object_heading,
     object_xy_from_map,
@@ -41,7 +40,7 @@ def test_upright_object_with_robot_in_front_shows_its_front_and_stands_on_its_bo
 
 def test_object_turned_90_degrees_shows_its_left_side() -> None:
     # The object's +y (left) points to map -x, toward the robot.
-    assert robot_facing_face(obj(YAW90), BASE) == "left"
+    assert robot_facing_face(obj(YAW90), BASE) == "left-side"
     assert supporting_face(obj(YAW90)) == "bottom"
 
 
@@ -56,7 +55,7 @@ def test_robot_turned_away_sees_the_back_face() -> None:
 
 def test_object_lying_on_its_side_rests_on_its_right_side() -> None:
     # After the roll the object's +y points up, so its -y (right) face is down.
-    assert supporting_face(obj(ROLL90)) == "right"
+    assert supporting_face(obj(ROLL90)) == "right-side"
     assert robot_facing_face(obj(ROLL90), BASE) == "front"
 
 
@@ -68,19 +67,10 @@ def test_object_lying_on_its_front_rests_on_it_and_shows_its_top() -> None:
     assert object_heading(obj(PITCH_M90)) == pytest.approx(math.pi)
 
 
-def test_face_of_vector_picks_the_largest_component_and_breaks_ties_by_axis_order() -> None:
-    assert face_of_vector([0.1, -0.9, 0.3]) == "right"
-    assert face_of_vector([0.0, 0.0, -2.0]) == "bottom"
-    assert face_of_vector([1.0, 1.0, 0.0]) == "back"
-    with pytest.raises(InvalidRecord, match="non-zero and finite"):
-        face_of_vector([0.0, 0.0, 0.0])
-    with pytest.raises(InvalidRecord, match=r"of shape \(3,\)"):
-        face_of_vector([1.0, 0.0])
-
-
-def test_canonical_face_accepts_the_simulator_spellings() -> None:
-    assert canonical_face("left-side") == "left"
-    assert canonical_face("right-side") == "right"
+def test_canonical_face_accepts_the_earlier_spellings() -> None:
+    assert canonical_face("left") == "left-side"
+    assert canonical_face("right") == "right-side"
+    assert canonical_face("left-side") == "left-side"
     assert canonical_face("top") == "top"
     with pytest.raises(InvalidRecord, match="got 'handle'"):
         canonical_face("handle")

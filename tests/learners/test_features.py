@@ -266,7 +266,7 @@ def test_the_relative_position_recomputed_from_actor_pose(logged, attempts) -> N
     if abs(ux) >= abs(uy):
         face = "back" if ux > 0 else "front"
     else:
-        face = "left" if uy > 0 else "right"
+        face = "left-side" if uy > 0 else "right-side"
     assert (first.attempt.rff, first.attempt.sf) == (face, "bottom")
 
 

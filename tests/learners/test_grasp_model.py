@@ -19,7 +19,7 @@ def attempts(object_type: str, grasp: str, rff: str, arm: str, success: bool, n:
 # cups by the handle with the right arm and from the front with the left; forks from the top.
 DATA = (
     attempts("bowl", "top", "front", "left", True, 4)
-    + attempts("bowl", "left-side", "left", "left", True, 3)
+    + attempts("bowl", "left-side", "left-side", "left", True, 3)
     + attempts("cup", "handle", "front", "right", True, 4)
     + attempts("cup", "front", "front", "left", True, 2)
     + attempts("fork", "top", "front", "left", True, 4)
@@ -34,7 +34,7 @@ def model() -> GraspModel:
 
 def test_ranks_the_grasp_that_succeeded_first(model: GraspModel) -> None:
     assert model.predict("bowl", "front", "bottom", "left", 0.6)[0][0] == "top"
-    assert model.predict("bowl", "left", "bottom", "left", 0.6)[0][0] == "left-side"
+    assert model.predict("bowl", "left-side", "bottom", "left", 0.6)[0][0] == "left-side"
     assert model.predict("cup", "front", "bottom", "right", 0.6)[0][0] == "handle"
     assert model.predict("cup", "front", "bottom", "left", 0.6)[0][0] == "front"
     assert model.predict("fork", "front", "bottom", "left", 0.6)[0][0] == "top"
@@ -78,7 +78,7 @@ def test_unrelated_unseen_type_has_no_model(model: GraspModel) -> None:
         model.predict("teapot", "front", "bottom", "left", 0.6)
 
 
-def test_side_spellings_are_the_same_face(model: GraspModel) -> None:
+def test_earlier_side_spellings_are_the_same_face(model: GraspModel) -> None:
     assert model.predict("bowl", "left-side", "bottom", "left", 0.6) == model.predict("bowl", "left", "bottom", "left", 0.6)
 
 

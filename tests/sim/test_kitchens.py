@@ -6,9 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from kb.pose import face_of_vector
 from kb.readers.semantic_map import read_semantic_map
 from sim.vr.kitchens import FREE_DEPTH, KITCHENS, Furniture, kitchen, polygons_overlap, write_kitchen_map
-from sim.vr.objects import FACES, OBJECTS, face_from_offset
+from sim.vr.objects import FACES, OBJECTS
 
 pytestmark = pytest.mark.sim
 KR = "http://knowrob.org/kb/knowrob.owl#"
@@ -129,6 +130,6 @@ def test_object_models() -> None:
     assert OBJECTS["Bowl"].grasps["top"] == 0.8
     with pytest.raises(ValueError, match="got 'handle'"):
         OBJECTS["Bowl"].grasp_face("handle")
-    assert [face_from_offset(v) for v in ([0, 0, 0.1], [-0.1, 0.02, 0.03], [0.1, 0, 0], [0, 0.1, 0],
-                                          [0.01, -0.12, 0.02], [0, 0, -0.1])] == \
+    assert [face_of_vector(v) for v in ([0, 0, 0.1], [-0.1, 0.02, 0.03], [0.1, 0, 0], [0, 0.1, 0],
+                                        [0.01, -0.12, 0.02], [0, 0, -0.1])] == \
         ["top", "front", "back", "left-side", "right-side", "bottom"]
