@@ -5,7 +5,8 @@ requests; engine-per-thread leaked engines). Every Prolog call therefore runs
 on one thread owned by :class:`Engine`; callers submit work and wait on a
 future (``call``) or await it (``acall``). Scale out with processes.
 
-The engine loads ``kb.pl``, ``plan.pl`` and ``run.pl``, registers the pose
+The engine loads ``kb.pl``, ``plan.pl``, the knowrob_robcog and Allen modules and ``run.pl``
+(kb.pl makes ``queries/`` a ``library`` directory: ``use_module(library(robcog))``), registers the pose
 lookups as foreign predicates, and keeps the memory's fact files loaded
 (:meth:`Engine.sync`), following every ingest without a restart.
 """
@@ -130,8 +131,10 @@ class _PrologThread:
             pyswip.Prolog._init_prolog_thread()  # attach this thread's engine before registering
             self.prolog = pyswip.Prolog()
             self._register_foreign(pyswip)
-            for name in ("kb.pl", "plan.pl", "transform.pl", "params.pl", "designators.pl", "run.pl"):
+            for name in ("kb.pl", "plan.pl", "transform.pl", "params.pl", "designators.pl", "allen.pl", "run.pl"):
                 self.once(f"use_module(user:{pt.atom(str(PROLOG_DIR / name))})")
+            # robcog's actor_pose/4 and bone_pose/5 would clash with kb's in user: import nothing.
+            self.once(f"use_module(user:{pt.atom(str(PROLOG_DIR / 'robcog.pl'))}, [])")
         except BaseException as e:  # reported to the constructor's caller
             self._start_error = e
             self._ready.set()

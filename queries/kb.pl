@@ -27,6 +27,14 @@ Times are seconds since the episode's start. Poses are
 `[X,Y,Z,QX,QY,QZ,QW]`: metres, map frame, quaternion x-y-z-w.
 */
 
+%   queries/ is a library directory: use_module(library(robcog)) and
+%   use_module(library(allen)) load the modules beside this file.
+:- prolog_load_context(directory, Dir),
+   (   user:file_search_path(library, Dir)
+   ->  true
+   ;   asserta(user:file_search_path(library, Dir))
+   ).
+
 :- use_module(library(error)).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -378,3 +386,36 @@ kb_predicate(bone_pose/5, "bone_pose(+Episode, +Actor, +Bone, +Time, -Pose)", "L
 kb_predicate(object_dimensions/2, "object_dimensions(?Object, ?[D,W,H])", "Depth, width, height in metres.").
 kb_predicate(time_value/2, "time_value(+Time, -Seconds)", "Seconds of a number or timepoint IRI.").
 kb_predicate(kb_resolve/2, "kb_resolve(+Name, -IRI)", "The IRI a name resolves to.").
+%   The knowrob_robcog API (robcog.pl): direct types, timepoint IRIs.
+kb_predicate(ep_inst/1, "ep_inst(?Episode)", "robcog: Episode is a knowrob:UnrealExperiment individual.").
+kb_predicate(ep_tag/2, "ep_tag(?Episode, ?Tag)", "robcog: Tag (atom) is the episode's knowrob:experiment.").
+kb_predicate(u_occurs/2, "u_occurs(?Episode, ?Event)", "robcog: Event is a knowrob:subAction of Episode.").
+kb_predicate(u_occurs/4, "u_occurs(?Episode, ?Event, ?Start, ?End)", "robcog: as u_occurs/2; Start, End are timepoint IRIs.").
+kb_predicate(u_occurs/5, "u_occurs(?Episode, ?Event, ?Type, ?Start, ?End)", "robcog: as u_occurs/4; Type a direct rdf:type (no reasoning).").
+kb_predicate(event_type/2, "event_type(+Event, ?Type)", "robcog: a direct rdf:type of Event (owl:NamedIndividual too).").
+kb_predicate(obj_type/2, "obj_type(?Object, ?Type)", "robcog: a direct rdf:type other than owl:NamedIndividual.").
+kb_predicate(acted_on/2, "acted_on(+Event, ?ObjectType)", "robcog: direct type of the event's objectActedOn.").
+kb_predicate(u_acted_on/2, "u_acted_on(+Event, ?ShortName)", "robcog: local name of the event's objectActedOn.").
+kb_predicate(performed_by/2, "performed_by(+Event, ?Hand)", "robcog: the event's knowrob:performedBy.").
+kb_predicate(in_contact/3, "in_contact(+Event, ?Type1, ?Type2)", "robcog: direct types of two distinct inContact participants.").
+kb_predicate((robcog:actor_pose)/4, "robcog:actor_pose(+Episode, +Actor, +Time, -Pose)", "robcog: pose at Time (IRI rounded to ms, or number); [] before the first sample.").
+kb_predicate(actor_traj/6, "actor_traj(+Episode, +Actor, +Start, +End, +DT, -Traj)", "robcog: poses in [Start,End] more than DT apart (from time 0); else [pose at Start].").
+kb_predicate((robcog:bone_pose)/5, "robcog:bone_pose(+Episode, +Actor, +Bone, +Time, -Pose)", "robcog: as robcog:actor_pose/4 for a hand bone.").
+kb_predicate(bone_traj/7, "bone_traj(+Episode, +Actor, +Bone, +Start, +End, +DT, -Traj)", "robcog: as actor_traj/6 for a hand bone.").
+kb_predicate(bones_names/3, "bones_names(+Episode, +Actor, -Bones)", "robcog: the actor's bone names (alphabetical; [] if none).").
+kb_predicate(actor_traveled_distance/6, "actor_traveled_distance(+Episode, +Actor, +Start, +End, +DT, -D)", "robcog: path length (m) over actor_traj's samples.").
+kb_predicate(actor_traveled_distance_xy/6, "actor_traveled_distance_xy(+Episode, +Actor, +Start, +End, +DT, -D)", "robcog: as actor_traveled_distance/6 in the XY plane.").
+%   Allen's interval relations (allen.pl): events or [Start, End] lists.
+kb_predicate(before/2, "before(?I1, ?I2)", "Allen: I1 ends strictly before I2 begins.").
+kb_predicate(after/2, "after(?I1, ?I2)", "Allen: I1 begins strictly after I2 ends.").
+kb_predicate(meets/2, "meets(?I1, ?I2)", "Allen: I1 ends where I2 begins.").
+kb_predicate(met_by/2, "met_by(?I1, ?I2)", "Allen: I1 begins where I2 ends.").
+kb_predicate(overlaps/2, "overlaps(?I1, ?I2)", "Allen: B1 < B2 < E1 < E2.").
+kb_predicate(overlapped_by/2, "overlapped_by(?I1, ?I2)", "Allen: I2 overlaps I1.").
+kb_predicate(starts/2, "starts(?I1, ?I2)", "Allen: same begin, I1 ends first.").
+kb_predicate(started_by/2, "started_by(?I1, ?I2)", "Allen: I2 starts I1.").
+kb_predicate(during/2, "during(?I1, ?I2) | ?Event during [S, U]", "Allen: I1 inside I2, ends included (KnowRob).").
+kb_predicate(contains/2, "contains(?I1, ?I2)", "Allen: I2 during I1.").
+kb_predicate(finishes/2, "finishes(?I1, ?I2)", "Allen: same end, I1 begins later.").
+kb_predicate(finished_by/2, "finished_by(?I1, ?I2)", "Allen: I2 finishes I1.").
+kb_predicate(equals/2, "equals(?I1, ?I2)", "Allen: same begin and end.").

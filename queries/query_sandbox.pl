@@ -17,22 +17,32 @@ named).
 :- use_module(library(sandbox)).
 :- use_module(params, []).
 :- use_module(designators, []).
+:- use_module(robcog, []).
+:- use_module(allen, []).
 
 
 %   User queries run in module kb_query: it imports the memory predicates
 %   and defines nothing, so there is no dynamic predicate a query could
-%   assert to or retract from.
+%   assert to or retract from. A name exported by two query modules comes
+%   from the first: robcog's actor_pose/4 and bone_pose/5 stay behind kb's
+%   and are called qualified (robcog:actor_pose/4).
 setup_query_module :-
     set_module(kb_query:base(system)),
     forall(( query_module(M),
              module_property(M, exports(PIs)),
-             member(Name/Arity, PIs) ),
-           ( functor(H, Name, Arity), kb_query:import(M:H) )).
+             member(Name/Arity, PIs),
+             functor(H, Name, Arity),
+             \+ predicate_property(kb_query:H, imported_from(_)) ),
+           kb_query:import(M:H)).
 
-%   The modules whose exports user queries may call.
+%   The modules whose exports user queries may call, first wins. Queries
+%   load no code (use_module is denied below): the knowrob_robcog API and
+%   the Allen relations are imported here instead.
 query_module(kb).
 query_module(kb_params).
 query_module(kb_designators).
+query_module(robcog).
+query_module(allen).
 :- initialization(setup_query_module, now).
 
 %!  kb_safe_goal(+Goal) is det.
@@ -87,6 +97,8 @@ public_module(kb).
 public_module(kb_facts).
 public_module(kb_params).
 public_module(kb_designators).
+public_module(robcog).
+public_module(allen).
 public_module(kb_query).
 public_module(system).
 public_module(lists).
@@ -174,11 +186,13 @@ sandbox:safe_primitive(kb:kb_resolve(_, _)).
 sandbox:safe_primitive(kb:kb_predicate(_, _, _)).
 %   The motion-parameter predicates read the same facts; the heuristics
 %   reseed the random generator, which only affects later random numbers.
+%   The knowrob_robcog API and the Allen relations only read facts and
+%   poses.
 %   kb_params re-exports predicates of the modules in params/: the
 %   sandbox looks them up in the module that defines them.
 term_expansion(safe_parameter_predicates, Clauses) :-
     findall(sandbox:safe_primitive(D:H),
-            ( member(M, [kb_params, kb_designators]),
+            ( member(M, [kb_params, kb_designators, robcog, allen]),
               module_property(M, exports(PIs)),
               member(N/A, PIs), functor(H, N, A),
               (   predicate_property(M:H, imported_from(D0)) -> D = D0 ; D = M ) ),
