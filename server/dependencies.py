@@ -1,7 +1,7 @@
 """What the routers share: the service's handles, the caller's identity and access checks, open queries.
 
 :func:`start_service` builds the handles once at start-up (the memory, the engine with its
-one Prolog thread, the token guard, the registry of open queries) and the application keeps
+one Prolog thread, the token guard, the registry of open queries, the SPARQL workers) and the application keeps
 them in ``app.state.kb``; a route takes the ``Request`` and asks :func:`service_of` for the
 :class:`Service` as that request sees it (the handles, the client, the token checks).
 
@@ -22,6 +22,7 @@ from fastapi import Request
 
 from kb.memory import Memory
 from kb.settings import Settings
+from kb.sparql import SparqlWorkers
 from server.auth import TokenGuard, load_or_create_token
 
 __all__ = ["OpenQuery", "QueryRegistry", "ServiceState", "Service", "service_of", "start_service", "stop_service",
@@ -60,6 +61,7 @@ class ServiceState(TypedDict):
     engine: Any  # queries.engine.Engine: every Prolog call goes through its one thread
     guard: TokenGuard
     queries: QueryRegistry
+    sparql: SparqlWorkers  # the SPARQL store's worker processes, started on first use
 
 
 def _is_loopback(host: str) -> bool:
@@ -89,7 +91,8 @@ def start_service(settings: Settings, engine: Any, announce: Callable[[str], Any
         announce(f"Generated API token (stored in {Path(settings.data_dir) / 'api_token'}): {token}")
     return ServiceState(settings=settings, memory=memory, engine=eng,
                         guard=TokenGuard(token, not _is_loopback(settings.host)),
-                        queries=QueryRegistry(settings.max_open_queries_per_client, settings.query_idle_timeout))
+                        queries=QueryRegistry(settings.max_open_queries_per_client, settings.query_idle_timeout),
+                        sparql=SparqlWorkers(settings.sparql_workers))
 
 
 async def close_idle(state: ServiceState) -> None:
@@ -103,6 +106,7 @@ async def close_idle(state: ServiceState) -> None:
 async def stop_service(state: ServiceState, *, close_engine: bool) -> None:
     """Close the open queries, and the engine too when the service created it."""
     eng = state["engine"]
+    state["sparql"].close()
     for qid in list(state["queries"].open):
         await eng.aclose_query(qid)
     if close_engine:
@@ -115,12 +119,12 @@ class Service:
     ``client`` is the client's host; the cap of open queries is per client.
     """
 
-    __slots__ = ("request", "guard", "settings", "memory", "engine", "queries", "client")
+    __slots__ = ("request", "guard", "settings", "memory", "engine", "queries", "sparql", "client")
 
     def __init__(self, request: Request, state: ServiceState) -> None:
         self.request, self.guard = request, state["guard"]
         self.settings, self.memory, self.engine = state["settings"], state["memory"], state["engine"]
-        self.queries = state["queries"]
+        self.queries, self.sparql = state["queries"], state["sparql"]
         self.client = request.client.host if request.client else "unknown"
 
     def check_read(self) -> None:
