@@ -74,6 +74,7 @@ test: setup
 bench: setup
 	$(BIN)/python bench/bench_rawdata.py
 	$(BIN)/python bench/bench_query.py
+	$(BIN)/python bench/bench_sparql.py
 	$(BIN)/python bench/bench_memory.py
 	$(BIN)/python bench/bench_params.py
 	$(BIN)/python bench/bench_demo.py

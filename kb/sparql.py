@@ -29,8 +29,8 @@ from kb.errors import QueryError, QueryLimitExceeded, StoreError
 from kb.memory import Memory, graph_iri
 from ontology import PREFIXES, TBOX_PATH
 
-__all__ = ["GRAPH_FORMATS", "RESULT_FORMATS", "Snapshot", "SparqlAnswer", "SparqlOptions", "SparqlStore",
-           "SparqlWorkers", "snapshot"]
+__all__ = ["GRAPH_FORMATS", "RDF_EXPORT_FORMATS", "RESULT_FORMATS", "Snapshot", "SparqlAnswer", "SparqlOptions", "SparqlStore",
+           "SparqlWorkers", "serialize_ntriples", "snapshot"]
 
 #: Formats of SELECT and ASK results: name -> media type.
 RESULT_FORMATS: dict[str, str] = {"json": "application/sparql-results+json", "csv": "text/csv",
@@ -202,6 +202,27 @@ def _graph(triples: ox.QueryTriples, fmt: str, opts: SparqlOptions) -> SparqlAns
     return SparqlAnswer("graph", GRAPH_FORMATS[fmt], body, len(kept), cut)
 
 
+#: Formats :func:`serialize_ntriples` writes.
+RDF_EXPORT_FORMATS = ("turtle", "trig", "nquads", "jsonld")
+_EXPORT = {"turtle": ox.RdfFormat.TURTLE, "trig": ox.RdfFormat.TRIG, "nquads": ox.RdfFormat.N_QUADS,
+           "jsonld": ox.RdfFormat.JSON_LD}
+
+
+def serialize_ntriples(nt_path: Path, fmt: str, graph_name: str) -> bytes:
+    """An N-Triples file in ``fmt`` (a name of :data:`RDF_EXPORT_FORMATS`), keeping every lexical form.
+
+    Turtle holds the triples; TriG, N-Quads and JSON-LD put them in the graph ``graph_name``.
+    (rdflib 7.6 writes ``xsd:double`` literals in Turtle and TriG as ``%e``, six digits.)
+    """
+    triples = ox.parse(path=str(nt_path), format=ox.RdfFormat.N_TRIPLES)
+    prefixes = {k: str(v) for k, v in PREFIXES.items()}
+    if fmt == "turtle":
+        return ox.serialize(list(triples), format=_EXPORT[fmt], prefixes=prefixes) or b""
+    g = ox.NamedNode(graph_name)
+    quads = [ox.Quad(t.subject, t.predicate, t.object, g) for t in triples]
+    return ox.serialize(quads, format=_EXPORT[fmt], prefixes=prefixes if fmt == "trig" else None) or b""
+
+
 # -- the store ---------------------------------------------------------------------------------
 class SparqlStore:
     """An in-memory pyoxigraph store of the TBox and of one named graph per episode."""
@@ -240,6 +261,10 @@ class SparqlStore:
 
     def __len__(self) -> int:
         return len(self._store)
+
+    def query(self, text: str) -> Any:
+        """The raw pyoxigraph result of ``text`` (solutions, boolean or triples), unlimited."""
+        return self._store.query(text, prefixes=self._prefixes)
 
     def answer(self, text: str, opts: SparqlOptions = SparqlOptions()) -> SparqlAnswer:
         """Run a read-only query and serialise its answer within the limits of ``opts``.

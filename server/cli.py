@@ -120,6 +120,38 @@ def delete(episode: str = typer.Argument(..., help="Episode id or IRI.")) -> Non
 
 
 @app.command()
+def export(
+    episode: str = typer.Argument(..., help="Episode id or IRI."),
+    fmt: Optional[str] = typer.Option(None, "--format", help="turtle|trig|nquads|jsonld (graph; default turtle), "
+                                                             "csv|parquet (with --poses; default csv)."),
+    poses: bool = typer.Option(False, "--poses", help="Export the pose samples instead of the graph."),
+    out_file: Optional[Path] = typer.Option(None, "--out", help="Write to this file instead of stdout."),
+    out_dir: Optional[Path] = typer.Option(None, "--dir", help="Write <DIR>/<id>/ (graph.trig, poses, "
+                                                               "episode.json), which `kb ingest` reads back."),
+) -> None:
+    """Export an episode's graph (RDF) or poses (CSV, Parquet), or both as a directory."""
+    from kb.export import GRAPH_EXPORTS, POSE_EXPORTS, export_episode_dir, export_graph, export_poses
+
+    offered = POSE_EXPORTS if (poses or out_dir) else GRAPH_EXPORTS
+    fmt = fmt or next(iter(offered))
+    if fmt not in offered:
+        _fail(f"expected --format among {', '.join(offered)}, got {fmt!r}", 2)
+    try:
+        memory = _memory()
+        if out_dir is not None:
+            out.print(f"exported {export_episode_dir(memory, episode, out_dir, fmt)}")
+            return
+        data = export_poses(memory, episode, fmt) if poses else export_graph(memory, episode, fmt)
+    except (KBError, ImportError) as e:
+        _fail(str(e))
+    if out_file is None:
+        sys.stdout.buffer.write(data)
+        sys.stdout.flush()
+    else:
+        out_file.write_bytes(data)
+
+
+@app.command()
 def query(
     goal: str = typer.Argument(..., help="A Prolog goal, e.g. \"occurs(E, Ev, S, T)\"."),
     as_json: bool = typer.Option(False, "--json", help="Print a JSON array of solutions."),

@@ -16,7 +16,7 @@ import ipaddress
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, TypedDict
+from typing import Any, Callable, Optional, TypedDict
 
 from fastapi import Request
 
@@ -26,7 +26,12 @@ from kb.sparql import SparqlWorkers
 from server.auth import TokenGuard, load_or_create_token
 
 __all__ = ["OpenQuery", "QueryRegistry", "ServiceState", "Service", "service_of", "start_service", "stop_service",
-           "close_idle"]
+           "close_idle", "negotiate", "SPARQL_MEDIA_TYPES"]
+
+#: Media types of the SPARQL endpoint's answers -> format names (of :mod:`kb.sparql`).
+SPARQL_MEDIA_TYPES = {"application/json": "json", "application/sparql-results+json": "json", "text/csv": "csv",
+                      "text/tab-separated-values": "tsv", "text/turtle": "turtle", "application/x-turtle": "turtle",
+                      "application/n-triples": "ntriples", "text/plain": "ntriples"}
 
 
 @dataclass
@@ -111,6 +116,45 @@ async def stop_service(state: ServiceState, *, close_engine: bool) -> None:
         await eng.aclose_query(qid)
     if close_engine:
         eng.close()
+
+
+def _accepted(accept: str) -> list[tuple[str, float]]:
+    out = []
+    for part in accept.split(","):
+        fields = [f.strip() for f in part.split(";")]
+        q = 1.0
+        for f in fields[1:]:
+            if f.startswith("q="):
+                try:
+                    q = float(f[2:])
+                except ValueError:
+                    q = 0.0
+        if fields[0]:
+            out.append((fields[0].lower(), q))
+    return out
+
+
+def negotiate(accept: Optional[str], offered: dict[str, str],
+              aliases: Optional[dict[str, str]] = None) -> Optional[str]:
+    """The format (a key of ``offered``: name -> media type) that ``accept`` prefers, None if none.
+
+    ``aliases`` maps media types to format names (default: the SPARQL endpoint's). No header,
+    or one that allows everything, gives the first offered format.
+    """
+    aliases = SPARQL_MEDIA_TYPES if aliases is None else aliases
+    if not accept:
+        return next(iter(offered))
+    best, best_q = None, 0.0
+    for media, q in _accepted(accept):
+        if media in ("*/*", "application/*", "text/*"):
+            major = media.split("/")[0]
+            name = next((n for n, m in offered.items() if major == "*" or m.startswith(major + "/")), None)
+        else:
+            name = aliases.get(media)
+            name = name if name in offered else None
+        if name is not None and q > best_q:
+            best, best_q = name, q
+    return best
 
 
 class Service:

@@ -21,6 +21,7 @@ from typing import Callable, Iterable, Optional
 from kb.errors import InvalidLog
 from kb.model import CONVENTIONS, Episode, PoseTable
 from kb.readers.eventdata import read_event_log
+from kb.readers.exported import is_exported_graph, read_exported
 from kb.readers.rawdata import read_raw_log
 from kb.readers.semantic_map import read_semantic_map
 
@@ -105,11 +106,14 @@ def discover(paths: Iterable[str | Path]) -> list[EpisodeSource]:
         if not p.exists():
             raise InvalidLog(str(p), "", "expected an existing file or directory, got a missing path")
         files.extend(sorted(x for x in p.rglob("*") if x.is_file()) if p.is_dir() else [p])
+    exported = [EpisodeSource(f) for f in files if is_exported_graph(f)]  # `kb export` directories
     owl = [f for f in files if f.suffix.lower() == ".owl"]
     maps = [f for f in owl if _is_map(f)]
     events = [f for f in owl if not _is_map(f)]
     given_raw = [f for f in files if f.suffix.lower() == ".json"]
     if not events and not maps:
+        if exported:
+            return exported
         what = ", ".join(str(f) for f in files[:5]) or "no files"
         raise InvalidLog(str(paths[0]) if paths else "", "", f"expected at least one EventData or SemanticMap .owl file, got {what}")
     sources = []
@@ -124,7 +128,7 @@ def discover(paths: Iterable[str | Path]) -> list[EpisodeSource]:
     used = {s.map_file.resolve() for s in sources if s.map_file is not None}
     # A semantic map no episode uses is an environment of its own (the robot's kitchen).
     sources.extend(EpisodeSource(m, environment=True) for m in maps if m.resolve() not in used)
-    return sources
+    return sources + exported
 
 
 def read_episode(
@@ -143,6 +147,8 @@ def read_episode(
         raise ValueError(f"expected a convention among {CONVENTIONS!r}, got {convention!r}")
     if source.environment:
         return read_environment(source.event_file)
+    if is_exported_graph(source.event_file):
+        return read_exported(source.event_file)
     log = read_event_log(source.event_file)
     graph = log.graph
     tables: list[PoseTable] = []

@@ -8,11 +8,12 @@ from pathlib import Path
 from typing import Any
 
 from fastapi import APIRouter, File, Form, Query, Request, UploadFile
+from fastapi.responses import Response
 
 from kb.inspect import as_dict, episode_events, episode_objects, episode_scene
 from kb.memory import EpisodeInfo
 from ontology import short_name
-from server.dependencies import service_of
+from server.dependencies import negotiate, service_of
 from server.errors import ApiError
 
 __all__ = ["router"]
@@ -67,6 +68,25 @@ async def get_scene(episode: str, request: Request,
     service = service_of(request)
     service.check_read()
     return await asyncio.to_thread(episode_scene, service.memory, episode, t)
+
+
+@router.get("/{episode}/graph")
+async def get_graph(episode: str, request: Request) -> Response:
+    """The episode's graph, by `Accept`: text/turtle (default), application/trig, application/n-quads
+    or application/ld+json; 406 for anything else."""
+    from kb.export import GRAPH_EXPORTS, export_graph
+
+    service = service_of(request)
+    service.check_read()
+    offered = dict(GRAPH_EXPORTS)
+    accept = request.headers.get("accept")
+    fmt = negotiate(accept, offered, aliases={m: n for n, m in offered.items()})
+    if fmt is None:
+        raise ApiError(406, "not_acceptable", f"expected an Accept header among {sorted(offered.values())!r}, "
+                                              f"got {accept!r}")
+    info = service.memory.info(episode)
+    body = await asyncio.to_thread(export_graph, service.memory, info.id, fmt)
+    return Response(body, media_type=offered[fmt], headers={"Vary": "Accept"})
 
 
 async def _save_uploads(files: list[UploadFile], into: Path, max_bytes: int) -> None:

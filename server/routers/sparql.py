@@ -9,56 +9,17 @@ from fastapi.responses import Response
 
 from kb.errors import QueryError, StoreError
 from kb.sparql import GRAPH_FORMATS, RESULT_FORMATS, SparqlOptions, snapshot
-from server.dependencies import service_of
+from server.dependencies import SPARQL_MEDIA_TYPES, negotiate, service_of
 from server.errors import ApiError
 
-__all__ = ["router", "negotiate"]
+__all__ = ["router"]
 
 router = APIRouter(prefix="/api/sparql", tags=["sparql"])
 
-_ALIASES = {"application/json": "json", "application/sparql-results+json": "json", "text/csv": "csv",
-            "text/tab-separated-values": "tsv", "text/turtle": "turtle", "application/x-turtle": "turtle",
-            "application/n-triples": "ntriples", "text/plain": "ntriples"}
 _FORMAT_PARAM = {**{k: k for k in (*RESULT_FORMATS, *GRAPH_FORMATS)}, "nt": "ntriples", "ttl": "turtle"}
 
 
-def _accepted(accept: str) -> list[tuple[str, float]]:
-    out = []
-    for part in accept.split(","):
-        fields = [f.strip() for f in part.split(";")]
-        q = 1.0
-        for f in fields[1:]:
-            if f.startswith("q="):
-                try:
-                    q = float(f[2:])
-                except ValueError:
-                    q = 0.0
-        if fields[0]:
-            out.append((fields[0].lower(), q))
-    return out
-
-
-def negotiate(accept: Optional[str], offered: dict[str, str]) -> Optional[str]:
-    """The format (a key of ``offered``: name -> media type) that ``accept`` prefers, None if none.
-
-    No header, or one that allows everything, gives the first offered format.
-    """
-    if not accept:
-        return next(iter(offered))
-    best, best_q = None, 0.0
-    for media, q in _accepted(accept):
-        if media in ("*/*", "application/*", "text/*"):
-            major = media.split("/")[0]
-            name = next((n for n, m in offered.items() if major == "*" or m.startswith(major + "/")), None)
-        else:
-            name = _ALIASES.get(media)
-            name = name if name in offered else None
-        if name is not None and q > best_q:
-            best, best_q = name, q
-    return best
-
-
-async def _query_text(request: Request) -> tuple[Optional[str], dict[str, list[str]]]:
+async def _query_text(request: Request) -> tuple[str, dict[str, list[str]]]:
     """The query and the protocol's parameters, from the URL, a form or a direct POST body."""
     params: dict[str, list[str]] = {}
     for k, v in request.query_params.multi_items():
@@ -87,7 +48,7 @@ async def _query_text(request: Request) -> tuple[Optional[str], dict[str, list[s
 def _options(request: Request, params: dict[str, list[str]], max_solutions: int, max_bytes: int) -> SparqlOptions:
     fmt = params.get("format", [None])[0]
     if fmt is not None:
-        name = _FORMAT_PARAM.get(fmt.lower()) or _ALIASES.get(fmt.lower())
+        name = _FORMAT_PARAM.get(fmt.lower()) or SPARQL_MEDIA_TYPES.get(fmt.lower())
         if name is None:
             raise ApiError(406, "not_acceptable", f"expected a format among {sorted(_FORMAT_PARAM)!r}, got {fmt!r}")
         results, graph = (name, None) if name in RESULT_FORMATS else (None, name)

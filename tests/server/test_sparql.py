@@ -6,6 +6,7 @@ import io
 import time
 from typing import Iterator
 
+import pyoxigraph as ox
 import pytest
 from fastapi.testclient import TestClient
 
@@ -173,3 +174,21 @@ def test_time_limit_stops_the_query_and_the_service_goes_on(tight: TestClient) -
     assert r.status_code == 408 and r.json()["error"]["kind"] == "time_limit"
     assert time.monotonic() - t0 < 30
     assert tight.get("/api/sparql", params={"query": "ASK { ?s ?p ?o }"}).json()["boolean"] is True
+
+
+@pytest.mark.parametrize("accept, media, fmt", [
+    (None, "text/turtle", ox.RdfFormat.TURTLE), ("application/trig", "application/trig", ox.RdfFormat.TRIG),
+    ("application/n-quads", "application/n-quads", ox.RdfFormat.N_QUADS),
+    ("application/ld+json", "application/ld+json", ox.RdfFormat.JSON_LD),
+])
+def test_episode_graph_by_accept(client: TestClient, accept: str, media: str, fmt: ox.RdfFormat) -> None:
+    r = client.get("/api/episodes/u_1/graph", headers={"Accept": accept} if accept else {})
+    assert r.status_code == 200 and r.headers["content-type"].startswith(media)
+    parsed = list(ox.parse(r.content, format=fmt))
+    assert len(parsed) == client.app.state.kb["memory"].info("u_1").triples
+
+
+def test_episode_graph_errors(client: TestClient) -> None:
+    r = client.get("/api/episodes/u_1/graph", headers={"Accept": "application/rdf+xml"})
+    assert r.status_code == 406 and r.json()["error"]["kind"] == "not_acceptable"
+    assert client.get("/api/episodes/nope/graph").status_code == 404
