@@ -375,7 +375,8 @@ class SparqlWorkers:
             raise
         self._idle.put(w)
         if reply[0] == "ok":
-            return reply[1]  # type: ignore[no-any-return]
+            answer: SparqlAnswer = reply[1]
+            return answer
         if reply[1] == "store":
             raise StoreError(reply[2])
         raise QueryError(text, reply[2], reply[1])

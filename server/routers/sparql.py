@@ -28,8 +28,8 @@ async def _query_text(request: Request) -> tuple[str, dict[str, list[str]]]:
         ctype = request.headers.get("content-type", "").split(";")[0].strip().lower()
         if ctype == "application/x-www-form-urlencoded":
             form = await request.form()
-            for k, v in form.multi_items():
-                params.setdefault(k, []).append(str(v))
+            for name, value in form.multi_items():
+                params.setdefault(name, []).append(str(value))
         elif ctype == "application/sparql-query":
             params["query"] = [(await request.body()).decode("utf-8", errors="replace")]
         elif ctype == "application/sparql-update" or "update" in params:
