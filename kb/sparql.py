@@ -15,6 +15,7 @@ a fresh process takes its place and reloads its store on its next request.
 """
 from __future__ import annotations
 
+import json
 import multiprocessing
 import queue
 import re
@@ -135,8 +136,6 @@ def _csv_field(t: Optional[Term]) -> str:
 
 
 def _rows(form: str, names: list[str], solutions: Iterable[ox.QuerySolution]) -> Iterator[bytes]:
-    import json
-
     first = True
     for s in solutions:
         if form == "json":
@@ -150,8 +149,6 @@ def _rows(form: str, names: list[str], solutions: Iterable[ox.QuerySolution]) ->
 
 
 def _select(solutions: ox.QuerySolutions, fmt: str, opts: SparqlOptions) -> SparqlAnswer:
-    import json
-
     names = [v.value for v in solutions.variables]
     if fmt == "json":
         head = b'{"head":{"vars":' + json.dumps(names).encode() + b'},"results":{"bindings":['

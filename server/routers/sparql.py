@@ -64,8 +64,14 @@ def _options(request: Request, params: dict[str, list[str]], max_solutions: int,
                          named_graphs=tuple(params.get("named-graph-uri", [])))
 
 
-@router.api_route("", methods=["GET", "POST"])
-async def sparql(request: Request) -> Response:
+@router.get("")
+async def sparql_get(request: Request) -> Response:
+    """Run a read-only SPARQL 1.1 query given as the `query` URL parameter (see the POST form)."""
+    return await _sparql(request)
+
+
+@router.post("")
+async def sparql_post(request: Request) -> Response:
     """Run a read-only SPARQL 1.1 query (the SPARQL 1.1 Protocol).
 
     Each episode is the named graph `urn:episodic-kb:episode:<id>`; the default graph is the
@@ -74,6 +80,10 @@ async def sparql(request: Request) -> Response:
     CONSTRUCT and DESCRIBE as Turtle or N-Triples, chosen by `Accept` or `format`. Updates
     and syntax errors are 400, an unacceptable format 406, an overrun of the time limit 408.
     """
+    return await _sparql(request)
+
+
+async def _sparql(request: Request) -> Response:
     service = service_of(request)
     text, params = await _query_text(request)
     service.check_read()
