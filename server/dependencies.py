@@ -1,7 +1,7 @@
 """What the routers share: the service's handles, the caller's identity and access checks, open queries.
 
 :func:`start_service` builds the handles once at start-up (the memory, the engine with its
-one Prolog thread, the token guard, the registry of open queries) and the application keeps
+one Prolog thread, the token guard, the registry of open queries, the SPARQL workers) and the application keeps
 them in ``app.state.kb``; a route takes the ``Request`` and asks :func:`service_of` for the
 :class:`Service` as that request sees it (the handles, the client, the token checks).
 
@@ -16,16 +16,22 @@ import ipaddress
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, TypedDict
+from typing import Any, Callable, Optional, TypedDict
 
 from fastapi import Request
 
 from kb.memory import Memory
 from kb.settings import Settings
+from kb.sparql import SparqlWorkers
 from server.auth import TokenGuard, load_or_create_token
 
 __all__ = ["OpenQuery", "QueryRegistry", "ServiceState", "Service", "service_of", "start_service", "stop_service",
-           "close_idle"]
+           "close_idle", "negotiate", "SPARQL_MEDIA_TYPES"]
+
+#: Media types of the SPARQL endpoint's answers -> format names (of :mod:`kb.sparql`).
+SPARQL_MEDIA_TYPES = {"application/json": "json", "application/sparql-results+json": "json", "text/csv": "csv",
+                      "text/tab-separated-values": "tsv", "text/turtle": "turtle", "application/x-turtle": "turtle",
+                      "application/n-triples": "ntriples", "text/plain": "ntriples"}
 
 
 @dataclass
@@ -60,6 +66,7 @@ class ServiceState(TypedDict):
     engine: Any  # queries.engine.Engine: every Prolog call goes through its one thread
     guard: TokenGuard
     queries: QueryRegistry
+    sparql: SparqlWorkers  # the SPARQL store's worker processes, started on first use
 
 
 def _is_loopback(host: str) -> bool:
@@ -89,7 +96,8 @@ def start_service(settings: Settings, engine: Any, announce: Callable[[str], Any
         announce(f"Generated API token (stored in {Path(settings.data_dir) / 'api_token'}): {token}")
     return ServiceState(settings=settings, memory=memory, engine=eng,
                         guard=TokenGuard(token, not _is_loopback(settings.host)),
-                        queries=QueryRegistry(settings.max_open_queries_per_client, settings.query_idle_timeout))
+                        queries=QueryRegistry(settings.max_open_queries_per_client, settings.query_idle_timeout),
+                        sparql=SparqlWorkers(settings.sparql_workers))
 
 
 async def close_idle(state: ServiceState) -> None:
@@ -103,10 +111,50 @@ async def close_idle(state: ServiceState) -> None:
 async def stop_service(state: ServiceState, *, close_engine: bool) -> None:
     """Close the open queries, and the engine too when the service created it."""
     eng = state["engine"]
+    state["sparql"].close()
     for qid in list(state["queries"].open):
         await eng.aclose_query(qid)
     if close_engine:
         eng.close()
+
+
+def _accepted(accept: str) -> list[tuple[str, float]]:
+    out = []
+    for part in accept.split(","):
+        fields = [f.strip() for f in part.split(";")]
+        q = 1.0
+        for f in fields[1:]:
+            if f.startswith("q="):
+                try:
+                    q = float(f[2:])
+                except ValueError:
+                    q = 0.0
+        if fields[0]:
+            out.append((fields[0].lower(), q))
+    return out
+
+
+def negotiate(accept: Optional[str], offered: dict[str, str],
+              aliases: Optional[dict[str, str]] = None) -> Optional[str]:
+    """The format (a key of ``offered``: name -> media type) that ``accept`` prefers, None if none.
+
+    ``aliases`` maps media types to format names (default: the SPARQL endpoint's). No header,
+    or one that allows everything, gives the first offered format.
+    """
+    aliases = SPARQL_MEDIA_TYPES if aliases is None else aliases
+    if not accept:
+        return next(iter(offered))
+    best, best_q = None, 0.0
+    for media, q in _accepted(accept):
+        if media in ("*/*", "application/*", "text/*"):
+            major = media.split("/")[0]
+            name = next((n for n, m in offered.items() if major == "*" or m.startswith(major + "/")), None)
+        else:
+            name = aliases.get(media)
+            name = name if name in offered else None
+        if name is not None and q > best_q:
+            best, best_q = name, q
+    return best
 
 
 class Service:
@@ -115,12 +163,12 @@ class Service:
     ``client`` is the client's host; the cap of open queries is per client.
     """
 
-    __slots__ = ("request", "guard", "settings", "memory", "engine", "queries", "client")
+    __slots__ = ("request", "guard", "settings", "memory", "engine", "queries", "sparql", "client")
 
     def __init__(self, request: Request, state: ServiceState) -> None:
         self.request, self.guard = request, state["guard"]
         self.settings, self.memory, self.engine = state["settings"], state["memory"], state["engine"]
-        self.queries = state["queries"]
+        self.queries, self.sparql = state["queries"], state["sparql"]
         self.client = request.client.host if request.client else "unknown"
 
     def check_read(self) -> None:
