@@ -73,6 +73,7 @@ test: setup
 
 bench: setup
 	$(BIN)/python bench/bench_rawdata.py
+	$(BIN)/python bench/bench_neem.py
 	$(BIN)/python bench/bench_query.py
 	$(BIN)/python bench/bench_memory.py
 	$(BIN)/python bench/bench_params.py

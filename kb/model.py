@@ -145,8 +145,8 @@ class Episode:
     iri : str
         IRI of the experiment individual.
     generation : str
-        Which logger wrote it: ``"2016"``, ``"2017"``, ``"2020"``, ``"2021"`` or ``"robot"``; ``"map"``
-        for an environment (a semantic map ingested on its own).
+        Which logger wrote it: ``"2016"``, ``"2017"``, ``"2020"``, ``"2021"``, ``"robot"`` or
+        ``"neem"`` (a KnowRob-2 NEEM); ``"map"`` for an environment (a semantic map ingested on its own).
     graph : rdflib.Graph
         All triples of the episode (events, objects, semantic map).
     poses : PoseTable
@@ -155,6 +155,8 @@ class Episode:
         How the poses were read (one of :data:`CONVENTIONS`); None without poses.
     sources : list of str
         Files the episode was read from.
+    warnings : list of str
+        What the reader noticed but read anyway (e.g. a NEEM without triples); not stored.
     """
 
     id: str
@@ -164,3 +166,4 @@ class Episode:
     poses: PoseTable = field(default_factory=PoseTable.empty)
     convention: Optional[str] = None
     sources: list[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)

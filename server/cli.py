@@ -72,6 +72,8 @@ def ingest(
                 _error_line(str(e))
                 continue
             progress.update(task, completed=size)
+            for warning in ep.warnings:
+                err.print(f"Warning: {warning}", markup=False, highlight=False)
             table.add_row(info.id, info.generation, str(info.events), str(info.triples), str(info.samples),
                           str(info.tracks), f"{info.duration:.3f}", f"{time.perf_counter() - t0:.2f}")
     if table.row_count:

@@ -6,7 +6,9 @@ semantic map are found beside it by the layouts the loggers write:
 * legacy USemLog: ``<LogDir>/Episodes/EventData_<id>/EventData_<id>.owl``,
   ``<LogDir>/Episodes/RawData_<id>.json``, ``<LogDir>/SemanticMap.owl``;
 * 2020: ``<id>_ED.owl``, ``<id>_WS.json``, ``<id>_SM.owl`` / ``SemanticMap.owl``;
-* flat folders (the shared fixtures): all of them in one directory.
+* flat folders (the shared fixtures): all of them in one directory;
+* KnowRob-2 NEEMs: a directory with ``tf/roslog/`` or ``triples/roslog/`` mongodumps
+  (:mod:`kb.readers.neem`); the files inside one are not searched for OWL or JSON logs.
 
 A raw log may be split into parts ``RawData_<id>.<part>.json`` (e.g. the head
 and tail excerpts of RvYS); the parts are merged by time.
@@ -21,6 +23,7 @@ from typing import Callable, Iterable, Optional
 from kb.errors import InvalidLog
 from kb.model import CONVENTIONS, Episode, PoseTable
 from kb.readers.eventdata import read_event_log
+from kb.readers.neem import is_neem_dir, neem_collections, read_neem
 from kb.readers.rawdata import read_raw_log
 from kb.readers.semantic_map import read_semantic_map
 
@@ -40,10 +43,14 @@ class EpisodeSource:
     #: True for a semantic map given on its own: an environment (e.g. the robot's kitchen),
     #: stored with generation ``"map"``; ``event_file`` is then the map file.
     environment: bool = False
+    #: True for a KnowRob-2 NEEM directory; ``event_file`` is then that directory.
+    neem: bool = False
 
     @property
     def files(self) -> list[Path]:
         """All files of the episode."""
+        if self.neem:
+            return [f for f in neem_collections(self.event_file).values() if f is not None]
         if self.environment:
             return [self.event_file]
         return [self.event_file, *self.raw_files] + ([self.map_file] if self.map_file else [])
@@ -100,18 +107,21 @@ def discover(paths: Iterable[str | Path]) -> list[EpisodeSource]:
     """
     paths = list(paths)
     files: list[Path] = []
+    neems: list[Path] = []
     for given in paths:
         p = Path(given)
         if not p.exists():
             raise InvalidLog(str(p), "", "expected an existing file or directory, got a missing path")
-        files.extend(sorted(x for x in p.rglob("*") if x.is_file()) if p.is_dir() else [p])
+        found = _neem_dirs(p)
+        neems.extend(found)
+        files.extend(sorted(x for x in p.rglob("*") if x.is_file() and not _inside(x, found)) if p.is_dir() else [p])
     owl = [f for f in files if f.suffix.lower() == ".owl"]
     maps = [f for f in owl if _is_map(f)]
     events = [f for f in owl if not _is_map(f)]
     given_raw = [f for f in files if f.suffix.lower() == ".json"]
-    if not events and not maps:
+    if not events and not maps and not neems:
         what = ", ".join(str(f) for f in files[:5]) or "no files"
-        raise InvalidLog(str(paths[0]) if paths else "", "", f"expected at least one EventData or SemanticMap .owl file, got {what}")
+        raise InvalidLog(str(paths[0]) if paths else "", "", f"expected at least one EventData or SemanticMap .owl file or a NEEM directory, got {what}")
     sources = []
     for ev in events:
         hint = _episode_hint(ev)
@@ -124,7 +134,21 @@ def discover(paths: Iterable[str | Path]) -> list[EpisodeSource]:
     used = {s.map_file.resolve() for s in sources if s.map_file is not None}
     # A semantic map no episode uses is an environment of its own (the robot's kitchen).
     sources.extend(EpisodeSource(m, environment=True) for m in maps if m.resolve() not in used)
+    sources.extend(EpisodeSource(d, neem=True) for d in dict.fromkeys(neems))
     return sources
+
+
+def _neem_dirs(path: Path) -> list[Path]:
+    """NEEM directories at or below ``path`` (not searched inside a NEEM)."""
+    if not path.is_dir():
+        return []
+    if is_neem_dir(path):
+        return [path]
+    return [d for sub in sorted(x for x in path.iterdir() if x.is_dir()) for d in _neem_dirs(sub)]
+
+
+def _inside(f: Path, dirs: list[Path]) -> bool:
+    return any(d in f.parents for d in dirs)
 
 
 def read_episode(
@@ -141,6 +165,8 @@ def read_episode(
     """
     if convention not in CONVENTIONS:
         raise ValueError(f"expected a convention among {CONVENTIONS!r}, got {convention!r}")
+    if source.neem:
+        return read_neem(source.event_file, progress=progress)
     if source.environment:
         return read_environment(source.event_file)
     log = read_event_log(source.event_file)
