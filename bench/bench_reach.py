@@ -1,12 +1,13 @@
-"""Where each robot's arms work: grasp success by base-to-object distance (the arm_reach windows).
+"""Where each robot's arms work: grasp success by base-to-object distance (the grasp_distance windows).
 
 For pr2 and boxy in robot_similar, the table-setting objects are spawned on the SinkArea
 (seeds 0..N-1, as the executive spawns them), the base is put in front of the counter at
 a horizontal distance d from the object (and 0/±0.1 m to the side), facing the object,
 and a top grasp is tried with either arm. Prints, per robot and object, the grasps that
 succeeded out of the bases that were collision-free, per distance, and the window where
-at least 80 % of the attempts succeeded: the ``arm_reach(Min, Max)`` of
-queries/params.pl's robot_body/2 comes from these numbers.
+at least 80 % of the attempts succeeded: the ``grasp_distance`` [min, max] of
+ontology/robots/<robot>.json (``grasp_distance(Min, Max)`` of robot_body/2) comes from
+these numbers.
 
 Usage: python bench/bench_reach.py [--seeds 4]
 """

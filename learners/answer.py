@@ -21,7 +21,8 @@ heuristics, ``learned`` reports the missing model).
 The request (from ``queries/params.pl``): ``{"parameter", "type" (class local name),
 "robot", "reach": [min, max], "grasps": [...], "samples", "seed", "object_pose",
 "target_pose", "base_pose", "arm", "grasp"}``; poses ``[x, y, z, qx, qy, qz, qw]``, metres,
-map. Models are reloaded when a file in the directory changes.
+map; ``reach`` is the robot body's ring (``ontology/robots/<robot>.json``), required for the
+base locations. Models are reloaded when a file in the directory changes.
 """
 from __future__ import annotations
 
@@ -58,6 +59,16 @@ def _pose(request: Mapping[str, Any], key: str) -> np.ndarray | None:
     if pose.shape != (7,) or not np.all(np.isfinite(pose)):
         raise InvalidRecord(key, "7 finite numbers [x, y, z, qx, qy, qz, qw]", value)
     return pose
+
+
+def _reach(request: Mapping[str, Any]) -> tuple[float, float]:
+    """The request's ``reach`` ring (min, max), metres: the robot body's, which the engine sends."""
+    value = request.get("reach")
+    if (isinstance(value, (list, tuple)) and len(value) == 2
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+            and 0.0 <= value[0] < value[1]):
+        return float(value[0]), float(value[1])
+    raise InvalidRecord("reach", "[min, max] metres with 0 <= min < max (the robot's reach ring)", value)
 
 
 def _facing(points: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -139,7 +150,7 @@ class LearnedAnswers:
         target, arm, grasp = _pose(request, pose_key), request.get("arm"), request.get("grasp")
         if self._base is None or target is None or arm is None or grasp is None:
             return None
-        r_min, r_max = (float(v) for v in request.get("reach", (0.45, 0.85)))
+        r_min, r_max = _reach(request)
         points = ring_grid(target, r_min, r_max, GRID_STEP)
         poses = _facing(points, target)
         sf = supporting_face(target)

@@ -136,7 +136,7 @@ motion_parameter(Param, Type, Opts, Candidates) :-
     ;   throw(error(existence_error(option, environment), motion_parameter/4))
     ),
     option(robot(Robot), Opts, pr2),
-    robot_property(Robot, base_offset(_)),
+    robot_property(Robot, vr_base_offset(_)),
     option(source(Source), Opts, vr),
     must_be(oneof([vr, heuristics, learned, auto]), Source),
     with_side(Source, Param, Map, Opts, Opts1),

@@ -6,9 +6,10 @@
           ]).
 /** <module> Footprints: where a robot base fits
 
-A robot base is a rectangle on the floor plan (`footprint(HalfLength,
-HalfWidth)`, metres, centred on the base pose, length along its
-heading); it must stay inside the room and overlap no furniture's box.
+A robot base is a rectangle on the floor plan (`footprint(Length,
+Width)`, full sizes in metres as robot_body/2 has them, centred on the
+base pose, length along its heading); it must stay inside the room and
+overlap no furniture's box.
 */
 
 :- use_module(library(lists)).
@@ -17,10 +18,12 @@ heading); it must stay inside the room and overlap no furniture's box.
 
 %!  base_pose_free(+Map, +Footprint, +Pose) is semidet.
 %
-%   A robot base whose rectangle Footprint = `footprint(HalfLength,
-%   HalfWidth)` stands at Pose (its yaw counts) inside the room and
-%   overlaps no obstacle's box (separating-axis test on the floor plan).
-base_pose_free(Map, footprint(HL, HW), [X,Y,_|Q]) :-
+%   A robot base whose rectangle Footprint = `footprint(Length, Width)`
+%   (full sizes, metres) stands at Pose (its yaw counts) inside the room
+%   and overlaps no obstacle's box (separating-axis test on the floor
+%   plan).
+base_pose_free(Map, footprint(L, W), [X,Y,_|Q]) :-
+    HL is L / 2, HW is W / 2,
     map_obstacles(Map, Room, Boxes),
     quaternion_yaw(Q, Yaw),
     rectangle(X, Y, Yaw, HL, HW, Robot),
@@ -93,7 +96,7 @@ side_clearance(Map, Table, Dims, Side, C) :-
     (   between(1, 15, K),
         D is -0.1 * K,
         pose_multiply(Frame, [D, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0], [X,Y|_]),
-        \+ base_pose_free(Map, footprint(0.01, 0.01), [X,Y,0.0,0.0,0.0,0.0,1.0])
+        \+ base_pose_free(Map, footprint(0.02, 0.02), [X,Y,0.0,0.0,0.0,0.0,1.0])
     ->  C is 0.1 * (K - 1)
     ;   C = 1.5
     ).

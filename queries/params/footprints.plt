@@ -26,21 +26,21 @@ test(rectangles_turned_apart, fail) :-
     rectangle(0.0, 0.0, 0.0, 0.5, 0.5, A),
     rectangle(X, 0.0, Yaw, 0.5, 0.5, B),
     rectangles_overlap(A, 0.0, B, Yaw).
-%   A PR2 (0.33 x 0.33 half extents) between the counter (x up to 0.8)
+%   A PR2 (0.66 x 0.66 m) between the counter (x up to 0.8)
 %   and the table (x from 2.6).
 test(free_between_counter_and_table, true) :-
-    rk(Map), base_pose_free(Map, footprint(0.33, 0.33), [1.7, 1.3, 0.0, 0.0, 0.0, 0.0, 1.0]).
+    rk(Map), base_pose_free(Map, footprint(0.66, 0.66), [1.7, 1.3, 0.0, 0.0, 0.0, 0.0, 1.0]).
 test(blocked_by_the_table, fail) :-
-    rk(Map), base_pose_free(Map, footprint(0.33, 0.33), [2.4, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]).
+    rk(Map), base_pose_free(Map, footprint(0.66, 0.66), [2.4, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]).
 test(outside_the_room, fail) :-
-    rk(Map), base_pose_free(Map, footprint(0.33, 0.33), [1.7, 2.3, 0.0, 0.0, 0.0, 0.0, 1.0]).
-%   Turned by 90 degrees, Boxy (0.42 x 0.32) fits where its length would
+    rk(Map), base_pose_free(Map, footprint(0.66, 0.66), [1.7, 2.3, 0.0, 0.0, 0.0, 0.0, 1.0]).
+%   Turned by 90 degrees, Boxy (0.84 x 0.64 m) fits where its length would
 %   not: at y 2.1 its half length 0.42 would leave the room, its half
 %   width 0.32 does not.
 test(yaw_counts, true) :-
     rk(Map), Q = [0.0, 0.0, 0.0, 1.0], S is sin(pi/4), C is cos(pi/4),
-    \+ base_pose_free(Map, footprint(0.42, 0.32), [1.7, 2.1, 0.0, 0.0, 0.0, S, C]),
-    base_pose_free(Map, footprint(0.42, 0.32), [1.7, 2.1, 0.0|Q]).
+    \+ base_pose_free(Map, footprint(0.84, 0.64), [1.7, 2.1, 0.0, 0.0, 0.0, S, C]),
+    base_pose_free(Map, footprint(0.84, 0.64), [1.7, 2.1, 0.0|Q]).
 %   Free floor in front of each side of the robot table (x 2.6..3.4,
 %   y 0.4..1.6) in a room x 0..4, y 0..2.5, in 0.1 m steps: +x 0.5 m to
 %   the wall, -x the full 1.5 m (the counter ends at x 0.8), +y 0.8 m,

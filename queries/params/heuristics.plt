@@ -43,6 +43,6 @@ test(bases_on_the_ring, true(Bad == [])) :-
     Cs \== [],
     findall(B, ( member(candidate(B, _, heuristic), Cs), B = [X, Y|_],
                  D is sqrt((X - 0.65)**2 + (Y - 1.3)**2),
-                 \+ ( D >= 0.45, D =< 0.85, base_pose_free(Map, footprint(0.33, 0.33), B) ) ), Bad).
+                 \+ ( D >= 0.45, D =< 0.85, base_pose_free(Map, footprint(0.66, 0.66), B) ) ), Bad).
 
 :- end_tests(heuristics).

@@ -58,10 +58,10 @@ learned_request(Param, TypeIRI, Robot, Opts, Text) :-
 learned_candidates(grasp, _, _, _, Json, Cs) :- !,
     findall(candidate(G, S, E), ( member(D, Json), learned_item(D, G, S, E) ), Cs).
 learned_candidates(_, Map, Robot, Opts, Json, Cs) :-
-    robot_property(Robot, footprint(HL, HW)),
+    robot_property(Robot, footprint(L, W)),
     option(samples(N), Opts, 10),
     findall(candidate(P, S, E), ( member(D, Json), learned_item(D, P, S, E),
-                                  base_pose_free(Map, footprint(HL, HW), P) ), Free),
+                                  base_pose_free(Map, footprint(L, W), P) ), Free),
     first_n(N, Free, Cs).
 
 learned_item(D, Value, Score, Evidence) :-

@@ -55,8 +55,8 @@ cell(X, Y, CX-CY) :-
 %   furniture or leaves the room go last (kept, so that a robot still
 %   has something to try).
 rank_bases(Pairs, Map, Robot, Cs) :-
-    robot_property(Robot, footprint(HL, HW)),
-    partition(free_pair(Map, footprint(HL, HW)), Pairs, Free, Blocked),
+    robot_property(Robot, footprint(L, W)),
+    partition(free_pair(Map, footprint(L, W)), Pairs, Free, Blocked),
     rank_poses(Free, C1),
     rank_poses(Blocked, C2),
     maplist(halve_score, C2, C2h),

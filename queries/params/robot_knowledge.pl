@@ -17,6 +17,8 @@ class names to KnowRob IRIs.
 
 :- use_module(library(lists)).
 :- use_module(library(error)).
+:- use_module(library(apply)).
+:- use_module(library(http/json)).
 :- use_module('../kb', [kb_resolve/2]).
 
 :- multifile kb_facts:sub/2.
@@ -45,24 +47,107 @@ type_iri(Type, IRI) :-
 
 %!  robot_body(?Robot, ?Properties) is nondet.
 %
-%   The robot bodies the parameters know. Properties:
-%   `base_offset(M)` (how far the base stands back from a person's
-%   projected head, the one per-robot constant of the VR rules),
-%   `reach(Min, Max)` (the heuristics' ring of base-to-target distances),
-%   `arm_reach(Min, Max)` (the base-to-target distances, metres, at which
-%   the arms grasp and place over a counter: bases for grasping and placing
+%   The robot bodies the parameters know, one per data file
+%   ontology/robots/<Robot>.json (its README gives each key's unit and
+%   meaning; sim/robot/robots.py reads the same files). The facts are
+%   made from the files when this module loads; Properties has a term per
+%   key after `name`, in the files' order, named as the key:
+%   `urdf(File)`; `footprint(Length, Width)` (the base's floor rectangle,
+%   full sizes: code that needs half sizes halves them);
+%   `vr_base_offset(M)` (how far the base stands back from a person's
+%   projected head, the one per-robot constant of the VR rules);
+%   `reach(Min, Max)` (the heuristics' ring of base-to-target distances);
+%   `grasp_distance(Min, Max)` (the base-to-target distances at which the
+%   arms grasp and place over a counter: bases for grasping and placing
 %   transferred from VR are moved along the line to the target into this
-%   window; bench/bench_reach.py measures it),
-%   `arm_shift(M)` (how far aside of the target a base for grasping or
-%   placing with a given arm stands, so that the target is in front of
-%   that arm: bench/bench_reach.py finds it helps the PR2, not Boxy),
-%   `footprint(HalfLength, HalfWidth)` (the base's rectangle, for collision
-%   checks of base poses). sim/robots.py has the same offsets, rings and
-%   footprints; arm_reach is measured on its bodies, not declared there.
-robot_body(pr2,  [base_offset(0.20), reach(0.45, 0.85), arm_reach(0.64, 0.70), arm_shift(0.10),
-                  footprint(0.33, 0.33)]).
-robot_body(boxy, [base_offset(0.30), reach(0.50, 0.75), arm_reach(0.68, 0.76), arm_shift(0.0),
-                  footprint(0.42, 0.32)]).
+%   window; bench/bench_reach.py measures it); `arm_length(M)` (shoulder
+%   to tool, arm straight); `arm_shift(M)` (how far aside of the target a
+%   base for grasping or placing with a given arm stands, so that the
+%   target is in front of that arm: bench/bench_reach.py finds it helps
+%   the PR2, not Boxy); `camera_height(M)`; `max_perception_distance(M)`;
+%   `field_of_view(HorizontalDeg, VerticalDeg)`; `torso_default(M)`;
+%   `park(Angles)` and `rest(Angles)` (the left arm's, radians);
+%   `arms(Arms)`; `grasps(Grasps)` (the grasps the body can do). Lengths
+%   are metres.
+
+%   body_key(?Key, ?Kind): the keys of a robot body's file after `name`,
+%   in the files' order, and the kind of each one's value.
+body_key(urdf, atom).
+body_key(footprint, pair).
+body_key(vr_base_offset, number).
+body_key(reach, pair).
+body_key(grasp_distance, pair).
+body_key(arm_length, number).
+body_key(arm_shift, number).
+body_key(camera_height, number).
+body_key(max_perception_distance, number).
+body_key(field_of_view, pair).
+body_key(torso_default, number).
+body_key(park, joints).
+body_key(rest, joints).
+body_key(arms, atoms).
+body_key(grasps, atoms).
+
+term_expansion(robot_bodies, Clauses) :-
+    prolog_load_context(directory, Dir),
+    atomic_list_concat([Dir, '/../../ontology/robots'], BodyDir),
+    absolute_file_name(BodyDir, Abs, [file_type(directory)]),
+    directory_files(Abs, Entries),
+    msort(Entries, Sorted),
+    findall(robot_body(Name, Props),
+            ( member(Entry, Sorted),
+              file_name_extension(Name, json, Entry),
+              directory_file_path(Abs, Entry, File),
+              body_file(File, Name, Props) ),
+            Clauses),
+    (   Clauses == []
+    ->  existence_error(robot_files, Abs)
+    ;   true
+    ).
+
+%   body_file(+File, +Name, -Props): the properties of the robot body
+%   file File, which must name the robot Name.
+body_file(File, Name, Props) :-
+    setup_call_cleanup(open(File, read, In, [encoding(utf8)]),
+                       json_read_dict(In, Dict),
+                       close(In)),
+    dict_pairs(Dict, _, Pairs),
+    forall(member(K-_, Pairs),
+           (   ( K == name ; body_key(K, _) )
+           ->  true
+           ;   body_error(File, K, domain_error(robot_file_key, K))
+           )),
+    body_value(File, Dict, name, atom, Name0),
+    (   Name0 == Name
+    ->  true
+    ;   body_error(File, name, domain_error(Name, Name0))
+    ),
+    findall(P, ( body_key(K, Kind), body_value(File, Dict, K, Kind, V), body_term(Kind, K, V, P) ),
+            Props).
+
+body_value(File, Dict, Key, Kind, Value) :-
+    (   get_dict(Key, Dict, V0)
+    ->  true
+    ;   body_error(File, Key, existence_error(key, Key))
+    ),
+    (   catch(body_kind(Kind, V0, Value), error(_, _), fail)
+    ->  true
+    ;   body_error(File, Key, type_error(Kind, V0))
+    ).
+
+body_kind(atom, S, A) :- string(S), atom_string(A, S).
+body_kind(number, N, N) :- number(N).
+body_kind(pair, [A, B], [A, B]) :- number(A), number(B).
+body_kind(joints, Qs, Qs) :- length(Qs, 7), maplist(number, Qs).
+body_kind(atoms, Ss, As) :- is_list(Ss), maplist(body_kind(atom), Ss, As).
+
+body_term(pair, K, [A, B], P) :- !, P =.. [K, A, B].
+body_term(_, K, V, P) :- P =.. [K, V].
+
+body_error(File, Key, Formal) :-
+    throw(error(Formal, context(robot_body/2, robot_file(File, Key)))).
+
+robot_bodies.
 
 %!  robot_property(+Robot, ?Property) is semidet.
 %

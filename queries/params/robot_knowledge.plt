@@ -9,10 +9,33 @@
 
 test(robot_bodies, true(Rs == [boxy, pr2])) :-
     findall(R, robot_body(R, _), Rs0), msort(Rs0, Rs).
-test(pr2_arm_reach, true(W == arm_reach(0.64, 0.70))) :-
-    W = arm_reach(_, _), robot_property(pr2, W).
-test(boxy_footprint, true(F == footprint(0.42, 0.32))) :-
+test(pr2_grasp_distance, true(W == grasp_distance(0.64, 0.70))) :-
+    W = grasp_distance(_, _), robot_property(pr2, W).
+test(boxy_footprint, true(F == footprint(0.84, 0.64))) :-
     F = footprint(_, _), robot_property(boxy, F).
+test(pr2_vr_base_offset, true(O == 0.20)) :-
+    robot_property(pr2, vr_base_offset(O)).
+test(boxy_field_of_view, true(H-V == 60-45)) :-
+    robot_property(boxy, field_of_view(H, V)).
+test(pr2_park, true(Q == [0.3, 1.25, 0.0, -2.2, 0.0, -1.0, 0.0])) :-
+    robot_property(pr2, park(Q)).
+test(boxy_arms, true(As == [left, right])) :-
+    robot_property(boxy, arms(As)).
+test(properties_in_file_order, true(Ks == [urdf, footprint, vr_base_offset, reach, grasp_distance, arm_length,
+                                          arm_shift, camera_height, max_perception_distance, field_of_view,
+                                          torso_default, park, rest, arms, grasps])) :-
+    robot_body(pr2, Ps), findall(K, ( member(P, Ps), functor(P, K, _) ), Ks).
+test(missing_key_names_file_and_key,
+     [error(existence_error(key, urdf), context(robot_body/2, robot_file(File, urdf)))]) :-
+    body_file_text('{"name": "pr2"}', File).
+test(bad_value_names_file_and_key,
+     [error(type_error(pair, [0.66]), context(robot_body/2, robot_file(File, footprint)))]) :-
+    body_file_text('{"name": "pr2", "urdf": "pr2.urdf", "footprint": [0.66]}', File).
+
+body_file_text(Text, File) :-
+    tmp_file_stream(text, File, Out),
+    format(Out, '~w', [Text]), close(Out),
+    robot_knowledge:body_file(File, pr2, _).
 test(unknown_robot, [error(existence_error(robot, r2d2))]) :-
     robot_property(r2d2, _).
 test(grasps_of_the_cup, true(memberchk(handle, Gs))) :-

@@ -49,7 +49,7 @@ vr_answer(object_likely_location, TypeIRI, Map, _, Opts, Cs) :-
             ), Pairs),
     rank_poses(Pairs, Cs).
 vr_answer(base_location_for_perceiving, TypeIRI, Map, Robot, Opts, Cs) :-
-    robot_property(Robot, base_offset(Off)),
+    robot_property(Robot, vr_base_offset(Off)),
     findall(B-Tag,
             ( vr_demo(TypeIRI, Opts, demo(Ep, Tag, Obj, _, S, _, Src, _)),
               head_actor(Ep, Head),
@@ -58,7 +58,7 @@ vr_answer(base_location_for_perceiving, TypeIRI, Map, Robot, Opts, Cs) :-
             ), Pairs),
     rank_bases(Pairs, Map, Robot, Cs).
 vr_answer(base_location_for_grasping, TypeIRI, Map, Robot, Opts, Cs) :-
-    robot_property(Robot, base_offset(Off)),
+    robot_property(Robot, vr_base_offset(Off)),
     findall(D, vr_demo(TypeIRI, Opts, D), Demos),
     object_surface_turns(Demos, Map, Opts, Turns),
     findall((B-Tag)-Free,
@@ -98,7 +98,7 @@ vr_answer(object_placement_location, TypeIRI, Map, Robot, Opts0, Cs) :-
             ), Pairs),
     rank_poses(Pairs, Cs).
 vr_answer(base_location_for_placing, TypeIRI, Map, Robot, Opts0, Cs) :-
-    robot_property(Robot, base_offset(Off)),
+    robot_property(Robot, vr_base_offset(Off)),
     findall(Demo, vr_demo(TypeIRI, Opts0, Demo), Demos),
     with_robot_frames(Demos, Map, Opts0, Opts),
     side_reach(Robot, Map, Opts, Reach),
@@ -212,16 +212,16 @@ side_reach(Robot, Map, Opts, reach(SF, MaxDepth)) :-
     type_iri(DstName, DstClass),
     env_surface(Map, DstClass, _, TP, Dims), !,
     side_frame(TP, Dims, Side, SF),
-    robot_property(Robot, arm_reach(_, RMax)),
-    robot_property(Robot, footprint(HL, _)),
-    MaxDepth is RMax - HL - 0.03.
+    robot_property(Robot, grasp_distance(_, RMax)),
+    robot_property(Robot, footprint(L, _)),
+    MaxDepth is RMax - L / 2 - 0.03.
 side_reach(_, _, _, none).
 
 %!  within_reach(+Reach, +Pose0, -Pose) is det.
 %
 %   Pose0 moved
 %   straight towards the query's table side (the side option) until it is
-%   at most MaxDepth = arm_reach max - footprint half length - 0.03 m
+%   at most MaxDepth = grasp_distance max - half the footprint's length - 0.03 m
 %   beyond that edge, where the robot standing at the edge still reaches
 %   it (people put a cup up to 0.4 m in; a PR2 reaches 0.34 m). Without a
 %   side option the pose is kept.
@@ -250,7 +250,7 @@ arm_shift(Robot, Opts, S) :-
 %!  fit_to_reach(+Robot, +Map, +Opts, +Target, +Base0, -Base, -Free) is det.
 %
 %   Base0 moved along the line from Target through it so that its horizontal distance to
-%   Target lies in the robot's arm_reach window, and turned to face Target.
+%   Target lies in the robot's grasp_distance window, and turned to face Target.
 %   A person reaches across a counter from farther away than a robot's arm
 %   does; where they stood still gives the side and direction. If the
 %   robot's footprint there overlaps furniture or leaves the room, the
@@ -259,7 +259,7 @@ arm_shift(Robot, Opts, S) :-
 %   does not fit); if none is free, the blocked pose is kept (Free is
 %   false; such poses are ranked last).
 fit_to_reach(Robot, Map, Opts, [TX,TY|_], [X0,Y0|_], Base, Free) :-
-    robot_property(Robot, arm_reach(RMin, RMax)),
+    robot_property(Robot, grasp_distance(RMin, RMax)),
     DX is X0 - TX, DY is Y0 - TY,
     D is sqrt(DX*DX + DY*DY),
     (   D < 1.0e-9
@@ -269,12 +269,12 @@ fit_to_reach(Robot, Map, Opts, [TX,TY|_], [X0,Y0|_], Base, Free) :-
     ),
     Yaw is atan2(TY - Y, TX - X),
     yaw_quaternion(Yaw, Q),
-    robot_property(Robot, footprint(HL, HW)),
+    robot_property(Robot, footprint(L, W)),
     arm_shift(Robot, Opts, S0),
     (   member(S1, [0.0, 0.1, -0.1, 0.2, -0.2]),
         S is S0 + S1,
         SX is X - S * sin(Yaw), SY is Y + S * cos(Yaw),
-        base_pose_free(Map, footprint(HL, HW), [SX,SY,0.0|Q])
+        base_pose_free(Map, footprint(L, W), [SX,SY,0.0|Q])
     ->  Base = [SX,SY,0.0|Q], Free = true
     ;   Base = [X,Y,0.0|Q], Free = false
     ).

@@ -2,7 +2,7 @@
 
 The expected numbers are worked out by hand from the fixture (its header
 lists the maps, the demonstration and the pose samples). The PR2 has
-arm_reach(0.64, 0.70), arm_shift(0.10), footprint(0.33, 0.33).
+grasp_distance(0.64, 0.70), arm_shift(0.10), footprint(0.66, 0.66).
 */
 
 :- prolog_load_context(directory, Dir),
@@ -123,7 +123,7 @@ test(vr_arm, true(Cs == [candidate(right, 1, demonstrations(1))])) :-
     k('Bowl', T), rk(Map),
     vr_answer(arm, T, Map, pr2, [], Cs).
 %   Perceiving: the re-anchored head [1.5, 1.3, 1.6] facing -x, on the
-%   floor and 0.2 m back (the PR2's base_offset): [1.7, 1.3, 0].
+%   floor and 0.2 m back (the PR2's vr_base_offset): [1.7, 1.3, 0].
 test(vr_base_for_perceiving, true((near([X, Y, Z], [1.7, 1.3, 0.0]), Tag == b_1))) :-
     k('Bowl', T), rk(Map),
     vr_answer(base_location_for_perceiving, T, Map, pr2, [], [candidate([X, Y, Z|_], 1, Tag)]).

@@ -1,6 +1,8 @@
 """Write the project's robot descriptions: sim/models/pr2.urdf and sim/models/boxy.urdf.
 
-Both are written from the numbers below (no public robot description is used):
+Both are written from the numbers below (no public robot description is used), except the
+base's footprint (length x width), which comes from the robot body's data file
+``ontology/robots/<name>.json`` (read as data):
 
 * ``pr2``: PR2-like. A 0.66 x 0.66 m base, a prismatic torso (0-0.30 m), two 7-DoF
   arms (shoulder pan, shoulder lift, upper-arm roll, elbow flex, forearm roll, wrist
@@ -23,10 +25,13 @@ Usage: python sim/models/make_urdf.py [--out sim/models]
 from __future__ import annotations
 
 import argparse
+import json
 import math
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+#: The robot bodies' data files (see ``ontology/robots/README.md``).
+ROBOT_FILES = HERE.parents[1] / "ontology" / "robots"
 PI = math.pi
 
 GREY, WHITE, DARK, BLUE = "0.55 0.55 0.6 1", "0.9 0.9 0.9 1", "0.2 0.2 0.22 1", "0.2 0.35 0.7 1"
@@ -113,10 +118,19 @@ def head(parent: str, mount: tuple[float, float, float], pan: tuple[float, float
     return out
 
 
+def footprint(name: str) -> tuple[float, float]:
+    """The (length, width) of robot ``name``'s base, metres, from its data file."""
+    path = ROBOT_FILES / f"{name}.json"
+    value = json.loads(path.read_text(encoding="utf-8")).get("footprint")
+    if not (isinstance(value, list) and len(value) == 2 and all(isinstance(v, (int, float)) for v in value)):
+        raise ValueError(f"expected footprint in {path} to be [length, width] metres, got {value!r}")
+    return float(value[0]), float(value[1])
+
+
 def pr2() -> str:
     """The PR2-like robot's URDF text."""
     out = '<?xml version="1.0"?>\n<robot name="pr2">\n'
-    out += link("base_link", (0.66, 0.66, 0.30), (0, 0, 0.15), 100.0, DARK)
+    out += link("base_link", (*footprint("pr2"), 0.30), (0, 0, 0.15), 100.0, DARK)
     out += joint("torso_lift_joint", "prismatic", "base_link", "torso_lift_link", (-0.05, 0, 0.80), (0, 0, 1),
                  (0.0, 0.30), 1000.0, 0.1)
     # The spine reaches down into the base; its lower 0.45 m is never outside it.
@@ -132,7 +146,7 @@ def pr2() -> str:
 def boxy() -> str:
     """The Boxy-like robot's URDF text."""
     out = '<?xml version="1.0"?>\n<robot name="boxy">\n'
-    out += link("base_link", (0.84, 0.64, 0.35), (0, 0, 0.175), 150.0, DARK)
+    out += link("base_link", (*footprint("boxy"), 0.35), (0, 0, 0.175), 150.0, DARK)
     out += joint("torso_joint", "fixed", "base_link", "torso_link", (0.0, 0, 0.35))
     out += link("torso_link", (0.30, 0.34, 0.75), (-0.05, 0, 0.375), 30.0, WHITE)
     r170, r120 = math.radians(170), math.radians(120)

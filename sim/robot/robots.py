@@ -9,92 +9,33 @@ set (:meth:`Robot.set_joints`), with position motors holding them during the few
 physics steps the actions take. An object in a gripper hangs on a fixed constraint
 and moves with the gripper by the constraint's frame whenever the robot moves.
 
-:data:`ROBOTS` is the one table of the robots' constants; the knowledge base keeps a
-copy of them in Prolog.
+:data:`ROBOTS` holds the robots' constants, read from their data files
+``ontology/robots/<name>.json`` (:data:`ROBOTS_DIR`), which the knowledge base turns into
+its Prolog facts too.
 """
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+
 import numpy as np
 from numpy.typing import ArrayLike
 
 from kb.pose import matrix_from_pose, pose_from_matrix
+from sim.robot._specs import ARM_JOINTS, ARMS, ROBOTS_DIR, InvalidRobotFile, RobotSpec, load_robot, load_robots
 from sim.robot.world import MODELS, World
 from sim.vr.kitchens import polygons_overlap
 
-__all__ = ["ARMS", "ARM_JOINTS", "ROBOTS", "Held", "Robot", "RobotSpec"]
+__all__ = ["ARMS", "ARM_JOINTS", "ROBOTS", "ROBOTS_DIR", "Held", "InvalidRobotFile", "Robot", "RobotSpec", "load_robot",
+           "load_robots"]
 
-ARMS = ("left", "right")
-#: The arm joints of both robots, shoulder to wrist (prefixed ``l_``/``r_`` in the URDFs).
-ARM_JOINTS = ("shoulder_pan", "shoulder_lift", "upper_arm_roll", "elbow_flex", "forearm_roll", "wrist_flex",
-              "wrist_roll")
 #: Position tolerance of a solved IK pose, metres, and its orientation tolerance, radians.
 IK_POSITION_TOLERANCE = 0.02
 IK_ANGLE_TOLERANCE = math.radians(15)
 
-
-def _mirror(q: Sequence[float]) -> tuple[float, ...]:
-    """The right arm's configuration mirroring a left arm's (pan and rolls change sign)."""
-    return tuple(-v if i in (0, 2, 4, 6) else v for i, v in enumerate(q))
-
-
-@dataclass(frozen=True)
-class RobotSpec:
-    """A robot body and the constants the knowledge base reasons with.
-
-    Attributes
-    ----------
-    name : ``"pr2"`` or ``"boxy"``; the URDF is ``sim/models/<name>.urdf``.
-    footprint : (length, width) of the base, metres, along its x and y.
-    footprint_radius : radius of the footprint's circumscribed circle, metres.
-    vr_base_offset : how far the base is moved back from a person's head pose
-        projected on the floor, metres.
-    reach : (inner, outer) heuristic reach ring, metres, horizontal distance from the
-        base centre to a target.
-    camera_height : camera height above the floor at the default torso height, metres.
-    max_perception_distance : farthest an object is seen from the camera, metres.
-    field_of_view : (horizontal, vertical) opening angles of the camera, radians.
-    arm_reach : distance from the shoulder (lift joint) to the tool frame with the arm
-        straight, metres.
-    torso_default : torso lift the robot works at, metres (0 for a fixed torso).
-    park : left arm's parking configuration (the right arm's mirrors it), radians.
-    rest : left arm's IK rest configuration (preferred posture), radians.
-    """
-
-    name: str
-    footprint: tuple[float, float]
-    footprint_radius: float
-    vr_base_offset: float
-    reach: tuple[float, float]
-    camera_height: float
-    max_perception_distance: float
-    field_of_view: tuple[float, float]
-    arm_reach: float
-    torso_default: float
-    park: tuple[float, ...]
-    rest: tuple[float, ...]
-    arms: tuple[str, ...] = ARMS
-
-    def arm_configuration(self, arm: str, left: Sequence[float]) -> tuple[float, ...]:
-        """A left-arm configuration as the configuration of ``arm``."""
-        return tuple(left) if arm == "left" else _mirror(left)
-
-
-#: The robots' constants by name.
-ROBOTS: dict[str, RobotSpec] = {
-    "pr2": RobotSpec(
-        name="pr2", footprint=(0.66, 0.66), footprint_radius=round(math.hypot(0.33, 0.33), 3),
-        vr_base_offset=0.20, reach=(0.45, 0.85), camera_height=1.58, max_perception_distance=2.5,
-        field_of_view=(math.radians(60), math.radians(45)), arm_reach=0.901, torso_default=0.30,
-        park=(0.3, 1.25, 0.0, -2.2, 0.0, -1.0, 0.0), rest=(0.4, 0.3, 0.0, -1.6, 0.0, -0.8, 0.0)),
-    "boxy": RobotSpec(
-        name="boxy", footprint=(0.84, 0.64), footprint_radius=round(math.hypot(0.42, 0.32), 3),
-        vr_base_offset=0.30, reach=(0.50, 0.75), camera_height=1.50, max_perception_distance=2.5,
-        field_of_view=(math.radians(60), math.radians(45)), arm_reach=0.70, torso_default=0.0,
-        park=(0.6, 1.3, 0.0, -2.0, 0.0, -0.9, 0.0), rest=(0.3, 0.5, 0.0, -1.5, 0.0, -0.6, 0.0)),
-}
+#: The robots' constants by name, from ``ontology/robots/*.json``.
+ROBOTS: dict[str, RobotSpec] = load_robots()
 
 
 @dataclass
@@ -147,7 +88,7 @@ class Robot:
         x0, y0 = world.kitchen.room[:2]
         self.home = home or (x0 - 5.0, y0 - 5.0, 0.0)
         p, c = self.p, self.client
-        self.body = p.loadURDF(str(MODELS / f"{name}.urdf"), useFixedBase=True,
+        self.body = p.loadURDF(str(MODELS / self.spec.urdf), useFixedBase=True,
                                flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
         self.joint_index: dict[str, int] = {}
         self.link_index: dict[str, int] = {}

@@ -171,3 +171,16 @@ def test_a_pose_that_is_not_seven_numbers_is_an_invalid_record(tmp_path: Path) -
 
     with pytest.raises(InvalidRecord, match=r"expected object_pose to be 7 finite numbers .*, got \[1, 2, 3\]"):
         LearnedAnswers(tmp_path)({"parameter": "grasp", "type": "cup", "object_pose": [1, 2, 3]})
+
+
+def test_a_base_request_without_the_reach_ring_is_an_invalid_record(trained) -> None:
+    from learners.answer import LearnedAnswers
+    from learners.errors import InvalidRecord
+
+    _, models, _ = trained
+    request = {"parameter": "base_location_for_grasping", "type": "cup", "robot": "pr2", "samples": 5,
+               "object_pose": CUP, "arm": "right", "grasp": "top"}
+    with pytest.raises(InvalidRecord, match=r"expected reach to be \[min, max\] metres .*, got None"):
+        LearnedAnswers(models)(request)
+    with pytest.raises(InvalidRecord, match=r"expected reach to be .*, got \[0.85, 0.45\]"):
+        LearnedAnswers(models)({**request, "reach": [0.85, 0.45]})

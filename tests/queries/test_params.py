@@ -89,7 +89,7 @@ def test_base_for_perceiving_is_the_projected_head_moved_back(kitchen_engine) ->
 def test_base_for_grasping_relative_to_the_given_object_pose(kitchen_engine) -> None:
     # The head is (-0.8, 0, 0.765) from the bowl in the sink's axes; on the robot's sink (axes
     # turned by 90 degrees) that is (0, -0.8) from the object: bowl at (-1.0, 0.55) -> head
-    # (-1.0, -0.25), base (-1.0, -0.45): 1.0 m from the bowl, farther than the PR2's arm_reach
+    # (-1.0, -0.25), base (-1.0, -0.45): 1.0 m from the bowl, farther than the PR2's grasp_distance
     # window (0.64-0.70), so it moves along that line to 0.70 m: (-1.0, -0.15), facing the bowl.
     c = one(kitchen_engine, "base_location_for_grasping", "bowl", object_pose=[-1.0, 0.55, 0.955, *IDENTITY])
     assert close(c.value, [-1.0, -0.15, 0.0, *YAW90])
@@ -136,7 +136,7 @@ def test_base_for_placing_from_the_head_at_release(kitchen_engine) -> None:
     # head (-0.75, 2.1, 1.7) in the VR side frame (-0.35, 0.1, 0.95) -> robot side frame at
     # (0.5, -1.5, 0.72): (0.15, -1.4), back by 0.2 along +x: (-0.05, -1.4). That is
     # D = hypot(0.77, 0.0333) = 0.7707 m from the placement T = (0.72, -1.4333), beyond the
-    # PR2's arm_reach (0.64-0.70): moved to T + (B - T) * 0.70 / D = (0.02066, -1.40306),
+    # PR2's grasp_distance (0.64-0.70): moved to T + (B - T) * 0.70 / D = (0.02066, -1.40306),
     # facing T: yaw atan2(-0.03027, 0.69934) = -0.04326 rad.
     yaw = math.atan2(-1.4333333 + 1.4030588, 0.72 - 0.0206550)
     assert close(one(kitchen_engine, "base_location_for_placing", "bowl").value,
@@ -178,7 +178,7 @@ def test_base_candidates_off_the_furniture(kitchen_engine) -> None:
     # A heuristic base never overlaps the sink, the table or leaves the room (8 x 8 around 0).
     rows = kitchen_engine.query(
         "kb_params:motion_parameter(base_location_for_perceiving, bowl, [environment(rk), source(heuristics), "
-        "samples(30)], Cs), member(candidate(P, _, _), Cs), \\+ kb_params:base_pose_free(rk_map, footprint(0.33, 0.33), P)"
+        "samples(30)], Cs), member(candidate(P, _, _), Cs), \\+ kb_params:base_pose_free(rk_map, footprint(0.66, 0.66), P)"
         .replace("rk_map", "'http://knowrob.org/kb/u_map.owl#SemanticEnvironmentMap_rk'"))
     assert rows == []
 

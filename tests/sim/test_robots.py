@@ -1,6 +1,7 @@
 """The two robot bodies and the manipulation primitives: IK, grasp, place, reach."""
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -8,7 +9,7 @@ import pytest
 
 from sim.robot import actions
 from sim.vr.kitchens import kitchen
-from sim.robot.robots import ROBOTS, Robot
+from sim.robot.robots import ROBOTS, ROBOTS_DIR, InvalidRobotFile, Robot, load_robot
 from sim.robot.world import World
 
 pytestmark = pytest.mark.sim
@@ -52,6 +53,32 @@ def test_robot_constants():
     assert pr2.footprint_radius == pytest.approx(0.467, abs=1e-3)
     assert boxy.footprint_radius == pytest.approx(0.528, abs=1e-3)
     assert pr2.max_perception_distance == boxy.max_perception_distance == 2.5
+    assert (pr2.grasp_distance, pr2.arm_length, pr2.arm_shift) == ((0.64, 0.70), 0.901, 0.10)
+    assert (boxy.grasp_distance, boxy.arm_length, boxy.arm_shift) == ((0.68, 0.76), 0.70, 0.0)
+    assert pr2.field_of_view == boxy.field_of_view == (math.radians(60), math.radians(45))
+    assert (pr2.urdf, boxy.urdf) == ("pr2.urdf", "boxy.urdf")
+    assert pr2.arms == boxy.arms == ("left", "right")
+
+
+def test_the_robots_come_from_their_data_files():
+    assert sorted(p.stem for p in ROBOTS_DIR.glob("*.json")) == sorted(ROBOTS)
+    assert all(load_robot(ROBOTS_DIR / f"{name}.json") == spec for name, spec in ROBOTS.items())
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda d: d.pop("footprint"), r"expected footprint in .*pr2\.json to be two numbers, got no such key"),
+    (lambda d: d.update(park=[0.1]), r"expected park in .*pr2\.json to be 7 numbers \(radians\), got \[0\.1\]"),
+    (lambda d: d.update(arm_length="long"), r"expected arm_length in .*pr2\.json to be a number, got 'long'"),
+    (lambda d: d.update(arm_reach=0.9), r"expected .*pr2\.json to be an object of the keys .*, got 'arm_reach'"),
+    (lambda d: d.update(name="boxy"), r"expected name in .*pr2\.json to be the file's name 'pr2', got 'boxy'"),
+])
+def test_a_bad_robot_file_is_named_with_its_key(tmp_path, change, match):
+    data = json.loads((ROBOTS_DIR / "pr2.json").read_text(encoding="utf-8"))
+    change(data)
+    path = tmp_path / "pr2.json"
+    path.write_text(json.dumps(data), encoding="utf-8")
+    with pytest.raises(InvalidRobotFile, match=match):
+        load_robot(path)
 
 
 def test_bodies_match_their_specs(world, pr2):
@@ -63,11 +90,11 @@ def test_bodies_match_their_specs(world, pr2):
         assert robot.camera_pose()[2] == pytest.approx(robot.spec.camera_height, abs=1e-6)
     pr2.set_torso(0.0)
     assert pr2.camera_pose()[2] == pytest.approx(1.28, abs=1e-6)
-    # Reach: the straight arm from the shoulder-lift joint to the tool frame.
+    # Arm length: the straight arm from the shoulder-lift joint to the tool frame.
     for robot in (pr2, boxy):
         robot.set_arm("left", [0.0] * 7)
         shoulder = np.array(robot.link_pose(robot.arms["left"].joints[1])[:3])
-        assert np.linalg.norm(np.array(robot.tool_pose("left")[:3]) - shoulder) == pytest.approx(robot.spec.arm_reach)
+        assert np.linalg.norm(np.array(robot.tool_pose("left")[:3]) - shoulder) == pytest.approx(robot.spec.arm_length)
 
 
 def test_pr2_grasps_a_bowl_from_the_top_and_it_moves_with_the_gripper(world, pr2):
