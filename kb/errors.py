@@ -17,6 +17,7 @@ __all__ = [
     "UnknownName",
     "PrologUnavailable",
     "StoreError",
+    "CorruptStore",
 ]
 
 
@@ -95,3 +96,20 @@ class PrologUnavailable(KBError, RuntimeError):
 
 class StoreError(KBError, RuntimeError):
     """The on-disk or MongoDB store is inconsistent or unreachable."""
+
+
+class CorruptStore(StoreError):
+    """A file of the data dir is torn or tampered with; carries the file and what is wrong.
+
+    Attributes
+    ----------
+    path : str
+        The offending file.
+    detail : str
+        What was expected and what was found.
+    """
+
+    def __init__(self, path: str, detail: str) -> None:
+        self.path = str(path)
+        self.detail = detail
+        super().__init__(f"{self.path}: {detail}")

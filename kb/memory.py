@@ -5,7 +5,9 @@ Layout of ``data_dir``::
     catalog.json                 committed episodes: id -> version, metadata, counts
     episodes/<id>.<version>/     one directory per committed episode version
         graph.nt                 the episode's named graph (N-Triples)
+        meta.json                its catalog entry and the sha256 of each file beside it
         poses/                   its pose columns (embedded store only)
+    staging/                     uploads on their way to an ingest (removed at open when unused)
     .lock                        serialises writers across processes
 
 An ingest writes a new version directory under a temporary name, renames it
@@ -30,14 +32,14 @@ from typing import Any, Callable, Iterator, Optional
 import rdflib
 from rdflib import URIRef
 
-from kb.errors import EpisodeNotFound, StoreError
+from kb.errors import CorruptStore, EpisodeNotFound, StoreError
 from kb.model import Episode, PoseTable
 from kb.posestore import PoseStore, open_pose_store, write_durably
 from kb.readers.eventdata import episode_event_nodes, time_from_timepoint
 from kb.settings import Settings
 from ontology import local_name
 
-__all__ = ["Memory", "EpisodeInfo", "graph_iri"]
+__all__ = ["Memory", "EpisodeInfo", "graph_iri", "read_catalog"]
 
 _KR = "http://knowrob.org/kb/knowrob.owl#"
 _ID = re.compile(r"^[A-Za-z0-9_.\-]{1,128}$")
@@ -114,6 +116,21 @@ def summarise(graph: rdflib.Graph, iri: str) -> tuple[float, float, int, dict[st
     return start, end, len(events), dict(sorted(types.items()))
 
 
+def read_catalog(path: Path) -> dict[str, EpisodeInfo]:
+    """The entries of the catalog at ``path``; :class:`CorruptStore` if it is torn or tampered with."""
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError) as e:
+        raise CorruptStore(str(path), f"expected a JSON catalog, got: {e}") from None
+    if not isinstance(data, dict) or data.get("format") != CATALOG_FORMAT:
+        got = data.get("format") if isinstance(data, dict) else type(data).__name__
+        raise CorruptStore(str(path), f"expected catalog format {CATALOG_FORMAT}, got {got!r}")
+    try:
+        return {k: EpisodeInfo(**v) for k, v in data["episodes"].items()}
+    except (KeyError, TypeError, AttributeError) as e:
+        raise CorruptStore(str(path), f"expected catalog entries of the episode fields, got: {e!r}") from None
+
+
 class Memory:
     """The episodic memory rooted at ``settings.data_dir``.
 
@@ -126,6 +143,7 @@ class Memory:
         self.root = Path(settings.data_dir)
         self.root.mkdir(parents=True, exist_ok=True)
         (self.root / "episodes").mkdir(exist_ok=True)
+        (self.root / "staging").mkdir(exist_ok=True)
         self.pose_store = pose_store or open_pose_store(settings.mongo_uri, settings.mongo_db)
         self._graphs: dict[str, rdflib.Graph] = {}
         self._poses: dict[str, PoseTable] = {}
@@ -157,13 +175,7 @@ class Memory:
         self._stamp = self._catalog_stamp()
         if self._stamp is None:
             return {}
-        try:
-            data = json.loads(self.catalog_path.read_text())
-        except (OSError, ValueError) as e:
-            raise StoreError(f"expected a JSON catalog at {str(self.catalog_path)!r}, got: {e}") from None
-        if data.get("format") != CATALOG_FORMAT:
-            raise StoreError(f"expected catalog format {CATALOG_FORMAT}, got {data.get('format')!r}")
-        return {k: EpisodeInfo(**v) for k, v in data["episodes"].items()}
+        return read_catalog(self.catalog_path)
 
     def _write_catalog(self, catalog: dict[str, EpisodeInfo],
                        commit_hook: Optional[Callable[[], None]] = None) -> None:
@@ -222,7 +234,35 @@ class Memory:
                 shutil.rmtree(d, ignore_errors=True)
         for tmp in self.root.glob(".catalog.*.tmp"):
             tmp.unlink(missing_ok=True)
+        self._collect_staging()
         self.pose_store.collect_garbage({k: v.version for k, v in self._catalog.items()})
+
+    def _collect_staging(self) -> None:
+        """Remove leftover staging directories, unless some process is staging right now."""
+        with open(self.root / "staging" / ".lock", "a+") as f:
+            try:
+                fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                return  # an upload is under way; the next open collects
+            for d in (self.root / "staging").iterdir():
+                if d.is_dir():
+                    shutil.rmtree(d, ignore_errors=True)
+
+    @contextlib.contextmanager
+    def staging(self) -> Iterator[Path]:
+        """A fresh directory inside the data dir for files on their way to an ingest, removed on exit.
+
+        A kill leaves it behind; the next open of the memory removes it (a shared lock on
+        ``staging/.lock`` keeps a live one from being collected).
+        """
+        with open(self.root / "staging" / ".lock", "a+") as f:
+            fcntl.flock(f.fileno(), fcntl.LOCK_SH)
+            d = self.root / "staging" / uuid.uuid4().hex
+            d.mkdir()
+            try:
+                yield d
+            finally:
+                shutil.rmtree(d, ignore_errors=True)
 
     # -- reading -----------------------------------------------------------------------------
     def episodes(self) -> list[EpisodeInfo]:
@@ -247,8 +287,14 @@ class Memory:
         info = self.info(episode)
         g = self._graphs.get(info.id)
         if g is None:
+            path = self.episode_dir(info.id) / "graph.nt"
             g = rdflib.Graph(identifier=URIRef(graph_iri(info.id)))
-            g.parse(self.episode_dir(info.id) / "graph.nt", format="nt")
+            try:
+                g.parse(path, format="nt")
+            except Exception as e:  # rdflib's parsers raise many types; the message says which
+                raise CorruptStore(str(path), f"expected N-Triples, got: {e}") from None
+            if len(g) != info.triples:
+                raise CorruptStore(str(path), f"expected {info.triples} triples as ingested, got {len(g)}")
             self._graphs[info.id] = g
         return g
 
@@ -258,6 +304,9 @@ class Memory:
         t = self._poses.get(info.id)
         if t is None:
             t = self.pose_store.read(info.id, info.version, self.episode_dir(info.id))
+            if len(t) != info.samples:
+                raise CorruptStore(str(self.episode_dir(info.id) / "poses"),
+                                   f"expected {info.samples} pose samples as ingested, got {len(t)}")
             self._poses[info.id] = t
         return t
 
@@ -302,9 +351,10 @@ class Memory:
             committed = False
             try:
                 staging.mkdir(parents=True)
-                write_durably(staging / "graph.nt", episode.graph.serialize(format="nt", encoding="utf-8"))
-                write_durably(staging / "meta.json", json.dumps(asdict(info)).encode())
-                self.pose_store.write(info.id, version, episode.poses, staging)
+                sums = {"graph.nt": write_durably(staging / "graph.nt",
+                                                  episode.graph.serialize(format="nt", encoding="utf-8"))}
+                sums.update(self.pose_store.write(info.id, version, episode.poses, staging))
+                write_durably(staging / "meta.json", json.dumps({**asdict(info), "sha256": sums}).encode())
                 os.rename(staging, final)
                 _fsync_dir(final.parent)
                 catalog = dict(self._catalog)

@@ -17,6 +17,8 @@ Every read for ``actor_pose`` goes through the sorted per-track arrays of
 """
 from __future__ import annotations
 
+import hashlib
+import io
 import json
 import os
 from pathlib import Path
@@ -24,10 +26,11 @@ from typing import Any, Mapping, Protocol
 
 import numpy as np
 
-from kb.errors import StoreError
+from kb.errors import CorruptStore, StoreError
 from kb.model import PoseTable
 
-__all__ = ["PoseStore", "EmbeddedPoseStore", "MongoPoseStore", "BUCKET", "open_pose_store", "write_durably"]
+__all__ = ["PoseStore", "EmbeddedPoseStore", "MongoPoseStore", "BUCKET", "open_pose_store", "write_durably",
+           "file_sha256"]
 
 #: Samples per MongoDB bucket document.
 BUCKET = 1000
@@ -38,8 +41,11 @@ class PoseStore(Protocol):
 
     name: str
 
-    def write(self, episode: str, version: str, table: PoseTable, version_dir: Path) -> None:
-        """Store ``table`` under (episode, version); invisible until committed by the catalog."""
+    def write(self, episode: str, version: str, table: PoseTable, version_dir: Path) -> dict[str, str]:
+        """Store ``table`` under (episode, version); invisible until committed by the catalog.
+
+        Returns the sha256 of each file written under ``version_dir`` (path relative to it).
+        """
 
     def read(self, episode: str, version: str, version_dir: Path) -> PoseTable:
         """The samples stored under (episode, version)."""
@@ -54,12 +60,45 @@ class PoseStore(Protocol):
         """Release connections."""
 
 
-def write_durably(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` and fsync it."""
+def write_durably(path: Path, data: bytes) -> str:
+    """Write ``data`` to ``path`` and fsync it; returns its sha256 (hex)."""
     with open(path, "wb") as f:
         f.write(data)
         f.flush()
         os.fsync(f.fileno())
+    return hashlib.sha256(data).hexdigest()
+
+
+def file_sha256(path: Path) -> str:
+    """The sha256 (hex) of the file at ``path``."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        while chunk := f.read(1 << 22):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def _save_npy(path: Path, arr: np.ndarray) -> str:
+    """Write ``arr`` as a ``.npy`` file (as ``np.save`` does) and fsync it; returns the file's sha256."""
+    arr = np.ascontiguousarray(arr)
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, np.lib.format.header_data_from_array_1_0(arr))
+    digest = hashlib.sha256(header.getvalue())
+    digest.update(arr.reshape(-1).view(np.uint8).data)
+    with open(path, "wb") as f:
+        f.write(header.getvalue())
+        arr.tofile(f)
+        f.flush()
+        os.fsync(f.fileno())
+    return digest.hexdigest()
+
+
+def _check_columns(d: Path, table: PoseTable) -> PoseTable:
+    """``table`` if its offsets cover exactly its samples, else :class:`CorruptStore`."""
+    if int(table.offsets[-1]) != len(table.times) or int(table.offsets[0]) != 0:
+        raise CorruptStore(str(d / "offsets.npy"), f"expected offsets from 0 to {len(table.times)} samples, "
+                                                   f"got {int(table.offsets[0])} to {int(table.offsets[-1])}")
+    return table
 
 
 class EmbeddedPoseStore:
@@ -67,30 +106,33 @@ class EmbeddedPoseStore:
 
     name = "embedded"
 
-    def write(self, episode: str, version: str, table: PoseTable, version_dir: Path) -> None:
+    def write(self, episode: str, version: str, table: PoseTable, version_dir: Path) -> dict[str, str]:
         d = version_dir / "poses"
         d.mkdir(parents=True, exist_ok=True)
-        for name, arr in (("times", table.times), ("poses", table.poses), ("offsets", table.offsets)):
-            with open(d / f"{name}.npy", "wb") as f:
-                np.save(f, np.ascontiguousarray(arr))
-                f.flush()
-                os.fsync(f.fileno())
-        write_durably(d / "tracks.json", json.dumps(table.tracks).encode())
+        sums = {f"poses/{name}.npy": _save_npy(d / f"{name}.npy", arr)
+                for name, arr in (("times", table.times), ("poses", table.poses), ("offsets", table.offsets))}
+        sums["poses/tracks.json"] = write_durably(d / "tracks.json", json.dumps(table.tracks).encode())
+        return sums
 
     def read(self, episode: str, version: str, version_dir: Path) -> PoseTable:
         d = version_dir / "poses"
         if not d.exists():
             return PoseTable.empty()
+        columns: dict[str, Any] = {}
+        for name, mmap in (("offsets", None), ("times", "r"), ("poses", "r")):
+            try:
+                columns[name] = np.load(d / f"{name}.npy", mmap_mode=mmap)
+            except (OSError, ValueError, EOFError) as e:
+                raise CorruptStore(str(d / f"{name}.npy"), f"expected a readable pose column, got: {e}") from None
         try:
             tracks = json.loads((d / "tracks.json").read_text())
-            return PoseTable(
-                tracks,
-                np.load(d / "offsets.npy"),
-                np.load(d / "times.npy", mmap_mode="r"),
-                np.load(d / "poses.npy", mmap_mode="r"),
-            )
         except (OSError, ValueError) as e:
-            raise StoreError(f"expected readable pose columns in {str(d)!r}, got: {e}") from None
+            raise CorruptStore(str(d / "tracks.json"), f"expected a JSON list of track names, got: {e}") from None
+        try:
+            table = PoseTable(tracks, columns["offsets"], columns["times"], columns["poses"])
+        except (TypeError, ValueError, IndexError) as e:
+            raise CorruptStore(str(d), f"expected consistent pose columns, got: {e}") from None
+        return _check_columns(d, table)
 
     def delete(self, episode: str, version: str) -> None:
         # The files go with the version directory, which the memory removes.
@@ -123,7 +165,7 @@ class MongoPoseStore:
         except Exception as e:  # pymongo raises many types; the message says which
             raise StoreError(f"expected a reachable MongoDB collection, got: {e}") from None
 
-    def write(self, episode: str, version: str, table: PoseTable, version_dir: Path) -> None:
+    def write(self, episode: str, version: str, table: PoseTable, version_dir: Path) -> dict[str, str]:
         docs = []
         for k, track in enumerate(table.tracks):
             a, b = int(table.offsets[k]), int(table.offsets[k + 1])
@@ -141,6 +183,7 @@ class MongoPoseStore:
                     docs = []
         if docs:
             self.collection.insert_many(docs, ordered=False)
+        return {}
 
     def read(self, episode: str, version: str, version_dir: Path) -> PoseTable:
         cursor = self.collection.find({"episode": episode, "version": version}).sort([("actor", 1), ("t0", 1)])

@@ -31,7 +31,7 @@ from kb.errors import PrologUnavailable, QueryError, QueryLimitExceeded, QueryRe
 from kb.memory import Memory
 from kb.settings import Settings
 from queries import _plterm as pt
-from queries.mirror import Mirror
+from queries.mirror import Mirror, qlf_matches, record_qlf
 
 __all__ = ["Engine", "QueryPage", "SWIPL_VERSION", "check_swipl", "PROLOG_DIR"]
 
@@ -211,9 +211,9 @@ class _PrologThread:
 
 
 def qlf_is_fresh(source: Path) -> bool:
-    """True if ``source``'s ``.qlf`` exists and is not older than it."""
+    """True if ``source``'s ``.qlf`` exists, is not older than it and has its recorded checksum."""
     qlf = source.with_suffix(".qlf")
-    return qlf.exists() and qlf.stat().st_mtime >= source.stat().st_mtime
+    return qlf.exists() and qlf.stat().st_mtime >= source.stat().st_mtime and qlf_matches(source)
 
 
 def compile_qlf(sources: list[Path]) -> None:
@@ -241,6 +241,7 @@ def compile_qlf(sources: list[Path]) -> None:
         if proc.returncode != 0:
             raise QueryError(goal[:200], f"expected the fact files to compile, swipl said: {proc.stderr.strip()[:2000]}")
         for src, tmp in copies:
+            record_qlf(src, tmp.with_suffix(".qlf"))
             os.replace(tmp.with_suffix(".qlf"), src.with_suffix(".qlf"))
     finally:
         for _, tmp in copies:

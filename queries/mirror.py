@@ -1,11 +1,17 @@
 """The Prolog mirror of the memory: generated, compiled fact files.
 
 Each committed episode version gets one fact file (``ep-<id>.<version>-f<format>.pl``)
-in ``<data_dir>/prolog/``; the TBox plus the schema of all episodes gets
+in ``<data_dir>/facts/v<format>/``; the TBox plus the schema of all episodes gets
 ``tbox-<hash>.pl``. The engine compiles them to ``.qlf`` in a separate ``swipl``
 (``kb ingest`` does so right away) and loads the ``.qlf``. Files are written
 atomically, with their triples sorted so that the order of solutions is
-reproducible, and are derived data: deleting them only costs regeneration.
+reproducible, and end with :data:`TRAILER`; they are derived data: a missing or
+torn file is regenerated.
+
+Code of another fact format on the same data dir keeps to its own ``v<format>``
+directory. Each :class:`Mirror` holds a shared lock on ``facts/v<format>.lock``;
+the directory of another format is removed only when nobody holds its lock and
+nothing in it changed for :data:`STALE_FORMAT_S` seconds.
 
 Facts (all in module ``kb_facts``, static, multifile; IRIs are canonical, see
 :func:`ontology.canonical_iri`)::
@@ -22,10 +28,13 @@ Facts (all in module ``kb_facts``, static, multifile; IRIs are canonical, see
 """
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import json
 import os
 import re
+import shutil
+import time
 from collections import Counter, defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,15 +45,21 @@ from rdflib import OWL, RDF, RDFS, Literal, URIRef
 
 from kb.memory import EpisodeInfo, Memory
 from kb.model import BONE_SEPARATOR
+from kb.posestore import file_sha256
 from kb.readers.eventdata import episode_event_nodes, time_from_timepoint
 from kb.readers.semantic_map import map_object_poses
 from ontology import canonical_iri, class_closure, load_tbox, property_closure
 from queries import _plterm as pt
 
-__all__ = ["Mirror", "episode_facts", "tbox_facts", "FACTS_FORMAT"]
+__all__ = ["Mirror", "episode_facts", "tbox_facts", "record_qlf", "qlf_matches", "FACTS_FORMAT", "TRAILER",
+           "STALE_FORMAT_S"]
 
-#: Bump when the fact layout changes, so cached files are regenerated.
+#: Bump when the fact layout changes; each format has its own directory ``facts/v<format>/``.
 FACTS_FORMAT = 6
+#: Last line of every generated fact file; a file without it is torn and regenerated.
+TRAILER = "% end of generated facts\n"
+#: Age (seconds since the last change) after which an unlocked directory of another format is removed.
+STALE_FORMAT_S = 7 * 24 * 3600.0
 
 _KR = "http://knowrob.org/kb/knowrob.owl#"
 _LOG = "http://knowrob.org/kb/unreal_log.owl#"
@@ -299,9 +314,60 @@ def _atomic_write(path: Path, text: str) -> None:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     with open(tmp, "w", encoding="utf-8") as f:
         f.write(text)
+        if path.suffix == ".pl":
+            f.write(TRAILER)
         f.flush()
         os.fsync(f.fileno())
     os.replace(tmp, path)
+
+
+def _is_whole(pl: Path) -> bool:
+    """True if the fact file ``pl`` exists and ends with :data:`TRAILER`."""
+    end = TRAILER.encode()
+    try:
+        with open(pl, "rb") as f:
+            f.seek(0, os.SEEK_END)
+            if f.tell() < len(end):
+                return False
+            f.seek(-len(end), os.SEEK_END)
+            return f.read() == end
+    except FileNotFoundError:
+        return False
+
+
+def record_qlf(source: Path, qlf: Path) -> None:
+    """Record the sha256 of ``qlf``, compiled from ``source``, beside it (``<stem>.qlfsum``).
+
+    Call before renaming ``qlf`` into place, so a kill leaves a mismatch (a recompile), never a match.
+    """
+    _atomic_write(source.with_suffix(".qlfsum"), file_sha256(qlf))
+
+
+def qlf_matches(source: Path) -> bool:
+    """True if ``source``'s ``.qlf`` has the sha256 recorded when it was compiled.
+
+    SWI-Prolog aborts the whole process on a torn ``.qlf`` and loads an empty one as
+    nothing, so the engine loads only a ``.qlf`` that passes this check.
+    """
+    try:
+        return source.with_suffix(".qlfsum").read_text() == file_sha256(source.with_suffix(".qlf"))
+    except (FileNotFoundError, UnicodeDecodeError):
+        return False
+
+
+def _collect_other_formats(facts: Path, fmt: int, now: float) -> None:
+    """Remove the directories of other fact formats that nobody uses and nothing changed lately."""
+    for d in facts.glob("v*"):
+        if not d.is_dir() or d.name == f"v{fmt}":
+            continue
+        with open(facts / f"{d.name}.lock", "a+") as lock:
+            try:
+                fcntl.flock(lock.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                continue  # a process of that format runs
+            newest = max((f.stat().st_mtime for f in d.iterdir()), default=d.stat().st_mtime)
+            if now - newest > STALE_FORMAT_S:
+                shutil.rmtree(d, ignore_errors=True)
 
 
 class Mirror:
@@ -309,36 +375,62 @@ class Mirror:
 
     ``files()`` returns the files the engine must have loaded: one per
     committed episode plus the TBox file; stale files are removed.
+    ``fmt`` is the fact format (its directory); other formats' files are left alone.
     """
 
-    def __init__(self, memory: Memory) -> None:
+    def __init__(self, memory: Memory, fmt: int = FACTS_FORMAT) -> None:
         self.memory = memory
-        self.dir = Path(memory.root) / "prolog"
+        self.format = fmt
+        facts = Path(memory.root) / "facts"
+        facts.mkdir(exist_ok=True)
+        # Held for the mirror's life: tells mirrors of other formats that this directory is in use.
+        self._lock = open(facts / f"v{fmt}.lock", "a+")
+        fcntl.flock(self._lock.fileno(), fcntl.LOCK_SH)
+        self.dir = facts / f"v{fmt}"
         self.dir.mkdir(exist_ok=True)
+        _collect_other_formats(facts, fmt, time.time())
+
+    def close(self) -> None:
+        """Release the lock on this format's directory."""
+        self._lock.close()
+
+    def __del__(self) -> None:
+        lock = getattr(self, "_lock", None)
+        if lock is not None:
+            lock.close()
 
     def _stem(self, info: EpisodeInfo) -> str:
-        return f"ep-{info.dirname}-f{FACTS_FORMAT}"
+        return f"ep-{info.dirname}-f{self.format}"
 
     def episode_file(self, info: EpisodeInfo) -> Path:
-        """The fact file of one episode version, generated if missing."""
+        """The fact file of one episode version, generated if missing or torn."""
         pl = self.dir / f"{self._stem(info)}.pl"
         schema = self.dir / f"{self._stem(info)}.schema.json"
-        if not pl.exists() or not schema.exists():
+        if not _is_whole(pl) or not schema.exists():
             graph = self.memory.graph(info.id)
             tracks = self.memory.poses(info.id).tracks
             _atomic_write(schema, json.dumps(schema_of(graph)))
             _atomic_write(pl, episode_facts(info, graph, tracks))
         return pl
 
+    def _schema(self, info: EpisodeInfo) -> dict[str, list]:
+        path = self.dir / f"{self._stem(info)}.schema.json"
+        try:
+            return json.loads(path.read_text())
+        except ValueError:  # torn: regenerate it with the fact file
+            path.unlink(missing_ok=True)
+            self.episode_file(info)
+            return json.loads(path.read_text())
+
     def tbox_file(self, infos: list[EpisodeInfo]) -> Path:
-        """The TBox fact file for the given episodes' schemas, generated if missing."""
+        """The TBox fact file for the given episodes' schemas, generated if missing or torn."""
         schemas = []
         for info in infos:
             self.episode_file(info)
-            schemas.append(json.loads((self.dir / f"{self._stem(info)}.schema.json").read_text()))
-        key = hashlib.sha256(json.dumps([FACTS_FORMAT, schemas], sort_keys=True).encode()).hexdigest()[:16]
+            schemas.append(self._schema(info))
+        key = hashlib.sha256(json.dumps([self.format, schemas], sort_keys=True).encode()).hexdigest()[:16]
         pl = self.dir / f"tbox-{key}.pl"
-        if not pl.exists():
+        if not _is_whole(pl):
             _atomic_write(pl, tbox_facts(schemas))
         return pl
 

@@ -122,6 +122,20 @@ def delete(episode: str = typer.Argument(..., help="Episode id or IRI.")) -> Non
 
 
 @app.command()
+def verify() -> None:
+    """Check the data dir against the checksums recorded at ingest; exit 1 if anything is wrong."""
+    from kb.verify import verify_data_dir
+
+    findings = verify_data_dir(Path(_settings().data_dir))
+    for f in findings:
+        out.print(str(f), markup=False, highlight=False)
+    problems = sum(f.level == "problem" for f in findings)
+    out.print(f"{len(findings)} checks, {problems} problems in {_settings().data_dir}", markup=False, highlight=False)
+    if problems:
+        raise typer.Exit(1)
+
+
+@app.command()
 def export(
     episode: str = typer.Argument(..., help="Episode id or IRI."),
     fmt: Optional[str] = typer.Option(None, "--format", help="turtle|trig|nquads|jsonld (graph; default turtle), "

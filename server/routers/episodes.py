@@ -2,8 +2,6 @@
 from __future__ import annotations
 
 import asyncio
-import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -114,16 +112,14 @@ async def upload_episodes(request: Request, files: list[UploadFile] = File(...),
     memory = service.memory
     from kb.readers import discover, read_episode
 
-    tmp = Path(tempfile.mkdtemp(prefix="kb-upload-"))
-    try:
+    # Staged inside the data dir: a kill leaves it to the memory's next open, which removes it.
+    with memory.staging() as tmp:
         await _save_uploads(files, tmp, service.settings.max_upload_bytes)
 
         def work() -> list[EpisodeInfo]:
             return [memory.ingest(read_episode(src, convention=convention)) for src in discover([tmp])]
 
         infos = await asyncio.to_thread(work)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
     return {"ingested": [_episode_json(i) for i in infos]}
 
 

@@ -1,12 +1,14 @@
 """The memory: persistence, idempotent re-ingest, atomicity under kill, both pose backends."""
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
 import textwrap
 import time
 from pathlib import Path
+from typing import IO
 
 import mongomock
 import numpy as np
@@ -84,51 +86,72 @@ def test_delete(memory: Memory) -> None:
     assert "u_0" not in memory and "u_1" in memory
 
 
-def _big_episode_script(data_dir: Path, marker: Path) -> str:
+def _kill_target_script(data_dir: Path) -> str:
+    """A process that reads a large episode once, then per ``go`` line forks a child that re-ingests
+    it forever (printing its pid first) and reports ``reaped`` once the child is killed."""
     return textwrap.dedent(f"""
-        import sys, numpy as np, rdflib
+        import os, sys, numpy as np
         sys.path.insert(0, {str(ROOT)!r})
         from kb.memory import Memory
-        from kb.model import Episode, PoseTable
+        from kb.model import PoseTable
         from kb.readers import discover, read_episode
         from kb.settings import Settings
-        m = Memory(Settings(data_dir={str(data_dir)!r}, _env_file=None))
         (src,) = discover([{str(ROBCOG_2016 / 'u_0_EventData.owl')!r}])
         ep = read_episode(src)
         n = 3_000_000
         t = np.arange(n, dtype=float) / 60.0
         poses = np.tile(np.array([0, 0, 0, 0, 0, 0, 1], np.float32), (n, 1))
         ep.poses = PoseTable(["Bowl_10xN6"], [0, n], t, poses)
-        open({str(marker)!r}, "w").close()
-        while True:
-            m.ingest(ep)
+        for line in sys.stdin:
+            pid = os.fork()
+            if pid == 0:
+                m = Memory(Settings(data_dir={str(data_dir)!r}, _env_file=None))
+                print(os.getpid(), flush=True)
+                while True:
+                    m.ingest(ep)
+            os.waitpid(pid, 0)
+            print("reaped", flush=True)
     """)
 
 
 def test_kill_mid_ingest_leaves_episode_absent_or_complete(tmp_path: Path) -> None:
     data_dir = tmp_path / "kb-data"
     rng = np.random.default_rng(7)
-    outcomes = set()
-    for attempt in range(6):
-        marker = tmp_path / f"started{attempt}"
-        proc = subprocess.Popen([sys.executable, "-c", _big_episode_script(data_dir, marker)])
-        while not marker.exists():
-            time.sleep(0.01)
-        time.sleep(float(rng.uniform(0.0, 0.8)))
-        proc.send_signal(signal.SIGKILL)
-        proc.wait()
+    outcomes = []
+    with subprocess.Popen([sys.executable, "-c", _kill_target_script(data_dir)],
+                          stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True) as target:
+        assert target.stdin is not None and target.stdout is not None
+        try:
+            _kill_at(target.stdin, target.stdout, rng.uniform(0.0, 0.8, size=20), data_dir, outcomes)
+        finally:
+            target.kill()
+    assert len(outcomes) == 20  # each kill ended in one of the two allowed states
+    assert sorted(p.name for p in (data_dir / "staging").iterdir()) == [".lock"]
+
+
+def _kill_at(stdin: IO[str], stdout: IO[str], moments: np.ndarray, data_dir: Path, outcomes: list[str]) -> None:
+    """Kill a fresh ingesting child at each moment (seconds after it started), then check the memory."""
+    from kb.verify import verify_data_dir
+
+    for moment in moments:
+        stdin.write("go\n")
+        stdin.flush()
+        child = int(stdout.readline())
+        time.sleep(float(moment))
+        os.kill(child, signal.SIGKILL)
+        assert stdout.readline() == "reaped\n"
         m = Memory(Settings(data_dir=data_dir, _env_file=None))
         infos = m.episodes()
         if not infos:
-            outcomes.add("absent")
+            outcomes.append("absent")
             continue
         (info,) = infos
         assert info.id == "u_0" and info.samples == 3_000_000 and info.events == 68
         assert len(m.graph("u_0")) == info.triples
         assert len(m.poses("u_0")) == 3_000_000
         assert sorted(p.name for p in (data_dir / "episodes").iterdir()) == [info.dirname]
-        outcomes.add("complete")
-    assert outcomes  # each attempt ended in one of the two allowed states
+        assert [f.level for f in verify_data_dir(data_dir)] == ["ok"]
+        outcomes.append("complete")
 
 
 def _tiny_episode() -> Episode:
