@@ -70,7 +70,8 @@ def bench_ingest(n: int, samples_per_episode: int, seed: int) -> dict:
 
 def restart(data_dir: str, cold: bool) -> dict:
     if cold:
-        shutil.rmtree(Path(data_dir) / "prolog", ignore_errors=True)
+        for derived in ("prolog", "facts"):  # fact files: flat (older layout) or per format
+            shutil.rmtree(Path(data_dir) / derived, ignore_errors=True)
     code = CHILD.format(root=str(ROOT), dir=str(data_dir))
     t0 = time.perf_counter()
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=900)

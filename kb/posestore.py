@@ -21,6 +21,7 @@ import hashlib
 import io
 import json
 import os
+import threading
 from pathlib import Path
 from typing import Any, Mapping, Protocol
 
@@ -62,11 +63,27 @@ class PoseStore(Protocol):
 
 def write_durably(path: Path, data: bytes) -> str:
     """Write ``data`` to ``path`` and fsync it; returns its sha256 (hex)."""
-    with open(path, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    return hashlib.sha256(data).hexdigest()
+    return _write_hashed(path, b"", data)
+
+
+def _write_hashed(path: Path, head: bytes, body: Any) -> str:
+    """Write ``head`` then the buffer ``body`` to ``path``, fsync it, and return the file's sha256.
+
+    The hash runs in a thread beside the write and fsync (hashlib releases the GIL), so it costs
+    an ingest next to nothing.
+    """
+    digest = hashlib.sha256(head)
+    hasher = threading.Thread(target=digest.update, args=(body,))
+    hasher.start()
+    try:
+        with open(path, "wb") as f:
+            f.write(head)
+            f.write(body)
+            f.flush()
+            os.fsync(f.fileno())
+    finally:
+        hasher.join()
+    return digest.hexdigest()
 
 
 def file_sha256(path: Path) -> str:
@@ -83,14 +100,7 @@ def _save_npy(path: Path, arr: np.ndarray) -> str:
     arr = np.ascontiguousarray(arr)
     header = io.BytesIO()
     np.lib.format.write_array_header_1_0(header, np.lib.format.header_data_from_array_1_0(arr))
-    digest = hashlib.sha256(header.getvalue())
-    digest.update(arr.reshape(-1).view(np.uint8).data)
-    with open(path, "wb") as f:
-        f.write(header.getvalue())
-        arr.tofile(f)
-        f.flush()
-        os.fsync(f.fileno())
-    return digest.hexdigest()
+    return _write_hashed(path, header.getvalue(), arr.reshape(-1).view(np.uint8).data)
 
 
 def _check_columns(d: Path, table: PoseTable) -> PoseTable:
