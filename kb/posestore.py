@@ -23,7 +23,7 @@ import json
 import os
 import threading
 from pathlib import Path
-from typing import Any, Mapping, Protocol
+from typing import Any, Literal, Mapping, Protocol
 
 import numpy as np
 
@@ -129,7 +129,8 @@ class EmbeddedPoseStore:
         if not d.exists():
             return PoseTable.empty()
         columns: dict[str, Any] = {}
-        for name, mmap in (("offsets", None), ("times", "r"), ("poses", "r")):
+        modes: tuple[tuple[str, Literal["r"] | None], ...] = (("offsets", None), ("times", "r"), ("poses", "r"))
+        for name, mmap in modes:
             try:
                 columns[name] = np.load(d / f"{name}.npy", mmap_mode=mmap)
             except (OSError, ValueError, EOFError) as e:
