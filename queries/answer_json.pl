@@ -1,5 +1,6 @@
 :- module(answer_json,
           [ write_row/2,                % +Bindings, +MaxBytes
+            cut_values/1,               % -Count
             kb_json_value/2,            % +Term, -JsonValue
             to_json/2,                  % +Dict, -Json
             error_json/2                % +Error, -Json
@@ -9,7 +10,7 @@
 One solution is written as one JSON object (write_row/2) straight to the
 current output, so that a page of answers is one string built in Prolog:
 one round trip per page. A binding longer than the size limit is written
-as a truncation marker. Errors become `{"error": {"kind": K, "message": M}}`.
+as a truncation marker, and counted (cut_values/1). Errors become `{"error": {"kind": K, "message": M}}`.
 */
 
 :- use_module(library(http/json)).
@@ -77,6 +78,7 @@ write_capped(V, _) :-
     \+ acyclic_term(V), !,
     format(string(Pre), "~W", [V, [max_depth(12), quoted(true)]]),
     to_json(_{truncated: true, cyclic: true, preview: Pre}, Marker),
+    note_cut,
     write(Marker).
 write_capped(V, MaxBytes) :-
     (   small_term(V, MaxBytes)
@@ -86,6 +88,7 @@ write_capped(V, MaxBytes) :-
         (   L > MaxBytes
         ->  Len is min(200, L), sub_string(S, 0, Len, _, Pre),
             to_json(_{truncated: true, bytes: L, preview: Pre}, Marker),
+            note_cut,
             write(Marker)
         ;   write(S)
         )
@@ -97,6 +100,15 @@ small_term(V, MaxBytes) :- atom(V), !, atom_length(V, L), L * 6 < MaxBytes.
 small_term(V, MaxBytes) :- string(V), !, string_length(V, L), L * 6 < MaxBytes.
 small_term(V, _) :- is_list(V), length(V, N), N =< 64, maplist(number, V), !.  % poses
 small_term(V, MaxBytes) :- term_size(V, Cells), Cells * 32 < MaxBytes.
+
+%   note_cut: count one binding replaced by a marker (see cut_values/1).
+note_cut :- flag(kb_cut_values, N, N + 1).
+
+%!  cut_values(-Count) is det.
+%
+%   Count is the number of bindings write_row/2 replaced by a truncation
+%   marker since the last call; the count starts again from 0.
+cut_values(Count) :- flag(kb_cut_values, Count, 0).
 
 %   write_json(+Term): the JSON form of kb_json_value/2, written directly.
 write_json(V) :- var(V), !, write(null).
@@ -180,7 +192,9 @@ message_to_codes(E, Msg) :-
     with_output_to(string(Msg0), print_message_lines(current_output, '', Lines)),
     split_string(Msg0, "", " \n", [Msg]).
 
-why_text(denied, "is not allowed in queries (it changes the database, blocks, or writes to the server's streams)") :- !.
+why_text(denied, T) :- !,
+    T = "is not allowed in queries (it changes the database, blocks, writes to the server's streams, \
+or reads or clears the service's state: global variables, tables)".
 why_text(permission_error(call, sandboxed, G), T) :- !,
     format(string(T), "calls ~W, which is not allowed in queries", [G, [max_depth(4), quoted(true)]]).
 why_text(instantiation_error, "calls a goal that is not known until run time (meta-calls must be visible)") :- !.
@@ -192,3 +206,8 @@ why_text(E, T) :-
 :- multifile prolog:message//1.
 prolog:message(error(kb_error(ambiguous_name(Name, Cands)), _)) -->
     [ 'name ~q is ambiguous: candidates ~q'-[Name, Cands] ].
+prolog:message(error(syntax_error(kb_one_goal(Rest)), _)) -->
+    [ 'Syntax error: expected one goal, got more text after its full stop: ~q '-[Rest],
+      '(a query is one clause: join goals with "," and leave out the "." between them)' ].
+prolog:message(error(syntax_error(kb_no_goal), _)) -->
+    [ 'Syntax error: expected a goal, got none' ].

@@ -22,7 +22,7 @@ import re
 import shutil
 import subprocess
 import threading
-from dataclasses import dataclass
+import time
 from pathlib import Path
 from typing import Any, Callable, Optional, TypeVar
 
@@ -31,9 +31,10 @@ from kb.errors import PrologUnavailable, QueryError, QueryLimitExceeded, QueryRe
 from kb.memory import Memory
 from kb.settings import Settings
 from queries import _plterm as pt
+from queries._results import LIMIT_SETTINGS, QueryPage, QueryResult
 from queries.mirror import Mirror
 
-__all__ = ["Engine", "QueryPage", "SWIPL_VERSION", "check_swipl", "PROLOG_DIR"]
+__all__ = ["Engine", "LIMIT_SETTINGS", "QueryPage", "QueryResult", "SWIPL_VERSION", "check_swipl", "PROLOG_DIR"]
 
 T = TypeVar("T")
 
@@ -57,16 +58,6 @@ def check_swipl() -> str:
             f"expected SWI-Prolog {SWIPL_VERSION[0]}.{SWIPL_VERSION[1]}.x, got {out.strip()!r}"
         )
     return ".".join(m.groups())
-
-
-@dataclass
-class QueryPage:
-    """One page of solutions of an open query."""
-
-    id: int
-    vars: list[str]
-    solutions: list[dict[str, Any]]
-    more: bool
 
 
 class _Stop:
@@ -271,6 +262,7 @@ class Engine:
         self.learned: Optional[Callable[[dict[str, Any]], Optional[list[dict[str, Any]]]]] = None
         self.mirror = Mirror(memory)
         self._vars: dict[int, list[str]] = {}
+        self._count: dict[int, int] = {}  # solutions each open query delivered so far
         self._pt = _PrologThread.get(native=self.settings.native_poses)
         self._closed = False
         self._generation = -1
@@ -345,6 +337,9 @@ class Engine:
 
     # -- queries -----------------------------------------------------------------------------
     def _open(self, text: str, sandboxed: bool = False) -> tuple[int, list[str]]:
+        if "\x00" in text:  # pyswip passes the goal as a C string: a NUL would end it early
+            raise QueryError(text, f"expected a goal without NUL characters, got one at offset {text.index(chr(0))}",
+                             "syntax")
         self.memory.refresh()
         if self.memory.generation != self._generation:  # another caller may have seen the change first
             self._sync()
@@ -354,41 +349,63 @@ class Engine:
         if "error" in data:
             raise _error(text, data["error"])
         self._vars[data["id"]] = data["vars"]
+        self._count[data["id"]] = 0
         return int(data["id"]), list(data["vars"])
 
-    def _next(self, qid: int, n: int, goal: str = "") -> tuple[list[dict[str, Any]], bool]:
-        tl = float(self.settings.query_time_limit)
+    def _next(self, qid: int, n: int, goal: str = "", time_limit: Optional[float] = None) -> QueryPage:
+        tl = float(self.settings.query_time_limit if time_limit is None else time_limit)
         cap = int(self.settings.query_max_answer_bytes)
         r = self._once(f"kb_run:kb_next({int(qid)}, {int(n)}, {pt.number(tl)}, {cap}, Json)")
         data = json.loads(_text(r["Json"]))
+        names = self._vars.get(qid, [])
+        count = self._count.get(qid, 0)
         if "error" in data:
-            self._vars.pop(qid, None)
+            self._forget(qid)
             raise _error(goal, data["error"])
-        if not data["more"]:
-            self._vars.pop(qid, None)
-        return data["solutions"], bool(data["more"])
+        count += len(data["solutions"])
+        if data["more"]:
+            self._count[qid] = count
+        else:
+            self._forget(qid)
+        return QueryPage(qid, names, data["solutions"], bool(data["more"]), count, int(data.get("cut", 0)))
+
+    def _forget(self, qid: int) -> None:
+        self._vars.pop(qid, None)
+        self._count.pop(qid, None)
 
     def _close(self, qid: int) -> None:
-        self._vars.pop(qid, None)
+        self._forget(qid)
         self._once(f"kb_run:kb_close({int(qid)})")
 
     def _w_open(self, text: str, limit: int, sandboxed: bool) -> QueryPage:
-        qid, names = self._open(text, sandboxed)
-        sols, more = self._next(qid, limit, text)
-        return QueryPage(qid, names, sols, more)
+        qid, _ = self._open(text, sandboxed)
+        return self._next(qid, limit, text)
 
     def _w_next(self, qid: int, limit: int) -> QueryPage:
-        names = self._vars.get(qid, [])
-        sols, more = self._next(qid, limit)
-        return QueryPage(qid, names, sols, more)
+        return self._next(qid, limit)
 
-    def _w_all(self, text: str, limit: int, sandboxed: bool) -> list[dict[str, Any]]:
+    def _w_all(self, text: str, limit: Optional[int], sandboxed: bool) -> QueryResult:
+        """Every solution up to ``limit``: pages until the query ends or ``limit`` is reached.
+
+        A page stops early at its byte budget (run.pl); the next page goes on from there.
+        All pages share one time limit.
+        """
+        cap = int(limit or self.settings.query_max_solutions)
+        deadline = time.monotonic() + float(self.settings.query_time_limit)
         qid, _ = self._open(text, sandboxed)
+        sols: list[dict[str, Any]] = []
+        cut = 0
         try:
-            sols, _more = self._next(qid, limit, text)
+            page = self._next(qid, cap, text)
+            while True:
+                sols.extend(page.solutions)
+                cut += page.cut_values
+                if not page.more or len(sols) >= cap:
+                    break
+                page = self._next(qid, cap - len(sols), text, max(deadline - time.monotonic(), 0.0))
         finally:
             self._close(qid)
-        return sols
+        return QueryResult(sols, text, page.more, cap, bool(limit), cut)
 
     def open_query(self, text: str, limit: int, sandboxed: bool = False) -> QueryPage:
         """Open a query and fetch its first ``limit`` solutions.
@@ -422,13 +439,18 @@ class Engine:
         """Awaitable :meth:`close_query`."""
         await self.acall(self._close, qid)
 
-    def query(self, text: str, limit: Optional[int] = None, sandboxed: bool = False) -> list[dict[str, Any]]:
-        """All solutions of a goal (at most ``limit``, default the settings' maximum), as JSON values."""
-        return self.call(self._w_all, text, int(limit or self.settings.query_max_solutions), sandboxed)
+    def query(self, text: str, limit: Optional[int] = None, sandboxed: bool = False) -> QueryResult:
+        """All solutions of a goal (at most ``limit``, default ``KB_QUERY_MAX_SOLUTIONS``), as JSON values.
 
-    async def aquery(self, text: str, limit: Optional[int] = None, sandboxed: bool = False) -> list[dict[str, Any]]:
+        The result is a list; its ``truncated`` and ``limit`` say whether a limit cut it (more
+        solutions remain, or bindings were replaced by a truncation marker), and
+        :meth:`QueryResult.raise_if_truncated` turns a cut at a setting's limit into an error.
+        """
+        return self.call(self._w_all, text, limit, sandboxed)
+
+    async def aquery(self, text: str, limit: Optional[int] = None, sandboxed: bool = False) -> QueryResult:
         """Awaitable :meth:`query`."""
-        return await self.acall(self._w_all, text, int(limit or self.settings.query_max_solutions), sandboxed)
+        return await self.acall(self._w_all, text, limit, sandboxed)
 
     def raw(self, goal: str, maxresult: int = -1) -> list[dict[str, Any]]:
         """Solutions of a trusted goal through pyswip directly (internal use, tests, benchmarks)."""

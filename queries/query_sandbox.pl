@@ -8,7 +8,7 @@ memory's, the motion parameters' and the designators' exported
 predicates and defines nothing. Before it runs, kb_safe_goal/1 proves it
 safe: library(sandbox)'s safe_goal/1 plus a list of denied predicates
 (database changes, blocking calls, output to the server's streams, code
-loading) and modules (only the memory's and the plain libraries' may be
+loading, the service's global variables and tables) and modules (only the memory's and the plain libraries' may be
 named).
 */
 
@@ -50,7 +50,7 @@ query_module(allen).
 %   Succeed if Goal may run on behalf of an untrusted user: it passes
 %   library(sandbox)'s safe_goal/1 in module kb_query and calls none of
 %   the predicates denied below (database changes, blocking calls,
-%   output to the server's streams).
+%   output to the server's streams, global variables, table management).
 %
 %   @error kb_error(rejected(Culprit, Why)) if it may not.
 kb_safe_goal(Goal) :-
@@ -165,6 +165,16 @@ denied_pi(use_module, 1). denied_pi(use_module, 2). denied_pi(ensure_loaded, 1).
 denied_pi(consult, 1). denied_pi(load_files, 1). denied_pi(load_files, 2).
 denied_pi(reexport, 1). denied_pi(reexport, 2). denied_pi(autoload, 1). denied_pi(autoload, 2).
 denied_pi(set_prolog_flag, 2). denied_pi(create_prolog_flag, 3).
+%   Global variables hold the service's state (the runner's alarm and page
+%   flags, the JSON writer's row keys): queries read none of them.
+denied_pi(nb_getval, 2). denied_pi(b_getval, 2). denied_pi(nb_current, 2).
+%   The tables are the motion-parameter caches every client shares: queries
+%   neither wipe nor inspect them.
+denied_pi(abolish_all_tables, 0). denied_pi(abolish_private_tables, 0).
+denied_pi(abolish_shared_tables, 0). denied_pi(abolish_monotonic_tables, 0).
+denied_pi(abolish_nonincremental_tables, 0). denied_pi(abolish_nonincremental_tables, 1).
+denied_pi(abolish_table_subgoals, 1). denied_pi(abolish_module_tables, 1).
+denied_pi(table, 1). denied_pi(untable, 1). denied_pi(current_table, 2).
 
 %   The memory predicates are safe: they read static facts and call the
 %   pose lookups, which only read.

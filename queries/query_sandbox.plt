@@ -54,4 +54,24 @@ test(proof_is_remembered, true(N1 == N0)) :-
     kb_safe_goal(episode(_)),
     predicate_property(query_sandbox:proven_safe(_), number_of_clauses(N1)).
 
+test(reading_a_global_is_denied, true(W == denied)) :-
+    rejected(nb_getval(kb_alarm, _), W).
+test(backtrackable_global_is_denied, true(W == denied)) :-
+    rejected(b_getval(kb_alarm, _), W).
+test(enumerating_globals_is_denied, true(W == denied)) :-
+    rejected(findall(K-V, nb_current(K, V), _), W).
+test(abolish_all_tables_is_denied, true(W == denied)) :-
+    rejected(abolish_all_tables, W).
+test(abolish_table_subgoals_is_denied, true(W == denied)) :-
+    rejected(abolish_table_subgoals(environments:env_surfaces(_, _, _)), W).
+test(abolish_module_tables_is_denied, true(W == denied)) :-
+    rejected(abolish_module_tables(environments), W).
+test(abolish_private_and_shared_tables_are_denied, true(Ws == [denied, denied, denied, denied])) :-
+    maplist(rejected, [abolish_private_tables, abolish_shared_tables,
+                       abolish_nonincremental_tables, abolish_monotonic_tables], Ws).
+test(inspecting_tables_is_denied, true(W == denied)) :-
+    rejected(current_table(_, _), W).
+test(untable_is_denied, true(W == denied)) :-
+    rejected(untable(environments:env_surfaces/3), W).
+
 :- end_tests(query_sandbox).

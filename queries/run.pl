@@ -22,7 +22,7 @@ queries are proven safe first (query_sandbox.pl).
 :- use_module(library(apply)).
 :- use_module(plan, [kb_plan/2]).
 :- use_module(query_sandbox, [kb_safe_goal/1]).
-:- use_module(answer_json, [write_row/2, to_json/2, error_json/2]).
+:- use_module(answer_json, [write_row/2, cut_values/1, to_json/2, error_json/2]).
 
 :- dynamic open_query/4.                % Id, Engine, VarNames, Pending
 :- dynamic query_counter/1.
@@ -56,19 +56,58 @@ kb_open(Text, IL, Mode, Id, Json) :-
         to_json(_{id: Id, vars: Names}, Json)
     ).
 
+%   parse_goal(+Text, -Goal, -VarNames): Text holds exactly one goal, with
+%   or without its closing full stop. Text after the first clause (`true.
+%   halt.`) is a syntax error, not ignored.
 parse_goal(Text, Goal, VN) :-
     split_string(Text, "", " \t\r\n", [T0]),
-    (   sub_string(T0, B, 1, 0, "."), B > 0
-    ->  T1 = T0
-    ;   string_concat(T0, " .", T1)
+    (   read_one_goal(T0, Goal0, VN0)   % the text closes its clause itself
+    ->  true
+    ;   string_concat(T0, "\n.", T1),  % on a line of its own: after a % comment too
+        read_one_goal(T1, Goal0, VN0)
+    ->  true
+    ;   syntax_error(end_of_file)
     ),
-    term_string(Goal, T1, [variable_names(VN), syntax_errors(error)]),
+    Goal = Goal0, VN = VN0,
     (   var(Goal)
     ->  instantiation_error(Goal)
     ;   callable(Goal)
     ->  true
     ;   type_error(callable, Goal)
     ).
+
+%   read_one_goal(+Text, -Goal, -VarNames): fails if Text ends before its
+%   first clause does; throws a syntax error if anything but layout follows it.
+read_one_goal(Text, Goal, VN) :-
+    setup_call_cleanup(
+        open_string(Text, S),
+        ( catch(read_term(S, Goal, [variable_names(VN), syntax_errors(error)]),
+                error(syntax_error(Why), Where), syntax_error_in(Why, Where, Text)),
+          (   Goal == end_of_file
+          ->  syntax_error(kb_no_goal)
+          ;   true
+          ),
+          character_count(S, End),
+          catch(read_term(S, Next, [syntax_errors(error)]), error(syntax_error(_), _), Next = more)
+        ),
+        close(S)),
+    (   Next == end_of_file
+    ->  true
+    ;   sub_string(Text, End, _, 0, Rest0),
+        split_string(Rest0, "", " \t\r\n", [Rest1]),
+        string_length(Rest1, RL), PL is min(RL, 60),
+        sub_string(Rest1, 0, PL, _, Rest),
+        syntax_error(kb_one_goal(Rest))
+    ).
+
+%   syntax_error_in(+Why, +Where, +Text): fail at the end of the text (the
+%   clause is not closed yet); otherwise rethrow with the position in Text,
+%   as term_string/3 reports it.
+syntax_error_in(end_of_file, _, _) :- !, fail.
+syntax_error_in(Why, stream(_, _, _, CharNo), Text) :- !,
+    throw(error(syntax_error(Why), string(Text, CharNo))).
+syntax_error_in(Why, Where, _) :-
+    throw(error(syntax_error(Why), Where)).
 
 %   Variables whose name starts with "_" are not reported (as the toplevel).
 public_vars(VN, Pub) :-
@@ -77,7 +116,7 @@ public_vars(VN, Pub) :-
 %!  kb_next(+Id, +N, +TimeLimit, -Json) is det.
 %
 %   Fetch up to N more solutions of query Id within TimeLimit seconds.
-%   Json is `{"solutions": [...], "more": Bool}`; the query is closed
+%   Json is `{"solutions": [...], "more": Bool, "cut": Count}`; the query is closed
 %   when it has no more solutions or raised an error (then Json is
 %   `{"error": {...}}`).
 kb_next(Id, N, TL, Json) :-
@@ -86,7 +125,8 @@ kb_next(Id, N, TL, Json) :-
 %!  kb_next(+Id, +N, +TimeLimit, +MaxValueBytes, -Json) is det.
 %
 %   As kb_next/4; a binding whose JSON is longer than MaxValueBytes is
-%   replaced by `{"truncated": true, "bytes": Length, "preview": Prefix}`.
+%   replaced by `{"truncated": true, "bytes": Length, "preview": Prefix}`,
+%   and the page's `"cut"` counts those bindings.
 kb_next(Id, N, TL, MaxBytes, Json) :-
     must_be(nonneg, N),
     (   open_query(Id, Engine, Pub, Pending)
@@ -109,7 +149,8 @@ kb_next(Id, N, TL, MaxBytes, Json) :-
     ).
 
 %   write_page(+Engine, +Pending, +N, +Deadline, +MaxBytes, -Engine1, -Pending1)
-%   Write up to N answers as the JSON page `{"solutions": [...], "more": B}`,
+%   Write up to N answers as the JSON page `{"solutions": [...], "more": B,
+%   "cut": K}` (K bindings replaced by a truncation marker),
 %   fetching them as they are written: the answer held back from the last
 %   page (Pending, [] or [A]) first. The page stops early once it is longer
 %   than page_budget/2 (at least one answer is written). One more answer is
@@ -120,10 +161,12 @@ kb_next(Id, N, TL, MaxBytes, Json) :-
 %   destroyed then).
 write_page(Engine, Pending, N, Deadline, MaxBytes, Engine1, Pending1) :-
     page_budget(MaxBytes, Budget),
+    cut_values(_),
     write('{"solutions":['),
     page_rows(N, first, Engine, Pending, Deadline, MaxBytes, Budget, Engine1, Pending1),
     (   Pending1 == [] -> More = false ; More = true ),
-    format('],"more":~w}', [More]).
+    cut_values(Cut),
+    format('],"more":~w,"cut":~d}', [More, Cut]).
 
 page_budget(MaxBytes, Budget) :- Budget is max(4 * MaxBytes, 1048576).
 

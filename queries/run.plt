@@ -156,4 +156,35 @@ test(rows_after_the_budget_wait, true(Ns == [2, 2])) :-
                  atom_json_dict(J, D, [value_string_as(string)]),
                  length(D.solutions, N) ), Ns).
 
+
+%   The text is one goal: what follows its full stop is an error, not ignored.
+error_kind(Text, K) :-
+    kb_open(Text, 1000, Id, Json),
+    assertion(Id == -1),
+    atom_json_dict(Json, D, [value_string_as(string)]),
+    K = D.error.kind.
+test(second_clause_is_a_syntax_error, true(Ks == ["syntax", "syntax", "syntax"])) :-
+    maplist(error_kind, ["true. halt.", "X = 1. Y = 2", "true. halt"], Ks).
+test(second_clause_is_named, true(Sub == true)) :-
+    kb_open("true. halt.", 1000, _, Json),
+    atom_json_dict(Json, D, [value_string_as(string)]),
+    ( sub_string(D.error.message, _, _, _, "expected one goal") -> Sub = true ; Sub = false ).
+test(empty_text_is_a_syntax_error, true(K == "syntax")) :-
+    error_kind("  ", K).
+test(full_stop_and_comments_are_accepted, true(Xs == [[1], [1], [1], ["a. b"]])) :-
+    findall(X1, ( member(T, ["X = 1.", "X = 1. % done", "X = 1 % done", "X = 'a. b'"]),
+                  open_(T, Id), next_(Id, 5, 5.0, P), xs(P, X1) ), Xs).
+
+%   The page counts the bindings it replaced by a marker.
+test(page_counts_cut_values, true(Cut-More == 2-false)) :-
+    open_("member(A, [abcdefgh, ab, abcdefghij])", Id),
+    kb_run:kb_next(Id, 5, 5.0, 8, Json),
+    atom_json_dict(Json, D, [value_string_as(string)]),
+    Cut = D.cut, More = D.more.
+test(page_without_cuts_says_0, true(Cut == 0)) :-
+    open_("member(A, [a, b])", Id),
+    kb_run:kb_next(Id, 5, 5.0, 1000, Json),
+    atom_json_dict(Json, D, [value_string_as(string)]),
+    Cut = D.cut.
+
 :- end_tests(kb_run).

@@ -159,12 +159,18 @@ def query(
     as_json: bool = typer.Option(False, "--json", help="Print a JSON array of solutions."),
     limit: Optional[int] = typer.Option(None, help="At most this many solutions."),
 ) -> None:
-    """Print all solutions of a goal."""
+    """Print all solutions of a goal.
+
+    Every solution or an error: when more solutions remain beyond KB_QUERY_MAX_SOLUTIONS
+    (without --limit) or a binding is longer than KB_QUERY_MAX_ANSWER_BYTES, nothing is
+    printed and the command fails naming the setting to raise.
+    """
     from server.format import format_solution
 
     try:
         engine = _engine(_memory())
         sols = engine.query(goal, limit=limit)
+        sols.raise_if_truncated()
     except KBError as e:
         _fail(str(e))
     if as_json:

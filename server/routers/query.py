@@ -45,9 +45,13 @@ def _labels(values: Any, out: dict[str, str]) -> None:
 
 
 def _page_json(page: Any) -> dict[str, Any]:
+    """The page as JSON: ``count`` solutions delivered so far, ``truncated`` null or the limit that cut bindings."""
     labels: dict[str, str] = {}
     _labels(page.solutions, labels)
-    return {"id": page.id, "vars": page.vars, "solutions": page.solutions, "more": page.more, "labels": labels}
+    truncated = ({"limit": "max_answer_bytes", "solutions": page.count, "values": page.cut_values}
+                 if page.cut_values else None)
+    return {"id": page.id, "vars": page.vars, "solutions": page.solutions, "more": page.more,
+            "count": page.count, "truncated": truncated, "labels": labels}
 
 
 def _owned(queries: QueryRegistry, qid: int, client: str) -> OpenQuery:
@@ -64,7 +68,11 @@ async def open_query(body: QueryBody, request: Request) -> dict[str, Any]:
 
     Goals are checked by the sandbox first (403 when rejected) and run under the
     time and inference limits (408 when exceeded). A query without more solutions
-    is closed at once.
+    is closed at once. The text is one goal (400 ``syntax`` for a second clause or
+    a NUL character). A page stops early at its byte budget (``more`` stays true);
+    ``count`` is the number of solutions delivered so far and ``truncated`` is
+    ``{"limit": "max_answer_bytes", "solutions", "values"}`` when bindings of the
+    page were cut to a marker (``KB_QUERY_MAX_ANSWER_BYTES``), else null.
     """
     service = service_of(request)
     service.check_read()

@@ -4,6 +4,7 @@ from __future__ import annotations
 import io
 import json
 from pathlib import Path
+from typing import Any
 
 import pytest
 from typer.testing import CliRunner
@@ -83,6 +84,50 @@ def test_query_runtime_error_exit_1(data_dir: Path) -> None:
     r = kb(data_dir, "query", "actor_pose(nope, x, 0, P)")
     assert r.exit_code == 1
     assert "Error: " in r.output and "episode" in r.output
+
+
+def _one_error_line(r: Any) -> str:
+    lines = [l for l in r.output.splitlines() if l.strip()]
+    assert len(lines) == 1 and lines[0].startswith("Error: "), r.output
+    return lines[0]
+
+
+def test_query_json_past_the_page_budget_gives_every_solution(data_dir: Path) -> None:
+    r = kb(data_dir, "query", "--json", "between(1, 9000, X), numlist(1, 150, L)")  # 5.4 MB: two pages
+    assert r.exit_code == 0, r.output[-500:]
+    sols = json.loads(r.stdout)
+    assert len(sols) == 9000 and sols[-1]["X"] == 9000 and len(sols[-1]["L"]) == 150
+
+
+def test_query_json_at_max_solutions_is_complete(data_dir: Path) -> None:
+    r = kb(data_dir, "query", "--json", "between(1, 10000, X)")
+    assert r.exit_code == 0 and len(json.loads(r.stdout)) == 10000
+
+
+@pytest.mark.parametrize("as_json", [True, False])
+def test_query_past_max_solutions_fails(data_dir: Path, as_json: bool) -> None:
+    r = kb(data_dir, "query", *(["--json"] if as_json else []), "between(1, 10001, X)")
+    assert r.exit_code == 1
+    line = _one_error_line(r)
+    assert "KB_QUERY_MAX_SOLUTIONS" in line and "10000" in line
+
+
+def test_query_with_its_own_limit_gives_that_many(data_dir: Path) -> None:
+    r = kb(data_dir, "query", "--json", "--limit", "3", "between(1, 10001, X)")
+    assert r.exit_code == 0 and json.loads(r.stdout) == [{"X": 1}, {"X": 2}, {"X": 3}]
+
+
+def test_query_with_a_cut_binding_fails(data_dir: Path) -> None:
+    r = kb(data_dir, "query", "--json", "numlist(1, 300000, L)")  # 2 MB of JSON in one binding
+    assert r.exit_code == 1
+    assert "KB_QUERY_MAX_ANSWER_BYTES" in _one_error_line(r)
+
+
+@pytest.mark.parametrize("goal", ["true. halt.", "X = 1\x00, fail"])
+def test_query_text_must_be_one_goal(data_dir: Path, goal: str) -> None:
+    r = kb(data_dir, "query", "--json", goal)
+    assert r.exit_code == 1
+    _one_error_line(r)
 
 
 def test_query_human_output(data_dir: Path) -> None:

@@ -10,9 +10,11 @@ Decisions recorded here:
 
 * ``exists_file/1``, ``exists_directory/1``, ``directory_files/2``, ``absolute_file_name/2``,
   ``getenv/2``: file-system and environment metadata is an information leak; they are rejected.
-* ``nb_getval/2`` / ``nb_current/2`` of the runner's own global (``kb_alarm``) is accepted by
-  library(sandbox): it reveals an opaque alarm handle and nothing can be done with it
-  (``remove_alarm/1`` etc. are rejected) -- accepted, harmless.
+* ``nb_getval/2``, ``b_getval/2`` and ``nb_current/2`` are rejected (library(sandbox) accepts them):
+  the globals hold the service's state (the runner's alarm, the JSON writer's row keys).
+* Table management (``abolish_all_tables``, ``abolish_table_subgoals/1``, ``current_table/2``, ...) is
+  rejected: the tables are the motion-parameter caches every client shares.
+* The text is one goal: a second clause (``true. halt.``) or a NUL character is a 400 ``syntax``.
 * ``use_module(library(...))`` is accepted by library(sandbox) (relative library paths only); it
   does not make unsafe library predicates callable (checked in a child process).
 * Stack exhaustion (``length(L, 200000000)``) is stopped: 408 ``stack_limit`` (400 ``query_error`` before
@@ -352,12 +354,28 @@ def test_answer_serialisation_is_bounded(client: TestClient, baseline: dict) -> 
     assert 1 <= len(body["solutions"]) < 120
     assert dt < 5.0 + 1.5, f"{status} after {dt:.1f} s"
     seen = len(body["solutions"])
+    assert body["count"] == seen and body["truncated"] is None
     qid = body["id"]
     while body["more"]:
         body = client.post(f"/api/query/{qid}/next", json={"limit": 120}).json()
         seen += len(body["solutions"])
+        assert body["count"] == seen and body["truncated"] is None
     assert seen == 120
     assert_usable(client)
+
+
+def test_cut_binding_marks_its_page(client: TestClient, engine: Any, real_settings: Settings,
+                                    baseline: dict) -> None:
+    """A binding over KB_QUERY_MAX_ANSWER_BYTES is a marker, and the page says how many were cut."""
+    status, body, dt = post(client, "member(N, [10, 300000, 20, 400000]), numlist(1, N, L)", limit=4)
+    assert status == 200, body
+    assert dt < real_settings.query_time_limit + 1.5, dt
+    assert [isinstance(s["L"], dict) and s["L"]["truncated"] for s in body["solutions"]] == [False, True, False, True]
+    assert body["truncated"] == {"limit": "max_answer_bytes", "solutions": 4, "values": 2}
+    assert body["count"] == 4 and body["more"] is False
+    status, body, _ = post(client, "member(N, [10, 20]), numlist(1, N, L)")
+    assert status == 200 and body["truncated"] is None and body["count"] == 2
+    assert fingerprint(client, engine, Path(real_settings.data_dir)) == baseline
 
 
 @pytest.mark.parametrize("query", ["X = f(X)", "L = [a|L]"])
@@ -369,12 +387,71 @@ def test_cyclic_answer_is_marked(client: TestClient, baseline: dict, query: str)
     assert_usable(client)
 
 
-# -- accepted on purpose ---------------------------------------------------------------------------
-def test_reading_internal_globals_is_harmless(client: TestClient, baseline: dict) -> None:
-    status, body, _ = post(client, "nb_getval(kb_alarm, V)")
-    assert status == 200  # library(sandbox) allows reading globals; the value is an opaque handle
-    status, body, _ = post(client, "nb_getval(kb_alarm, V), remove_alarm(V)")
-    assert status == 403
+# -- the service's state: globals and tables, 403 before anything runs --------------------------------
+SERVICE_STATE = {
+    "nb_getval_alarm": "nb_getval(kb_alarm, V)",
+    "nb_getval_row_keys": "nb_getval(kb_row_keys, V)",
+    "b_getval_alarm": "b_getval(kb_alarm, V)",
+    "nb_current_all": "nb_current(K, V)",
+    "nb_getval_remove_alarm": "nb_getval(kb_alarm, V), remove_alarm(V)",
+    "nb_getval_nested": "findall(V, nb_getval(kb_last, V), L)",
+    "abolish_all_tables": "abolish_all_tables",
+    "abolish_table_subgoals": "abolish_table_subgoals(environments:env_surfaces(_, _, _))",
+    "abolish_module_tables": "abolish_module_tables(environments)",
+    "abolish_private_tables": "abolish_private_tables",
+    "abolish_shared_tables": "abolish_shared_tables",
+    "abolish_nonincremental_tables": "abolish_nonincremental_tables",
+    "abolish_all_tables_in_once": "once(abolish_all_tables)",
+    "current_table": "current_table(T, Trie)",
+    "untable": "untable(environments:env_surfaces/3)",
+}
+
+
+def _tables(engine: Any) -> int:
+    return engine.raw("aggregate_all(count, current_table(environments:_, _), N)")[0]["N"]
+
+
+@pytest.mark.parametrize("query", list(SERVICE_STATE.values()), ids=list(SERVICE_STATE))
+def test_service_state_is_rejected(client: TestClient, engine: Any, real_settings: Settings, baseline: dict,
+                                   query: str) -> None:
+    engine.raw("environments:env_surfaces(no_such_map, 'Table', _)")  # a table to keep
+    tables = _tables(engine)
+    assert tables >= 1
+    status, body, dt = post(client, query)
+    assert status == 403, (query, status, body)
+    assert body["error"]["kind"] == "rejected" and "sandbox" in body["error"]["message"], body
+    assert dt < 1.0, dt  # rejected before it runs, far below KB_QUERY_TIME_LIMIT
+    assert _tables(engine) == tables
+    assert fingerprint(client, engine, Path(real_settings.data_dir)) == baseline
+
+
+# -- the text is one goal: 400 syntax ---------------------------------------------------------------
+ONE_GOAL = {
+    "nul_byte": "X = 1\x00, shell(ls)",
+    "nul_in_string": "X = \"a\x00b\"",
+    "nul_at_end": "episode(E)\x00",
+    "second_clause_halt": "true. halt.",
+    "second_clause_no_stop": "X = 1. halt",
+    "second_clause_shell": "episode(E). shell(ls).",
+    "second_clause_assert": "true. assertz(kb_facts:event(a, b, 1, 2)).",
+    "empty": " ",
+}
+
+
+@pytest.mark.parametrize("query", list(ONE_GOAL.values()), ids=list(ONE_GOAL))
+def test_text_is_one_goal(client: TestClient, engine: Any, real_settings: Settings, baseline: dict, query: str) -> None:
+    status, body, dt = post(client, query)
+    assert status == 400, (status, body)
+    assert body["error"]["kind"] == "syntax", body
+    assert dt < 1.0, dt
+    assert_usable(client)
+    assert fingerprint(client, engine, Path(real_settings.data_dir)) == baseline
+
+
+@pytest.mark.parametrize("query", ["X = 1.", "X = 1. % done", "X = 1 % done", "X = 'a. b'", "X = \"a. b\" ."])
+def test_one_goal_with_its_full_stop_is_accepted(client: TestClient, baseline: dict, query: str) -> None:
+    status, body, _ = post(client, query)
+    assert status == 200 and len(body["solutions"]) == 1, (status, body)
 
 
 def test_format_to_memory_sink_is_allowed(client: TestClient, baseline: dict) -> None:

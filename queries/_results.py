@@ -1,0 +1,84 @@
+"""What ``Engine`` answers: pages of an open query, and every solution of a goal with its limits.
+
+A limit that stops an answer says so: :class:`QueryResult` names it (``KB_QUERY_MAX_SOLUTIONS``,
+``KB_QUERY_MAX_ANSWER_BYTES`` or the caller's ``limit``), and a page counts its cut bindings.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Optional
+
+from kb.errors import QueryLimitExceeded
+
+__all__ = ["LIMIT_SETTINGS", "QueryPage", "QueryResult"]
+
+
+@dataclass
+class QueryPage:
+    """One page of solutions of an open query.
+
+    ``count`` is the number of solutions the query delivered so far (this page's included);
+    ``cut_values`` the number of this page's bindings replaced by a truncation marker
+    (``{"truncated": true, ...}``: their JSON was longer than ``KB_QUERY_MAX_ANSWER_BYTES``).
+    """
+
+    id: int
+    vars: list[str]
+    solutions: list[dict[str, Any]]
+    more: bool
+    count: int = 0
+    cut_values: int = 0
+
+
+#: The settings behind the limits that can cut an answer, by the name :class:`QueryResult` gives them.
+LIMIT_SETTINGS = {"max_solutions": "KB_QUERY_MAX_SOLUTIONS", "max_answer_bytes": "KB_QUERY_MAX_ANSWER_BYTES"}
+
+
+class QueryResult(list[dict[str, Any]]):
+    """All solutions of a goal (a list of binding dicts), and whether a limit cut them short.
+
+    Attributes
+    ----------
+    goal : the goal's text.
+    limit : None when the answer is complete; ``"max_solutions"`` when more solutions remain
+        beyond ``KB_QUERY_MAX_SOLUTIONS``, ``"limit"`` when more remain beyond the caller's
+        ``limit``, ``"max_answer_bytes"`` when bindings were replaced by a truncation marker.
+    cap : the number of solutions asked for at most.
+    cut_values : bindings replaced by a truncation marker (``KB_QUERY_MAX_ANSWER_BYTES``).
+    """
+
+    def __init__(self, solutions: list[dict[str, Any]], goal: str = "", more: bool = False,
+                 cap: int = 0, capped_by_caller: bool = False, cut_values: int = 0) -> None:
+        super().__init__(solutions)
+        self.goal, self.cap, self.cut_values = goal, cap, cut_values
+        self.limit: Optional[str] = None
+        if more:
+            self.limit = "limit" if capped_by_caller else "max_solutions"
+        elif cut_values:
+            self.limit = "max_answer_bytes"
+
+    @property
+    def truncated(self) -> bool:
+        """True if a limit cut the answer (solutions left out or bindings cut)."""
+        return self.limit is not None
+
+    @property
+    def delivered(self) -> int:
+        """The number of solutions delivered (``len``; ``count`` stays the list method)."""
+        return len(self)
+
+    def raise_if_truncated(self) -> None:
+        """Raise :class:`QueryLimitExceeded` naming the setting to raise if a setting's limit cut the answer.
+
+        A cut at the caller's own ``limit`` is what was asked for and raises nothing.
+        """
+        if self.limit == "max_solutions":
+            kind, msg = self.limit, (f"the answer was cut at {self.cap} solutions ({LIMIT_SETTINGS[self.limit]}) "
+                                     f"and more remain; raise {LIMIT_SETTINGS[self.limit]} or ask for fewer")
+        elif self.cut_values:
+            kind = "max_answer_bytes"
+            msg = (f"{self.cut_values} binding(s) of the {len(self)} solutions had a JSON longer than "
+                   f"{LIMIT_SETTINGS[kind]} and were cut; raise {LIMIT_SETTINGS[kind]}")
+        else:
+            return
+        raise QueryLimitExceeded(self.goal, kind, msg)
