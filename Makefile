@@ -81,6 +81,7 @@ bench: setup
 	$(BIN)/python bench/bench_reach.py
 	$(BIN)/python bench/bench_experiment.py
 	$(BIN)/python bench/bench_learned.py
+	$(BIN)/python bench/fuzz_readers.py
 
 clean:
 	rm -rf $(VENV) kb-data demo-logs demo-results .pytest_cache .mypy_cache

@@ -38,7 +38,8 @@ class InvalidLog(KBError, ValueError):
     def __init__(self, path: str, position: str, message: str) -> None:
         self.path = str(path)
         self.position = position
-        self.detail = message
+        # One line, whatever a parser's message held: the CLI prints it as one.
+        self.detail = message = message.replace("\r", " ").replace("\n", " ")
         super().__init__(f"{self.path}: {position}: {message}" if position else f"{self.path}: {message}")
 
 

@@ -10,13 +10,15 @@ Conventions (stated once, used everywhere):
 """
 from __future__ import annotations
 
+import math
+import re
 from dataclasses import dataclass, field
 from typing import Iterable, Optional, Sequence
 
 import numpy as np
 import rdflib
 
-__all__ = ["PoseTable", "Episode", "CONVENTIONS", "BONE_SEPARATOR"]
+__all__ = ["PoseTable", "Episode", "CONVENTIONS", "BONE_SEPARATOR", "MAX_TIME", "MAX_POSE_VALUE", "EPISODE_ID", "time_problem"]
 
 #: How the pose values of an episode were read: already metres and right-handed
 #: ("ros"), or converted here from raw Unreal centimetres, left-handed ("unreal").
@@ -24,6 +26,29 @@ CONVENTIONS = ("ros", "unreal")
 
 #: Track names of bones are ``<actor><BONE_SEPARATOR><bone>`` (``RightHand_uNGy/palm_r``).
 BONE_SEPARATOR = "/"
+
+#: Latest time (seconds since the episode's start) a log may give: about 116 days, far
+#: beyond any recorded episode (minutes to hours), so a larger one is a corrupt value.
+MAX_TIME = 1e7
+
+#: Largest magnitude of a pose value: poses are stored as float32, beyond which a value is infinite.
+MAX_POSE_VALUE = float(np.finfo(np.float32).max)
+
+#: What an episode id (the memory's key, a directory name) may be.
+EPISODE_ID = re.compile(r"^[A-Za-z0-9_.\-]{1,128}$")
+
+
+def time_problem(t: float) -> Optional[str]:
+    """Why ``t`` is not a valid time in a log (not finite, negative, beyond :data:`MAX_TIME`), or None."""
+    try:
+        finite = math.isfinite(t)
+    except OverflowError:  # an int beyond float range
+        finite = False
+    if not finite:
+        return f"expected a finite time in seconds, got {t!r}"
+    if not 0 <= t <= MAX_TIME:
+        return f"expected a time from 0 to {MAX_TIME:g} s, got {t!r}"
+    return None
 
 
 @dataclass

@@ -19,6 +19,8 @@ __all__ = ["JsonStream", "decode_text", "position"]
 _WS = re.compile(r"[ \t\n\r]*")
 # Strings are matched first so that "NaN" inside a name is not mistaken for a token.
 _CONSTANT = re.compile(r'"(?:[^"\\]|\\.)*"|(-?Infinity|NaN)')
+# An integer too long for Python's int conversion (``sys.get_int_max_str_digits``, 4300).
+_LONG_INT = re.compile(r'"(?:[^"\\]|\\.)*"|(?<![0-9.eE+\-])(-?[0-9]{4301,})(?![.eE0-9])')
 
 
 class _BadConstant(ValueError):
@@ -80,6 +82,14 @@ class JsonStream:
             raise self.fail(e.pos, msg) from None
         except RecursionError:
             raise self.fail(idx, f"expected a tick document, got JSON nested too deeply in document {number}") from None
+        except ValueError:  # the int conversion's digit limit
+            at, digits = idx, 0
+            for m in _LONG_INT.finditer(text, idx):
+                if m.group(1):
+                    at, digits = m.start(1), len(m.group(1).lstrip("-"))
+                    break
+            raise self.fail(at, f"expected a number of at most 4300 digits in document {number}, "
+                                f"got one of {digits or 'more'} digits") from None
 
     def documents(self, limit: Optional[int] = None) -> Iterator[tuple[int, int, Any]]:
         """Yield ``(start offset, end offset, document)``; at most ``limit`` documents."""

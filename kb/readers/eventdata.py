@@ -11,7 +11,6 @@ are unified later by :func:`ontology.canonical_iri`.
 from __future__ import annotations
 
 import re
-import xml.sax
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional
@@ -20,6 +19,9 @@ import rdflib
 from rdflib import RDF, URIRef
 
 from kb.errors import InvalidLog
+from kb.model import EPISODE_ID, time_problem
+from kb.readers._rdfxml import parse_rdfxml as _parse_guarded
+from kb.readers._rdfxml import source_of_bytes
 
 __all__ = ["EventLog", "read_event_log", "time_from_timepoint", "episode_event_nodes", "EXPERIMENT_CLASSES"]
 
@@ -84,21 +86,14 @@ def episode_event_nodes(graph: rdflib.Graph, iri: str) -> set[URIRef]:
 
 
 def parse_rdfxml(path: Path) -> rdflib.Graph:
-    """Parse an RDF/XML file; malformed input raises :class:`InvalidLog` with line and column."""
+    """Parse an RDF/XML file; malformed input raises :class:`InvalidLog` with line and column.
+
+    XML bombs (nested or oversized entities, excessive nesting) are refused while reading.
+    """
     data = path.read_bytes()
     if not data.strip():
         raise InvalidLog(str(path), "byte 0", "expected an RDF/XML document, got an empty file")
-    g = rdflib.Graph()
-    try:
-        g.parse(data=data, format="xml", publicID=path.resolve().as_uri())
-    except xml.sax.SAXParseException as e:
-        raise InvalidLog(
-            str(path), f"line {e.getLineNumber()}, column {(e.getColumnNumber() or 0) + 1}",
-            f"expected well-formed RDF/XML, got: {e.getMessage()}",
-        ) from None
-    except Exception as e:  # rdflib raises its own ParserError and bare exceptions for bad RDF
-        raise InvalidLog(str(path), "", f"expected valid RDF/XML, got: {e}") from None
-    return g
+    return _parse_guarded(path, source_of_bytes(data, path.resolve().as_uri()), len(data), "well-formed RDF/XML")
 
 
 def _experiments(g: rdflib.Graph) -> list[URIRef]:
@@ -122,13 +117,38 @@ def _generation(g: rdflib.Graph, ep_type: str) -> str:
     return "2020"
 
 
+def _check_times(g: rdflib.Graph, path: Path, ep: URIRef, events: set[URIRef]) -> None:
+    """Every event has a start time; every time of the episode and its events is valid."""
+    for ev in sorted(events):
+        starts = list(g.objects(ev, URIRef(_KR + "startTime")))
+        if not starts or time_from_timepoint(starts[0]) is None:
+            raise InvalidLog(
+                str(path), f"individual <{ev}>",
+                f"expected a knowrob:startTime timepoint_<seconds> on every event, got {[str(s) for s in starts]!r}",
+            )
+    for node in [ep, *sorted(events)]:
+        for prop in ("startTime", "endTime"):
+            for term in g.objects(node, URIRef(_KR + prop)):
+                t = time_from_timepoint(term)
+                if t is None:
+                    if node == ep:
+                        continue  # the episode's own bounds are optional; only valid ones count
+                    raise InvalidLog(str(path), f"individual <{node}>",
+                                     f"expected a knowrob:{prop} timepoint_<seconds>, got {str(term)!r}")
+                problem = time_problem(t)
+                if problem:
+                    raise InvalidLog(str(path), f"individual <{node}>", f"{problem} as knowrob:{prop} {str(term)!r}")
+
+
 def read_event_log(path: str | Path) -> EventLog:
     """Read one EventData OWL file of any generation.
 
     Raises
     ------
     InvalidLog
-        Bad XML, no or several experiment individuals, or an event without a start time.
+        Bad XML or RDF, an XML bomb, an IRI N-Triples cannot hold, no or several experiment
+        individuals, an invalid episode id, an event without a start time, or a time that is
+        not finite or outside 0 to :data:`kb.model.MAX_TIME` seconds.
     """
     path = Path(path)
     g = parse_rdfxml(path)
@@ -136,7 +156,7 @@ def read_event_log(path: str | Path) -> EventLog:
     if len(exps) != 1:
         got = "none" if not exps else f"{len(exps)}: {[str(e) for e in exps]!r}"
         raise InvalidLog(
-            str(path), "",
+            str(path), f"individual <{exps[1]}>" if exps else "element <rdf:RDF>",
             f"expected exactly one episode individual typed {'/'.join(EXPERIMENT_CLASSES)}, found {got}",
         )
     ep = exps[0]
@@ -146,16 +166,9 @@ def read_event_log(path: str | Path) -> EventLog:
         local = _local(str(ep))
         prefix = _local(ep_type) + "_"
         tag = local[len(prefix):] if local.startswith(prefix) and len(local) > len(prefix) else local
+    if not EPISODE_ID.match(tag):
+        raise InvalidLog(str(path), f"individual <{ep}>",
+                         f"expected an episode id of 1-128 letters, digits, '_', '.', '-', got {tag[:140]!r}")
     events = episode_event_nodes(g, str(ep))
-    for ev in sorted(events):
-        starts = list(g.objects(ev, URIRef(_KR + "startTime")))
-        if not starts or time_from_timepoint(starts[0]) is None:
-            raise InvalidLog(
-                str(path), f"individual <{ev}>",
-                f"expected a knowrob:startTime timepoint_<seconds> on every event, got {[str(s) for s in starts]!r}",
-            )
-        for end in g.objects(ev, URIRef(_KR + "endTime")):
-            if time_from_timepoint(end) is None:
-                raise InvalidLog(str(path), f"individual <{ev}>",
-                                 f"expected a knowrob:endTime timepoint_<seconds>, got {str(end)!r}")
+    _check_times(g, path, ep, events)
     return EventLog(str(path), g, str(ep), tag, _generation(g, ep_type), sorted(str(e) for e in events))

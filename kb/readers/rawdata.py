@@ -20,7 +20,6 @@ of documents. Tracks are actors by name (or entity id) and bones as
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Any, Callable, Optional, Union
 
@@ -28,7 +27,7 @@ import numpy as np
 
 from kb.errors import InvalidLog
 from kb.readers._jsonstream import JsonStream, decode_text
-from kb.model import BONE_SEPARATOR, CONVENTIONS, PoseTable
+from kb.model import BONE_SEPARATOR, CONVENTIONS, MAX_POSE_VALUE, PoseTable, time_problem
 from kb.pose import MIN_QUATERNION_NORM, pose_from_unreal
 
 __all__ = ["RAW_FORMATS", "detect_raw_format", "read_raw_log"]
@@ -56,13 +55,6 @@ _LAYOUTS: dict[str, tuple[tuple[str, ...], str, str, str, str]] = {
 _REQUIRED_LISTS = {"legacy": ("actors",), "ws2020": (), "ws2022": ()}
 
 PathLike = Union[str, Path]
-
-
-def _finite(value: float) -> bool:
-    try:
-        return math.isfinite(value)
-    except OverflowError:
-        return False
 
 
 def _layout_of(doc: Any) -> Optional[str]:
@@ -284,9 +276,10 @@ def read_raw_log(
     ValueError
         If ``convention`` is not one of :data:`kb.model.CONVENTIONS`.
     InvalidLog
-        For an empty file, malformed or truncated JSON, NaN/Infinity, a missing or
-        non-numeric field, a zero quaternion or an unknown layout; the position is
-        "line L, column C".
+        For an empty file, malformed or truncated JSON, NaN/Infinity, an integer of more
+        than 4300 digits, a missing or non-numeric field, a timestamp that is not finite
+        or outside 0 to :data:`kb.model.MAX_TIME` seconds, a zero quaternion or an
+        unknown layout; the position is "line L, column C".
     """
     if convention not in CONVENTIONS:
         raise ValueError(f"expected a convention in {CONVENTIONS!r}, got {convention!r}")
@@ -331,8 +324,9 @@ def _tick_time(stream: JsonStream, start: int, doc: dict[str, Any]) -> float:
         if "timestamp" not in doc:
             raise stream.fail(start, f"expected a field 'timestamp' in the tick, got keys {sorted(doc)!r}")
         raise stream.fail(start, f"expected a number as 'timestamp', got {_describe(t)}")
-    if not _finite(t):
-        raise stream.fail(start, f"expected a finite timestamp, got {t!r}")
+    problem = time_problem(t)
+    if problem:
+        raise stream.fail(start, f"{problem} as 'timestamp'")
     return t
 
 
@@ -382,10 +376,12 @@ def _table(stream: JsonStream, col: _Collector, convention: str) -> PoseTable:
         offset = _locate(stream.text, start, len(stream.text), needles)
         return stream.fail(offset, f"{message} for {name!r} at t={float(times[i])!r}")
 
-    bad = ~np.isfinite(poses).all(axis=1)
+    # NaN compares false: one test catches NaN, infinities and what float32 cannot hold.
+    bad = ~(np.abs(poses) <= MAX_POSE_VALUE).all(axis=1)
     if bad.any():
         i = int(np.argmax(bad))
-        raise fail_at(i, f"expected finite numbers, got pose {poses[i].tolist()!r}")
+        raise fail_at(i, f"expected finite numbers, got pose {poses[i].tolist()!r} "
+                         f"(a pose value must be at most {MAX_POSE_VALUE:.4g} in magnitude)")
     if convention == "unreal":
         poses = pose_from_unreal(poses)
     norms = np.linalg.norm(poses[:, 3:], axis=1)

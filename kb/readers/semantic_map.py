@@ -9,7 +9,6 @@ flag and ``knowrob:describedInMap``, plus a ``SemanticMapPerception`` at
 """
 from __future__ import annotations
 
-import xml.sax
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional, Union
@@ -17,11 +16,11 @@ from typing import Optional, Union
 import numpy as np
 import rdflib
 from rdflib import RDF, URIRef
-from rdflib.exceptions import ParserError
 
 from kb.errors import InvalidLog
-from kb.model import PoseTable
+from kb.model import MAX_POSE_VALUE, PoseTable
 from kb.pose import MIN_QUATERNION_NORM, quaternion_xyzw_from_wxyz
+from kb.readers._rdfxml import parse_rdfxml, source_of_file
 
 __all__ = ["SemanticMap", "read_semantic_map", "map_object_poses", "KNOWROB", "KNOWROB_U"]
 
@@ -70,9 +69,27 @@ def _numbers(path: str, element: str, prop: str, value: object, count: int) -> l
         numbers = [float(p) for p in parts]
     except ValueError:
         numbers = []
-    if len(numbers) != count or not all(np.isfinite(numbers)):
-        raise InvalidLog(path, f"element <{element}>", f"expected {count} finite numbers as knowrob:{prop}, got {str(value)!r}")
+    # NaN compares false; a pose value is stored as float32 (kb.model.MAX_POSE_VALUE).
+    if len(numbers) != count or not all(abs(v) <= MAX_POSE_VALUE for v in numbers):
+        raise InvalidLog(path, f"element <{element}>", f"expected {count} finite numbers as knowrob:{prop}, got {str(value)[:80]!r}")
     return numbers
+
+
+_DIMENSIONS = ("depthOfObject", "widthOfObject", "heightOfObject")
+
+
+def _dimensions(path: str, name: str, dims: list[Optional[rdflib.term.Node]]) -> tuple[float, float, float]:
+    """Depth, width and height of object ``name``: finite, non-negative metres."""
+    out: list[float] = []
+    for prop, d in zip(_DIMENSIONS, dims):
+        try:
+            v = float(str(d))
+        except ValueError:
+            v = float("nan")
+        if not (np.isfinite(v) and v >= 0):
+            raise InvalidLog(path, f"element <{name}>", f"expected a finite non-negative number as knowrob:{prop}, got {str(d)[:40]!r}")
+        out.append(v)
+    return out[0], out[1], out[2]
 
 
 def read_semantic_map(path: Union[str, Path]) -> SemanticMap:
@@ -81,21 +98,17 @@ def read_semantic_map(path: Union[str, Path]) -> SemanticMap:
     Raises
     ------
     InvalidLog
-        For malformed XML or RDF (with line and column when the parser gives
-        them) or a transformation whose translation/quaternion is not 3/4 numbers
-        or whose quaternion is zero.
+        For malformed XML or RDF, an XML bomb or an IRI N-Triples cannot hold (with
+        line and column), an object dimension that is not a finite non-negative
+        number, or a transformation whose translation/quaternion is not 3/4 finite
+        numbers or whose quaternion is zero.
     """
     path = Path(path)
-    graph = rdflib.Graph()
     try:
-        graph.parse(str(path), format="xml")
-    except xml.sax.SAXParseException as e:
-        # expat counts columns from 0; positions here count from 1 like the JSON readers.
-        raise InvalidLog(
-            str(path), f"line {e.getLineNumber()}, column {(e.getColumnNumber() or 0) + 1}", f"expected well-formed XML, got {e.getMessage()}"
-        ) from None
-    except ParserError as e:
-        raise InvalidLog(str(path), "", f"expected RDF/XML, got {e}") from None
+        size = path.stat().st_size
+    except OSError as e:
+        raise InvalidLog(str(path), "byte 0", f"expected a readable semantic map file, got {e.strerror}") from None
+    graph = parse_rdfxml(path, source_of_file(path), size, "well-formed XML")
 
     maps = sorted(str(s) for s in graph.subjects(RDF.type, KNOWROB.SemanticEnvironmentMap))
     result = SemanticMap(graph=graph, map_iri=maps[0] if maps else None)
@@ -105,10 +118,9 @@ def read_semantic_map(path: Union[str, Path]) -> SemanticMap:
         classes = sorted(str(c) for c in graph.objects(obj, RDF.type) if c != _OWL_NAMED_INDIVIDUAL)
         # The map gives one class per object; sorting makes the pick stable if a file gives more.
         result.objects[name] = classes[0] if classes else str(_OWL_NAMED_INDIVIDUAL)
-        dims = [graph.value(obj, KNOWROB[p]) for p in ("depthOfObject", "widthOfObject", "heightOfObject")]
+        dims = [graph.value(obj, KNOWROB[p]) for p in _DIMENSIONS]
         if all(d is not None for d in dims):
-            d0, d1, d2 = (float(d) for d in dims)  # type: ignore[arg-type]
-            result.dimensions[name] = (d0, d1, d2)
+            result.dimensions[name] = _dimensions(str(path), name, dims)
         flag = graph.value(obj, KNOWROB_U.dynamicEntity)
         if flag is not None:
             result.dynamic[name] = str(flag).strip().lower() in ("1", "true")

@@ -163,10 +163,10 @@ def test_stream_shapes_read_alike(tmp_path: Path, render: Any) -> None:
 
 
 def test_ticks_out_of_order_are_sorted(tmp_path: Path) -> None:
-    docs = [{"timestamp": t, "actors": [_actor("Cup_1", (t, 0, 0))]} for t in (0.3, -0.1, 0.2)]
+    docs = [{"timestamp": t, "actors": [_actor("Cup_1", (t, 0, 0))]} for t in (0.3, 0.1, 0.2)]
     table = read_raw_log(_write(tmp_path, "".join(json.dumps(d) for d in docs)))
-    assert table.times.tolist() == [-0.1, 0.2, 0.3]
-    np.testing.assert_allclose(table.poses[:, 0], [-0.1, 0.2, 0.3])
+    assert table.times.tolist() == [0.1, 0.2, 0.3]
+    np.testing.assert_allclose(table.poses[:, 0], [0.1, 0.2, 0.3])
 
 
 def test_non_unit_quaternions_are_normalised(tmp_path: Path) -> None:

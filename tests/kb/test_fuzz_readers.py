@@ -1,0 +1,306 @@
+"""Malformed logs: each gives one InvalidLog naming file and position, never another error or a hang.
+
+The findings of a probe are pinned with exact expectations; hypothesis then mutates the real
+files of every reader (EventData of each generation, the semantic map, raw JSON of each layout)
+under a fixed budget; bad input leaves the memory unchanged, and the upload answers 422 with JSON.
+"""
+from __future__ import annotations
+
+import random
+import time
+from pathlib import Path
+from typing import Callable
+
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from kb.errors import InvalidLog
+from kb.memory import Memory
+from kb.readers import discover, read_episode, read_event_log, read_raw_log, read_semantic_map
+from tests.conftest import DATA, ROBCOG_2016, ROBCOG_RVYS, ingest_paths
+from tests.kb._fuzz import TARGETS, Target, mutate, run_one
+
+U1 = ROBCOG_2016 / "u_1_EventData.owl"
+GX7Q = DATA / "generations" / "Gx7Q_ED.owl"
+MAP = ROBCOG_RVYS / "SemanticMap.owl"
+TAIL = ROBCOG_RVYS / "RawData_RvYS.tail.json"
+
+BILLION_LAUGHS = """<?xml version="1.0"?>
+<!DOCTYPE rdf:RDF [
+ <!ENTITY lol "lol">
+ <!ENTITY lol1 "&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;">
+ <!ENTITY lol2 "&lol1;&lol1;&lol1;&lol1;&lol1;&lol1;&lol1;&lol1;&lol1;&lol1;">
+ <!ENTITY lol3 "&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;">
+]>
+<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#">
+ <rdf:Description rdf:about="http://x/a"><rdf:value>&lol3;</rdf:value></rdf:Description>
+</rdf:RDF>
+"""
+
+
+def _edit(tmp_path: Path, source: Path, old: str, new: str, name: str = "", count: int = 1) -> Path:
+    text = source.read_text()
+    assert old in text, old
+    out = tmp_path / (name or source.name)
+    out.write_text(text.replace(old, new, count))
+    return out
+
+
+def _line_of(path: Path, needle: str) -> int:
+    text = path.read_text()
+    return text[: text.index(needle)].count("\n") + 1
+
+
+def _quick(read: Callable[[Path], object], path: Path, match: str, seconds: float = 1.0) -> None:
+    t0 = time.monotonic()
+    with pytest.raises(InvalidLog, match=match):
+        read(path)
+    assert time.monotonic() - t0 < seconds
+
+
+# -- the probe's findings -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("bad", ["&log;Bowl<1>", "&log;Bowl" + " " * 60 + "x"])
+def test_iri_ntriples_cannot_hold_is_invalid(tmp_path: Path, bad: str) -> None:
+    f = _edit(tmp_path, GX7Q, '<knowrob:objectActedOn rdf:resource="&log;Bowl_k2"/>',
+              f'<knowrob:objectActedOn rdf:resource="{bad.replace("<", "&lt;").replace(">", "&gt;")}"/>')
+    line = _line_of(f, "&log;Bowl&lt;1&gt;" if "<" in bad else "&log;Bowl ")
+    with pytest.raises(InvalidLog, match=rf"Gx7Q_ED\.owl: line {line}, column \d+: expected an IRI without spaces, "
+                                         r"control characters or any of .*, got '[< ]' in it"):
+        read_event_log(f)
+
+
+def test_predicate_of_a_spaced_namespace_is_invalid(tmp_path: Path) -> None:
+    f = _edit(tmp_path, GX7Q, 'xmlns:knowrob="http://knowrob.org/kb/knowrob.owl#"',
+              'xmlns:knowrob="http://knowrob.org/kb/knowrob.owl#{x}"')
+    with pytest.raises(InvalidLog, match=r"Gx7Q_ED\.owl: .*: expected an IRI without spaces"):
+        read_event_log(f)
+
+
+def test_non_numeric_dimension_in_semantic_map(tmp_path: Path) -> None:
+    text = MAP.read_text()
+    i = text.index("<knowrob:depthOfObject")
+    j = text.index(">", i) + 1
+    k = text.index("<", j)
+    f = tmp_path / "SemanticMap.owl"
+    f.write_text(text[:j] + "wide" + text[k:])
+    name = text[:i].rsplit('rdf:about="', 1)[1].split('"', 1)[0].rsplit(";", 1)[-1].rsplit("#", 1)[-1]
+    with pytest.raises(InvalidLog, match=rf"SemanticMap\.owl: element <{name}>: expected a finite non-negative "
+                                         r"number as knowrob:depthOfObject, got 'wide'"):
+        read_semantic_map(f)
+
+
+def test_integer_of_more_than_4300_digits_in_raw_json(tmp_path: Path) -> None:
+    f = tmp_path / "RawData_x.json"
+    f.write_text('{"timestamp": 0, "actors": [\n  {"name": "Cup_1", "pos": {"x": ' + "7" * 5000
+                 + ', "y": 0, "z": 0}, "rot": {"w": 1, "x": 0, "y": 0, "z": 0}}]}')
+    column = f.read_text().splitlines()[1].index("7777") + 1
+    with pytest.raises(InvalidLog, match=rf"RawData_x\.json: line 2, column {column}: expected a number of at most 4300 "
+                                         r"digits in document 1, got one of 5000 digits"):
+        read_raw_log(f)
+
+
+def test_billion_laughs_is_refused_at_once(tmp_path: Path) -> None:
+    f = tmp_path / "EventData_lol.owl"
+    f.write_text(BILLION_LAUGHS)
+    _quick(read_event_log, f, r"EventData_lol\.owl: line 4, column \d+: expected entity 'lol1' to reference no "
+                              r"other entity \(nested expansion\)")
+    m = tmp_path / "SemanticMap.owl"
+    m.write_text(BILLION_LAUGHS)
+    _quick(read_semantic_map, m, r"SemanticMap\.owl: line 4, column \d+: expected entity 'lol1'")
+
+
+def test_quadratic_blowup_is_refused_at_once(tmp_path: Path) -> None:
+    f = tmp_path / "EventData_q.owl"
+    head, tail = BILLION_LAUGHS.split("<!ENTITY lol ", 1)[0], BILLION_LAUGHS.split("]>", 1)[1]
+    f.write_text(head + f'<!ENTITY big "{"x" * 500}">\n]>' + tail.replace("&lol3;", "&big;" * 20_000))
+    _quick(read_event_log, f, rf"EventData_q\.owl: line {_line_of(f, '&big;')}, column \d+: expected entity expansion of at most "
+                              r"8 characters per input byte, got more \(an entity bomb\)")
+
+
+def test_millions_of_character_references_read_in_linear_time(tmp_path: Path) -> None:
+    f = tmp_path / "EventData_refs.owl"
+    f.write_text(BILLION_LAUGHS.split("<rdf:RDF", 1)[0].split("<!DOCTYPE", 1)[0] + "<rdf:RDF"
+                 + BILLION_LAUGHS.split("<rdf:RDF", 1)[1].replace("&lol3;", "&#65;" * 2_000_000))
+    _quick(read_event_log, f, r"EventData_refs\.owl: element <rdf:RDF>: expected exactly one episode individual",
+           seconds=3.0)
+
+
+def test_external_entity_is_refused(tmp_path: Path) -> None:
+    f = tmp_path / "EventData_ext.owl"
+    f.write_text(BILLION_LAUGHS.replace('<!ENTITY lol "lol">', '<!ENTITY lol SYSTEM "file:///etc/passwd">'))
+    _quick(read_event_log, f, r"line 3, column \d+: expected only internal general entities, got an external entity 'lol'")
+
+
+def test_nesting_200000_deep_is_refused_at_once(tmp_path: Path) -> None:
+    f = tmp_path / "EventData_deep.owl"
+    n = 200_000
+    f.write_text('<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#">' + "<a>" * n + "</a>" * n + "</rdf:RDF>")
+    _quick(read_event_log, f, r"EventData_deep\.owl: line 1, column 366: expected elements nested at most 100 deep")
+    m = tmp_path / "SemanticMap.owl"
+    m.write_bytes(f.read_bytes())
+    _quick(read_semantic_map, m, r"SemanticMap\.owl: line 1, column 366: expected elements nested at most 100 deep")
+
+
+@pytest.mark.parametrize(("time_", "message"), [
+    ("1e400", r"expected a finite time in seconds, got inf as knowrob:endTime"),
+    ("-5", r"expected a time from 0 to 1e\+07 s, got -5\.0 as knowrob:endTime"),
+    ("20000000", r"expected a time from 0 to 1e\+07 s, got 20000000\.0 as knowrob:endTime"),
+])
+def test_absurd_event_time_is_invalid(tmp_path: Path, time_: str, message: str) -> None:
+    f = _edit(tmp_path, GX7Q, '<knowrob:endTime rdf:resource="&log;timepoint_4.0"/>',
+              f'<knowrob:endTime rdf:resource="&log;timepoint_{time_}"/>')
+    with pytest.raises(InvalidLog, match=r"Gx7Q_ED\.owl: individual <http://knowrob.org/kb/unreal_log.owl#"
+                                         rf"GraspingSomething_g1>: {message}"):
+        read_event_log(f)
+
+
+def test_nan_event_time_is_not_a_timepoint(tmp_path: Path) -> None:
+    f = _edit(tmp_path, GX7Q, '<knowrob:endTime rdf:resource="&log;timepoint_4.0"/>',
+              '<knowrob:endTime rdf:resource="&log;timepoint_NaN"/>')
+    with pytest.raises(InvalidLog, match=r"GraspingSomething_g1>: expected a knowrob:endTime timepoint_<seconds>"):
+        read_event_log(f)
+
+
+def test_absurd_episode_bound_is_invalid(tmp_path: Path) -> None:
+    f = _edit(tmp_path, GX7Q, 'timepoint_4.5"/>\n\t\t<knowrob:subAction', 'timepoint_1e400"/>\n\t\t<knowrob:subAction')
+    with pytest.raises(InvalidLog, match=r"Gx7Q_ED\.owl: individual <http://knowrob.org/kb/unreal_log.owl#"
+                                         r"UnrealExperiment_Gx7Q>: expected a finite time in seconds, got inf"):
+        read_event_log(f)
+
+
+def test_bad_episode_id_is_invalid(tmp_path: Path) -> None:
+    f = _edit(tmp_path, GX7Q, ">Gx7Q<", ">Gx 7Q<")
+    with pytest.raises(InvalidLog, match=r"Gx7Q_ED\.owl: individual <[^>]+>: expected an episode id of 1-128 "
+                                         r"letters, digits, '_', '\.', '-', got 'Gx 7Q'"):
+        read_event_log(f)
+
+
+@pytest.mark.parametrize(("stamp", "message"), [
+    ("-0.5", r"expected a time from 0 to 1e\+07 s, got -0\.5 as 'timestamp'"),
+    ("1e400", r"expected a finite time in seconds, got inf as 'timestamp'"),
+    ("1e8", r"expected a time from 0 to 1e\+07 s, got 100000000\.0 as 'timestamp'"),
+])
+def test_absurd_raw_timestamp_is_invalid(tmp_path: Path, stamp: str, message: str) -> None:
+    f = tmp_path / "RawData_t.json"
+    f.write_text('{"timestamp": 0, "actors": []}\n{"timestamp": ' + stamp + ', "actors": []}')
+    with pytest.raises(InvalidLog, match=rf"RawData_t\.json: line 2, column 1: {message}"):
+        read_raw_log(f)
+
+
+def test_pose_value_beyond_float32_is_invalid(tmp_path: Path) -> None:
+    f = tmp_path / "RawData_big.json"
+    f.write_text('{"timestamp": 0, "actors": [{"name": "Cup_1", "pos": {"x": 1e300, "y": 0, "z": 0}, '
+                 '"rot": {"w": 1, "x": 0, "y": 0, "z": 0}}]}')
+    with pytest.raises(InvalidLog, match=r"RawData_big\.json: line 1, column \d+: expected finite numbers, got pose "
+                                         r"\[1e\+300, .*\(a pose value must be at most 3\.403e\+38 in magnitude\) "
+                                         r"for 'Cup_1' at t=0\.0"):
+        read_raw_log(f)
+    text = MAP.read_text()
+    i = text.index("<knowrob:translation")
+    j = text.index(">", i) + 1
+    k = text.index("<", j)
+    m = tmp_path / "SemanticMap.owl"
+    m.write_text(text[:j] + "1e300 0 0" + text[k:])
+    with pytest.raises(InvalidLog, match=r"SemanticMap\.owl: element <Transformation_\w+>: expected 3 finite "
+                                         r"numbers as knowrob:translation, got '1e300 0 0'"):
+        read_semantic_map(m)
+
+
+# -- hypothesis over every reader -------------------------------------------------------------------
+
+BUDGET = {"eventdata-2016-u_0": 15, "eventdata-2017-RvYS": 10, "semantic-map": 40}
+
+
+@pytest.mark.parametrize("target", TARGETS, ids=[t.name for t in TARGETS])
+def test_mutated_logs_read_cleanly_or_raise_invalid_log(target: Target, tmp_path: Path) -> None:
+    @settings(max_examples=BUDGET.get(target.name, 60), deadline=None, derandomize=True, database=None,
+              suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+    @given(rng=st.randoms(use_true_random=False), steps=st.integers(1, 3))
+    def check(rng: random.Random, steps: int) -> None:
+        outcome = run_one(target, mutate(target, rng, steps), tmp_path, limit=5.0)
+        assert outcome.kind in ("ok", "invalid"), outcome.detail
+
+    check()
+
+
+def test_the_real_files_read_cleanly(tmp_path: Path) -> None:
+    for target in TARGETS:
+        assert run_one(target, target.base, tmp_path).kind == "ok", target.name
+
+
+# -- the memory and the edges ------------------------------------------------------------------------
+
+
+def _bad_inputs(tmp_path: Path) -> list[Path]:
+    """One folder per malformed episode, each a finding above or a mutation that the readers refuse."""
+    cases: list[tuple[str, bytes]] = [
+        ("EventData_lol.owl", BILLION_LAUGHS.encode()),
+        (GX7Q.name, GX7Q.read_bytes().replace(b'"&log;Bowl_k2"/>', b'"&log;Bowl&lt;k2"/>', 1)),
+        (GX7Q.name, GX7Q.read_bytes().replace(b"timepoint_4.0", b"timepoint_1e400", 1)),
+        (GX7Q.name, GX7Q.read_bytes().replace(b">Gx7Q<", b">Gx 7Q<", 1)),
+    ]
+    tmp_path.mkdir()
+    rng = random.Random(7)
+    for target in TARGETS[:5]:
+        while True:
+            data = mutate(target, rng, 2)
+            if run_one(target, data, tmp_path).kind == "invalid":
+                cases.append((target.file_name, data))
+                break
+    dirs = []
+    for k, (name, data) in enumerate(cases):
+        d = tmp_path / f"case{k}"
+        d.mkdir()
+        (d / name).write_bytes(data)
+        dirs.append(d)
+    return dirs
+
+
+def _snapshot(memory: Memory) -> tuple[bytes, list[str]]:
+    return memory.catalog_path.read_bytes(), sorted(p.name for p in (memory.root / "episodes").iterdir())
+
+
+def test_bad_input_leaves_the_memory_unchanged(memory: Memory, tmp_path: Path) -> None:
+    ingest_paths(memory, ROBCOG_2016)
+    before = _snapshot(memory)
+    for d in _bad_inputs(tmp_path / "bad"):
+        with pytest.raises(InvalidLog, match=rf"^{d}/"):
+            for src in discover([d]):
+                memory.ingest(read_episode(src))
+        assert _snapshot(memory) == before, d
+    reopened = Memory(memory.settings)
+    assert [i.id for i in reopened.episodes()] == ["u_0", "u_1"]
+
+
+def test_cli_ingest_prints_one_line_and_exits_1(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from server.cli import app
+
+    runner = CliRunner()
+    for d in _bad_inputs(tmp_path / "bad")[:4]:
+        r = runner.invoke(app, ["--data-dir", str(tmp_path / "kb-data"), "ingest", str(d)])
+        assert r.exit_code == 1, r.output
+        lines = [line for line in r.output.splitlines() if line.strip()]
+        assert len(lines) == 1 and lines[0].startswith(f"Error: {d}/"), r.output
+
+
+@pytest.mark.prolog
+def test_upload_of_bad_logs_is_422_json(engine: object, real_settings: object, tmp_path: Path) -> None:
+    from fastapi.testclient import TestClient
+
+    from server.app import create_app
+
+    settings = real_settings.model_copy(update={"api_token": "fuzz-token"})  # type: ignore[attr-defined]
+    headers = {"Authorization": "Bearer fuzz-token"}
+    with TestClient(create_app(settings, engine=engine), raise_server_exceptions=False) as client:
+        before = client.get("/api/episodes").json()
+        for d in _bad_inputs(tmp_path / "bad"):
+            (f,) = d.iterdir()
+            r = client.post("/api/episodes", files=[("files", (f.name, f.read_bytes()))], headers=headers)
+            assert r.status_code == 422, r.text
+            body = r.json()
+            assert body["error"]["kind"] == "invalid_log" and f"{f.name}: " in body["error"]["message"], body
+        assert client.get("/api/episodes").json() == before
