@@ -19,6 +19,7 @@ import random
 import sys
 import tempfile
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -98,6 +99,7 @@ def main() -> int:
     ap.add_argument("--json", type=Path)
     args = ap.parse_args()
     logging.getLogger("rdflib").setLevel(logging.CRITICAL)  # rdflib logs every odd literal it meets
+    warnings.simplefilter("ignore")  # and warns of odd booleans: neither is an error of the reader
     r = run(args.inputs, args.seed, args.limit, args.store_every)
     print(f"inputs tried     {r['inputs']}  ({r['seconds']} s)")
     print(f"clean reads      {r['clean_reads']}")

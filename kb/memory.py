@@ -18,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import json
+import math
 import os
 import re
 import shutil
@@ -284,6 +285,8 @@ class Memory:
             raise ValueError(f"expected an episode id of letters, digits, '_', '.', '-', got {episode.id!r}")
         version = uuid.uuid4().hex[:12]
         start, end, n_events, types = summarise(episode.graph, episode.iri)
+        if not (math.isfinite(start) and math.isfinite(end)):  # the catalog is JSON: no Infinity or NaN
+            raise ValueError(f"expected finite episode times, got start {start!r} and end {end!r}")
         info = EpisodeInfo(
             id=episode.id, iri=episode.iri, generation=episode.generation, version=version,
             convention=episode.convention, start=start, end=end, triples=len(episode.graph),

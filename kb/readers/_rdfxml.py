@@ -213,7 +213,9 @@ def _locate_iri(path: Path, iri: str, subject: rdflib.term.Node) -> str:
     except OSError:
         text = ""
     tail = re.split(r"[#/;]", iri)[-1]
-    for needle in (iri, tail, escape(tail, {'"': "&quot;"})):
+    bad = _BAD_IRI_CHAR.search(iri)
+    head = iri[:bad.end()] if bad else iri  # e.g. a namespace declaration that holds the bad character
+    for needle in (iri, tail, escape(tail, {'"': "&quot;"}), head, escape(head, {'"': "&quot;"})):
         if len(needle) >= 3:
             i = text.find(needle)
             if i >= 0:

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Callable
 
 import pytest
+import rdflib
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from kb.errors import InvalidLog
@@ -46,6 +47,16 @@ def _edit(tmp_path: Path, source: Path, old: str, new: str, name: str = "", coun
     return out
 
 
+def _replace_text(tmp_path: Path, source: Path, element: str, new: str) -> tuple[Path, str]:
+    """A copy of ``source`` with the text of its first ``<element>`` replaced; also the text before it."""
+    text = source.read_text()
+    i = text.index(f"<{element}")
+    j = text.index(">", i) + 1
+    out = tmp_path / source.name
+    out.write_text(text[:j] + new + text[text.index("<", j):])
+    return out, text[:i]
+
+
 def _line_of(path: Path, needle: str) -> int:
     text = path.read_text()
     return text[: text.index(needle)].count("\n") + 1
@@ -71,21 +82,9 @@ def test_iri_ntriples_cannot_hold_is_invalid(tmp_path: Path, bad: str) -> None:
         read_event_log(f)
 
 
-def test_predicate_of_a_spaced_namespace_is_invalid(tmp_path: Path) -> None:
-    f = _edit(tmp_path, GX7Q, 'xmlns:knowrob="http://knowrob.org/kb/knowrob.owl#"',
-              'xmlns:knowrob="http://knowrob.org/kb/knowrob.owl#{x}"')
-    with pytest.raises(InvalidLog, match=r"Gx7Q_ED\.owl: .*: expected an IRI without spaces"):
-        read_event_log(f)
-
-
 def test_non_numeric_dimension_in_semantic_map(tmp_path: Path) -> None:
-    text = MAP.read_text()
-    i = text.index("<knowrob:depthOfObject")
-    j = text.index(">", i) + 1
-    k = text.index("<", j)
-    f = tmp_path / "SemanticMap.owl"
-    f.write_text(text[:j] + "wide" + text[k:])
-    name = text[:i].rsplit('rdf:about="', 1)[1].split('"', 1)[0].rsplit(";", 1)[-1].rsplit("#", 1)[-1]
+    f, before = _replace_text(tmp_path, MAP, "knowrob:depthOfObject", "wide")
+    name = before.rsplit('rdf:about="', 1)[1].split('"', 1)[0].rsplit(";", 1)[-1].rsplit("#", 1)[-1]
     with pytest.raises(InvalidLog, match=rf"SemanticMap\.owl: element <{name}>: expected a finite non-negative "
                                          r"number as knowrob:depthOfObject, got 'wide'"):
         read_semantic_map(f)
@@ -143,38 +142,25 @@ def test_nesting_200000_deep_is_refused_at_once(tmp_path: Path) -> None:
     _quick(read_semantic_map, m, r"SemanticMap\.owl: line 1, column 366: expected elements nested at most 100 deep")
 
 
-@pytest.mark.parametrize(("time_", "message"), [
-    ("1e400", r"expected a finite time in seconds, got inf as knowrob:endTime"),
-    ("-5", r"expected a time from 0 to 1e\+07 s, got -5\.0 as knowrob:endTime"),
-    ("20000000", r"expected a time from 0 to 1e\+07 s, got 20000000\.0 as knowrob:endTime"),
-])
-def test_absurd_event_time_is_invalid(tmp_path: Path, time_: str, message: str) -> None:
-    f = _edit(tmp_path, GX7Q, '<knowrob:endTime rdf:resource="&log;timepoint_4.0"/>',
-              f'<knowrob:endTime rdf:resource="&log;timepoint_{time_}"/>')
-    with pytest.raises(InvalidLog, match=r"Gx7Q_ED\.owl: individual <http://knowrob.org/kb/unreal_log.owl#"
-                                         rf"GraspingSomething_g1>: {message}"):
-        read_event_log(f)
+_G1 = r"individual <http://knowrob.org/kb/unreal_log.owl#GraspingSomething_g1>: "
+_END_4 = '<knowrob:endTime rdf:resource="&log;timepoint_4.0"/>'
 
 
-def test_nan_event_time_is_not_a_timepoint(tmp_path: Path) -> None:
-    f = _edit(tmp_path, GX7Q, '<knowrob:endTime rdf:resource="&log;timepoint_4.0"/>',
-              '<knowrob:endTime rdf:resource="&log;timepoint_NaN"/>')
-    with pytest.raises(InvalidLog, match=r"GraspingSomething_g1>: expected a knowrob:endTime timepoint_<seconds>"):
-        read_event_log(f)
-
-
-def test_absurd_episode_bound_is_invalid(tmp_path: Path) -> None:
-    f = _edit(tmp_path, GX7Q, 'timepoint_4.5"/>\n\t\t<knowrob:subAction', 'timepoint_1e400"/>\n\t\t<knowrob:subAction')
-    with pytest.raises(InvalidLog, match=r"Gx7Q_ED\.owl: individual <http://knowrob.org/kb/unreal_log.owl#"
-                                         r"UnrealExperiment_Gx7Q>: expected a finite time in seconds, got inf"):
-        read_event_log(f)
-
-
-def test_bad_episode_id_is_invalid(tmp_path: Path) -> None:
-    f = _edit(tmp_path, GX7Q, ">Gx7Q<", ">Gx 7Q<")
-    with pytest.raises(InvalidLog, match=r"Gx7Q_ED\.owl: individual <[^>]+>: expected an episode id of 1-128 "
-                                         r"letters, digits, '_', '\.', '-', got 'Gx 7Q'"):
-        read_event_log(f)
+@pytest.mark.parametrize(("old", "new", "match"), [
+    (_END_4, _END_4.replace("4.0", "1e400"), _G1 + r"expected a finite time in seconds, got inf as knowrob:endTime"),
+    (_END_4, _END_4.replace("4.0", "-5"), _G1 + r"expected a time from 0 to 1e\+07 s, got -5\.0 as knowrob:endTime"),
+    (_END_4, _END_4.replace("4.0", "20000000"),
+     _G1 + r"expected a time from 0 to 1e\+07 s, got 20000000\.0 as knowrob:endTime"),
+    (_END_4, _END_4.replace("4.0", "NaN"), _G1 + r"expected a knowrob:endTime timepoint_<seconds>"),
+    ('timepoint_4.5"/>\n\t\t<knowrob:subAction', 'timepoint_1e400"/>\n\t\t<knowrob:subAction',
+     r"individual <http://knowrob.org/kb/unreal_log.owl#UnrealExperiment_Gx7Q>: expected a finite time in seconds, got inf"),
+    (">Gx7Q<", ">Gx 7Q<", r"individual <[^>]+>: expected an episode id of 1-128 letters, digits, '_', '\.', '-', got 'Gx 7Q'"),
+    ('xmlns:knowrob="http://knowrob.org/kb/knowrob.owl#"', 'xmlns:knowrob="http://knowrob.org/kb/knowrob.owl#{x}"',
+     r"line 10, column \d+: expected an IRI without spaces, control characters or any of .*, got '\{' in it"),
+], ids=["time-inf", "time-negative", "time-beyond-bound", "time-nan", "episode-bound-inf", "episode-id", "predicate-iri"])
+def test_edited_event_log_is_invalid(tmp_path: Path, old: str, new: str, match: str) -> None:
+    with pytest.raises(InvalidLog, match=r"Gx7Q_ED\.owl: " + match):
+        read_event_log(_edit(tmp_path, GX7Q, old, new))
 
 
 @pytest.mark.parametrize(("stamp", "message"), [
@@ -197,12 +183,7 @@ def test_pose_value_beyond_float32_is_invalid(tmp_path: Path) -> None:
                                          r"\[1e\+300, .*\(a pose value must be at most 3\.403e\+38 in magnitude\) "
                                          r"for 'Cup_1' at t=0\.0"):
         read_raw_log(f)
-    text = MAP.read_text()
-    i = text.index("<knowrob:translation")
-    j = text.index(">", i) + 1
-    k = text.index("<", j)
-    m = tmp_path / "SemanticMap.owl"
-    m.write_text(text[:j] + "1e300 0 0" + text[k:])
+    m, _ = _replace_text(tmp_path, MAP, "knowrob:translation", "1e300 0 0")
     with pytest.raises(InvalidLog, match=r"SemanticMap\.owl: element <Transformation_\w+>: expected 3 finite "
                                          r"numbers as knowrob:translation, got '1e300 0 0'"):
         read_semantic_map(m)
@@ -210,12 +191,12 @@ def test_pose_value_beyond_float32_is_invalid(tmp_path: Path) -> None:
 
 # -- hypothesis over every reader -------------------------------------------------------------------
 
-BUDGET = {"eventdata-2016-u_0": 15, "eventdata-2017-RvYS": 10, "semantic-map": 40}
+BUDGET = {"eventdata-2016-u_0": 50, "eventdata-2017-RvYS": 30}
 
 
 @pytest.mark.parametrize("target", TARGETS, ids=[t.name for t in TARGETS])
 def test_mutated_logs_read_cleanly_or_raise_invalid_log(target: Target, tmp_path: Path) -> None:
-    @settings(max_examples=BUDGET.get(target.name, 60), deadline=None, derandomize=True, database=None,
+    @settings(max_examples=BUDGET.get(target.name, 200), deadline=None, derandomize=True, database=None,
               suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
     @given(rng=st.randoms(use_true_random=False), steps=st.integers(1, 3))
     def check(rng: random.Random, steps: int) -> None:
@@ -272,6 +253,16 @@ def test_bad_input_leaves_the_memory_unchanged(memory: Memory, tmp_path: Path) -
         assert _snapshot(memory) == before, d
     reopened = Memory(memory.settings)
     assert [i.id for i in reopened.episodes()] == ["u_0", "u_1"]
+
+
+def test_memory_refuses_non_finite_times(memory: Memory) -> None:
+    (src,) = discover([GX7Q])
+    episode = read_episode(src)
+    episode.graph.set((rdflib.URIRef(episode.iri), rdflib.URIRef("http://knowrob.org/kb/knowrob.owl#endTime"),
+                       rdflib.Literal(float("inf"))))
+    with pytest.raises(ValueError, match=r"expected finite episode times, got start 0\.0 and end inf"):
+        memory.ingest(episode)
+    assert memory.episodes() == []
 
 
 def test_cli_ingest_prints_one_line_and_exits_1(tmp_path: Path) -> None:
