@@ -49,7 +49,10 @@ class _Refused(ValueError):
 
 
 class GuardedExpatParser(DefusedExpatParser):
-    """``defusedxml``'s SAX driver with short, flat internal entities, a depth limit and an expansion budget."""
+    """``defusedxml``'s SAX driver with short, flat internal entities, a depth limit and an expansion budget.
+
+    Its content handler is rdflib's :class:`RDFXMLHandler` (whose element stack gives the depth).
+    """
 
     # Set by xml.sax.expatreader.ExpatParser; its stubs leave them out.
     _parser: Any
@@ -57,7 +60,6 @@ class GuardedExpatParser(DefusedExpatParser):
 
     def __init__(self, input_bytes: int) -> None:
         super().__init__(forbid_dtd=False, forbid_entities=False, forbid_external=True)
-        self.depth = 0
         self.budget = EXPANSION_FACTOR * input_bytes + EXPANSION_SLACK
 
     def reset(self) -> None:
@@ -72,7 +74,6 @@ class GuardedExpatParser(DefusedExpatParser):
         # builds, so many small pieces would cost quadratic time.
         expat.buffer_text = True
         expat.buffer_size = TEXT_BUFFER
-        self.depth = 0
 
     def _entity_decl(self, name: str, is_parameter: bool, value: Optional[str], base: Any, sysid: Any,
                      pubid: Any, notation: Any) -> None:
@@ -94,18 +95,16 @@ class GuardedExpatParser(DefusedExpatParser):
                            f"{EXPANSION_FACTOR} characters per input byte, got more (an entity bomb)")
 
     def start_element_ns(self, name: str, attrs: Mapping[str, str]) -> None:
-        """Count depth and attribute text before the content handler sees the element."""
-        self.depth += 1
-        if self.depth > MAX_DEPTH:
+        """Check depth and charge attribute text before the content handler sees the element.
+
+        rdflib's handler keeps a stack of the open elements below two entries of its own,
+        so the depth needs no count here (and no hook on every end tag).
+        """
+        if len(self._cont_handler.stack) > MAX_DEPTH + 1:
             raise _Refused(f"expected elements nested at most {MAX_DEPTH} deep, got deeper")
         if attrs:
             self._spend(sum(map(len, attrs.values())))
         super().start_element_ns(name, attrs)
-
-    def end_element_ns(self, name: str) -> None:
-        """Leave one level of nesting."""
-        self.depth -= 1
-        super().end_element_ns(name)
 
     def character_data(self, data: str) -> None:
         """Charge the text to the expansion budget, then pass it on."""
