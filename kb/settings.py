@@ -27,9 +27,13 @@ class Settings(BaseSettings):
     query_inference_limit: int = Field(100_000_000, gt=0, description="Inferences a user query may use.")
     query_max_solutions: int = Field(10_000, gt=0, description="Most solutions one query returns.")
     query_max_answer_bytes: int = Field(1_000_000, gt=0, description="Longest JSON of one binding; longer ones are cut with a marker.")
+    query_stack_limit: int = Field(256 << 20, gt=0, description="Bytes of stack a user query's Prolog thread may use "
+                                                                "(a larger term is a 408 stack_limit).")
     sparql_workers: int = Field(1, gt=0, description="Processes answering /api/sparql, each with its own store "
                                                      "(a query over its time limit stops by ending its process).")
     max_open_queries_per_client: int = Field(8, gt=0, description="Open (paged) queries one client may hold.")
+    max_running_queries_per_client: int = Field(2, gt=0, description="Pages of one client computed at once; "
+                                                                     "more wait their turn.")
     query_idle_timeout: float = Field(600.0, gt=0, description="Seconds after which an idle open query is closed.")
     max_upload_bytes: int = Field(1 << 30, gt=0, description="Largest upload of VR log files accepted.")
     host: str = Field("127.0.0.1", description="Address `kb serve` binds to.")

@@ -31,6 +31,7 @@ from kb.errors import PrologUnavailable, QueryError, QueryLimitExceeded, QueryRe
 from kb.memory import Memory
 from kb.settings import Settings
 from queries import _plterm as pt
+from queries._qthreads import Replies, next_threaded, open_threaded
 from queries._results import LIMIT_SETTINGS, QueryPage, QueryResult
 from queries.mirror import Mirror, qlf_matches, record_qlf
 
@@ -165,6 +166,7 @@ class _PrologThread:
         from queries._native import NATIVE_LIB, NativePoses
 
         self.learned_foreign = LearnedForeign(pyswip.core._lib, self._learned_handler)
+        self.replies = Replies(pyswip.core._lib)
 
         tables = lambda tag: self._memory().poses(tag)  # noqa: E731
         if self.use_native and NATIVE_LIB.exists():
@@ -264,6 +266,7 @@ class Engine:
         self.mirror = Mirror(memory)
         self._vars: dict[int, list[str]] = {}
         self._count: dict[int, int] = {}  # solutions each open query delivered so far
+        self._threads: set[int] = set()  # the open queries that run in threads of their own
         self._pt = _PrologThread.get(native=self.settings.native_poses)
         self._closed = False
         self._generation = -1
@@ -341,9 +344,7 @@ class Engine:
         if "\x00" in text:  # pyswip passes the goal as a C string: a NUL would end it early
             raise QueryError(text, f"expected a goal without NUL characters, got one at offset {text.index(chr(0))}",
                              "syntax")
-        self.memory.refresh()
-        if self.memory.generation != self._generation:  # another caller may have seen the change first
-            self._sync()
+        self._refresh()
         mode = "sandboxed" if sandboxed else "trusted"
         r = self._once(f"kb_run:kb_open({pt.string(text)}, {int(self.settings.query_inference_limit)}, {mode}, Id, Json)")
         data = json.loads(_text(r["Json"]))
@@ -357,7 +358,11 @@ class Engine:
         tl = float(self.settings.query_time_limit if time_limit is None else time_limit)
         cap = int(self.settings.query_max_answer_bytes)
         r = self._once(f"kb_run:kb_next({int(qid)}, {int(n)}, {pt.number(tl)}, {cap}, Json)")
-        data = json.loads(_text(r["Json"]))
+        return self._page_of(qid, _text(r["Json"]), goal)
+
+    def _page_of(self, qid: int, text: str, goal: str) -> QueryPage:
+        """The page of query ``qid`` from its JSON; a last page or an error forgets the query."""
+        data = json.loads(text)
         names = self._vars.get(qid, [])
         count = self._count.get(qid, 0)
         if "error" in data:
@@ -373,10 +378,58 @@ class Engine:
     def _forget(self, qid: int) -> None:
         self._vars.pop(qid, None)
         self._count.pop(qid, None)
+        self._threads.discard(qid)
 
     def _close(self, qid: int) -> None:
+        threaded = qid in self._threads
         self._forget(qid)
-        self._once(f"kb_run:kb_close({int(qid)})")
+        if threaded:
+            self._kill(qid)
+        else:
+            self._once(f"kb_run:kb_close({int(qid)})")
+
+    # -- sandboxed queries in threads of their own (queries/_qthreads.py) ----------------------
+    def _refresh(self) -> None:
+        self.memory.refresh()
+        if self.memory.generation != self._generation:  # another caller may have seen the change first
+            self._sync()
+
+    def _w_spawn(self, qid: int, text: str, limit: int) -> list[str]:
+        """Start query ``qid``'s thread and post its first page; the variable names."""
+        if "\x00" in text:
+            raise QueryError(text, f"expected a goal without NUL characters, got one at offset {text.index(chr(0))}",
+                             "syntax")
+        self._refresh()
+        s = self.settings
+        r = self._once(f"kb_run:kb_spawn({int(qid)}, {pt.string(text)}, {int(s.query_inference_limit)}, "
+                       f"{int(s.query_stack_limit)}, {self._page_term(limit)}, Json)")
+        data = json.loads(_text(r["Json"]))
+        if "error" in data:
+            raise _error(text, data["error"])
+        return list(data["vars"])
+
+    def _page_term(self, limit: int) -> str:
+        s = self.settings
+        return f"page({int(limit)}, {pt.number(float(s.query_time_limit))}, {int(s.query_max_answer_bytes)})"
+
+    def _w_post(self, qid: int, limit: int) -> bool:
+        if qid not in self._threads:
+            return False
+        return bool(list(self._prolog.query(f"kb_run:kb_post({int(qid)}, {self._page_term(limit)})", maxresult=1)))
+
+    def _kill(self, qid: int) -> None:
+        self._pt.replies.forget(qid)
+        self._forget(qid)
+        self._once(f"kb_run:kb_kill({int(qid)})")
+
+    def kill_query_nowait(self, qid: int) -> None:
+        """Stop thread query ``qid`` at once, without waiting (its thread ends at its next call port)."""
+        self._pt.replies.forget(qid)
+        self.submit(self._kill, qid)
+
+    def query_threads(self) -> int:
+        """How many query threads are running (or being stopped)."""
+        return int(self.call(lambda: self._once("kb_run:kb_thread_count(N)")["N"]))
 
     def _w_open(self, text: str, limit: int, sandboxed: bool) -> QueryPage:
         qid, _ = self._open(text, sandboxed)
@@ -417,7 +470,14 @@ class Engine:
         return self.call(self._w_open, text, limit, sandboxed)
 
     async def aopen_query(self, text: str, limit: int, sandboxed: bool = False) -> QueryPage:
-        """Awaitable :meth:`open_query`."""
+        """Awaitable :meth:`open_query`; a sandboxed query runs in a Prolog thread of its own.
+
+        Its pages are awaited, not waited for on the Prolog thread; one that runs past
+        1.1 × ``KB_QUERY_TIME_LIMIT`` (inside a builtin the alarm cannot interrupt) is stopped.
+        Cancelling the await stops the query.
+        """
+        if sandboxed:
+            return await open_threaded(self, text, limit)
         return await self.acall(self._w_open, text, limit, sandboxed)
 
     def next_solutions(self, qid: int, limit: int) -> QueryPage:
@@ -426,6 +486,8 @@ class Engine:
 
     async def anext_solutions(self, qid: int, limit: int) -> QueryPage:
         """Awaitable :meth:`next_solutions`."""
+        if qid in self._threads:
+            return await next_threaded(self, qid, limit)
         return await self.acall(self._w_next, qid, limit)
 
     def close_query(self, qid: int) -> None:

@@ -88,6 +88,10 @@ denied(M:_) :- \+ ( atom(M), public_module(M) ), !.
 denied(format(Sink, Fmt, _)) :- ( \+ memory_sink(Sink) ; \+ bounded_format(Fmt) ), !.
 denied(catch(_, C, _)) :- \+ safe_catcher(C), !.
 denied(catch_with_backtrace(_, C, _)) :- \+ safe_catcher(C), !.
+denied(call_cleanup(_, C)) :- C \== true, !.
+denied(call_cleanup(_, _, C)) :- C \== true, !.
+denied(setup_call_cleanup(_, _, C)) :- C \== true, !.
+denied(setup_call_catcher_cleanup(_, _, _, C)) :- C \== true, !.
 
 %   Module-qualified goals may name only these modules: the memory's
 %   predicates and facts and the plain libraries. Other modules hold the
@@ -117,6 +121,10 @@ safe_catcher(C) :-
     \+ C = inference_limit_exceeded,
     \+ C = '$aborted',
     \+ C = unwind(_).
+
+%   A cleanup handler runs with signals held off: `call_cleanup((repeat,
+%   fail), (repeat, fail))` would run past every limit and the abort that
+%   stops a query's thread. Queries may only name `true` as the cleanup.
 
 %   format/3 into memory is allowed for format texts written out in the
 %   query whose directives take no `*` argument and no numeric argument

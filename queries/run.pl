@@ -4,7 +4,11 @@
             kb_next/4,                  % +Id, +N, +TimeLimit, -Json
             kb_next/5,                  % +Id, +N, +TimeLimit, +MaxValueBytes, -Json
             kb_close/1,                 % +Id
-            kb_open_count/1             % -Count
+            kb_open_count/1,            % -Count
+            kb_spawn/6,                 % +Id, +Text, +InferenceLimit, +StackLimit, +Page, -Json
+            kb_post/2,                  % +Id, +Page
+            kb_kill/1,                  % +Id
+            kb_thread_count/1           % -Count
           ]).
 /** <module> Running user queries: parse, plan, page through solutions under limits
 
@@ -225,6 +229,156 @@ kb_close(Id) :-
 %!  kb_open_count(-Count) is det.
 kb_open_count(Count) :-
     aggregate_all(count, open_query(_, _, _, _), Count).
+
+		 /*******************************
+		 *   USER QUERIES IN THREADS    *
+		 *******************************/
+
+%   A sandboxed query runs in a Prolog thread of its own, not in an engine of the caller's thread: a signal (the page's alarm,
+%   kb_kill/1's abort) reaches a thread but not an engine it runs, and the
+%   thread's stacks (bounded by StackLimit) go back when it ends. The
+%   thread runs the goal directly and waits for the next page request
+%   inside the search; each page is answered through the foreign predicate
+%   user:kb_query_reply(Id, Json), which hands the JSON to Python.
+
+%!  kb_spawn(+Id, +Text, +InferenceLimit, +StackLimit, +Page, -Json) is det.
+%
+%   Prove the goal in Text safe, start its thread and post its first Page
+%   (`page(N, TimeLimit, MaxBytes)`). Json is `{"vars": [...]}` or
+%   `{"error": {...}}` (then no thread is started and no reply follows).
+kb_spawn(Id, Text, IL, Stack, Page, Json) :-
+    catch(( parse_goal(Text, Goal, VN), kb_safe_goal(Goal) ), E, true),
+    (   nonvar(E)
+    ->  error_json(E, Json)
+    ;   kb_plan(Goal, Planned),
+        public_vars(VN, Pub),
+        worker(Stack, T),
+        assertz(query_in(Id, T)),
+        thread_send_message(T, run(Id, Planned, Pub, IL)),
+        thread_send_message(T, Page),
+        maplist(arg(1), Pub, Names0),
+        maplist([A, S]>>atom_string(A, S), Names0, Names),
+        to_json(_{vars: Names}, Json)
+    ).
+
+%   Query threads are reused: a thread whose query ended without an error
+%   waits in the message queue kb_idle for the next one (creating a thread
+%   costs about as much as a simple query). A thread that was stopped or
+%   raised ends, and its stacks go back with it.
+:- dynamic query_in/2.                  % Id, Thread
+:- initialization(message_queue_create(_, [alias(kb_idle)]), now).
+
+worker(_, T) :-
+    thread_get_message(kb_idle, idle(T), [timeout(0)]),
+    !.
+worker(Stack, T) :-
+    thread_create(worker_loop, T, [detached(true), stack_limit(Stack)]).
+
+worker_loop :-
+    catch(worker_query(Again), _, Again = false),
+    (   Again == true
+    ->  trim_stacks,                    % a large query's stacks go back before the thread waits
+        thread_self(Me),
+        thread_send_message(kb_idle, idle(Me)),
+        worker_loop
+    ;   true
+    ).
+
+worker_query(Again) :-
+    thread_get_message(run(Id, Goal, Pub, IL)),
+    query_thread(Id, Goal, Pub, IL, Ok),
+    thread_self(Me),
+    (   with_mutex(kb_query_threads, retract(query_in(Id, Me)))
+    ->  Again = Ok
+    ;   Again = false                   % kb_kill/1 stopped it meanwhile
+    ).
+
+%!  kb_post(+Id, +Page) is semidet.
+%
+%   Ask query Id's thread for its next Page; fails if the query is gone.
+kb_post(Id, Page) :-
+    query_in(Id, T),
+    catch(thread_send_message(T, Page), _, fail).
+
+%!  kb_kill(+Id) is det.
+%
+%   Stop query Id's thread at its next call port (it may be inside a C
+%   builtin until then); a no-op if the query has ended.
+kb_kill(Id) :-
+    (   with_mutex(kb_query_threads, retract(query_in(Id, T)))
+    ->  catch(thread_signal(T, abort), _, true)
+    ;   true
+    ).
+
+%!  kb_thread_count(-Count) is det.
+%
+%   The number of queries whose thread runs or waits for their next page.
+kb_thread_count(Count) :-
+    aggregate_all(count, query_in(_, _), Count).
+
+query_thread(Id, Goal, Pub, IL, Ok) :-
+    catch(query_pages(Id, Goal, Pub, IL), E, true),
+    (   var(E)
+    ->  Ok = true
+    ;   E == '$aborted'
+    ->  throw(E)
+    ;   Ok = false,
+        error_json(E, Json),
+        reply(Id, Json)
+    ).
+
+%   The page under construction is the global variable kb_page:
+%   page(Left, Budget, MaxBytes, Rows, Bytes, Alarm), Rows reversed.
+query_pages(Id, Goal, Pub, IL) :-
+    thread_get_message(Page),
+    start_page(Page),
+    (   call_with_inference_limit(kb_query:Goal, IL, R),
+        (   R == inference_limit_exceeded
+        ->  throw(inference_limit_exceeded)
+        ;   true
+        ),
+        add_row(Id, Pub),
+        fail
+    ;   send_page(Id, false)
+    ).
+
+start_page(page(N, TL, MaxBytes)) :-
+    alarm(TL, throw(time_limit_exceeded), Alarm, [remove(false)]),
+    page_budget(MaxBytes, Budget),
+    cut_values(_),
+    nb_setval(kb_page, page(N, Budget, MaxBytes, [], 0, Alarm)).
+
+%   add_row(+Id, +Bindings): a full page (N rows, or past its byte budget)
+%   is sent with more=true when the next answer arrives; that answer opens
+%   the next page once its request came.
+add_row(Id, Pub) :-
+    nb_getval(kb_page, page(Left, Budget, _, _, Bytes, _)),
+    (   Left =:= 0
+    ;   Bytes > Budget
+    ),
+    !,
+    send_page(Id, true),
+    thread_get_message(Page),
+    start_page(Page),
+    add_row(Id, Pub).
+add_row(_, Pub) :-
+    nb_getval(kb_page, page(Left, Budget, MaxBytes, Rows, Bytes, Alarm)),
+    with_output_to(string(Row), write_row(Pub, MaxBytes)),
+    string_length(Row, L),
+    Left1 is Left - 1,
+    Bytes1 is Bytes + L + 1,
+    nb_setval(kb_page, page(Left1, Budget, MaxBytes, [Row|Rows], Bytes1, Alarm)).
+
+send_page(Id, More) :-
+    nb_getval(kb_page, page(_, _, _, Rows0, _, Alarm)),
+    catch(remove_alarm(Alarm), _, true),
+    reverse(Rows0, Rows),
+    atomic_list_concat(Rows, ',', Text),
+    cut_values(Cut),
+    format(string(Json), '{"solutions":[~w],"more":~w,"cut":~d}', [Text, More, Cut]),
+    reply(Id, Json).
+
+reply(Id, Json) :- user:kb_query_reply(Id, Json).
 
 		 /*******************************
 		 *     LIMITS INSIDE ENGINES    *

@@ -12,6 +12,8 @@ request (FastAPI 0.168, measured in-process), on a service whose simple queries 
 """
 from __future__ import annotations
 
+import asyncio
+import hashlib
 import ipaddress
 import time
 from dataclasses import dataclass
@@ -26,7 +28,7 @@ from kb.sparql import SparqlWorkers
 from server.auth import TokenGuard, load_or_create_token
 
 __all__ = ["OpenQuery", "QueryRegistry", "ServiceState", "Service", "service_of", "start_service", "stop_service",
-           "close_idle", "negotiate", "SPARQL_MEDIA_TYPES"]
+           "close_idle", "client_key", "negotiate", "SPARQL_MEDIA_TYPES"]
 
 #: Media types of the SPARQL endpoint's answers -> format names (of :mod:`kb.sparql`).
 SPARQL_MEDIA_TYPES = {"application/json": "json", "application/sparql-results+json": "json", "text/csv": "csv",
@@ -45,9 +47,19 @@ class OpenQuery:
 class QueryRegistry:
     """Open queries by id, with their client and last use (for the per-client cap and idle closing)."""
 
-    def __init__(self, cap: int, idle: float) -> None:
-        self.cap, self.idle = cap, idle
+    def __init__(self, cap: int, idle: float, running: int = 2) -> None:
+        self.cap, self.idle, self.running = cap, idle, running
         self.open: dict[int, OpenQuery] = {}
+        self._turns: dict[str, asyncio.Semaphore] = {}
+
+    def turn(self, client: str) -> asyncio.Semaphore:
+        """The semaphore that lets ``running`` pages of ``client`` be computed at once (FIFO)."""
+        sem = self._turns.get(client)
+        if sem is None:
+            if len(self._turns) > 10_000:  # forget clients that hold no turn
+                self._turns = {c: t for c, t in self._turns.items() if t.locked()}
+            sem = self._turns[client] = asyncio.Semaphore(self.running)
+        return sem
 
     def count(self, client: str) -> int:
         """How many queries ``client`` holds open."""
@@ -96,7 +108,8 @@ def start_service(settings: Settings, engine: Any, announce: Callable[[str], Any
         announce(f"Generated API token (stored in {Path(settings.data_dir) / 'api_token'}): {token}")
     return ServiceState(settings=settings, memory=memory, engine=eng,
                         guard=TokenGuard(token, not _is_loopback(settings.host)),
-                        queries=QueryRegistry(settings.max_open_queries_per_client, settings.query_idle_timeout),
+                        queries=QueryRegistry(settings.max_open_queries_per_client, settings.query_idle_timeout,
+                                              settings.max_running_queries_per_client),
                         sparql=SparqlWorkers(settings.sparql_workers))
 
 
@@ -160,7 +173,7 @@ def negotiate(accept: Optional[str], offered: dict[str, str],
 class Service:
     """The service as one request sees it: the shared handles, the client and its access checks.
 
-    ``client`` is the client's host; the cap of open queries is per client.
+    ``client`` is who the caller is (:func:`client_key`); the caps of open and running queries are per client.
     """
 
     __slots__ = ("request", "guard", "settings", "memory", "engine", "queries", "sparql", "client")
@@ -169,7 +182,7 @@ class Service:
         self.request, self.guard = request, state["guard"]
         self.settings, self.memory, self.engine = state["settings"], state["memory"], state["engine"]
         self.queries, self.sparql = state["queries"], state["sparql"]
-        self.client = request.client.host if request.client else "unknown"
+        self.client = client_key(request)
 
     def check_read(self) -> None:
         """Raise a 401 :class:`~server.errors.ApiError` unless reads are open or the request carries the token."""
@@ -179,6 +192,21 @@ class Service:
     def check_write(self) -> None:
         """Raise a 401 :class:`~server.errors.ApiError` unless the request carries the token."""
         self.guard.check(self.request)
+
+
+def client_key(request: Request) -> str:
+    """Who the caller is, for the per-client caps: its bearer token (hashed) if it sends one, else its
+    ``X-KB-Client`` header, else its ``kb_client`` cookie, else its address.
+
+    Clients behind one proxy (or all on loopback) are told apart by token or client id.
+    """
+    auth = request.headers.get("authorization", "")
+    if auth[:7].lower() == "bearer " and auth[7:].strip():
+        return "token:" + hashlib.sha256(auth[7:].strip().encode()).hexdigest()[:16]
+    cid = request.headers.get("x-kb-client") or request.cookies.get("kb_client")
+    if cid:
+        return "client:" + cid[:200]
+    return "host:" + (request.client.host if request.client else "unknown")
 
 
 def service_of(request: Request) -> Service:

@@ -62,6 +62,27 @@ def _owned(queries: QueryRegistry, qid: int, client: str) -> OpenQuery:
     return entry
 
 
+#: Seconds between checks whether the client of a running page is still connected.
+DISCONNECT_POLL = 0.1
+
+
+async def _unless_gone(request: Request, queries: QueryRegistry, client: str, work: Any) -> Any:
+    """Await ``work`` (a page) in the client's turn; cancel it when the client disconnects.
+
+    Cancelling the engine's await stops the query's thread (queries/_qthreads.py), so an
+    abandoned request costs nothing after at most ``DISCONNECT_POLL`` seconds.
+    """
+    async with queries.turn(client):
+        task = asyncio.ensure_future(work)
+        while True:
+            done, _ = await asyncio.wait({task}, timeout=DISCONNECT_POLL)
+            if done:
+                return task.result()
+            if await request.is_disconnected():
+                task.cancel()
+                raise ApiError(499, "client_closed", "expected the client to wait for its page, it disconnected")
+
+
 @router.post("")
 async def open_query(body: QueryBody, request: Request) -> dict[str, Any]:
     """Open a query: returns its id, the first `limit` solutions and whether more remain.
@@ -82,14 +103,8 @@ async def open_query(body: QueryBody, request: Request) -> dict[str, Any]:
                        f"expected at most {queries.cap} open queries per client, got {queries.count(client) + 1}; "
                        "close one with DELETE /api/query/{id}")
     queries.open[-id(body)] = OpenQuery(client, time.monotonic())  # holds the client's place while Prolog works
-    task = asyncio.ensure_future(engine.aopen_query(body.query, body.limit, sandboxed=True))
     try:
-        page = await asyncio.shield(task)
-    except asyncio.CancelledError:
-        # The client went away while Prolog worked: close what it opened once it is done.
-        task.add_done_callback(lambda t: t.cancelled() or t.exception() is not None
-                               or not t.result().more or engine.close_query_nowait(t.result().id))
-        raise
+        page = await _unless_gone(request, queries, client, engine.aopen_query(body.query, body.limit, sandboxed=True))
     finally:
         queries.open.pop(-id(body), None)
     if page.more:
@@ -106,7 +121,8 @@ async def next_solutions(qid: int, request: Request, body: Optional[NextBody] = 
     entry = _owned(queries, qid, service.client)
     entry.last_used = time.monotonic()
     try:
-        page = await engine.anext_solutions(qid, (body or NextBody()).limit)
+        page = await _unless_gone(request, queries, service.client,
+                                  engine.anext_solutions(qid, (body or NextBody()).limit))
     except KBError:
         queries.open.pop(qid, None)
         raise
