@@ -546,3 +546,106 @@ def test_zz_memory_unchanged_and_service_answers(client: TestClient, engine: Any
     r = client.post("/api/query", json={"query": "episode(E)", "limit": 10})
     assert r.status_code == 200 and len(r.json()["solutions"]) == len(baseline["episodes"])
     assert client.get("/api/health").json()["status"] == "ok"
+
+
+# -- limits that hold: a builtin in C, a cleanup handler, a disconnect, per-client caps ------------
+LIMIT = 1.0
+C_BUILTINS = {
+    "msort_5M": "length(L, 5000000), msort(L, M)",
+    "msort_numlist": "numlist(1, 3000000, L), msort(L, M), fail",
+    "endless": "repeat, fail",
+}
+
+
+def _rss_mb() -> float:
+    return int(Path("/proc/self/statm").read_text().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+@pytest.fixture(scope="module")
+def fast(real_memory: Any, real_settings: Settings) -> Iterator[tuple[TestClient, Any]]:
+    """A service whose queries have a 1 s time limit (an engine of its own over the same memory)."""
+    from queries.engine import Engine
+
+    settings = real_settings.model_copy(update={"query_time_limit": LIMIT, "api_token": "hostile-token"})
+    eng = Engine(real_memory, settings)
+    app = create_app(settings, engine=eng)
+    with TestClient(app, raise_server_exceptions=False) as c:
+        yield c, eng
+    eng.close()
+
+
+def _settled_rss(limit_mb: float, wait: float = 5.0) -> float:
+    deadline = time.monotonic() + wait
+    while _rss_mb() > limit_mb and time.monotonic() < deadline:
+        time.sleep(0.1)
+    return _rss_mb()
+
+
+@pytest.mark.parametrize("query", list(C_BUILTINS.values()), ids=list(C_BUILTINS))
+def test_builtins_in_c_stop_within_their_limit(fast: tuple[TestClient, Any], query: str) -> None:
+    c, eng = fast
+    assert_usable(c)
+    idle = _rss_mb()
+    status, body, dt = post(c, query)
+    if status == 200:  # a query that fails fast enough answers: no solutions
+        assert body["solutions"] == [] and not body["more"], body
+    else:
+        assert_stopped(status, body)
+    assert dt <= 1.2 * LIMIT, (query, dt)
+    assert_usable(c)
+    assert _settled_rss(1.5 * idle) <= 1.5 * idle
+
+
+def test_unbounded_cleanup_is_rejected(fast: tuple[TestClient, Any]) -> None:
+    c, _ = fast
+    status, body, dt = post(c, "call_cleanup((repeat, fail), (repeat, fail))")
+    assert status == 403 and body["error"]["kind"] == "rejected", body
+    assert dt <= 1.2 * LIMIT
+    status, body, _ = post(c, "setup_call_cleanup(true, member(X, [1]), true)")
+    assert status == 200 and body["solutions"] == [{"X": 1}], body
+
+
+def test_disconnected_client_query_is_cancelled(fast: tuple[TestClient, Any]) -> None:
+    import socket
+
+    from server.live import serving
+
+    c, eng = fast
+    with serving(c.app) as url:
+        host, port = url.removeprefix("http://").split(":")
+        payload = json.dumps({"query": "repeat, fail"}).encode()
+        with socket.create_connection((host, int(port))) as s:
+            s.sendall(b"POST /api/query HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                      b"Content-Length: %d\r\n\r\n%s" % (len(payload), payload))
+            deadline = time.monotonic() + 0.8
+            while eng.query_threads() == 0 and time.monotonic() < deadline:
+                time.sleep(0.02)
+            assert eng.query_threads() == 1
+        t0 = time.monotonic()
+        while eng.query_threads() and time.monotonic() - t0 < 1.0:
+            time.sleep(0.02)
+        assert eng.query_threads() == 0, "the abandoned query still runs"
+        assert time.monotonic() - t0 < LIMIT * 0.9  # cancelled, not run to its limit
+    assert_usable(c)
+
+
+def test_clients_on_one_address_have_separate_caps(fast: tuple[TestClient, Any]) -> None:
+    c, eng = fast
+    cap = c.app.state.kb["queries"].cap
+    heads = [{"X-KB-Client": "alice"}, {"X-KB-Client": "bob"}, {"Authorization": "Bearer hostile-token"}]
+    ids: list[tuple[dict[str, str], int]] = []
+    try:
+        for h in heads:
+            for _ in range(cap):
+                r = c.post("/api/query", json={"query": "between(1, 100, X)", "limit": 1}, headers=h)
+                assert r.status_code == 200, r.text
+                ids.append((h, r.json()["id"]))
+            r = c.post("/api/query", json={"query": "between(1, 100, X)", "limit": 1}, headers=h)
+            assert r.status_code == 429, r.text
+        other = heads[0]
+        r = c.post(f"/api/query/{ids[-1][1]}/next", json={"limit": 1}, headers=other)
+        assert r.status_code == 404  # another client's query
+    finally:
+        for h, qid in ids:
+            c.delete(f"/api/query/{qid}", headers=h)
+    assert eng.query_threads() == 0
