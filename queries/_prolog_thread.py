@@ -1,0 +1,234 @@
+"""The process's one Prolog thread: pyswip started once, fed by a queue; the fact files' ``.qlf`` cache.
+
+Every Prolog call of the process runs on this thread (pyswip is not thread-safe);
+:class:`queries.engine.Engine` submits work to it and waits on a future.
+"""
+from __future__ import annotations
+
+import atexit
+import os
+import queue
+import re
+import shutil
+import subprocess
+import threading
+import time
+from pathlib import Path
+from typing import Any, Optional, Protocol
+
+from kb.errors import PrologUnavailable, QueryError
+from kb.memory import Memory
+from queries import _plterm as pt
+from queries._qthreads import Replies
+from queries.mirror import qlf_matches, record_qlf
+
+__all__ = ["PROLOG_DIR", "SWIPL_VERSION", "check_swipl", "compile_qlf", "qlf_is_fresh"]
+
+
+class _Owner(Protocol):
+    """What the thread reads of the engine whose facts it has loaded."""
+
+    memory: Memory
+    learned: Any
+
+#: The SWI-Prolog version this project is tested with (major, minor).
+SWIPL_VERSION = (9, 0)
+PROLOG_DIR = Path(__file__).resolve().parent
+
+
+def check_swipl() -> str:
+    """Return the installed SWI-Prolog version; raise :class:`PrologUnavailable` if absent or wrong."""
+    exe = shutil.which("swipl")
+    if exe is None:
+        raise PrologUnavailable(
+            "SWI-Prolog is not installed: expected 'swipl' on PATH "
+            "(apt-get install --no-install-recommends swi-prolog-nox, or run 'make setup')"
+        )
+    out = subprocess.run([exe, "--version"], capture_output=True, text=True, check=False).stdout
+    m = re.search(r"version (\d+)\.(\d+)\.(\d+)", out)
+    if not m or (int(m.group(1)), int(m.group(2))) != SWIPL_VERSION:
+        raise PrologUnavailable(
+            f"expected SWI-Prolog {SWIPL_VERSION[0]}.{SWIPL_VERSION[1]}.x, got {out.strip()!r}"
+        )
+    return ".".join(m.groups())
+
+
+class _Stop:
+    pass
+
+
+class _PrologThread:
+    """The process's one Prolog thread (pyswip holds one Prolog per process).
+
+    Engines share it; the engine that last ran work owns the loaded facts,
+    and a different engine reloads its own memory's facts before its work.
+    """
+
+    _instance: Optional["_PrologThread"] = None
+    _lock = threading.Lock()
+
+    @classmethod
+    def get(cls, native: bool = True) -> "_PrologThread":
+        """The process's Prolog thread, started on first use (``native``: C pose lookups if built)."""
+        with cls._lock:
+            if cls._instance is None:
+                cls._instance = cls(native)
+                atexit.register(cls._instance.stop)
+            return cls._instance
+
+    def stop(self) -> None:
+        """End the worker thread (at interpreter exit)."""
+        if self.thread.is_alive():
+            self.queue.put(_Stop())
+            self.thread.join(timeout=10)
+
+    def __init__(self, native: bool = True) -> None:
+        self.use_native = native
+        self.queue: "queue.Queue[Any]" = queue.Queue()
+        self.owner: Optional[_Owner] = None
+        #: What the tabled caches were computed over (see Engine._sync).
+        self.tables_key: Optional[tuple[Any, ...]] = None
+        self.loaded: list[Path] = []
+        self.prolog: Any = None
+        self.thread = threading.Thread(target=self._run, name="prolog", daemon=True)
+        self._ready = threading.Event()
+        self._start_error: Optional[BaseException] = None
+        check_swipl()
+        os.environ.setdefault("SWI_HOME_DIR", "/usr/lib/swi-prolog")
+        try:
+            # Importing pyswip initialises Prolog in this thread; the worker attaches an engine of
+            # its own, which it destroys on exit so that Prolog's own cleanup at exit is clean.
+            import pyswip
+        except ImportError as e:  # pragma: no cover - depends on the installation
+            raise PrologUnavailable(f"pyswip is not importable ({e}): pip install pyswip") from None
+        self._pyswip = pyswip
+        self.thread.start()
+        self._ready.wait()
+        if self._start_error is not None:
+            err, self._start_error = self._start_error, None
+            _PrologThread._instance = None
+            raise err
+
+    def _run(self) -> None:
+        pyswip = self._pyswip
+        try:
+            pyswip.Prolog._init_prolog_thread()  # attach this thread's engine before registering
+            self.prolog = pyswip.Prolog()
+            self._register_foreign(pyswip)
+            for name in ("kb.pl", "plan.pl", "transform.pl", "params.pl", "designators.pl", "allen.pl", "run.pl"):
+                self.once(f"use_module(user:{pt.atom(str(PROLOG_DIR / name))})")
+            # robcog's actor_pose/4 and bone_pose/5 would clash with kb's in user: import nothing.
+            self.once(f"use_module(user:{pt.atom(str(PROLOG_DIR / 'robcog.pl'))}, [])")
+        except BaseException as e:  # reported to the constructor's caller
+            self._start_error = e
+            self._ready.set()
+            return
+        self._ready.set()
+        while True:
+            item = self.queue.get()
+            if isinstance(item, _Stop):
+                pyswip.core._lib.PL_thread_destroy_engine()
+                return
+            fn, args, fut = item
+            if not fut.set_running_or_notify_cancel():
+                continue
+            try:
+                fut.set_result(fn(*args))
+            except BaseException as e:
+                fut.set_exception(e)
+
+    def once(self, goal: str) -> dict[str, Any]:
+        """First solution of a trusted goal; QueryError if it fails."""
+        results = list(self.prolog.query(goal, maxresult=1))
+        if not results:
+            raise QueryError(goal, "expected the goal to succeed, it failed")
+        return results[0]
+
+    def _memory(self) -> Memory:
+        if self.owner is None:
+            raise QueryError("", "no engine owns the Prolog thread")
+        return self.owner.memory
+
+    def _learned_handler(self) -> Any:
+        owner = self.owner
+        return None if owner is None else owner.learned
+
+    def _register_foreign(self, pyswip: Any) -> None:
+        from queries._learned import LearnedForeign
+        from queries._native import NATIVE_LIB, NativePoses
+
+        self.learned_foreign = LearnedForeign(pyswip.core._lib, self._learned_handler)
+        self.replies = Replies(pyswip.core._lib)
+
+        tables = lambda tag: self._memory().poses(tag)  # noqa: E731
+        if self.use_native and NATIVE_LIB.exists():
+            self.native: Optional[NativePoses] = NativePoses(tables)
+            self.foreign: Any = None
+        else:
+            from queries._foreign import PoseForeign
+
+            self.native = None
+            self.foreign = PoseForeign(pyswip.core._lib, tables)
+
+    def forget_poses(self) -> None:
+        """Drop cached pose tracks (facts are about to change, or another engine takes over)."""
+        if self.native is not None:
+            self.native.clear()
+        else:
+            self.foreign.clear()
+
+    def load(self, wanted: list[Path], tags: list[str]) -> None:
+        """Make exactly ``wanted`` the loaded fact files and ``tags`` the episodes with poses."""
+        self.forget_poses()
+        for f in self.loaded:
+            if f not in wanted:
+                # A .qlf loaded from a private copy is recorded under that copy's source name.
+                self.once(f"forall((source_file(S), file_base_name(S, B), "
+                          f"(B == {pt.atom(f.name)} ; sub_atom(B, 0, _, _, {pt.atom('.' + f.stem + '.')}))), "
+                          f"unload_file(S))")
+        compile_qlf([f for f in wanted if f not in self.loaded and not qlf_is_fresh(f)])
+        for f in wanted:
+            if f not in self.loaded:
+                self.once(f"load_files({pt.atom(str(f.with_suffix('.qlf')))}, [silent(true), if(true)])")
+        self.loaded = list(wanted)
+        if self.native is not None:
+            self.native.register(tags)
+
+
+def qlf_is_fresh(source: Path) -> bool:
+    """True if ``source``'s ``.qlf`` exists, is not older than it and has its recorded checksum."""
+    qlf = source.with_suffix(".qlf")
+    return qlf.exists() and qlf.stat().st_mtime >= source.stat().st_mtime and qlf_matches(source)
+
+
+def compile_qlf(sources: list[Path]) -> None:
+    """Compile fact files to ``.qlf`` in a separate ``swipl`` process.
+
+    Compiling in the engine's own Prolog would unload each file afterwards,
+    which costs time in proportion to all the facts already loaded for the
+    same (multifile) predicates. Each file is compiled from a private copy
+    whose ``.qlf`` is renamed into place, so a kill never leaves a
+    half-written ``.qlf`` under the real name.
+    """
+    if not sources:
+        return
+    copies = []
+    for src in sources:
+        tmp = src.with_name(f".{src.stem}.{os.getpid()}.pl")
+        shutil.copyfile(src, tmp)
+        copies.append((src, tmp))
+    files = "[" + ", ".join(pt.atom(str(tmp)) for _, tmp in copies) + "]"
+    goal = (f"use_module({pt.atom(str(PROLOG_DIR / 'kb.pl'))}), "
+            f"forall(member(F, {files}), (qcompile(F), unload_file(F)))")
+    try:
+        proc = subprocess.run(["swipl", "-q", "--nosignals", "-g", goal, "-t", "halt"],
+                              capture_output=True, text=True, check=False)
+        if proc.returncode != 0:
+            raise QueryError(goal[:200], f"expected the fact files to compile, swipl said: {proc.stderr.strip()[:2000]}")
+        for src, tmp in copies:
+            record_qlf(src, tmp.with_suffix(".qlf"))
+            os.replace(tmp.with_suffix(".qlf"), src.with_suffix(".qlf"))
+    finally:
+        for _, tmp in copies:
+            tmp.unlink(missing_ok=True)
+            tmp.with_suffix(".qlf").unlink(missing_ok=True)
