@@ -182,8 +182,11 @@ def read_episode(
     for f in raw_files:
         tables.append(read_raw_log(f, convention=convention, progress=progress))
     poses = PoseTable.concat(tables)
+    recorded = convention if tables else None
     if source.map_file is not None:
         smap = read_semantic_map(source.map_file)
+        if not tables and len(smap.initial_poses):
+            recorded = smap.convention  # "unreal" for a 2021 map, else None as before
         for t in smap.graph:
             graph.add(t)
         missing = [n for n in smap.initial_poses.tracks if poses.track_index(n) is None]
@@ -197,8 +200,8 @@ def read_episode(
             poses = PoseTable.concat([poses, PoseTable.from_samples(names, times, rows)])
     return Episode(
         id=log.episode_id, iri=log.episode_iri, generation=log.generation, graph=graph, poses=poses,
-        convention=convention if tables else None, sources=[str(f) for f in [source.event_file, *raw_files] +
-                                                            ([source.map_file] if source.map_file else [])],
+        convention=recorded, sources=[str(f) for f in [source.event_file, *raw_files] +
+                                      ([source.map_file] if source.map_file else [])],
     )
 
 
@@ -226,7 +229,7 @@ def read_environment(path: Path) -> Episode:
     if not _ENV_ID.match(env_id):
         raise InvalidLog(str(path), f"element <{local}>", f"expected a map id of letters, digits, '_', '.', '-', got {env_id!r}")
     return Episode(id=env_id, iri=smap.map_iri, generation="map", graph=smap.graph, poses=smap.initial_poses,
-                   convention=None, sources=[str(path)])
+                   convention=smap.convention, sources=[str(path)])
 
 
 def _raw_matches(f: Path, ep_id: str) -> bool:

@@ -1,11 +1,15 @@
-"""Reader of RobCoG/USemLog semantic maps (``SemanticMap.owl``, RDF/XML).
+"""Reader of RobCoG/USemLog semantic maps (RDF/XML), both layouts.
 
-Per object the map holds ``log:<Name>_<id>`` with its class, ``depth/width/
-heightOfObject`` (metres), a CAD model path, a ``knowrob_u:dynamicEntity``
-flag and ``knowrob:describedInMap``, plus a ``SemanticMapPerception`` at
-``timepoint_0`` whose ``eventOccursAt`` ``Transformation`` carries
-``knowrob:translation`` "x y z" (metres, map frame, right-handed) and
-``knowrob:quaternion`` in the order **"w x y z"** (see FORMATS.md 2.1).
+Legacy USemLog (``SemanticMap.owl``): per object ``log:<Name>_<id>`` with its class,
+``depth/width/heightOfObject`` (metres), a CAD model path, a ``knowrob_u:dynamicEntity``
+flag and ``knowrob:describedInMap``, plus a ``SemanticMapPerception`` at ``timepoint_0``
+whose ``eventOccursAt`` ``Transformation`` carries ``knowrob:translation`` "x y z"
+(metres, map frame, right-handed) and ``knowrob:quaternion`` in the order **"w x y z"**.
+
+USemLog 2021 (``<id>_SM.owl``, the maps of knowrob_ameva): each object's ``knowrob:pose``
+names a ``knowrob:Pose`` with "x y z" and **"x y z w"** strings in Unreal units
+(centimetres, left-handed), its sizes are restrictions on its class in centimetres;
+both are converted (:mod:`kb.readers._map_poses`). See FORMATS.md 2.1.
 """
 from __future__ import annotations
 
@@ -18,13 +22,13 @@ import rdflib
 from rdflib import RDF, URIRef
 
 from kb.errors import InvalidLog
-from kb.model import MAX_POSE_VALUE, PoseTable
-from kb.pose import MIN_QUATERNION_NORM, quaternion_xyzw_from_wxyz
+from kb.model import PoseTable
+from kb.readers._map_poses import (DIMENSIONS, KNOWROB, UNREAL_UNITS_PER_METRE, class_dimensions, local_name,
+                                   perception_poses, pose_individual_poses)
 from kb.readers._rdfxml import parse_rdfxml, source_of_file
 
 __all__ = ["SemanticMap", "read_semantic_map", "map_object_poses", "KNOWROB", "KNOWROB_U"]
 
-KNOWROB = rdflib.Namespace("http://knowrob.org/kb/knowrob.owl#")
 KNOWROB_U = rdflib.Namespace("http://knowrob.org/kb/knowrob_u.owl#")
 _OWL_NAMED_INDIVIDUAL = URIRef("http://www.w3.org/2002/07/owl#NamedIndividual")
 
@@ -42,12 +46,17 @@ class SemanticMap:
     objects : dict of str to str
         Short name (``RightHand_uNGy``, the IRI's local name) to class IRI.
     dimensions : dict of str to (float, float, float)
-        Short name to ``(depth, width, height)``, metres, for objects that give all three.
+        Short name to ``(depth, width, height)``, metres, for objects that give all three
+        (or whose class restricts all three, as the 2021 maps do).
     dynamic : dict of str to bool
         Short name to its ``knowrob_u:dynamicEntity`` flag, where given.
     initial_poses : PoseTable
-        One sample per object with a perception, at t = 0.0 s; metres, map
-        frame, quaternion x-y-z-w (reordered from the file's w-x-y-z).
+        One sample per object with a pose, at t = 0.0 s; metres, map frame,
+        quaternion x-y-z-w (reordered from the legacy file's w-x-y-z, or converted
+        from the 2021 file's Unreal values).
+    convention : str or None
+        ``"unreal"`` if the map's values were converted from Unreal units (the 2021
+        layout); None if the file gives metres, right-handed, and nothing was converted.
     """
 
     graph: rdflib.Graph
@@ -56,32 +65,13 @@ class SemanticMap:
     dimensions: dict[str, tuple[float, float, float]] = field(default_factory=dict)
     dynamic: dict[str, bool] = field(default_factory=dict)
     initial_poses: PoseTable = field(default_factory=PoseTable.empty)
-
-
-def _local(iri: str) -> str:
-    """The part of an IRI after its last ``#`` (or ``/``)."""
-    return iri.rsplit("#", 1)[-1] if "#" in iri else iri.rsplit("/", 1)[-1]
-
-
-def _numbers(path: str, element: str, prop: str, value: object, count: int) -> list[float]:
-    parts = str(value).split()
-    try:
-        numbers = [float(p) for p in parts]
-    except ValueError:
-        numbers = []
-    # NaN compares false; a pose value is stored as float32 (kb.model.MAX_POSE_VALUE).
-    if len(numbers) != count or not all(abs(v) <= MAX_POSE_VALUE for v in numbers):
-        raise InvalidLog(path, f"element <{element}>", f"expected {count} finite numbers as knowrob:{prop}, got {str(value)[:80]!r}")
-    return numbers
-
-
-_DIMENSIONS = ("depthOfObject", "widthOfObject", "heightOfObject")
+    convention: Optional[str] = None
 
 
 def _dimensions(path: str, name: str, dims: list[Optional[rdflib.term.Node]]) -> tuple[float, float, float]:
     """Depth, width and height of object ``name``: finite, non-negative metres."""
     out: list[float] = []
-    for prop, d in zip(_DIMENSIONS, dims):
+    for prop, d in zip(DIMENSIONS, dims):
         try:
             v = float(str(d))
         except ValueError:
@@ -100,8 +90,8 @@ def read_semantic_map(path: Union[str, Path]) -> SemanticMap:
     InvalidLog
         For malformed XML or RDF, an XML bomb or an IRI N-Triples cannot hold (with
         line and column), an object dimension that is not a finite non-negative
-        number, or a transformation whose translation/quaternion is not 3/4 finite
-        numbers or whose quaternion is zero.
+        number, or a transformation or pose individual whose translation/quaternion
+        is not 3/4 finite numbers or whose quaternion is zero.
     """
     path = Path(path)
     try:
@@ -112,13 +102,19 @@ def read_semantic_map(path: Union[str, Path]) -> SemanticMap:
 
     maps = sorted(str(s) for s in graph.subjects(RDF.type, KNOWROB.SemanticEnvironmentMap))
     result = SemanticMap(graph=graph, map_iri=maps[0] if maps else None)
+    unreal = _is_unreal(graph)
+    if unreal:
+        result.convention = "unreal"
+    by_class = class_dimensions(graph, UNREAL_UNITS_PER_METRE if unreal else 1.0)
 
     for obj in sorted(set(graph.subjects(KNOWROB.describedInMap, None)), key=str):
-        name = _local(str(obj))
+        name = local_name(str(obj))
         classes = sorted(str(c) for c in graph.objects(obj, RDF.type) if c != _OWL_NAMED_INDIVIDUAL)
         # The map gives one class per object; sorting makes the pick stable if a file gives more.
         result.objects[name] = classes[0] if classes else str(_OWL_NAMED_INDIVIDUAL)
-        dims = [graph.value(obj, KNOWROB[p]) for p in _DIMENSIONS]
+        dims: list[Optional[rdflib.term.Node]] = [graph.value(obj, KNOWROB[p]) for p in DIMENSIONS]
+        if not all(d is not None for d in dims):
+            dims = next((by_class[c] for c in classes if c in by_class), dims)
         if all(d is not None for d in dims):
             result.dimensions[name] = _dimensions(str(path), name, dims)
         flag = graph.value(obj, KNOWROB_U.dynamicEntity)
@@ -128,44 +124,35 @@ def read_semantic_map(path: Union[str, Path]) -> SemanticMap:
     names: list[str] = []
     poses: list[list[float]] = []
     for obj_iri, (_map, pose) in map_object_poses(graph, str(path)).items():
-        names.append(_local(obj_iri))
+        names.append(local_name(obj_iri))
         poses.append(pose)
     if names:
         result.initial_poses = PoseTable.from_samples(names, np.zeros(len(names)), np.asarray(poses))
     return result
 
 
+def _is_unreal(graph: rdflib.Graph) -> bool:
+    """Tell whether the map is of the 2021 layout (``knowrob:pose`` individuals, Unreal units)."""
+    return any(True for _ in graph.triples((None, KNOWROB.pose, None)))
+
+
 def map_object_poses(graph: rdflib.Graph, path: str = "") -> dict[str, tuple[Optional[str], list[float]]]:
-    """Pose of every object a ``SemanticMapPerception`` in ``graph`` places.
+    """Pose of every object a semantic map in ``graph`` places, in either layout.
 
     Returns
     -------
     dict
         Object IRI to ``(map IRI or None, [x, y, z, qx, qy, qz, qw])``: metres, map
-        frame, quaternion x-y-z-w (reordered from the file's w-x-y-z); sorted by IRI.
+        frame, quaternion x-y-z-w (reordered from the legacy file's w-x-y-z; converted
+        from the 2021 file's Unreal centimetres, left-handed); sorted by IRI. An object
+        placed by a ``SemanticMapPerception`` keeps that pose.
 
     Raises
     ------
     InvalidLog
-        A transformation without both translation and quaternion, with other
-        than 3/4 finite numbers, or with a zero quaternion (``path`` names the file).
+        A transformation or pose individual without both translation and quaternion, with
+        other than 3/4 finite numbers, or with a zero quaternion (``path`` names the file).
     """
-    out: dict[str, tuple[Optional[str], list[float]]] = {}
-    for perception in sorted(graph.subjects(RDF.type, KNOWROB.SemanticMapPerception), key=str):
-        target = graph.value(perception, KNOWROB.objectActedOn)
-        transform = graph.value(perception, KNOWROB.eventOccursAt)
-        if target is None or transform is None:
-            continue
-        element = _local(str(transform))
-        translation = graph.value(transform, KNOWROB.translation)
-        quaternion = graph.value(transform, KNOWROB.quaternion)
-        if translation is None or quaternion is None:
-            raise InvalidLog(path, f"element <{element}>", "expected knowrob:translation and knowrob:quaternion, got only one or neither")
-        xyz = _numbers(path, element, "translation", translation, 3)
-        wxyz = _numbers(path, element, "quaternion", quaternion, 4)
-        if np.linalg.norm(wxyz) < MIN_QUATERNION_NORM:
-            raise InvalidLog(path, f"element <{element}>", f"expected a non-zero knowrob:quaternion, got {str(quaternion)!r}")
-        in_map = graph.value(target, KNOWROB.describedInMap)
-        out[str(target)] = (str(in_map) if in_map is not None else None,
-                            xyz + [float(v) for v in quaternion_xyzw_from_wxyz(wxyz)])
+    out = pose_individual_poses(graph, path) if _is_unreal(graph) else {}
+    out.update(perception_poses(graph, path))
     return dict(sorted(out.items()))
