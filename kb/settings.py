@@ -27,6 +27,8 @@ class Settings(BaseSettings):
     query_inference_limit: int = Field(100_000_000, gt=0, description="Inferences a user query may use.")
     query_max_solutions: int = Field(10_000, gt=0, description="Most solutions one query returns.")
     query_max_answer_bytes: int = Field(1_000_000, gt=0, description="Longest JSON of one binding; longer ones are cut with a marker.")
+    query_time_slice: float = Field(0.1, gt=0, description="Seconds a user query's page runs at normal priority; "
+                                     "past them its thread gets the lowest priority, so heavy queries yield to others")
     query_stack_limit: int = Field(256 << 20, gt=0, description="Bytes of stack a user query's Prolog thread may use "
                                                                 "(a larger term is a 408 stack_limit).")
     sparql_workers: int = Field(1, gt=0, description="Processes answering /api/sparql, each with its own store "

@@ -108,6 +108,46 @@ async def next_threaded(engine: Any, qid: int, limit: int) -> Any:
     return await await_page(engine, qid, fut, "")
 
 
+#: The nice value of a query thread that ran past its time slice (the lowest priority).
+LOW_PRIORITY = 19
+
+
+async def _lower_priority(engine: Any, qid: int) -> None:
+    """Give query ``qid``'s thread the lowest scheduling priority: it has run past its time slice.
+
+    So an endless or heavy query takes only the CPU that nobody else wants, and the short
+    queries of other clients (and the service's own threads) go first. The thread keeps the
+    priority for the rest of its query; :func:`restore_priority` resets it when the page comes.
+    """
+    import os
+
+    tid = await engine.acall(engine._w_tid, qid)
+    if tid is None:
+        return
+    try:
+        os.setpriority(os.PRIO_PROCESS, tid, LOW_PRIORITY)
+        engine._lowered[qid] = tid
+    except OSError:  # the thread ended meanwhile
+        pass
+
+
+def restore_priority(engine: Any, qid: int) -> None:
+    """Give query ``qid``'s thread its normal priority back (it goes back to the idle pool).
+
+    Raising a priority needs the privilege to do so (root, or CAP_SYS_NICE); without it the
+    thread stays at the low priority, which slows only the later queries it serves.
+    """
+    import os
+
+    tid = engine._lowered.pop(qid, None)
+    if tid is None:
+        return
+    try:
+        os.setpriority(os.PRIO_PROCESS, tid, 0)
+    except OSError:
+        pass
+
+
 async def await_page(engine: Any, qid: int, fut: "concurrent.futures.Future[str]", goal: str) -> Any:
     """The page ``fut`` brings, or a time-limit error after 1.1 × the limit (the thread is stopped then).
 
@@ -118,8 +158,14 @@ async def await_page(engine: Any, qid: int, fut: "concurrent.futures.Future[str]
     from kb.errors import QueryLimitExceeded
 
     limit = float(engine.settings.query_time_limit)
+    waiting = asyncio.wrap_future(fut)
+    slice_s = float(engine.settings.query_time_slice)
     try:
-        text = await asyncio.wait_for(asyncio.wrap_future(fut), limit * 1.1)
+        try:
+            text = await asyncio.wait_for(asyncio.shield(waiting), min(slice_s, limit * 1.1))
+        except asyncio.TimeoutError:
+            await _lower_priority(engine, qid)
+            text = await asyncio.wait_for(waiting, max(0.0, limit * 1.1 - slice_s))
     except asyncio.TimeoutError:
         engine.kill_query_nowait(qid)
         raise QueryLimitExceeded(goal, "time_limit", f"Time limit exceeded: the query ran past {limit:g} s "
@@ -127,4 +173,5 @@ async def await_page(engine: Any, qid: int, fut: "concurrent.futures.Future[str]
     except asyncio.CancelledError:
         engine.kill_query_nowait(qid)
         raise
+    restore_priority(engine, qid)
     return engine._page_of(qid, text, goal)

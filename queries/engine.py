@@ -60,6 +60,7 @@ class Engine:
         self._vars: dict[int, list[str]] = {}
         self._count: dict[int, int] = {}  # solutions each open query delivered so far
         self._threads: set[int] = set()  # the open queries that run in threads of their own
+        self._lowered: dict[int, int] = {}  # query id -> OS thread id, lowered in priority (_qthreads.py)
         self._pt = _PrologThread.get(native=self.settings.native_poses)
         self._closed = False
         self._generation = -1
@@ -172,6 +173,7 @@ class Engine:
         self._vars.pop(qid, None)
         self._count.pop(qid, None)
         self._threads.discard(qid)
+        self._lowered.pop(qid, None)
 
     def _close(self, qid: int) -> None:
         threaded = qid in self._threads
@@ -209,6 +211,11 @@ class Engine:
         if qid not in self._threads:
             return False
         return bool(list(self._prolog.query(f"kb_run:kb_post({int(qid)}, {self._page_term(limit)})", maxresult=1)))
+
+    def _w_tid(self, qid: int) -> Optional[int]:
+        """The operating system's id of thread query ``qid``'s thread, or None once it has ended."""
+        r = list(self._prolog.query(f"kb_run:kb_query_tid({int(qid)}, TID)", maxresult=1))
+        return int(r[0]["TID"]) if r else None
 
     def _kill(self, qid: int) -> None:
         self._pt.replies.forget(qid)

@@ -8,7 +8,8 @@
             kb_spawn/6,                 % +Id, +Text, +InferenceLimit, +StackLimit, +Page, -Json
             kb_post/2,                  % +Id, +Page
             kb_kill/1,                  % +Id
-            kb_thread_count/1           % -Count
+            kb_thread_count/1,          % -Count
+            kb_query_tid/2              % +Id, -SystemThreadId
           ]).
 /** <module> Running user queries: parse, plan, page through solutions under limits
 
@@ -309,6 +310,15 @@ kb_kill(Id) :-
     ->  catch(thread_signal(T, abort), _, true)
     ;   true
     ).
+
+%!  kb_query_tid(+Id, -SystemThreadId) is semidet.
+%
+%   The operating system's id of query Id's thread (so that the service
+%   can lower its priority once it has run longer than a time slice);
+%   fails if the query is gone.
+kb_query_tid(Id, TID) :-
+    query_in(Id, T),
+    catch(thread_property(T, system_thread_id(TID)), _, fail).
 
 %!  kb_thread_count(-Count) is det.
 %
