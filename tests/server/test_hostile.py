@@ -629,6 +629,24 @@ def test_disconnected_client_query_is_cancelled(fast: tuple[TestClient, Any]) ->
     assert_usable(c)
 
 
+def test_a_query_past_its_time_slice_runs_at_the_lowest_priority(fast: tuple[TestClient, Any]) -> None:
+    """An endless query's thread is set to nice 19 after KB_QUERY_TIME_SLICE (0.1 s), a short one never."""
+    import threading
+
+    c, eng = fast
+    done = threading.Event()
+    threading.Thread(target=lambda: (post(c, "repeat, fail"), done.set()), daemon=True).start()
+    deadline = time.monotonic() + 0.9 * LIMIT
+    while not eng._lowered and time.monotonic() < deadline:
+        time.sleep(0.02)
+    (tid,) = eng._lowered.values()
+    assert os.getpriority(os.PRIO_PROCESS, tid) == 19
+    assert done.wait(2 * LIMIT)
+    assert eng._lowered == {}
+    status, body, _ = post(c, "between(1, 3, X)")
+    assert status == 200 and len(body["solutions"]) == 3 and eng._lowered == {}
+
+
 def test_clients_on_one_address_have_separate_caps(fast: tuple[TestClient, Any]) -> None:
     c, eng = fast
     cap = c.app.state.kb["queries"].cap
