@@ -102,13 +102,20 @@ small_term(V, _) :- is_list(V), length(V, N), N =< 64, maplist(number, V), !.  %
 small_term(V, MaxBytes) :- term_size(V, Cells), Cells * 32 < MaxBytes.
 
 %   note_cut: count one binding replaced by a marker (see cut_values/1).
-note_cut :- flag(kb_cut_values, N, N + 1).
+%   The count is a global variable, which SWI-Prolog keeps per thread: the
+%   pages of queries running in threads of their own count apart.
+note_cut :-
+    (   nb_current(kb_cut_values, N) -> true ; N = 0 ),
+    N1 is N + 1,
+    nb_setval(kb_cut_values, N1).
 
 %!  cut_values(-Count) is det.
 %
 %   Count is the number of bindings write_row/2 replaced by a truncation
-%   marker since the last call; the count starts again from 0.
-cut_values(Count) :- flag(kb_cut_values, Count, 0).
+%   marker in this thread since the last call; the count starts again from 0.
+cut_values(Count) :-
+    (   nb_current(kb_cut_values, C) -> Count = C ; Count = 0 ),
+    nb_setval(kb_cut_values, 0).
 
 %   write_json(+Term): the JSON form of kb_json_value/2, written directly.
 write_json(V) :- var(V), !, write(null).
