@@ -1,9 +1,10 @@
 """Long fuzz run of every log reader with the mutators of tests/kb/_fuzz.py.
 
-Each input (a real file after 1-3 random mutations) must read cleanly or raise InvalidLog
-naming file and position; anything else is a crash, a read past the time guard a hang.
-Every ``--store-every``-th refused EventData or semantic map is also ingested through a
-Memory holding two episodes, whose catalog and directories must stay as they were.
+Each input (a real file after 1-3 random mutations: EventData, semantic map, raw JSON, a NEEM
+collection, a file of an exported directory) must read cleanly or raise InvalidLog naming file
+and position; anything else is a crash, a read past the time guard a hang. Every
+``--store-every``-th refused EventData, semantic map, NEEM or exported directory is also
+ingested through a Memory holding two episodes, whose catalog and directories must stay as they were.
 
     .venv/bin/python bench/fuzz_readers.py [--inputs 10000] [--seed 1] [--limit 10] [--json out.json]
 
@@ -16,6 +17,7 @@ import collections
 import json
 import logging
 import random
+import shutil
 import sys
 import tempfile
 import time
@@ -31,7 +33,10 @@ from kb.memory import Memory  # noqa: E402
 from kb.readers import discover, read_episode  # noqa: E402
 from kb.settings import Settings  # noqa: E402
 from tests.conftest import DATA, ROBCOG_2016, ingest_paths  # noqa: E402
-from tests.kb._fuzz import TARGETS, Target, mutate, run_one  # noqa: E402
+from tests.kb._fuzz import TARGETS as FILE_TARGETS, Target, mutate, run_one  # noqa: E402
+from tests.kb._fuzz_dirs import DIR_TARGETS, case_root  # noqa: E402
+
+TARGETS = FILE_TARGETS + DIR_TARGETS
 
 #: Relative draw weights: the two large EventData files are drawn less often.
 WEIGHTS = {"eventdata-2016-u_0": 1.0, "eventdata-2017-RvYS": 0.5}
@@ -68,18 +73,18 @@ def run(n: int, seed: int, limit: float, store_every: int) -> dict[str, Any]:
         rng = random.Random(seed * 1_000_003 + i)
         target: Target = rng.choices(TARGETS, weights)[0]
         case = work / f"case{i % 2}"
-        case.mkdir(exist_ok=True)
-        for old in case.iterdir():
-            old.unlink()
+        shutil.rmtree(case, ignore_errors=True)
+        case.mkdir()
         data = mutate(target, rng, rng.randint(1, 3))
         outcome = run_one(target, data, case, limit)
         counts[outcome.kind] += 1
         per_target[target.name][outcome.kind] += 1
         if outcome.kind in ("crash", "hang") and len(problems) < 20:
             problems.append(f"input {i} ({target.name}, seed {seed}): {outcome.kind}: {outcome.detail}")
-        if outcome.kind == "invalid" and target.kind == "owl" and counts["invalid"] % store_every == 0:
+        ingestible = target.kind == "owl" or target in DIR_TARGETS  # raw JSON alone is no episode
+        if outcome.kind == "invalid" and ingestible and counts["invalid"] % store_every == 0:
             store_checks += 1
-            store_failures += not _store_check(memory, case)
+            store_failures += not _store_check(memory, case_root(target, case) or case)
         if (i + 1) % 1000 == 0:
             print(f"  {i + 1} inputs, {time.monotonic() - t0:.0f} s", file=sys.stderr, flush=True)
     unchanged = _snapshot(memory) == start_state and store_failures == 0
@@ -95,7 +100,7 @@ def main() -> int:
     ap.add_argument("--inputs", type=int, default=10_000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--limit", type=float, default=10.0, help="seconds one input may take")
-    ap.add_argument("--store-every", type=int, default=10, help="ingest every k-th refused OWL input")
+    ap.add_argument("--store-every", type=int, default=10, help="ingest every k-th refused OWL, NEEM or exported input")
     ap.add_argument("--json", type=Path)
     args = ap.parse_args()
     logging.getLogger("rdflib").setLevel(logging.CRITICAL)  # rdflib logs every odd literal it meets
@@ -108,7 +113,7 @@ def main() -> int:
     print(f"hangs            {r['hangs']}  (must be 0; guard {args.limit} s)")
     print(f"store unchanged  {r['store_unchanged']}  ({r['store_checks']} refused inputs ingested through Memory)")
     for name, c in r["per_target"].items():
-        print(f"  {name:22s} " + ", ".join(f"{k} {v}" for k, v in sorted(c.items())))
+        print(f"  {name:30s} " + ", ".join(f"{k} {v}" for k, v in sorted(c.items())))
     for p in r["problems"]:
         print(p)
     if args.json:

@@ -21,7 +21,7 @@ import numpy as np
 from bson.codec_options import CodecOptions, DatetimeConversion
 
 from kb.errors import InvalidLog
-from kb.model import PoseTable
+from kb.model import MAX_POSE_VALUE, PoseTable
 from kb.pose import poses_compose
 from kb.readers._bsoncols import Column, document_bounds, scan_columns
 
@@ -92,10 +92,13 @@ def _string_codes(path: Path, data: bytes, col: Column, rows: np.ndarray, names:
     codes = np.empty(len(raw), dtype=np.int64)
     for k, b in enumerate(raw):
         try:
-            codes[k] = names.code(bytes(b).decode("utf-8"))
+            text = bytes(b).decode("utf-8")
         except UnicodeDecodeError:
-            i = int(rows[np.argmax(inverse == k)])
-            raise InvalidLog(str(path), f"document {i}, field {what}", f"expected a UTF-8 frame id, got {bytes(b)!r}") from None
+            text = ""
+        if not text.strip("/"):  # as the per-document path refuses it
+            i = int(rows[np.argmax(inverse.reshape(-1) == k)])
+            raise InvalidLog(str(path), f"document {i}, field {what}", f"expected a UTF-8 frame id, got {bytes(b)!r}")
+        codes[k] = names.code(text)
     return codes[inverse.reshape(-1)]
 
 
@@ -115,7 +118,9 @@ def _stamp_seconds(path: Path, i: int, value: Any) -> float:
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         return float(value)
     if isinstance(value, dict) and {"secs", "nsecs"} <= set(value):
-        return float(value["secs"]) + float(value["nsecs"]) * 1e-9
+        parts = [value["secs"], value["nsecs"]]
+        if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in parts):
+            return float(parts[0]) + float(parts[1]) * 1e-9
     raise InvalidLog(str(path), f"document {i}, field {_STAMP}",
                      f"expected a BSON date or seconds, got {value!r}")
 
@@ -147,7 +152,9 @@ def _columns(path: Path, data: bytes, starts: np.ndarray, lengths: np.ndarray,
              names: _Names) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Stamps, parents, children, poses of the documents of the common layout, and its mask."""
     cols, ok = scan_columns(data, starts, lengths, _WANTED)
-    kinds_ok = bool(cols) and cols[_STAMP].kind in (0x01, 0x09) and all(cols[f].kind == 0x01 for f in _POSE_FIELDS)
+    kinds = {f: cols[f].kind if f in cols else None for f in _WANTED}  # a wanted sub-document is no column
+    kinds_ok = kinds[_STAMP] in (0x01, 0x09) and kinds[_PARENT] == kinds[_CHILD] == 0x02 \
+        and all(kinds[f] == 0x01 for f in _POSE_FIELDS)
     n = len(starts)
     if not kinds_ok:
         ok = np.zeros(n, dtype=bool)
@@ -203,6 +210,11 @@ def _check_values(path: Path, stamps: np.ndarray, poses: np.ndarray) -> None:
         i = int(np.argmax(bad))
         raise InvalidLog(str(path), f"document {i}, field transform", f"expected finite numbers, got stamp "
                          f"{stamps[i]!r} and transform {poses[i].tolist()!r}")
+    big = (np.abs(poses[:, :3]) > MAX_POSE_VALUE).any(axis=1)
+    if big.any():
+        i = int(np.argmax(big))
+        raise InvalidLog(str(path), f"document {i}, field transform.translation", f"expected metres of magnitude at "
+                         f"most {MAX_POSE_VALUE:.4g}, got {poses[i, :3].tolist()!r}")
     norm = np.linalg.norm(poses[:, 3:], axis=1)
     if (norm < _MIN_NORM).any():
         i = int(np.argmax(norm < _MIN_NORM))
@@ -305,7 +317,7 @@ def compose_frames(path: str | Path, frames: TfFrames) -> tuple[PoseTable, list[
     Raises
     ------
     InvalidLog
-        The frames form a cycle.
+        The frames form a cycle, or a composed position is beyond float32.
     """
     root, warnings = _root(frames)
     if root is None:
@@ -315,6 +327,10 @@ def compose_frames(path: str | Path, frames: TfFrames) -> tuple[PoseTable, list[
     names = sorted(tracks)
     if not names:
         return PoseTable.empty(), warnings
+    for n in names:
+        if not (np.abs(tracks[n].p) <= MAX_POSE_VALUE).all():
+            raise InvalidLog(str(path), f"frame {n!r}", f"expected map positions of magnitude at most "
+                             f"{MAX_POSE_VALUE:.4g} metres, got {float(np.abs(tracks[n].p).max())!r} composed up the tf tree")
     counts = [len(tracks[n].times) for n in names]
     times = np.concatenate([tracks[n].times for n in names])
     poses = np.concatenate([np.hstack([tracks[n].p, tracks[n].q]) for n in names])

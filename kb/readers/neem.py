@@ -23,6 +23,7 @@ so the catalog's ``start``/``end`` are those Unix times; seconds since the start
 """
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 from typing import Any, Callable, Iterator, Optional
@@ -34,6 +35,7 @@ from rdflib import RDF, RDFS, XSD, BNode, Literal, URIRef
 from kb.errors import InvalidLog
 from kb.model import Episode, PoseTable
 from kb.readers._neem_tf import compose_frames, read_tf
+from kb.readers._rdfxml import bad_iri
 from ontology import canonical_iri
 
 __all__ = ["COLLECTIONS", "neem_collections", "is_neem_dir", "read_neem", "read_triples", "read_annotations"]
@@ -47,6 +49,10 @@ _ID_CHARS = re.compile(r"[^A-Za-z0-9_.\-]")
 _SETTING = tuple(URIRef(DUL + p) for p in ("includesAction", "includesEvent", "isSettingFor"))
 _PARTS = tuple(URIRef(DUL + p) for p in ("hasConstituent", "hasPart"))
 _LABELS = {"label": RDFS.label, "comment": RDFS.comment}
+_BOUNDS = (URIRef(SOMA + "hasIntervalBegin"), URIRef(SOMA + "hasIntervalEnd"))
+_EPISODE = URIRef(SOMA + "Episode")
+#: Blank node labels N-Triples can hold (rdflib writes them ``_:label``).
+_BNODE = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.\-]*")
 
 
 def neem_collections(path: str | Path) -> dict[str, Optional[Path]]:
@@ -109,6 +115,16 @@ def _resource(text: str) -> URIRef | BNode | None:
     return None
 
 
+def _checked(path: Path, i: int, key: str, text: str, node: URIRef | BNode | None) -> URIRef | BNode | None:
+    """``node`` when N-Triples can hold it; InvalidLog naming document and field otherwise."""
+    problem = bad_iri(str(node)) if isinstance(node, URIRef) else None
+    if problem is None and isinstance(node, BNode) and not _BNODE.fullmatch(node):
+        problem = "expected a blank node label of letters, digits, '_', '-', '.'"
+    if problem:
+        raise InvalidLog(str(path), f"document {i}, field {key}", f"{problem}: {text[:120]!r}")
+    return node
+
+
 def _object(path: Path, i: int, o: Any) -> rdflib.term.Node:
     if isinstance(o, bool):
         return Literal(o, datatype=XSD.boolean)
@@ -119,7 +135,7 @@ def _object(path: Path, i: int, o: Any) -> rdflib.term.Node:
     if isinstance(o, float):
         return Literal(o, datatype=XSD.double)
     if isinstance(o, str):
-        return _resource(o) or Literal(o)
+        return _checked(path, i, "o", o, _resource(o)) or Literal(o)
     raise InvalidLog(str(path), f"document {i}, field o", f"expected a string, number or boolean, got {o!r}")
 
 
@@ -129,19 +145,30 @@ def read_triples(path: str | Path) -> rdflib.Graph:
     Raises
     ------
     InvalidLog
-        A malformed document or a missing or mistyped ``s``, ``p`` or ``o`` (document index and field).
+        A malformed document, a missing or mistyped ``s``, ``p`` or ``o``, an IRI N-Triples
+        cannot hold, an interval bound that is not a finite number, or a second
+        ``soma:Episode`` individual (document index and field).
     """
     path = Path(path)
     g = rdflib.Graph()
+    episode: Optional[URIRef] = None
     for i, doc in _documents(path):
         s_text, p_text = _string(path, i, doc, "s"), _string(path, i, doc, "p")
-        s, p = _resource(s_text), _resource(p_text)
+        s, p = _checked(path, i, "s", s_text, _resource(s_text)), _checked(path, i, "p", p_text, _resource(p_text))
         if s is None or not isinstance(p, URIRef):
             bad, value = ("s", s_text) if s is None else ("p", p_text)
             raise InvalidLog(str(path), f"document {i}, field {bad}", f"expected an IRI, got {value!r}")
         if "o" not in doc:
             raise InvalidLog(str(path), f"document {i}, field o", "expected a field 'o', got none")
-        g.add((s, p, _object(path, i, doc["o"])))
+        o = _object(path, i, doc["o"])
+        if p in _BOUNDS and isinstance(o, Literal) and _numeric(o) and not math.isfinite(float(o.toPython())):
+            raise InvalidLog(str(path), f"document {i}, field o", f"expected a finite time in seconds, got {doc['o']!r}")
+        if p == RDF.type and o == _EPISODE and isinstance(s, URIRef) and s != episode:
+            if episode is not None:
+                raise InvalidLog(str(path), f"document {i}, field s", "expected at most one soma:Episode "
+                                 f"individual, got {str(episode)!r} and {str(s)!r}")
+            episode = s
+        g.add((s, p, o))
     return g
 
 
@@ -154,7 +181,8 @@ def read_annotations(path: str | Path, graph: rdflib.Graph) -> int:
     path = Path(path)
     n = 0
     for i, doc in _documents(path):
-        s = _resource(_string(path, i, doc, "s"))
+        s_text = _string(path, i, doc, "s")
+        s = _checked(path, i, "s", s_text, _resource(s_text))
         p_text = _string(path, i, doc, "p")
         v = doc.get("v")
         if s is None:
@@ -162,7 +190,7 @@ def read_annotations(path: str | Path, graph: rdflib.Graph) -> int:
         if not isinstance(v, str):
             raise InvalidLog(str(path), f"document {i}, field v", f"expected a string, got {v!r}")
         local = re.split(r"[#/:]", p_text)[-1]
-        p = _LABELS.get(local) if local in _LABELS else _resource(p_text)
+        p = _LABELS.get(local) if local in _LABELS else _checked(path, i, "p", p_text, _resource(p_text))
         if not isinstance(p, URIRef):
             raise InvalidLog(str(path), f"document {i}, field p", f"expected label, comment or an IRI, got {p_text!r}")
         graph.add((s, p, Literal(v)))

@@ -32,7 +32,8 @@ from kb.readers.semantic_map import read_semantic_map
 from tests.conftest import DATA, ROBCOG_2016, ROBCOG_RVYS
 from tests.kb.test_rawdata import WS2020, WS2022
 
-__all__ = ["Target", "TARGETS", "Outcome", "MUTATORS", "mutate", "run_one", "time_guard", "Hang"]
+__all__ = ["Target", "TARGETS", "Outcome", "MUTATORS", "COMMON", "NASTY_NUMBERS", "NASTY_IRIS", "NASTY_TEXT",
+           "mutate", "run_one", "time_guard", "Hang", "storable", "finite_table", "replace_match"]
 
 #: Seconds one input may take before it counts as a hang.
 TIME_LIMIT = 10.0
@@ -64,20 +65,24 @@ class Target:
     """One reader on one real file: ``name`` says which, ``kind`` picks the mutators."""
 
     name: str
-    kind: str  # "owl" or "json"
-    file_name: str
+    kind: str  # "owl", "json", "bson", "trig" or "csv"
+    file_name: str  # relative to the case directory; may hold sub-directories
     base: bytes
     read: Callable[[Path], None]
+    #: Files written unchanged beside the mutated one (relative path, content): the rest of a directory.
+    others: tuple[tuple[str, bytes], ...] = ()
+    #: Mutators of this target; empty for those of its kind (:data:`MUTATORS`).
+    mutators: tuple[Callable[[bytes, random.Random], bytes], ...] = ()
 
 
-def _storable(graph: rdflib.Graph) -> None:
+def storable(graph: rdflib.Graph) -> None:
     data = graph.serialize(format="nt", encoding="utf-8")
     again = rdflib.Graph()
     again.parse(data=data, format="nt")
     assert len(again) == len(graph), f"N-Triples round trip lost triples: {len(graph)} -> {len(again)}"
 
 
-def _finite_table(table: PoseTable) -> None:
+def finite_table(table: PoseTable) -> None:
     assert np.isfinite(table.times).all() and np.isfinite(table.poses).all(), "non-finite pose table"
 
 
@@ -85,18 +90,18 @@ def _read_events(path: Path) -> None:
     log = read_event_log(path)
     start, end, _, _ = summarise(log.graph, log.episode_iri)
     assert math.isfinite(start) and math.isfinite(end), f"non-finite episode bounds {start!r}, {end!r}"
-    _storable(log.graph)
+    storable(log.graph)
 
 
 def _read_map(path: Path) -> None:
     smap = read_semantic_map(path)
     assert all(math.isfinite(v) for d in smap.dimensions.values() for v in d), "non-finite dimension"
-    _finite_table(smap.initial_poses)
-    _storable(smap.graph)
+    finite_table(smap.initial_poses)
+    storable(smap.graph)
 
 
 def _read_raw(path: Path) -> None:
-    _finite_table(read_raw_log(path))
+    finite_table(read_raw_log(path))
 
 
 def _map_excerpt(limit: int = 24_000) -> bytes:
@@ -128,7 +133,7 @@ def _pos(data: bytes, rng: random.Random) -> int:
     return rng.randrange(len(data) + 1)
 
 
-def _replace_match(pattern: bytes, group: int, choices: list[str]) -> Callable[[bytes, random.Random], bytes]:
+def replace_match(pattern: bytes, group: int, choices: list[str]) -> Callable[[bytes, random.Random], bytes]:
     regex = re.compile(pattern)
 
     def mutator(data: bytes, rng: random.Random) -> bytes:
@@ -207,19 +212,19 @@ def insert_deep_json(data: bytes, rng: random.Random) -> bytes:
 _NUMBER = rb"(?<![A-Za-z_0-9.])(-?[0-9]+(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?)"
 
 COMMON = [flip_byte, delete_slice, truncate, duplicate_slice, swap_lines,
-          _replace_match(_NUMBER, 1, NASTY_NUMBERS)]
+          replace_match(_NUMBER, 1, NASTY_NUMBERS)]
 MUTATORS: dict[str, list[Callable[[bytes, random.Random], bytes]]] = {
     "owl": COMMON + [
-        _replace_match(rb'="([^"]*)"', 1, NASTY_IRIS),
-        _replace_match(rb">([^<>]+)<", 1, NASTY_TEXT),
-        _replace_match(rb"timepoint_([^\"&<]*)", 1, NASTY_NUMBERS),
-        _replace_match(rb'<!ENTITY [a-z_\-]+ "([^"]*)"', 1, NASTY_IRIS),
-        _replace_match(rb"<(/?[A-Za-z_]+:[A-Za-z]+)", 1, ["rdf:Description", "rdf:li", "x:y", "a", "rdf:RDF"]),
+        replace_match(rb'="([^"]*)"', 1, NASTY_IRIS),
+        replace_match(rb">([^<>]+)<", 1, NASTY_TEXT),
+        replace_match(rb"timepoint_([^\"&<]*)", 1, NASTY_NUMBERS),
+        replace_match(rb'<!ENTITY [a-z_\-]+ "([^"]*)"', 1, NASTY_IRIS),
+        replace_match(rb"<(/?[A-Za-z_]+:[A-Za-z]+)", 1, ["rdf:Description", "rdf:li", "x:y", "a", "rdf:RDF"]),
         insert_bomb, insert_deep,
     ],
     "json": COMMON + [
-        _replace_match(rb": *([^,\[\]{}\n]+)", 1, NASTY_JSON),
-        _replace_match(rb'"([A-Za-z_]+)" *:', 1, ["timestamp", "actors", "entities", "individuals", "x", "", "type_id"]),
+        replace_match(rb": *([^,\[\]{}\n]+)", 1, NASTY_JSON),
+        replace_match(rb'"([A-Za-z_]+)" *:', 1, ["timestamp", "actors", "entities", "individuals", "x", "", "type_id"]),
         insert_deep_json,
     ],
 }
@@ -229,7 +234,7 @@ def mutate(target: Target, rng: random.Random, steps: int) -> bytes:
     """``target``'s file after ``steps`` random mutations of its kind."""
     data = target.base
     for _ in range(steps):
-        data = rng.choice(MUTATORS[target.kind])(data, rng)
+        data = rng.choice(target.mutators or MUTATORS[target.kind])(data, rng)
     return data
 
 
@@ -267,7 +272,11 @@ class Outcome:
 
 def run_one(target: Target, data: bytes, directory: Path, limit: float = TIME_LIMIT) -> Outcome:
     """Write ``data`` as ``target``'s file in ``directory`` and read it (warnings ignored, as in production)."""
+    for name, content in target.others:
+        (directory / name).parent.mkdir(parents=True, exist_ok=True)
+        (directory / name).write_bytes(content)
     path = directory / target.file_name
+    path.parent.mkdir(parents=True, exist_ok=True)
     path.write_bytes(data)
     try:
         with warnings.catch_warnings(), time_guard(limit):

@@ -12,6 +12,7 @@ import pytest
 import rdflib
 from typer.testing import CliRunner
 
+from kb.errors import InvalidLog
 from kb.export import export_episode_dir, export_graph, export_poses
 from kb.memory import Memory
 from kb.readers import discover, read_episode
@@ -104,3 +105,66 @@ def test_cli_export(real_settings: Settings, tmp_path: Path) -> None:
         ["episode.json", "graph.trig", "poses.csv"]
     r = runner.invoke(app, ["--data-dir", str(real_settings.data_dir), "export", "nope"])
     assert r.exit_code == 1 and "no episode 'nope'" in r.output
+
+
+# -- malformed exported directories (the fuzzer's findings) ---------------------------------------------
+
+
+@pytest.fixture
+def kitchen_dir(tmp_path: Path) -> Path:
+    """The directory ``kb export --dir`` writes for the kitchen NEEM."""
+    from kb.readers import read_neem
+
+    memory = Memory(Settings(data_dir=tmp_path / "kb-data", _env_file=None))
+    memory.ingest(read_neem(Path(__file__).resolve().parents[1] / "data" / "neem" / "kitchen_full"))
+    return export_episode_dir(memory, "kitchen_full", tmp_path / "out")
+
+
+def _read_dir(d: Path) -> None:
+    for src in discover([d]):
+        read_episode(src)
+
+
+@pytest.mark.parametrize("file, edit, position, message", [
+    ("episode.json", lambda t: t.replace('"id"', '"x"'), "field id",
+     "expected an episode id of 1-128 letters, digits, '_', '.', '-', got none"),
+    ("episode.json", lambda t: t.replace('"kitchen_full"', '"../../x"'), "field id",
+     "expected an episode id of 1-128 letters, digits, '_', '.', '-', got '../../x'"),
+    ("episode.json", lambda t: t.replace("Episode_K7", "Episode K7"), "field iri",
+     "expected an absolute IRI N-Triples can hold, got 'http://www.ease-crc.org/ont/SOMA.owl#Episode K7'"),
+    ("episode.json", lambda t: t.replace('"ros"', '"lefty"'), "field convention",
+     "expected null or one of ('ros', 'unreal'), got 'lefty'"),
+    ("episode.json", lambda t: "[" * 5000 + "]" * 5000, "line 1", "expected JSON, got: RecursionError"),
+    ("episode.json", lambda t: "[]", "line 1", "expected a JSON object, got list"),
+    ("episode.json", lambda t: t.replace(",", "", 1), "line 3, column 2", "expected JSON, got: Expecting ',' delimiter"),
+    ("graph.trig", lambda t: t.replace("{", "", 1), "line 14", "expected TriG, got: expected '.' or '}' or ']' at end of statement"),
+    ("graph.trig", lambda t: t.replace("1700000000.5", "Infinity", 1), "individual <http://example.org/kitchen.owl#PickingUp_A1>",
+     "expected a finite time in seconds as knowrob:startTime, got 'inf'"),
+    ("graph.trig", lambda t: t.replace("}", "(" * 3000 + ")" * 3000 + "}", 1), "line 1",
+     "expected TriG, got RecursionError: maximum recursion depth exceeded"),
+    ("poses.csv", lambda t: t.replace("track", "name"), "line 1",
+     "expected the header track,t,x,y,z,qx,qy,qz,qw, got 'name,t,x,y,z,qx,qy,qz,qw'"),
+    ("poses.csv", lambda t: t.replace(",0.5,", ",1e400,", 1), "line 5, column 3",
+     "expected a finite number of magnitude at most 3.403e+38, got '1e400'"),
+    ("poses.csv", lambda t: t.replace(",0.5,", ",1.2.3,", 1), "line 5, column 3",
+     "expected a finite number of magnitude at most 3.403e+38, got '1.2.3'"),
+    ("poses.csv", lambda t: t.replace("1700000000.0", "nan", 1), "line 2, column 2",
+     "expected a finite number of magnitude at most inf, got 'nan'"),
+    ("poses.csv", lambda t: t.replace("base_link", "", 1), "line 2, column 1", "expected a track name, got ''"),
+], ids=["json-no-id", "json-id-path", "json-iri-space", "json-convention", "json-deep", "json-list", "json-syntax",
+        "trig-syntax", "trig-time-inf", "trig-deep", "csv-header", "csv-huge", "csv-not-a-number", "csv-time-nan",
+        "csv-no-track"])
+def test_malformed_exported_file_names_file_and_position(kitchen_dir: Path, file: str, edit, position: str,
+                                                         message: str) -> None:
+    f = kitchen_dir / file
+    f.write_text(edit(f.read_text()))
+    with pytest.raises(InvalidLog) as e:
+        _read_dir(kitchen_dir)
+    assert (e.value.path, e.value.position, e.value.detail[:len(message)]) == (str(f), position, message)
+
+
+def test_poses_csv_of_other_bytes_than_utf8(kitchen_dir: Path) -> None:
+    f = kitchen_dir / "poses.csv"
+    f.write_bytes(f.read_bytes().replace(b"base_link", b"base\xfflink", 1))
+    with pytest.raises(InvalidLog, match=r"poses\.csv: byte \d+: expected UTF-8 text, got byte b'\\xff'"):
+        _read_dir(kitchen_dir)

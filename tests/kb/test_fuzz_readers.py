@@ -1,8 +1,8 @@
 """Malformed logs: each gives one InvalidLog naming file and position, never another error or a hang.
 
 The findings of a probe are pinned with exact expectations; hypothesis then mutates the real
-files of every reader (EventData of each generation, the semantic map, raw JSON of each layout)
-under a fixed budget; bad input leaves the memory unchanged, and the upload answers 422 with JSON.
+files of every reader (EventData of each generation, the semantic map, raw JSON of each layout,
+each collection of a NEEM, each file of an exported directory) under a fixed budget; bad input leaves the memory unchanged, and the upload answers 422 with JSON.
 """
 from __future__ import annotations
 
@@ -19,7 +19,11 @@ from kb.errors import InvalidLog
 from kb.memory import Memory
 from kb.readers import discover, read_episode, read_event_log, read_raw_log, read_semantic_map
 from tests.conftest import DATA, ROBCOG_2016, ROBCOG_RVYS, ingest_paths
-from tests.kb._fuzz import TARGETS, Target, mutate, run_one
+from tests.kb._fuzz import TARGETS as FILE_TARGETS, Target, mutate, run_one
+from tests.kb._fuzz_dirs import DIR_TARGETS, case_root
+
+#: Every reader: the single files, NEEM collections and the files of an exported directory.
+TARGETS = FILE_TARGETS + DIR_TARGETS
 
 U1 = ROBCOG_2016 / "u_1_EventData.owl"
 GX7Q = DATA / "generations" / "Gx7Q_ED.owl"
@@ -237,6 +241,24 @@ def _bad_inputs(tmp_path: Path) -> list[Path]:
         (d / name).write_bytes(data)
         dirs.append(d)
     return dirs
+
+
+def test_bad_directories_leave_the_memory_unchanged(memory: Memory, tmp_path: Path) -> None:
+    ingest_paths(memory, ROBCOG_2016 / "u_1_EventData.owl")
+    before = _snapshot(memory)
+    rng = random.Random(11)
+    for k, target in enumerate(DIR_TARGETS):
+        refused = 0
+        while refused < 3:
+            case = tmp_path / f"{k}-{refused}"
+            if run_one(target, mutate(target, rng, 2), case).kind != "invalid":
+                continue
+            refused += 1
+            with pytest.raises(InvalidLog, match=rf"^{case}/"):
+                for src in discover([case_root(target, case)]):
+                    memory.ingest(read_episode(src))
+            assert _snapshot(memory) == before, (target.name, case)
+    assert [i.id for i in Memory(memory.settings).episodes()] == ["u_1"]
 
 
 def _snapshot(memory: Memory) -> tuple[bytes, list[str]]:

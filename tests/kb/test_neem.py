@@ -190,3 +190,85 @@ def test_documents_of_another_layout_read_the_same(tmp_path: Path, change) -> No
     for track, samples in EXPECTED.items():
         times, poses = ep.poses.samples(track)
         assert poses.ravel().tolist() == pytest.approx([v for _, p in samples for v in p], abs=1e-6)
+
+
+# -- the fuzzer's findings -------------------------------------------------------------------------------
+
+
+def _triples(neem: Path) -> tuple[Path, list[dict]]:
+    f = neem / "triples" / "roslog" / "triples.bson"
+    return f, bson.decode_all(f.read_bytes())
+
+
+@pytest.mark.parametrize("doc_index, change, position, message", [
+    (3, lambda d: d["transform"]["translation"].update(x={"a": 1.0}), "document 3, field transform.translation.x",
+     "expected a number, got {'a': 1.0}"),
+    (0, lambda d: d["header"].update(frame_id=b"\x00\xff"), "document 0, field header.frame_id",
+     "expected a frame id, got b'\\x00\\xff'"),
+    (0, lambda d: d["header"].update(stamp={"secs": "noon", "nsecs": 0}), "document 0, field header.stamp",
+     "expected a BSON date or seconds, got {'secs': 'noon', 'nsecs': 0}"),
+    (2, lambda d: d.update(child_frame_id="/"), "document 2, field child_frame_id", "expected a UTF-8 frame id, got b'/'"),
+], ids=["sub-document-for-number", "binary-frame-id", "string-seconds", "empty-frame-id-in-columns"])
+def test_mistyped_tf_field_in_the_common_layout(tmp_path: Path, doc_index: int, change, position: str,
+                                                message: str) -> None:
+    f, docs = _tf_docs(neem := _copy(tmp_path))
+    change(docs[doc_index])
+    _rewrite(f, docs)
+    with pytest.raises(InvalidLog) as e:
+        read_neem(neem)
+    assert (e.value.path, e.value.position, e.value.detail) == (str(f), position, message)
+
+
+@pytest.mark.parametrize("doc_index, field, value, message", [
+    (2, "s", "http://x/a b", "expected an IRI without spaces, control characters or any of <>\"{}|^`\\, got ' ' in it: "
+     "'http://x/a b'"),
+    (5, "p", "http://x/`p", "expected an IRI without spaces, control characters or any of <>\"{}|^`\\, got '`' in it: "
+     "'http://x/`p'"),
+    (3, "o", "_:a b", "expected a blank node label of letters, digits, '_', '-', '.': '_:a b'"),
+    (5, "o", float("nan"), "expected a finite time in seconds, got nan"),
+    (9, "o", float("inf"), "expected a finite time in seconds, got inf"),
+], ids=["s-space", "p-backtick", "o-blank-node", "interval-begin-nan", "interval-begin-inf"])
+def test_triple_the_memory_cannot_store_names_document_and_field(tmp_path: Path, doc_index: int, field: str,
+                                                                 value: object, message: str) -> None:
+    f, docs = _triples(neem := _copy(tmp_path))
+    docs[doc_index][field] = value
+    _rewrite(f, docs)
+    with pytest.raises(InvalidLog) as e:
+        read_neem(neem)
+    assert (e.value.path, e.value.position, e.value.detail) == (str(f), f"document {doc_index}, field {field}", message)
+
+
+def test_second_episode_names_its_document(tmp_path: Path) -> None:
+    f, docs = _triples(neem := _copy(tmp_path))
+    docs.append({**docs[0], "s": EX + "Episode_2"})
+    _rewrite(f, docs)
+    with pytest.raises(InvalidLog) as e:
+        read_neem(neem)
+    assert (e.value.path, e.value.position, e.value.detail) == (
+        str(f), f"document {len(docs) - 1}, field s",
+        f"expected at most one soma:Episode individual, got '{SOMA}Episode_K7' and '{EX}Episode_2'")
+
+
+def test_annotation_iri_the_memory_cannot_store(tmp_path: Path) -> None:
+    f = (neem := _copy(tmp_path)) / "annotations" / "roslog" / "annotations.bson"
+    docs = bson.decode_all(f.read_bytes())
+    docs[1]["s"] = "http://x/a b"
+    _rewrite(f, docs)
+    with pytest.raises(InvalidLog, match=r"annotations\.bson: document 1, field s: expected an IRI without spaces"):
+        read_neem(neem)
+
+
+def test_translation_beyond_float32_is_refused(tmp_path: Path) -> None:
+    f, docs = _tf_docs(neem := _copy(tmp_path))
+    docs[0]["transform"]["translation"]["z"] = -1e308
+    _rewrite(f, docs)
+    with pytest.raises(InvalidLog) as e:
+        read_neem(neem)
+    assert (e.value.path, e.value.position) == (str(f), "document 0, field transform.translation")
+    assert e.value.detail == "expected metres of magnitude at most 3.403e+38, got [1.0, 0.0, -1e+308]"
+    for d in docs[:2]:  # each within float32, their sum not
+        d["transform"]["translation"]["z"], d["transform"]["rotation"] = 3e38, {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
+    _rewrite(f, docs)
+    with pytest.raises(InvalidLog, match=r"tf\.bson: frame 'base_link': expected map positions of magnitude at most "
+                                         r"3\.403e\+38 metres, got 6e\+38 composed up the tf tree"):
+        read_neem(neem)
