@@ -138,7 +138,7 @@ def _read_dir(d: Path) -> None:
     ("episode.json", lambda t: "[]", "line 1", "expected a JSON object, got list"),
     ("episode.json", lambda t: t.replace(",", "", 1), "line 3, column 2", "expected JSON, got: Expecting ',' delimiter"),
     ("graph.trig", lambda t: t.replace("{", "", 1), "line 14", "expected TriG, got: expected '.' or '}' or ']' at end of statement"),
-    ("graph.trig", lambda t: t.replace("1700000000.5", "Infinity", 1), "individual <http://example.org/kitchen.owl#PickingUp_A1>",
+    ("graph.trig", lambda t: t.replace("1700000000.5", "Infinity"), "individual <http://example.org/kitchen.owl#PickingUp_A1>",
      "expected a finite time in seconds as knowrob:startTime, got 'inf'"),
     ("graph.trig", lambda t: t.replace("}", "(" * 3000 + ")" * 3000 + "}", 1), "line 1",
      "expected TriG, got RecursionError: maximum recursion depth exceeded"),
