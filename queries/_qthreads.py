@@ -117,7 +117,7 @@ async def _lower_priority(engine: Any, qid: int) -> None:
 
     So an endless or heavy query takes only the CPU that nobody else wants, and the short
     queries of other clients (and the service's own threads) go first. The thread keeps the
-    priority for the rest of its query; :func:`restore_priority` resets it when the page comes.
+    priority until the page is answered; then :func:`restore_priority` resets it.
     """
     import os
 
