@@ -360,10 +360,7 @@ actor_iri(E, Actor, A) :-
     ;   kb_resolve(Actor, A)
     ).
 
+%   episode_key(+Episode, -IRI, -Tag): kb.pl's own episode lookup (an
+%   unknown episode is an existence_error).
 episode_key(Ep, E, Tag) :-
-    must_be(nonvar, Ep),
-    kb_resolve(Ep, E),
-    (   kb_facts:episode(E, Tag)
-    ->  true
-    ;   existence_error(episode, Ep)
-    ).
+    kb:episode_key(Ep, E, Tag).
