@@ -13,6 +13,7 @@ Usage: python bench/soak.py [--seconds 30] [--clients 8]
 from __future__ import annotations
 
 import argparse
+import os
 import socket
 import sys
 import tempfile
@@ -66,26 +67,55 @@ def hang_up(port: int, stop: threading.Event) -> None:
             time.sleep(0.2)
 
 
-def run(base: str, port: int, seconds: float, clients: int, faults: bool) -> tuple[float, int]:
+def cpu_seconds(pid: int) -> dict[str, float]:
+    """CPU seconds so far of process ``pid``: ``total``, ``main`` (the event loop) and ``lasting`` (its other threads).
+
+    ``lasting`` counts the threads alive now (the Prolog thread, SWI's gc thread, pooled query
+    threads); total − main − lasting is what threads that have ended took (stopped queries).
+    """
+    tick = os.sysconf("SC_CLK_TCK")
+
+    def times(stat: Path) -> float:
+        f = stat.read_text().rsplit(")", 1)[1].split()
+        return (int(f[11]) + int(f[12])) / tick
+
+    out = {"total": times(Path(f"/proc/{pid}/stat")), "main": 0.0, "lasting": 0.0}
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        try:
+            out["main" if int(task.name) == pid else "lasting"] += times(task / "stat")
+        except OSError:  # the thread ended meanwhile
+            pass
+    return out
+
+
+def run(base: str, port: int, seconds: float, clients: int, faults: str, pid: int) -> tuple[float, int, dict[str, float]]:
+    """Well-behaved answers/s, 5xx count and the service's and this process's CPU seconds per second."""
     stop = threading.Event()
     counts, errors = [0] * clients, []
     threads = [threading.Thread(target=good, args=(base, k, stop, counts, errors)) for k in range(clients)]
-    if faults:
+    if faults in ("all", "hostile"):
         threads.append(threading.Thread(target=hostile, args=(base, stop, errors)))
+    if faults in ("all", "leavers"):
         threads += [threading.Thread(target=hang_up, args=(port, stop)) for _ in range(2)]
+    cpu0, own0 = cpu_seconds(pid), os.times()
     for t in threads:
         t.start()
     time.sleep(seconds)
     stop.set()
+    cpu1, own1 = cpu_seconds(pid), os.times()
     for t in threads:
         t.join(timeout=60)
-    return sum(counts) / seconds, len(errors)
+    cpu = {k: (cpu1[k] - cpu0[k]) / seconds for k in cpu0}
+    cpu["clients"] = (own1.user + own1.system - own0.user - own0.system) / seconds
+    return sum(counts) / seconds, len(errors), cpu
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seconds", type=float, default=30.0)
     ap.add_argument("--clients", type=int, default=8)
+    ap.add_argument("--faults", choices=("all", "hostile", "leavers"), default="all",
+                    help="which faulty clients run beside the well-behaved ones (for profiling)")
     args = ap.parse_args()
     data = small_memory()
     port = free_port()
@@ -95,8 +125,8 @@ def main() -> None:
         wait_ready(base, proc)
         httpx.post(f"{base}/api/query", json={"query": "episode(E)"}, timeout=30)
         rss0, thr0 = proc_stats(proc.pid)
-        base_qps, e0 = run(base, port, args.seconds, args.clients, faults=False)
-        qps, e1 = run(base, port, args.seconds, args.clients, faults=True)
+        base_qps, e0, cpu0 = run(base, port, args.seconds, args.clients, "none", proc.pid)
+        qps, e1, cpu1 = run(base, port, args.seconds, args.clients, args.faults, proc.pid)
         time.sleep(2)
         rss1, thr1 = proc_stats(proc.pid)
     finally:
@@ -108,6 +138,10 @@ def main() -> None:
           f"[goal >= 80 %: {'ok' if share >= 0.8 else 'MISSED'}]")
     print(f"5xx: {e0 + e1} [goal 0: {'ok' if e0 + e1 == 0 else 'MISSED'}]")
     print(f"service RSS {rss0:.0f} -> {rss1:.0f} MB, threads {thr0} -> {thr1}")
+    for name, cpu in (("fault-free", cpu0), (f"faults={args.faults}", cpu1)):
+        ended = cpu["total"] - cpu["main"] - cpu["lasting"]
+        print(f"CPU s/s {name}: service {cpu['total']:.2f} (event loop {cpu['main']:.2f}, other threads "
+              f"{cpu['lasting']:.2f}, ended threads {ended:.2f}); clients {cpu['clients']:.2f}")
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ __all__ = [
     "QueryError",
     "QueryRejected",
     "QueryLimitExceeded",
+    "QueryCancelled",
     "AmbiguousName",
     "UnknownName",
     "PrologUnavailable",
@@ -72,6 +73,14 @@ class QueryLimitExceeded(QueryError):
     def __init__(self, goal: str, limit: str, message: str) -> None:
         self.limit = limit
         super().__init__(goal, message, limit)
+
+
+class QueryCancelled(QueryError):
+    """A running goal was stopped on request (``Engine.cancel``, ``DELETE /api/query/{id}``)."""
+
+    def __init__(self, goal: str, qid: int) -> None:
+        self.qid = qid
+        super().__init__(goal, f"expected query {qid!r} to run to its answer, it was cancelled", "cancelled")
 
 
 class AmbiguousName(KBError, LookupError):

@@ -29,6 +29,8 @@ class Settings(BaseSettings):
     query_max_answer_bytes: int = Field(1_000_000, gt=0, description="Longest JSON of one binding; longer ones are cut with a marker.")
     query_time_slice: float = Field(0.1, gt=0, description="Seconds a user query's page runs at normal priority; "
                                      "past them its thread gets the lowest priority, so heavy queries yield to others")
+    query_fair_share: float = Field(0.25, gt=0, description="Cores one client's queries may use at normal priority "
+                                    "(CPU averaged with a 2 s half-life); past it its pages start at the lowest priority")
     query_stack_limit: int = Field(256 << 20, gt=0, description="Bytes of stack a user query's Prolog thread may use "
                                                                 "(a larger term is a 408 stack_limit).")
     sparql_workers: int = Field(1, gt=0, description="Processes answering /api/sparql, each with its own store "

@@ -3,7 +3,15 @@
 A sandboxed query runs in a Prolog thread of its own (run.pl, ``kb_spawn/6``). Each page it
 answers is passed to ``kb_query_reply(+Id, +Json)``, called on that thread; this module
 hands the JSON text to the future the engine waits on (:meth:`Replies.expect`), so the
-process's pyswip thread never waits for a user query.
+process's pyswip thread never waits for a user query. A thread that ends replies ``ended``
+to the negated id of the query it ran last (:meth:`Replies.expect` of ``-id``): a cancel
+waits for that.
+
+A page is awaited (HTTP, :func:`await_page`) or waited for (in-process callers,
+:func:`wait_page`) under the same rules (:class:`_Page`): the owner's CPU share decides
+whether the thread starts demoted (queries/_fairshare.py), a page past its time slice is
+demoted, one past 1.1 × the time limit is stopped, and the CPU the page took is charged to
+its owner.
 """
 from __future__ import annotations
 
@@ -11,9 +19,12 @@ import concurrent.futures
 import ctypes
 import itertools
 import threading
-from typing import Any
+from typing import Any, Optional
 
-__all__ = ["Replies"]
+from queries._fairshare import demote, restore, thread_cpu
+
+__all__ = ["Replies", "await_page", "next_threaded", "next_waiting", "open_threaded", "open_waiting", "spawn",
+           "wait_page"]
 
 _term_t = ctypes.c_size_t
 _CVT_ATOM, _CVT_STRING, _BUF_MALLOC, _REP_UTF8 = 0x1, 0x2, 0x20000, 0x100000
@@ -56,6 +67,13 @@ class Replies:
         with self._lock:
             self._waiting.pop(qid, None)
 
+    def fail(self, qid: int, error: BaseException) -> None:
+        """Complete the future of ``qid`` (if one waits) with ``error``."""
+        with self._lock:
+            fut = self._waiting.pop(qid, None)
+        if fut is not None and not fut.done():
+            fut.set_exception(error)
+
     def _call(self, id_t: int, json_t: int) -> int:
         try:
             qid = ctypes.c_int64()
@@ -79,99 +97,158 @@ class Replies:
             return 0
 
 
-async def open_threaded(engine: Any, text: str, limit: int) -> Any:
-    """Open sandboxed query ``text`` in a thread of its own and await its first page of ``limit``."""
-    replies: Replies = engine._pt.replies
-    qid = replies.new_id()
-    fut = replies.expect(qid)
-    try:
-        names = await engine.acall(engine._w_spawn, qid, text, limit)
-    except BaseException:
-        engine.kill_query_nowait(qid)  # queued after the spawn: stops a thread started meanwhile
-        raise
+def spawn(engine: Any, qid: int, text: str, limit: int, time_limit: Optional[float] = None) -> None:
+    """On the Prolog thread: start query ``qid``'s thread with its first page of ``limit`` requested.
+
+    A query cancelled before it started (:meth:`Engine.cancel` of a reserved id) raises
+    :class:`~kb.errors.QueryCancelled` instead.
+    """
+    from kb.errors import QueryCancelled
+
+    engine._reserved.discard(qid)
+    if qid in engine._doomed:
+        engine._doomed.discard(qid)
+        raise QueryCancelled(text, qid)
+    names, tid = engine._w_spawn(qid, text, limit, time_limit)
     engine._vars[qid], engine._count[qid] = names, 0
     engine._threads.add(qid)
-    return await await_page(engine, qid, fut, text)
+    if tid is not None:
+        engine._tids[qid] = tid
 
 
-async def next_threaded(engine: Any, qid: int, limit: int) -> Any:
+async def open_threaded(engine: Any, text: str, limit: int, owner: Optional[str], qid: int) -> Any:
+    """Open sandboxed query ``text`` as ``qid`` in a thread of its own and await its first page of ``limit``."""
+    fut = engine._pt.replies.expect(qid)
+    try:
+        await engine.acall(spawn, engine, qid, text, limit)
+    except BaseException:
+        engine._pt.replies.forget(qid)
+        engine.kill_query_nowait(qid)  # queued after the spawn: stops a thread started meanwhile
+        raise
+    return await await_page(engine, qid, fut, text, owner)
+
+
+async def next_threaded(engine: Any, qid: int, limit: int, owner: Optional[str]) -> Any:
     """Post the next page request of thread query ``qid`` and await the page."""
-    replies: Replies = engine._pt.replies
-    fut = replies.expect(qid)
-    posted = await engine.acall(engine._w_post, qid, limit)
-    if not posted:
-        replies.forget(qid)
-        engine._forget(qid)
-        from kb.errors import QueryError
-
-        raise QueryError("", f"expected an open query id, got {qid!r}", "existence_error")
-    return await await_page(engine, qid, fut, "")
+    fut = engine._pt.replies.expect(qid)
+    if not await engine.acall(engine._w_post, qid, limit):
+        raise _gone(engine, qid)
+    return await await_page(engine, qid, fut, "", owner)
 
 
-#: The nice value of a query thread that ran past its time slice (the lowest priority).
-LOW_PRIORITY = 19
+def _gone(engine: Any, qid: int) -> BaseException:
+    from kb.errors import QueryError
+
+    engine._pt.replies.forget(qid)
+    engine._forget(qid)
+    return QueryError("", f"expected an open query id, got {qid!r}", "existence_error")
 
 
-async def _lower_priority(engine: Any, qid: int) -> None:
-    """Give query ``qid``'s thread the lowest scheduling priority: it has run past its time slice.
+class _Page:
+    """The scheduling of one page of thread query ``qid`` owned by ``owner`` (see the module docstring)."""
 
-    So an endless or heavy query takes only the CPU that nobody else wants, and the short
-    queries of other clients (and the service's own threads) go first. The thread keeps the
-    priority until the page is answered; then :func:`restore_priority` resets it.
-    """
-    import os
+    def __init__(self, engine: Any, qid: int, owner: Optional[str], time_limit: Optional[float] = None) -> None:
+        self.engine, self.qid, self.owner = engine, qid, owner
+        self.tid: Optional[int] = engine._tids.get(qid)
+        self.cpu0 = thread_cpu(self.tid)
+        s = engine.settings
+        self.limit = float(s.query_time_limit if time_limit is None else time_limit)
+        self.slice = 0.0 if engine.fair.heavy(owner) else min(float(s.query_time_slice), self.limit * 1.1)
+        if self.slice == 0.0:
+            self.late()
 
-    tid = await engine.acall(engine._w_tid, qid)
-    if tid is None:
-        return
-    try:
-        os.setpriority(os.PRIO_PROCESS, tid, LOW_PRIORITY)
-        engine._lowered[qid] = tid
-    except OSError:  # the thread ended meanwhile
-        pass
+    def late(self) -> None:
+        """The page ran past its slice (or its owner is heavy): demote its thread."""
+        if self.tid is not None and demote(self.tid):
+            self.engine._lowered[self.qid] = self.tid
+
+    def settle(self) -> None:
+        """Charge the page's CPU to its owner and give its thread the normal class back."""
+        cpu1 = thread_cpu(self.tid)
+        if self.cpu0 is not None and cpu1 is not None:
+            self.engine.fair.charge(self.owner, cpu1 - self.cpu0)
+        tid = self.engine._lowered.pop(self.qid, None)
+        if tid is not None:
+            restore(tid)
+
+    def stop(self, goal: str) -> BaseException:
+        """The page ran past 1.1 × the time limit: stop its thread; the error to raise."""
+        from kb.errors import QueryLimitExceeded
+
+        self.settle()
+        self.engine.kill_query_nowait(self.qid)
+        return QueryLimitExceeded(goal, "time_limit", f"Time limit exceeded: the query ran past {self.limit:g} s "
+                                  "inside a builtin and was stopped")
 
 
-def restore_priority(engine: Any, qid: int) -> None:
-    """Give query ``qid``'s thread its normal priority back (it goes back to the idle pool).
-
-    Raising a priority needs the privilege to do so (root, or CAP_SYS_NICE); without it the
-    thread stays at the low priority, which slows only the later queries it serves.
-    """
-    import os
-
-    tid = engine._lowered.pop(qid, None)
-    if tid is None:
-        return
-    try:
-        os.setpriority(os.PRIO_PROCESS, tid, 0)
-    except OSError:
-        pass
-
-
-async def await_page(engine: Any, qid: int, fut: "concurrent.futures.Future[str]", goal: str) -> Any:
+async def await_page(engine: Any, qid: int, fut: "concurrent.futures.Future[str]", goal: str,
+                     owner: Optional[str]) -> Any:
     """The page ``fut`` brings, or a time-limit error after 1.1 × the limit (the thread is stopped then).
 
     A cancelled wait (the client went away) stops the thread too.
     """
     import asyncio
 
-    from kb.errors import QueryLimitExceeded
-
-    limit = float(engine.settings.query_time_limit)
+    page = _Page(engine, qid, owner)
     waiting = asyncio.wrap_future(fut)
-    slice_s = float(engine.settings.query_time_slice)
     try:
         try:
-            text = await asyncio.wait_for(asyncio.shield(waiting), min(slice_s, limit * 1.1))
+            text = await asyncio.wait_for(asyncio.shield(waiting), page.slice) if page.slice else await asyncio.wait_for(
+                waiting, page.limit * 1.1)
         except asyncio.TimeoutError:
-            await _lower_priority(engine, qid)
-            text = await asyncio.wait_for(waiting, max(0.0, limit * 1.1 - slice_s))
+            if not page.slice:
+                raise
+            page.late()
+            text = await asyncio.wait_for(waiting, max(0.0, page.limit * 1.1 - page.slice))
     except asyncio.TimeoutError:
-        engine.kill_query_nowait(qid)
-        raise QueryLimitExceeded(goal, "time_limit", f"Time limit exceeded: the query ran past {limit:g} s "
-                                 "inside a builtin and was stopped") from None
-    except asyncio.CancelledError:
+        raise page.stop(goal) from None
+    except BaseException:  # cancelled (the client went away), or the query was cancelled
+        page.settle()
         engine.kill_query_nowait(qid)
         raise
-    restore_priority(engine, qid)
+    page.settle()
+    return engine._page_of(qid, text, goal)
+
+
+def open_waiting(engine: Any, text: str, limit: int, owner: Optional[str], qid: int,
+                 time_limit: Optional[float] = None) -> Any:
+    """:func:`open_threaded` for a caller that blocks: the first page of ``qid`` in its own thread."""
+    fut = engine._pt.replies.expect(qid)
+    try:
+        engine.call(spawn, engine, qid, text, limit, time_limit)
+    except BaseException:
+        engine._pt.replies.forget(qid)
+        engine.kill_query_nowait(qid)
+        raise
+    return wait_page(engine, qid, fut, text, owner, time_limit)
+
+
+def next_waiting(engine: Any, qid: int, limit: int, owner: Optional[str], time_limit: Optional[float] = None) -> Any:
+    """:func:`next_threaded` for a caller that blocks."""
+    fut = engine._pt.replies.expect(qid)
+    if not engine.call(engine._w_post, qid, limit, time_limit):
+        raise _gone(engine, qid)
+    return wait_page(engine, qid, fut, "", owner, time_limit)
+
+
+def wait_page(engine: Any, qid: int, fut: "concurrent.futures.Future[str]", goal: str, owner: Optional[str],
+              time_limit: Optional[float] = None) -> Any:
+    """:func:`await_page` for a caller that blocks (not on the event loop, not on the Prolog thread)."""
+    page = _Page(engine, qid, owner, time_limit)
+    try:
+        try:
+            text = fut.result(page.slice if page.slice else page.limit * 1.1)
+        except concurrent.futures.TimeoutError:
+            if not page.slice:
+                raise
+            page.late()
+            text = fut.result(max(0.0, page.limit * 1.1 - page.slice))
+    except concurrent.futures.TimeoutError:
+        engine._pt.replies.forget(qid)
+        raise page.stop(goal) from None
+    except BaseException:
+        page.settle()
+        engine.kill_query_nowait(qid)
+        raise
+    page.settle()
     return engine._page_of(qid, text, goal)

@@ -20,12 +20,13 @@ import time
 from typing import Any, Callable, Optional, TypeVar
 
 
-from kb.errors import QueryError, QueryLimitExceeded, QueryRejected
+from kb.errors import QueryCancelled, QueryError, QueryLimitExceeded, QueryRejected
 from kb.memory import Memory
 from kb.settings import Settings
 from queries import _plterm as pt
 from queries._prolog_thread import PROLOG_DIR, SWIPL_VERSION, _PrologThread, check_swipl, compile_qlf, qlf_is_fresh
-from queries._qthreads import next_threaded, open_threaded
+from queries._fairshare import FairShare, restore
+from queries._qthreads import next_threaded, next_waiting, open_threaded, open_waiting
 from queries._results import LIMIT_SETTINGS, QueryPage, QueryResult
 from queries.mirror import Mirror
 
@@ -61,6 +62,11 @@ class Engine:
         self._count: dict[int, int] = {}  # solutions each open query delivered so far
         self._threads: set[int] = set()  # the open queries that run in threads of their own
         self._lowered: dict[int, int] = {}  # query id -> OS thread id, lowered in priority (_qthreads.py)
+        self._tids: dict[int, int] = {}  # thread query id -> its thread's OS id
+        self._reserved: set[int] = set()  # ids handed out by new_query_id(), not started yet
+        self._doomed: set[int] = set()  # reserved ids cancelled before they started
+        #: The CPU each owner's query threads took recently (queries/_fairshare.py).
+        self.fair = FairShare(float(self.settings.query_fair_share))
         self._pt = _PrologThread.get(native=self.settings.native_poses)
         self._closed = False
         self._generation = -1
@@ -173,7 +179,10 @@ class Engine:
         self._vars.pop(qid, None)
         self._count.pop(qid, None)
         self._threads.discard(qid)
-        self._lowered.pop(qid, None)
+        self._tids.pop(qid, None)
+        tid = self._lowered.pop(qid, None)
+        if tid is not None:  # a stopped thread must get the CPU to end promptly
+            restore(tid)
 
     def _close(self, qid: int) -> None:
         threaded = qid in self._threads
@@ -189,38 +198,91 @@ class Engine:
         if self.memory.generation != self._generation:  # another caller may have seen the change first
             self._sync()
 
-    def _w_spawn(self, qid: int, text: str, limit: int) -> list[str]:
-        """Start query ``qid``'s thread and post its first page; the variable names."""
+    def _w_spawn(self, qid: int, text: str, limit: int, time_limit: Optional[float] = None) -> tuple[list[str], Any]:
+        """Start query ``qid``'s thread and post its first page; the variable names and the thread's OS id."""
         if "\x00" in text:
             raise QueryError(text, f"expected a goal without NUL characters, got one at offset {text.index(chr(0))}",
                              "syntax")
         self._refresh()
         s = self.settings
         r = self._once(f"kb_run:kb_spawn({int(qid)}, {pt.string(text)}, {int(s.query_inference_limit)}, "
-                       f"{int(s.query_stack_limit)}, {self._page_term(limit)}, Json)")
+                       f"{int(s.query_stack_limit)}, {self._page_term(limit, time_limit)}, Json)")
         data = json.loads(_text(r["Json"]))
         if "error" in data:
             raise _error(text, data["error"])
-        return list(data["vars"])
+        return list(data["vars"]), data.get("tid")
 
-    def _page_term(self, limit: int) -> str:
+    def _page_term(self, limit: int, time_limit: Optional[float] = None) -> str:
         s = self.settings
-        return f"page({int(limit)}, {pt.number(float(s.query_time_limit))}, {int(s.query_max_answer_bytes)})"
+        tl = float(s.query_time_limit if time_limit is None else time_limit)
+        return f"page({int(limit)}, {pt.number(tl)}, {int(s.query_max_answer_bytes)})"
 
-    def _w_post(self, qid: int, limit: int) -> bool:
+    def _w_post(self, qid: int, limit: int, time_limit: Optional[float] = None) -> bool:
         if qid not in self._threads:
             return False
-        return bool(list(self._prolog.query(f"kb_run:kb_post({int(qid)}, {self._page_term(limit)})", maxresult=1)))
+        goal = f"kb_run:kb_post({int(qid)}, {self._page_term(limit, time_limit)})"
+        return bool(list(self._prolog.query(goal, maxresult=1)))
 
     def _w_tid(self, qid: int) -> Optional[int]:
         """The operating system's id of thread query ``qid``'s thread, or None once it has ended."""
         r = list(self._prolog.query(f"kb_run:kb_query_tid({int(qid)}, TID)", maxresult=1))
         return int(r[0]["TID"]) if r else None
 
-    def _kill(self, qid: int) -> None:
+    def _kill(self, qid: int) -> bool:
+        """Stop thread query ``qid``; True if its thread was running it (it then replies ``ended``)."""
         self._pt.replies.forget(qid)
         self._forget(qid)
-        self._once(f"kb_run:kb_kill({int(qid)})")
+        return str(self._once(f"kb_run:kb_kill({int(qid)}, S)")["S"]) == "true"
+
+    def new_query_id(self) -> int:
+        """A fresh id to open a sandboxed query under (``qid=``), so that it can be cancelled before its first page."""
+        qid = self._pt.replies.new_id()
+        self._reserved.add(qid)
+        return qid
+
+    def _w_cancel(self, qid: int) -> tuple[bool, Optional["concurrent.futures.Future[str]"]]:
+        """On the Prolog thread: stop query ``qid``; whether it existed, and the future of its thread's end."""
+        if qid in self._reserved:  # not started yet: spawn() refuses it
+            self._reserved.discard(qid)
+            self._doomed.add(qid)
+            return True, None
+        if qid in self._threads:
+            replies = self._pt.replies
+            ended = replies.expect(-qid)
+            replies.fail(qid, QueryCancelled("", qid))  # the page being awaited, if any, is answered so
+            if self._kill(qid):
+                return True, ended
+            replies.forget(-qid)
+            return True, None
+        if qid in self._vars:
+            self._close(qid)
+            return True, None
+        return False, None
+
+    def cancel(self, qid: int, wait: float = 1.0) -> bool:
+        """Stop query ``qid`` (running a page or open) and wait up to ``wait`` s for its thread to end.
+
+        The caller waiting for its page gets :class:`~kb.errors.QueryCancelled`. Returns False for
+        an unknown or finished query. The thread stops at its next call port: at once for a
+        search, after the builtin or foreign predicate it is inside returns.
+        """
+        found, ended = self.call(self._w_cancel, qid)
+        if ended is not None:
+            try:
+                ended.result(wait)
+            except concurrent.futures.TimeoutError:
+                self._pt.replies.forget(-qid)
+        return found
+
+    async def acancel(self, qid: int, wait: float = 1.0) -> bool:
+        """Awaitable :meth:`cancel`."""
+        found, ended = await self.acall(self._w_cancel, qid)
+        if ended is not None:
+            try:
+                await asyncio.wait_for(asyncio.wrap_future(ended), wait)
+            except asyncio.TimeoutError:
+                self._pt.replies.forget(-qid)
+        return found
 
     def kill_query_nowait(self, qid: int) -> None:
         """Stop thread query ``qid`` at once, without waiting (its thread ends at its next call port)."""
@@ -261,33 +323,48 @@ class Engine:
             self._close(qid)
         return QueryResult(sols, text, page.more, cap, bool(limit), cut)
 
-    def open_query(self, text: str, limit: int, sandboxed: bool = False) -> QueryPage:
+    def _threaded(self, sandboxed: bool) -> bool:
+        """Whether a sandboxed call runs in a query thread: not from the Prolog thread itself (it would wait on itself)."""
+        return sandboxed and threading.current_thread() is not self._pt.thread
+
+    def open_query(self, text: str, limit: int, sandboxed: bool = False, owner: Optional[str] = None,
+                   qid: Optional[int] = None) -> QueryPage:
         """Open a query and fetch its first ``limit`` solutions.
 
         With ``sandboxed`` the goal must pass the sandbox (``kb_safe_goal/1``) or
-        :class:`QueryRejected` is raised. A page with ``more=False`` has closed the query.
+        :class:`QueryRejected` is raised, and it runs in a Prolog thread of its own, as
+        :meth:`aopen_query` describes (``owner``, ``qid``). A page with ``more=False`` has
+        closed the query.
         """
+        if self._threaded(sandboxed):
+            return open_waiting(self, text, limit, owner, self.new_query_id() if qid is None else qid)
         return self.call(self._w_open, text, limit, sandboxed)
 
-    async def aopen_query(self, text: str, limit: int, sandboxed: bool = False) -> QueryPage:
+    async def aopen_query(self, text: str, limit: int, sandboxed: bool = False, owner: Optional[str] = None,
+                          qid: Optional[int] = None) -> QueryPage:
         """Awaitable :meth:`open_query`; a sandboxed query runs in a Prolog thread of its own.
 
         Its pages are awaited, not waited for on the Prolog thread; one that runs past
         1.1 × ``KB_QUERY_TIME_LIMIT`` (inside a builtin the alarm cannot interrupt) is stopped.
-        Cancelling the await stops the query.
+        The CPU its thread takes is charged to ``owner`` (the server passes the client), and an
+        owner above ``KB_QUERY_FAIR_SHARE`` has its pages start at the lowest priority.
+        ``qid`` (from :meth:`new_query_id`) lets another task :meth:`cancel` it before its
+        first page; cancelling the await stops the query too.
         """
         if sandboxed:
-            return await open_threaded(self, text, limit)
+            return await open_threaded(self, text, limit, owner, self.new_query_id() if qid is None else qid)
         return await self.acall(self._w_open, text, limit, sandboxed)
 
-    def next_solutions(self, qid: int, limit: int) -> QueryPage:
+    def next_solutions(self, qid: int, limit: int, owner: Optional[str] = None) -> QueryPage:
         """Fetch the next ``limit`` solutions of an open query."""
+        if qid in self._threads and self._threaded(True):
+            return next_waiting(self, qid, limit, owner)
         return self.call(self._w_next, qid, limit)
 
-    async def anext_solutions(self, qid: int, limit: int) -> QueryPage:
+    async def anext_solutions(self, qid: int, limit: int, owner: Optional[str] = None) -> QueryPage:
         """Awaitable :meth:`next_solutions`."""
         if qid in self._threads:
-            return await next_threaded(self, qid, limit)
+            return await next_threaded(self, qid, limit, owner)
         return await self.acall(self._w_next, qid, limit)
 
     def close_query(self, qid: int) -> None:
@@ -302,17 +379,40 @@ class Engine:
         """Awaitable :meth:`close_query`."""
         await self.acall(self._close, qid)
 
-    def query(self, text: str, limit: Optional[int] = None, sandboxed: bool = False) -> QueryResult:
+    def query(self, text: str, limit: Optional[int] = None, sandboxed: bool = False,
+              owner: Optional[str] = None, qid: Optional[int] = None) -> QueryResult:
         """All solutions of a goal (at most ``limit``, default ``KB_QUERY_MAX_SOLUTIONS``), as JSON values.
 
         The result is a list; its ``truncated`` and ``limit`` say whether a limit cut it (more
         solutions remain, or bindings were replaced by a truncation marker), and
         :meth:`QueryResult.raise_if_truncated` turns a cut at a setting's limit into an error.
+        A sandboxed goal runs in a query thread of its own (see :meth:`open_query`).
         """
+        if self._threaded(sandboxed):
+            return self._all_threaded(text, limit, owner, self.new_query_id() if qid is None else qid)
         return self.call(self._w_all, text, limit, sandboxed)
 
+    def _all_threaded(self, text: str, limit: Optional[int], owner: Optional[str], qid: int) -> QueryResult:
+        """:meth:`_w_all` in a query thread: its pages share one time limit."""
+        cap = int(limit or self.settings.query_max_solutions)
+        deadline = time.monotonic() + float(self.settings.query_time_limit)
+        page = open_waiting(self, text, cap, owner, qid)
+        sols: list[dict[str, Any]] = []
+        cut = 0
+        while True:
+            sols.extend(page.solutions)
+            cut += page.cut_values
+            if not page.more or len(sols) >= cap:
+                break
+            page = next_waiting(self, qid, cap - len(sols), owner, max(deadline - time.monotonic(), 0.001))
+        if page.more:
+            self.close_query(qid)
+        return QueryResult(sols, text, page.more, cap, bool(limit), cut)
+
     async def aquery(self, text: str, limit: Optional[int] = None, sandboxed: bool = False) -> QueryResult:
-        """Awaitable :meth:`query`."""
+        """Awaitable :meth:`query`; a sandboxed goal runs in a query thread, waited for off the event loop."""
+        if sandboxed:
+            return await asyncio.to_thread(self._all_threaded, text, limit, None, self.new_query_id())
         return await self.acall(self._w_all, text, limit, sandboxed)
 
     def raw(self, goal: str, maxresult: int = -1) -> list[dict[str, Any]]:

@@ -8,6 +8,7 @@
             kb_spawn/6,                 % +Id, +Text, +InferenceLimit, +StackLimit, +Page, -Json
             kb_post/2,                  % +Id, +Page
             kb_kill/1,                  % +Id
+            kb_kill/2,                  % +Id, -Signalled
             kb_thread_count/1,          % -Count
             kb_query_tid/2              % +Id, -SystemThreadId
           ]).
@@ -245,8 +246,9 @@ kb_open_count(Count) :-
 %!  kb_spawn(+Id, +Text, +InferenceLimit, +StackLimit, +Page, -Json) is det.
 %
 %   Prove the goal in Text safe, start its thread and post its first Page
-%   (`page(N, TimeLimit, MaxBytes)`). Json is `{"vars": [...]}` or
-%   `{"error": {...}}` (then no thread is started and no reply follows).
+%   (`page(N, TimeLimit, MaxBytes)`). Json is `{"vars": [...], "tid": TID}`
+%   (TID the thread's operating-system id, or null while it is not known yet)
+%   or `{"error": {...}}` (then no thread is started and no reply follows).
 kb_spawn(Id, Text, IL, Stack, Page, Json) :-
     catch(( parse_goal(Text, Goal, VN), kb_safe_goal(Goal) ), E, true),
     (   nonvar(E)
@@ -259,13 +261,20 @@ kb_spawn(Id, Text, IL, Stack, Page, Json) :-
         thread_send_message(T, Page),
         maplist(arg(1), Pub, Names0),
         maplist([A, S]>>atom_string(A, S), Names0, Names),
-        to_json(_{vars: Names}, Json)
+        (   catch(thread_property(T, system_thread_id(TID)), _, fail)
+        ->  true
+        ;   TID = null
+        ),
+        to_json(_{vars: Names, tid: TID}, Json)
     ).
 
 %   Query threads are reused: a thread whose query ended without an error
 %   waits in the message queue kb_idle for the next one (creating a thread
 %   costs about as much as a simple query). A thread that was stopped or
-%   raised ends, and its stacks go back with it.
+%   raised ends, and its stacks go back with it; on its way out it reports
+%   the end of the query it last ran as the reply `ended` to the negated id
+%   (kb_query_reply(-Id, "ended")), so that a caller can wait for a stopped
+%   query to be gone.
 :- dynamic query_in/2.                  % Id, Thread
 :- initialization(message_queue_create(_, [alias(kb_idle)]), now).
 
@@ -273,7 +282,14 @@ worker(_, T) :-
     thread_get_message(kb_idle, idle(T), [timeout(0)]),
     !.
 worker(Stack, T) :-
-    thread_create(worker_loop, T, [detached(true), stack_limit(Stack)]).
+    thread_create(worker_loop, T, [detached(true), stack_limit(Stack), at_exit(worker_ended)]).
+
+worker_ended :-
+    (   nb_current(kb_query_id, Id), integer(Id)
+    ->  Gone is -Id,
+        catch(reply(Gone, "ended"), _, true)
+    ;   true
+    ).
 
 worker_loop :-
     catch(worker_query(Again), _, Again = false),
@@ -287,6 +303,7 @@ worker_loop :-
 
 worker_query(Again) :-
     thread_get_message(run(Id, Goal, Pub, IL)),
+    nb_setval(kb_query_id, Id),
     query_thread(Id, Goal, Pub, IL, Ok),
     thread_self(Me),
     (   with_mutex(kb_query_threads, retract(query_in(Id, Me)))
@@ -306,9 +323,18 @@ kb_post(Id, Page) :-
 %   Stop query Id's thread at its next call port (it may be inside a C
 %   builtin until then); a no-op if the query has ended.
 kb_kill(Id) :-
+    kb_kill(Id, _).
+
+%!  kb_kill(+Id, -Signalled) is det.
+%
+%   As kb_kill/1; Signalled is `true` if query Id's thread was running it
+%   and was told to stop (it then reports its end, see worker/2), `false`
+%   if the query had already ended.
+kb_kill(Id, Signalled) :-
     (   with_mutex(kb_query_threads, retract(query_in(Id, T)))
-    ->  catch(thread_signal(T, abort), _, true)
-    ;   true
+    ->  Signalled = true,
+        catch(thread_signal(T, abort), _, true)
+    ;   Signalled = false
     ).
 
 %!  kb_query_tid(+Id, -SystemThreadId) is semidet.

@@ -38,10 +38,11 @@ SPARQL_MEDIA_TYPES = {"application/json": "json", "application/sparql-results+js
 
 @dataclass
 class OpenQuery:
-    """An open query's owner (the client's host) and when it was last used (monotonic seconds)."""
+    """An open query's owner (the client), when it was last used (monotonic seconds), its ticket if it has one."""
 
     client: str
     last_used: float
+    ticket: Optional[str] = None
 
 
 class QueryRegistry:
@@ -64,6 +65,10 @@ class QueryRegistry:
     def count(self, client: str) -> int:
         """How many queries ``client`` holds open."""
         return sum(1 for q in self.open.values() if q.client == client)
+
+    def by_ticket(self, client: str, ticket: str) -> Optional[int]:
+        """The id of ``client``'s open (or opening) query with ``ticket``, None if there is none."""
+        return next((qid for qid, q in self.open.items() if q.client == client and q.ticket == ticket), None)
 
     def expired(self, now: float) -> list[int]:
         """Ids of the queries unused for longer than ``idle`` seconds at monotonic time ``now``."""

@@ -8,8 +8,8 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from kb.errors import (AmbiguousName, EpisodeNotFound, InvalidLog, KBError, QueryError, QueryLimitExceeded,
-                       QueryRejected)
+from kb.errors import (AmbiguousName, EpisodeNotFound, InvalidLog, KBError, QueryCancelled, QueryError,
+                       QueryLimitExceeded, QueryRejected)
 
 __all__ = ["ApiError", "install_error_handlers", "status_of"]
 
@@ -28,6 +28,8 @@ def status_of(e: KBError) -> tuple[int, str]:
         return 403, "rejected"
     if isinstance(e, QueryLimitExceeded):
         return 408, e.limit
+    if isinstance(e, QueryCancelled):
+        return 409, "cancelled"
     if isinstance(e, EpisodeNotFound):
         return 404, "not_found"
     if isinstance(e, InvalidLog):

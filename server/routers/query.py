@@ -5,7 +5,7 @@ import asyncio
 import time
 from typing import Any, Optional
 
-from fastapi import APIRouter, Request
+from fastapi import APIRouter, Query, Request
 from fastapi.responses import Response
 from pydantic import BaseModel, Field
 
@@ -24,6 +24,9 @@ class QueryBody(BaseModel):
 
     query: str = Field(..., min_length=1, max_length=20_000, description="A Prolog goal, e.g. `episode(E)`.")
     limit: int = Field(default=10, ge=1, le=1000, description="Solutions in the first page.")
+    ticket: Optional[str] = Field(default=None, pattern=r"^[A-Za-z0-9_.:-]{1,64}$",
+                                  description="A name of the client's choosing, so that `DELETE /api/query?ticket=…` "
+                                              "can stop the query before its first page (and its id) came back.")
 
 
 class NextBody(BaseModel):
@@ -62,25 +65,30 @@ def _owned(queries: QueryRegistry, qid: int, client: str) -> OpenQuery:
     return entry
 
 
-#: Seconds between checks whether the client of a running page is still connected.
-DISCONNECT_POLL = 0.1
+async def _disconnected(request: Request) -> None:
+    """Return when the client of ``request`` has disconnected (its body has been read already)."""
+    while (await request.receive())["type"] != "http.disconnect":
+        pass
 
 
 async def _unless_gone(request: Request, queries: QueryRegistry, client: str, work: Any) -> Any:
-    """Await ``work`` (a page) in the client's turn; cancel it when the client disconnects.
+    """Await ``work`` (a page) in the client's turn; cancel it the moment the client disconnects.
 
-    Cancelling the engine's await stops the query's thread (queries/_qthreads.py), so an
-    abandoned request costs nothing after at most ``DISCONNECT_POLL`` seconds.
+    The server reports a closed connection as the request's ``http.disconnect`` message,
+    awaited beside the page; cancelling the engine's await stops the query's thread
+    (queries/_qthreads.py), so an abandoned request costs nothing once the connection is gone.
     """
     async with queries.turn(client):
         task = asyncio.ensure_future(work)
-        while True:
-            done, _ = await asyncio.wait({task}, timeout=DISCONNECT_POLL)
-            if done:
-                return task.result()
-            if await request.is_disconnected():
-                task.cancel()
-                raise ApiError(499, "client_closed", "expected the client to wait for its page, it disconnected")
+        gone = asyncio.ensure_future(_disconnected(request))
+        try:
+            await asyncio.wait({task, gone}, return_when=asyncio.FIRST_COMPLETED)
+        finally:
+            gone.cancel()
+        if task.done():
+            return task.result()
+        task.cancel()
+        raise ApiError(499, "client_closed", "expected the client to wait for its page, it disconnected")
 
 
 @router.post("")
@@ -102,13 +110,18 @@ async def open_query(body: QueryBody, request: Request) -> dict[str, Any]:
         raise ApiError(429, "too_many_queries",
                        f"expected at most {queries.cap} open queries per client, got {queries.count(client) + 1}; "
                        "close one with DELETE /api/query/{id}")
-    queries.open[-id(body)] = OpenQuery(client, time.monotonic())  # holds the client's place while Prolog works
+    if body.ticket is not None and queries.by_ticket(client, body.ticket) is not None:
+        raise ApiError(409, "ticket_in_use", f"expected a ticket no open query of this client has, got {body.ticket!r}")
+    qid = engine.new_query_id()
+    queries.open[qid] = OpenQuery(client, time.monotonic(), body.ticket)  # the client's place while Prolog works
     try:
-        page = await _unless_gone(request, queries, client, engine.aopen_query(body.query, body.limit, sandboxed=True))
-    finally:
-        queries.open.pop(-id(body), None)
-    if page.more:
-        queries.open[page.id] = OpenQuery(client, time.monotonic())
+        page = await _unless_gone(request, queries, client,
+                                  engine.aopen_query(body.query, body.limit, sandboxed=True, owner=client, qid=qid))
+    except BaseException:
+        queries.open.pop(qid, None)
+        raise
+    if not page.more:
+        queries.open.pop(qid, None)
     return _page_json(page)
 
 
@@ -122,7 +135,7 @@ async def next_solutions(qid: int, request: Request, body: Optional[NextBody] = 
     entry.last_used = time.monotonic()
     try:
         page = await _unless_gone(request, queries, service.client,
-                                  engine.anext_solutions(qid, (body or NextBody()).limit))
+                                  engine.anext_solutions(qid, (body or NextBody()).limit, owner=service.client))
     except KBError:
         queries.open.pop(qid, None)
         raise
@@ -131,12 +144,33 @@ async def next_solutions(qid: int, request: Request, body: Optional[NextBody] = 
     return _page_json(page)
 
 
+async def _stop(request: Request, qid: int) -> Response:
+    service = service_of(request)
+    service.queries.open.pop(qid, None)
+    await service.engine.acancel(qid)
+    return Response(status_code=204)
+
+
 @router.delete("/{qid}", status_code=204)
 async def finish_query(qid: int, request: Request) -> Response:
-    """Close an open query and free its resources."""
+    """Stop a query: close it between pages, or interrupt the page it is computing.
+
+    Returns 204 once the query's Prolog thread has ended (it stops at its next call port,
+    within milliseconds; at most 1 s is waited). A request still waiting for that page is
+    answered 409 ``cancelled``. 404 for an id that is not one of this client's open queries.
+    """
     service = service_of(request)
     service.check_read()
     _owned(service.queries, qid, service.client)
-    service.queries.open.pop(qid, None)
-    await service.engine.aclose_query(qid)
-    return Response(status_code=204)
+    return await _stop(request, qid)
+
+
+@router.delete("", status_code=204)
+async def cancel_by_ticket(request: Request, ticket: str = Query(..., pattern=r"^[A-Za-z0-9_.:-]{1,64}$")) -> Response:
+    """Stop the query this client opened with ``ticket`` (as `DELETE /api/query/{id}`), also before its first page."""
+    service = service_of(request)
+    service.check_read()
+    qid = service.queries.by_ticket(service.client, ticket)
+    if qid is None:
+        raise ApiError(404, "unknown_query", f"expected the ticket of an open query, got {ticket!r}")
+    return await _stop(request, qid)

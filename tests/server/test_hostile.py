@@ -630,7 +630,7 @@ def test_disconnected_client_query_is_cancelled(fast: tuple[TestClient, Any]) ->
 
 
 def test_a_query_past_its_time_slice_runs_at_the_lowest_priority(fast: tuple[TestClient, Any]) -> None:
-    """An endless query's thread is set to nice 19 after KB_QUERY_TIME_SLICE (0.1 s), a short one never."""
+    """An endless query's thread goes to SCHED_IDLE after KB_QUERY_TIME_SLICE (0.1 s), a short one never."""
     import threading
 
     c, eng = fast
@@ -640,7 +640,7 @@ def test_a_query_past_its_time_slice_runs_at_the_lowest_priority(fast: tuple[Tes
     while not eng._lowered and time.monotonic() < deadline:
         time.sleep(0.02)
     (tid,) = eng._lowered.values()
-    assert os.getpriority(os.PRIO_PROCESS, tid) == 19
+    assert os.sched_getscheduler(tid) == os.SCHED_IDLE
     assert done.wait(2 * LIMIT)
     assert eng._lowered == {}
     status, body, _ = post(c, "between(1, 3, X)")
