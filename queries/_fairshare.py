@@ -1,28 +1,28 @@
-"""Fair scheduling of query threads: per-client CPU accounting and the two scheduling classes.
+"""Fair scheduling of query threads: per-client CPU accounting.
 
 Each page a query thread computes is charged to the query's owner (the client the server
 names, see ``Engine.aopen_query``) with the CPU time the thread took, read from the kernel's
 per-thread counter (``/proc/self/task/<tid>/schedstat``, nanoseconds on a CPU). The charges
 decay with a half-life of :data:`HALF_LIFE` seconds, so ``rate(owner)`` is the owner's recent
 CPU use in cores. An owner above its fair share (``KB_QUERY_FAIR_SHARE`` cores) is *heavy*:
-its next pages start in the lowest scheduling class at once. Everyone else's page runs at
-normal priority for its time slice (``KB_QUERY_TIME_SLICE``) and is demoted after that.
+its next pages start throttled (queries/query_throttle.pl: while other clients' pages are
+being computed, a throttled page pauses 45 ms after every 5 ms it runs). Everyone else's
+page runs unthrottled for its time slice (``KB_QUERY_TIME_SLICE``) and is throttled after
+that. This is the classic decay-usage rule: a heavy client slows itself, not the others.
 
-Demoted threads run under ``SCHED_IDLE`` (Linux): they get only CPU that no normal thread
-wants, and a normal thread that wakes up preempts them at once (a nice value of 19 still
-takes its share and waits for the scheduler's wake-up granularity). So an endless query, or
-a client hanging up on query after query, cannot take the cores from other clients'
-short queries; it still runs on whatever is idle. This is the classic decay-usage rule.
+Why not operating-system priorities: a thread under ``SCHED_IDLE`` or nice 19 that holds a
+lock (the allocator's, SWI-Prolog's, the GIL in a reply) when it is preempted stalls every
+other thread on a loaded machine; the soak fell to 14 % of its fault-free throughput so. A
+throttled page pauses only at a call port, where it holds no lock.
 """
 from __future__ import annotations
 
 import math
-import os
 import threading
 import time
 from typing import Callable, Optional
 
-__all__ = ["FairShare", "HALF_LIFE", "demote", "restore", "thread_cpu"]
+__all__ = ["FairShare", "HALF_LIFE", "thread_cpu"]
 
 #: Seconds after which a client's recorded CPU use counts half.
 HALF_LIFE = 2.0
@@ -37,26 +37,6 @@ def thread_cpu(tid: Optional[int]) -> Optional[float]:
             return int(f.read().split()[0]) / 1e9
     except (OSError, ValueError, IndexError):
         return None
-
-
-def demote(tid: int) -> bool:
-    """Put thread ``tid`` in the lowest scheduling class (``SCHED_IDLE``); False if it has ended."""
-    try:
-        os.sched_setscheduler(tid, os.SCHED_IDLE, os.sched_param(0))
-        return True
-    except OSError:
-        return False
-
-
-def restore(tid: int) -> None:
-    """Give thread ``tid`` the normal scheduling class back (a no-op if it has ended).
-
-    Leaving ``SCHED_IDLE`` for ``SCHED_OTHER`` needs no privilege on Linux ≥ 2.6.39.
-    """
-    try:
-        os.sched_setscheduler(tid, os.SCHED_OTHER, os.sched_param(0))
-    except OSError:
-        pass
 
 
 class FairShare:

@@ -9,8 +9,8 @@ waits for that.
 
 A page is awaited (HTTP, :func:`await_page`) or waited for (in-process callers,
 :func:`wait_page`) under the same rules (:class:`_Page`): the owner's CPU share decides
-whether the thread starts demoted (queries/_fairshare.py), a page past its time slice is
-demoted, one past 1.1 × the time limit is stopped, and the CPU the page took is charged to
+whether the page starts throttled (queries/_fairshare.py), a page past its time slice is
+throttled, one past 1.1 × the time limit is stopped, and the CPU the page took is charged to
 its owner.
 """
 from __future__ import annotations
@@ -21,7 +21,7 @@ import itertools
 import threading
 from typing import Any, Optional
 
-from queries._fairshare import demote, restore, thread_cpu
+from queries._fairshare import thread_cpu
 
 __all__ = ["Replies", "await_page", "next_threaded", "next_waiting", "open_threaded", "open_waiting", "spawn",
            "wait_page"]
@@ -97,7 +97,8 @@ class Replies:
             return 0
 
 
-def spawn(engine: Any, qid: int, text: str, limit: int, time_limit: Optional[float] = None) -> None:
+def spawn(engine: Any, qid: int, text: str, limit: int, time_limit: Optional[float] = None,
+          throttled: bool = False) -> None:
     """On the Prolog thread: start query ``qid``'s thread with its first page of ``limit`` requested.
 
     A query cancelled before it started (:meth:`Engine.cancel` of a reserved id) raises
@@ -109,7 +110,7 @@ def spawn(engine: Any, qid: int, text: str, limit: int, time_limit: Optional[flo
     if qid in engine._doomed:
         engine._doomed.discard(qid)
         raise QueryCancelled(text, qid)
-    names, tid = engine._w_spawn(qid, text, limit, time_limit)
+    names, tid = engine._w_spawn(qid, text, limit, time_limit, throttled)
     engine._vars[qid], engine._count[qid] = names, 0
     engine._threads.add(qid)
     if tid is not None:
@@ -119,21 +120,23 @@ def spawn(engine: Any, qid: int, text: str, limit: int, time_limit: Optional[flo
 async def open_threaded(engine: Any, text: str, limit: int, owner: Optional[str], qid: int) -> Any:
     """Open sandboxed query ``text`` as ``qid`` in a thread of its own and await its first page of ``limit``."""
     fut = engine._pt.replies.expect(qid)
+    heavy = engine.fair.heavy(owner)
     try:
-        await engine.acall(spawn, engine, qid, text, limit)
+        await engine.acall(spawn, engine, qid, text, limit, None, heavy)
     except BaseException:
         engine._pt.replies.forget(qid)
         engine.kill_query_nowait(qid)  # queued after the spawn: stops a thread started meanwhile
         raise
-    return await await_page(engine, qid, fut, text, owner)
+    return await await_page(engine, qid, fut, text, owner, heavy)
 
 
 async def next_threaded(engine: Any, qid: int, limit: int, owner: Optional[str]) -> Any:
     """Post the next page request of thread query ``qid`` and await the page."""
     fut = engine._pt.replies.expect(qid)
-    if not await engine.acall(engine._w_post, qid, limit):
+    heavy = engine.fair.heavy(owner)
+    if not await engine.acall(engine._w_post, qid, limit, None, heavy):
         raise _gone(engine, qid)
-    return await await_page(engine, qid, fut, "", owner)
+    return await await_page(engine, qid, fut, "", owner, heavy)
 
 
 def _gone(engine: Any, qid: int) -> BaseException:
@@ -147,29 +150,28 @@ def _gone(engine: Any, qid: int) -> BaseException:
 class _Page:
     """The scheduling of one page of thread query ``qid`` owned by ``owner`` (see the module docstring)."""
 
-    def __init__(self, engine: Any, qid: int, owner: Optional[str], time_limit: Optional[float] = None) -> None:
+    def __init__(self, engine: Any, qid: int, owner: Optional[str], heavy: bool,
+                 time_limit: Optional[float] = None) -> None:
         self.engine, self.qid, self.owner = engine, qid, owner
         self.tid: Optional[int] = engine._tids.get(qid)
         self.cpu0 = thread_cpu(self.tid)
         s = engine.settings
         self.limit = float(s.query_time_limit if time_limit is None else time_limit)
-        self.slice = 0.0 if engine.fair.heavy(owner) else min(float(s.query_time_slice), self.limit * 1.1)
-        if self.slice == 0.0:
-            self.late()
+        self.slice = 0.0 if heavy else min(float(s.query_time_slice), self.limit * 1.1)
+        if heavy:  # it started throttled (the page request said so)
+            engine._throttled.add(qid)
 
     def late(self) -> None:
-        """The page ran past its slice (or its owner is heavy): demote its thread."""
-        if self.tid is not None and demote(self.tid):
-            self.engine._lowered[self.qid] = self.tid
+        """The page ran past its slice: throttle it (queries/query_throttle.pl)."""
+        self.engine._throttled.add(self.qid)
+        self.engine.submit(self.engine._w_throttle, self.qid)
 
     def settle(self) -> None:
-        """Charge the page's CPU to its owner and give its thread the normal class back."""
+        """Charge the page's CPU to its owner (its throttle ends with the page, in the thread)."""
         cpu1 = thread_cpu(self.tid)
         if self.cpu0 is not None and cpu1 is not None:
             self.engine.fair.charge(self.owner, cpu1 - self.cpu0)
-        tid = self.engine._lowered.pop(self.qid, None)
-        if tid is not None:
-            restore(tid)
+        self.engine._throttled.discard(self.qid)
 
     def stop(self, goal: str) -> BaseException:
         """The page ran past 1.1 × the time limit: stop its thread; the error to raise."""
@@ -182,14 +184,14 @@ class _Page:
 
 
 async def await_page(engine: Any, qid: int, fut: "concurrent.futures.Future[str]", goal: str,
-                     owner: Optional[str]) -> Any:
+                     owner: Optional[str], heavy: bool = False) -> Any:
     """The page ``fut`` brings, or a time-limit error after 1.1 × the limit (the thread is stopped then).
 
     A cancelled wait (the client went away) stops the thread too.
     """
     import asyncio
 
-    page = _Page(engine, qid, owner)
+    page = _Page(engine, qid, owner, heavy)
     waiting = asyncio.wrap_future(fut)
     try:
         try:
@@ -214,27 +216,29 @@ def open_waiting(engine: Any, text: str, limit: int, owner: Optional[str], qid: 
                  time_limit: Optional[float] = None) -> Any:
     """:func:`open_threaded` for a caller that blocks: the first page of ``qid`` in its own thread."""
     fut = engine._pt.replies.expect(qid)
+    heavy = engine.fair.heavy(owner)
     try:
-        engine.call(spawn, engine, qid, text, limit, time_limit)
+        engine.call(spawn, engine, qid, text, limit, time_limit, heavy)
     except BaseException:
         engine._pt.replies.forget(qid)
         engine.kill_query_nowait(qid)
         raise
-    return wait_page(engine, qid, fut, text, owner, time_limit)
+    return wait_page(engine, qid, fut, text, owner, heavy, time_limit)
 
 
 def next_waiting(engine: Any, qid: int, limit: int, owner: Optional[str], time_limit: Optional[float] = None) -> Any:
     """:func:`next_threaded` for a caller that blocks."""
     fut = engine._pt.replies.expect(qid)
-    if not engine.call(engine._w_post, qid, limit, time_limit):
+    heavy = engine.fair.heavy(owner)
+    if not engine.call(engine._w_post, qid, limit, time_limit, heavy):
         raise _gone(engine, qid)
-    return wait_page(engine, qid, fut, "", owner, time_limit)
+    return wait_page(engine, qid, fut, "", owner, heavy, time_limit)
 
 
 def wait_page(engine: Any, qid: int, fut: "concurrent.futures.Future[str]", goal: str, owner: Optional[str],
-              time_limit: Optional[float] = None) -> Any:
+              heavy: bool = False, time_limit: Optional[float] = None) -> Any:
     """:func:`await_page` for a caller that blocks (not on the event loop, not on the Prolog thread)."""
-    page = _Page(engine, qid, owner, time_limit)
+    page = _Page(engine, qid, owner, heavy, time_limit)
     try:
         try:
             text = fut.result(page.slice if page.slice else page.limit * 1.1)

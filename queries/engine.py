@@ -25,7 +25,7 @@ from kb.memory import Memory
 from kb.settings import Settings
 from queries import _plterm as pt
 from queries._prolog_thread import PROLOG_DIR, SWIPL_VERSION, _PrologThread, check_swipl, compile_qlf, qlf_is_fresh
-from queries._fairshare import FairShare, restore
+from queries._fairshare import FairShare
 from queries._qthreads import next_threaded, next_waiting, open_threaded, open_waiting
 from queries._results import LIMIT_SETTINGS, QueryPage, QueryResult
 from queries.mirror import Mirror
@@ -61,7 +61,7 @@ class Engine:
         self._vars: dict[int, list[str]] = {}
         self._count: dict[int, int] = {}  # solutions each open query delivered so far
         self._threads: set[int] = set()  # the open queries that run in threads of their own
-        self._lowered: dict[int, int] = {}  # query id -> OS thread id, lowered in priority (_qthreads.py)
+        self._throttled: set[int] = set()  # thread queries whose page runs throttled (_qthreads.py)
         self._tids: dict[int, int] = {}  # thread query id -> its thread's OS id
         self._reserved: set[int] = set()  # ids handed out by new_query_id(), not started yet
         self._doomed: set[int] = set()  # reserved ids cancelled before they started
@@ -180,9 +180,7 @@ class Engine:
         self._count.pop(qid, None)
         self._threads.discard(qid)
         self._tids.pop(qid, None)
-        tid = self._lowered.pop(qid, None)
-        if tid is not None:  # a stopped thread must get the CPU to end promptly
-            restore(tid)
+        self._throttled.discard(qid)
 
     def _close(self, qid: int) -> None:
         threaded = qid in self._threads
@@ -198,7 +196,8 @@ class Engine:
         if self.memory.generation != self._generation:  # another caller may have seen the change first
             self._sync()
 
-    def _w_spawn(self, qid: int, text: str, limit: int, time_limit: Optional[float] = None) -> tuple[list[str], Any]:
+    def _w_spawn(self, qid: int, text: str, limit: int, time_limit: Optional[float] = None,
+                 throttled: bool = False) -> tuple[list[str], Any]:
         """Start query ``qid``'s thread and post its first page; the variable names and the thread's OS id."""
         if "\x00" in text:
             raise QueryError(text, f"expected a goal without NUL characters, got one at offset {text.index(chr(0))}",
@@ -206,22 +205,27 @@ class Engine:
         self._refresh()
         s = self.settings
         r = self._once(f"kb_run:kb_spawn({int(qid)}, {pt.string(text)}, {int(s.query_inference_limit)}, "
-                       f"{int(s.query_stack_limit)}, {self._page_term(limit, time_limit)}, Json)")
+                       f"{int(s.query_stack_limit)}, {self._page_term(limit, time_limit, throttled)}, Json)")
         data = json.loads(_text(r["Json"]))
         if "error" in data:
             raise _error(text, data["error"])
         return list(data["vars"]), data.get("tid")
 
-    def _page_term(self, limit: int, time_limit: Optional[float] = None) -> str:
+    def _page_term(self, limit: int, time_limit: Optional[float] = None, throttled: bool = False) -> str:
         s = self.settings
         tl = float(s.query_time_limit if time_limit is None else time_limit)
-        return f"page({int(limit)}, {pt.number(tl)}, {int(s.query_max_answer_bytes)})"
+        mode = "throttled" if throttled else "normal"
+        return f"page({int(limit)}, {pt.number(tl)}, {int(s.query_max_answer_bytes)}, {mode})"
 
-    def _w_post(self, qid: int, limit: int, time_limit: Optional[float] = None) -> bool:
+    def _w_post(self, qid: int, limit: int, time_limit: Optional[float] = None, throttled: bool = False) -> bool:
         if qid not in self._threads:
             return False
-        goal = f"kb_run:kb_post({int(qid)}, {self._page_term(limit, time_limit)})"
+        goal = f"kb_run:kb_post({int(qid)}, {self._page_term(limit, time_limit, throttled)})"
         return bool(list(self._prolog.query(goal, maxresult=1)))
+
+    def _w_throttle(self, qid: int) -> None:
+        """Throttle the page thread query ``qid`` computes (queries/query_throttle.pl)."""
+        self._once(f"kb_run:kb_throttle({int(qid)})")
 
     def _w_tid(self, qid: int) -> Optional[int]:
         """The operating system's id of thread query ``qid``'s thread, or None once it has ended."""

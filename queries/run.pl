@@ -10,7 +10,8 @@
             kb_kill/1,                  % +Id
             kb_kill/2,                  % +Id, -Signalled
             kb_thread_count/1,          % -Count
-            kb_query_tid/2              % +Id, -SystemThreadId
+            kb_query_tid/2,             % +Id, -SystemThreadId
+            kb_throttle/1               % +Id
           ]).
 /** <module> Running user queries: parse, plan, page through solutions under limits
 
@@ -29,6 +30,7 @@ queries are proven safe first (query_sandbox.pl).
 :- use_module(plan, [kb_plan/2]).
 :- use_module(query_sandbox, [kb_safe_goal/1]).
 :- use_module(answer_json, [write_row/2, cut_values/1, to_json/2, error_json/2]).
+:- use_module(query_throttle, [page_started/1, page_ended/0]).
 
 :- dynamic open_query/4.                % Id, Engine, VarNames, Pending
 :- dynamic query_counter/1.
@@ -246,7 +248,8 @@ kb_open_count(Count) :-
 %!  kb_spawn(+Id, +Text, +InferenceLimit, +StackLimit, +Page, -Json) is det.
 %
 %   Prove the goal in Text safe, start its thread and post its first Page
-%   (`page(N, TimeLimit, MaxBytes)`). Json is `{"vars": [...], "tid": TID}`
+%   (`page(N, TimeLimit, MaxBytes, Mode)`, Mode `normal` or `throttled`:
+%   query_throttle.pl; `page(N, TimeLimit, MaxBytes)` is a normal page). Json is `{"vars": [...], "tid": TID}`
 %   (TID the thread's operating-system id, or null while it is not known yet)
 %   or `{"error": {...}}` (then no thread is started and no reply follows).
 kb_spawn(Id, Text, IL, Stack, Page, Json) :-
@@ -285,6 +288,7 @@ worker(Stack, T) :-
     thread_create(worker_loop, T, [detached(true), stack_limit(Stack), at_exit(worker_ended)]).
 
 worker_ended :-
+    page_ended,
     (   nb_current(kb_query_id, Id), integer(Id)
     ->  Gone is -Id,
         catch(reply(Gone, "ended"), _, true)
@@ -337,11 +341,20 @@ kb_kill(Id, Signalled) :-
     ;   Signalled = false
     ).
 
+%!  kb_throttle(+Id) is det.
+%
+%   Throttle the page query Id's thread computes (query_throttle.pl): it
+%   ran past its time slice. A no-op if the query is gone.
+kb_throttle(Id) :-
+    (   query_in(Id, T)
+    ->  catch(thread_signal(T, query_throttle:throttle), _, true)
+    ;   true
+    ).
+
 %!  kb_query_tid(+Id, -SystemThreadId) is semidet.
 %
-%   The operating system's id of query Id's thread (so that the service
-%   can lower its priority once it has run longer than a time slice);
-%   fails if the query is gone.
+%   The operating system's id of query Id's thread (the service reads the
+%   CPU time it took from it); fails if the query is gone.
 kb_query_tid(Id, TID) :-
     query_in(Id, T),
     catch(thread_property(T, system_thread_id(TID)), _, fail).
@@ -359,6 +372,7 @@ query_thread(Id, Goal, Pub, IL, Ok) :-
     ;   E == '$aborted'
     ->  throw(E)
     ;   Ok = false,
+        page_ended,
         error_json(E, Json),
         reply(Id, Json)
     ).
@@ -379,6 +393,10 @@ query_pages(Id, Goal, Pub, IL) :-
     ).
 
 start_page(page(N, TL, MaxBytes)) :-
+    !,
+    start_page(page(N, TL, MaxBytes, normal)).
+start_page(page(N, TL, MaxBytes, Mode)) :-
+    page_started(Mode),
     alarm(TL, throw(time_limit_exceeded), Alarm, [remove(false)]),
     page_budget(MaxBytes, Budget),
     cut_values(_),
@@ -406,6 +424,7 @@ add_row(_, Pub) :-
     nb_setval(kb_page, page(Left1, Budget, MaxBytes, [Row|Rows], Bytes1, Alarm)).
 
 send_page(Id, More) :-
+    page_ended,
     nb_getval(kb_page, page(_, _, _, Rows0, _, Alarm)),
     catch(remove_alarm(Alarm), _, true),
     reverse(Rows0, Rows),

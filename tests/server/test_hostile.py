@@ -629,22 +629,24 @@ def test_disconnected_client_query_is_cancelled(fast: tuple[TestClient, Any]) ->
     assert_usable(c)
 
 
-def test_a_query_past_its_time_slice_runs_at_the_lowest_priority(fast: tuple[TestClient, Any]) -> None:
-    """An endless query's thread goes to SCHED_IDLE after KB_QUERY_TIME_SLICE (0.1 s), a short one never."""
+def test_a_query_past_its_time_slice_is_throttled(fast: tuple[TestClient, Any]) -> None:
+    """An endless query's page is throttled after KB_QUERY_TIME_SLICE (0.1 s): it stops counting as busy."""
     import threading
 
     c, eng = fast
     done = threading.Event()
     threading.Thread(target=lambda: (post(c, "repeat, fail"), done.set()), daemon=True).start()
     deadline = time.monotonic() + 0.9 * LIMIT
-    while not eng._lowered and time.monotonic() < deadline:
+    while not eng._throttled and time.monotonic() < deadline:
         time.sleep(0.02)
-    (tid,) = eng._lowered.values()
-    assert os.sched_getscheduler(tid) == os.SCHED_IDLE
+    assert len(eng._throttled) == 1 and eng.query_threads() == 1
+    time.sleep(0.05)  # the throttle signal reaches the thread at its next call port
+    assert eng.raw("query_throttle:busy_pages(N)")[0]["N"] == 0
     assert done.wait(2 * LIMIT)
-    assert eng._lowered == {}
+    assert eng._throttled == set()
     status, body, _ = post(c, "between(1, 3, X)")
-    assert status == 200 and len(body["solutions"]) == 3 and eng._lowered == {}
+    assert status == 200 and len(body["solutions"]) == 3 and eng._throttled == set()
+    assert eng.raw("query_throttle:busy_pages(N)")[0]["N"] == 0
 
 
 def test_clients_on_one_address_have_separate_caps(fast: tuple[TestClient, Any]) -> None:

@@ -1,0 +1,117 @@
+:- module(query_throttle,
+          [ page_started/1,             % +Mode
+            page_ended/0,
+            throttle/0,
+            busy_pages/1,               % -Count
+            throttled/0
+          ]).
+/** <module> Throttling query threads that use more than their share
+
+A query thread computes pages of a user query (run.pl). A page is either
+*normal* or *throttled*. Normal pages are counted in the global flag
+`kb_busy` from their start to their end. A throttled page (its owner used
+more than its CPU share, or it ran past its time slice: the service decides,
+queries/_fairshare.py) is interrupted every `run_slice/1` seconds by an
+alarm; while any normal page is being computed it then sleeps for
+`pause_slice/1` seconds before it goes on. So a throttled page takes at
+most run/(run + pause) of a core while other clients' pages are running,
+and all the idle CPU otherwise.
+
+It pauses only at a call port, where the thread holds no lock (operating
+system priorities would let a low-priority thread holding the allocator's
+or the interpreter's lock stall everyone), and sleeping uses no CPU.
+*/
+
+:- use_module(library(time)).
+
+%   run_slice(-Seconds), pause_slice(-Seconds): a throttled page runs
+%   5 ms, then pauses 45 ms while others are busy (10 % of a core).
+run_slice(0.005).
+pause_slice(0.045).
+
+%!  page_started(+Mode) is det.
+%
+%   A page of this thread starts; Mode is `normal` (counted as busy) or
+%   `throttled`.
+page_started(normal) :-
+    nb_setval(kb_in_page, true),
+    nb_setval(kb_throttle, none),
+    flag(kb_busy, N, N + 1),
+    nb_setval(kb_counted, true).
+page_started(throttled) :-
+    nb_setval(kb_in_page, true),
+    nb_setval(kb_throttle, none),
+    nb_setval(kb_counted, false),
+    throttle.
+
+%!  page_ended is det.
+%
+%   The page of this thread ended (answered, raised or aborted): it is no
+%   longer busy, and its throttle alarm is removed. Calling it twice is
+%   harmless.
+page_ended :-
+    nb_setval(kb_in_page, false),
+    uncount,
+    (   nb_current(kb_throttle, Alarm), Alarm \== none
+    ->  catch(remove_alarm(Alarm), _, true),
+        nb_setval(kb_throttle, none)
+    ;   true
+    ).
+
+uncount :-
+    (   nb_current(kb_counted, true)
+    ->  nb_setval(kb_counted, false),
+        flag(kb_busy, N, max(0, N - 1))
+    ;   true
+    ).
+
+%!  throttle is det.
+%
+%   Throttle the page this thread computes from now on (a no-op if it is
+%   throttled already, or if no page is being computed: the signal came
+%   late). Run in the thread itself: directly, or as the goal of
+%   thread_signal/2.
+throttle :-
+    (   nb_current(kb_in_page, true)
+    ->  uncount,
+        (   nb_current(kb_throttle, A), A \== none
+        ->  true
+        ;   arm
+        )
+    ;   true
+    ).
+
+%   One alarm per page, created once with remove(false) and installed
+%   again after each tick; it is removed when the page ends. (Alarms that
+%   remove themselves once fired, remove(true), crashed SWI-Prolog 9.0
+%   when their thread was aborted and exited.)
+arm :-
+    run_slice(Run),
+    alarm(Run, query_throttle:tick, Alarm, [remove(false)]),
+    nb_setval(kb_throttle, Alarm).
+
+tick :-
+    (   flag(kb_busy, B, B), B > 0
+    ->  pause_slice(P),
+        sleep(P)
+    ;   true
+    ),
+    (   nb_current(kb_in_page, true),         % not ended meanwhile
+        nb_current(kb_throttle, Alarm), Alarm \== none
+    ->  run_slice(Run),
+        catch(install_alarm(Alarm, Run), error(permission_error(_, _, _), _), true)  % still installed
+    ;   true
+    ).
+
+%!  throttled is semidet.
+%
+%   True if the page this thread computes is throttled.
+throttled :-
+    nb_current(kb_throttle, A),
+    A \== none.
+
+%!  busy_pages(-Count) is det.
+%
+%   The number of normal pages being computed now (over all threads).
+busy_pages(N) :-
+    flag(kb_busy, N, N).
