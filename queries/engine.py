@@ -15,6 +15,7 @@ from __future__ import annotations
 import asyncio
 import concurrent.futures
 import json
+import os
 import threading
 import time
 from typing import Any, Callable, Optional, TypeVar
@@ -244,48 +245,55 @@ class Engine:
         self._reserved.add(qid)
         return qid
 
-    def _w_cancel(self, qid: int) -> tuple[bool, Optional["concurrent.futures.Future[str]"]]:
-        """On the Prolog thread: stop query ``qid``; whether it existed, and the future of its thread's end."""
+    def _w_cancel(self, qid: int) -> tuple[bool, Optional["concurrent.futures.Future[str]"], Optional[int]]:
+        """On the Prolog thread: stop query ``qid``; whether it existed, the future of its thread's end, its OS id."""
         if qid in self._reserved:  # not started yet: spawn() refuses it
             self._reserved.discard(qid)
             self._doomed.add(qid)
-            return True, None
+            return True, None, None
         if qid in self._threads:
-            replies = self._pt.replies
+            replies, tid = self._pt.replies, self._tids.get(qid)
             ended = replies.expect(-qid)
             replies.fail(qid, QueryCancelled("", qid))  # the page being awaited, if any, is answered so
             if self._kill(qid):
-                return True, ended
+                return True, ended, tid
             replies.forget(-qid)
-            return True, None
+            return True, None, None
         if qid in self._vars:
             self._close(qid)
-            return True, None
-        return False, None
+            return True, None, None
+        return False, None, None
 
     def cancel(self, qid: int, wait: float = 1.0) -> bool:
         """Stop query ``qid`` (running a page or open) and wait up to ``wait`` s for its thread to end.
 
         The caller waiting for its page gets :class:`~kb.errors.QueryCancelled`. Returns False for
         an unknown or finished query. The thread stops at its next call port: at once for a
-        search, after the builtin or foreign predicate it is inside returns.
+        search, after the builtin or foreign predicate it is inside returns; this returns once
+        the operating system has removed the thread (or ``wait`` has passed).
         """
-        found, ended = self.call(self._w_cancel, qid)
+        found, ended, tid = self.call(self._w_cancel, qid)
+        deadline = time.monotonic() + wait
         if ended is not None:
             try:
                 ended.result(wait)
             except concurrent.futures.TimeoutError:
                 self._pt.replies.forget(-qid)
+            while _thread_exists(tid) and time.monotonic() < deadline:
+                time.sleep(0.0005)
         return found
 
     async def acancel(self, qid: int, wait: float = 1.0) -> bool:
         """Awaitable :meth:`cancel`."""
-        found, ended = await self.acall(self._w_cancel, qid)
+        found, ended, tid = await self.acall(self._w_cancel, qid)
+        deadline = time.monotonic() + wait
         if ended is not None:
             try:
                 await asyncio.wait_for(asyncio.wrap_future(ended), wait)
             except asyncio.TimeoutError:
                 self._pt.replies.forget(-qid)
+            while _thread_exists(tid) and time.monotonic() < deadline:
+                await asyncio.sleep(0.0005)
         return found
 
     def kill_query_nowait(self, qid: int) -> None:
@@ -422,6 +430,11 @@ class Engine:
     def raw(self, goal: str, maxresult: int = -1) -> list[dict[str, Any]]:
         """Solutions of a trusted goal through pyswip directly (internal use, tests, benchmarks)."""
         return self.call(lambda: list(self._prolog.query(goal, maxresult=maxresult)))
+
+
+def _thread_exists(tid: Optional[int]) -> bool:
+    """True while thread ``tid`` of this process exists (its ``ended`` reply comes just before it exits)."""
+    return tid is not None and os.path.exists(f"/proc/self/task/{int(tid)}")
 
 
 def _text(v: Any) -> str:

@@ -285,7 +285,14 @@ worker(_, T) :-
     thread_get_message(kb_idle, idle(T), [timeout(0)]),
     !.
 worker(Stack, T) :-
-    thread_create(worker_loop, T, [detached(true), stack_limit(Stack), at_exit(worker_ended)]).
+    thread_self(Me),
+    thread_create(worker_start(Me), T, [detached(true), stack_limit(Stack), at_exit(worker_ended)]),
+    thread_get_message(Me, kb_worker_started(T)).   % its system_thread_id is known from then on
+
+worker_start(Parent) :-
+    thread_self(Me),
+    thread_send_message(Parent, kb_worker_started(Me)),
+    worker_loop.
 
 worker_ended :-
     page_ended,
