@@ -289,6 +289,12 @@ worker(Stack, T) :-
     thread_create(worker_start(Me), T, [detached(true), stack_limit(Stack), at_exit(worker_ended)]),
     thread_get_message(Me, kb_worker_started(T)).   % its system_thread_id is known from then on
 
+%   A stopped query thread dies on the abort it was sent; that is its
+%   purpose, not a warning for the service's log.
+:- multifile user:message_hook/3.
+user:message_hook(abnormal_thread_completion(Goal, exception('$aborted')), warning, _) :-
+    strip_module(Goal, _, worker_start(_)).
+
 worker_start(Parent) :-
     thread_self(Me),
     thread_send_message(Parent, kb_worker_started(Me)),

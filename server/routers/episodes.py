@@ -87,15 +87,31 @@ async def get_graph(episode: str, request: Request) -> Response:
     return Response(body, media_type=offered[fmt], headers={"Vary": "Accept"})
 
 
+#: Folders a relative upload name may have (a NEEM is ``<neem>/<collection>/roslog/<file>``).
+MAX_UPLOAD_DEPTH = 8
+
+
+def _upload_path(filename: str | None, into: Path) -> Path:
+    """Where upload ``filename`` goes below ``into``: a plain name, or a relative path of plain names
+    (``neem/tf/roslog/tf.bson``, so a NEEM's or an exported directory's layout survives); 422 otherwise."""
+    parts = (filename or "upload").replace("\\", "/").split("/")
+    if (len(parts) > MAX_UPLOAD_DEPTH + 1 or filename is None
+            or any(not part or part.startswith(".") for part in parts)):
+        raise ApiError(422, "validation", "expected a plain file name or a relative path of plain names "
+                       f"(at most {MAX_UPLOAD_DEPTH} folders, none empty or starting with '.'), got {filename!r}")
+    return into.joinpath(*parts)
+
+
 async def _save_uploads(files: list[UploadFile], into: Path, max_bytes: int) -> None:
-    """Write the uploaded files into ``into``; 422 for a name that is not a plain file name,
-    413 once they exceed ``max_bytes`` together."""
+    """Write the uploaded files into ``into`` (relative paths kept); 422 for a name that is not a plain
+    file name or relative path, or a name given twice; 413 once they exceed ``max_bytes`` together."""
     total = 0
     for f in files:
-        name = Path(f.filename or "upload").name
-        if not name or name.startswith("."):
-            raise ApiError(422, "validation", f"expected a plain file name, got {f.filename!r}")
-        with open(into / name, "wb") as out:
+        path = _upload_path(f.filename, into)
+        if path.exists():
+            raise ApiError(422, "validation", f"expected each file once, got {f.filename!r} twice")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(path, "wb") as out:
             while chunk := await f.read(1 << 20):
                 total += len(chunk)
                 if total > max_bytes:
@@ -106,7 +122,13 @@ async def _save_uploads(files: list[UploadFile], into: Path, max_bytes: int) -> 
 @router.post("", status_code=201)
 async def upload_episodes(request: Request, files: list[UploadFile] = File(...),
                           convention: str = Form("ros")) -> dict[str, Any]:
-    """Upload VR log files (EventData OWL, SemanticMap, RawData JSON) and ingest them. Needs the token."""
+    """Upload log files and ingest them. Needs the token.
+
+    The files are VR logs (EventData OWL, SemanticMap, RawData JSON), a KnowRob-2 NEEM (its
+    mongodump files, each named by its relative path: `neem/tf/roslog/tf.bson`) or an
+    exported episode directory (`graph.trig`, `episode.json`, `poses.csv`). A malformed
+    file is a 422 `invalid_log` naming the file and the position.
+    """
     service = service_of(request)
     service.check_write()
     memory = service.memory
