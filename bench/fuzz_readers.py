@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import hashlib
 import json
 import logging
 import random
@@ -68,6 +69,7 @@ def run(n: int, seed: int, limit: float, store_every: int) -> dict[str, Any]:
     per_target: dict[str, collections.Counter[str]] = collections.defaultdict(collections.Counter)
     problems: list[str] = []
     store_checks = store_failures = 0
+    inputs = hashlib.sha256()  # the same seed gives the same inputs in every process (exports are canonical)
     t0 = time.monotonic()
     for i in range(n):
         rng = random.Random(seed * 1_000_003 + i)
@@ -76,6 +78,7 @@ def run(n: int, seed: int, limit: float, store_every: int) -> dict[str, Any]:
         shutil.rmtree(case, ignore_errors=True)
         case.mkdir()
         data = mutate(target, rng, rng.randint(1, 3))
+        inputs.update(target.name.encode() + b"\0" + data)
         outcome = run_one(target, data, case, limit)
         counts[outcome.kind] += 1
         per_target[target.name][outcome.kind] += 1
@@ -90,7 +93,7 @@ def run(n: int, seed: int, limit: float, store_every: int) -> dict[str, Any]:
     unchanged = _snapshot(memory) == start_state and store_failures == 0
     return {"inputs": n, "seconds": round(time.monotonic() - t0, 1), "clean_reads": counts["ok"],
             "clean_errors": counts["invalid"], "crashes": counts["crash"], "hangs": counts["hang"],
-            "store_checks": store_checks, "store_unchanged": unchanged,
+            "store_checks": store_checks, "store_unchanged": unchanged, "inputs_sha256": inputs.hexdigest(),
             "per_target": {k: dict(v) for k, v in sorted(per_target.items())}, "problems": problems}
 
 
@@ -106,7 +109,7 @@ def main() -> int:
     logging.getLogger("rdflib").setLevel(logging.CRITICAL)  # rdflib logs every odd literal it meets
     warnings.simplefilter("ignore")  # and warns of odd booleans: neither is an error of the reader
     r = run(args.inputs, args.seed, args.limit, args.store_every)
-    print(f"inputs tried     {r['inputs']}  ({r['seconds']} s)")
+    print(f"inputs tried     {r['inputs']}  ({r['seconds']} s; sha256 of the inputs {r['inputs_sha256'][:16]})")
     print(f"clean reads      {r['clean_reads']}")
     print(f"clean errors     {r['clean_errors']}  (InvalidLog with file and position)")
     print(f"crashes          {r['crashes']}  (must be 0)")

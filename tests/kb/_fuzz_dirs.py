@@ -293,9 +293,31 @@ def _exported_files() -> dict[str, bytes]:
         memory = Memory(Settings(data_dir=work / "kb-data", _env_file=None))
         memory.ingest(read_neem(NEEMS / "kitchen_full"))
         d = export_episode_dir(memory, "kitchen_full", work / "out")
-        return {f"kitchen_full/{f.name}": f.read_bytes() for f in sorted(d.iterdir())}
+        files = {f"kitchen_full/{f.name}": f.read_bytes() for f in sorted(d.iterdir())}
     finally:
         shutil.rmtree(work, ignore_errors=True)
+    files["kitchen_full/graph.trig"] = canonical_trig(files["kitchen_full/graph.trig"])
+    return files
+
+
+def canonical_trig(data: bytes) -> bytes:
+    """``data`` (TriG of one named graph) with its statements sorted and its blank nodes labelled canonically.
+
+    The stored graph's statement order and blank-node labels depend on the process (hash
+    seeds), so the fuzz inputs built from an export would differ between runs of one seed.
+    """
+    import warnings
+
+    import rdflib
+    from rdflib.compare import to_canonical_graph
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # rdflib 7.6's own Dataset parser
+        ds = rdflib.Dataset()
+        ds.parse(data=data, format="trig")
+        (graph,) = [g for g in ds.graphs() if len(g)]
+        lines = sorted(line for line in to_canonical_graph(graph).serialize(format="nt").splitlines() if line)
+    return ("<%s> {\n%s\n}\n" % (graph.identifier, "\n".join(lines))).encode()
 
 
 def _dir_targets() -> list[Target]:
