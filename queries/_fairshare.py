@@ -6,7 +6,7 @@ per-thread counter (``/proc/self/task/<tid>/schedstat``, nanoseconds on a CPU). 
 decay with a half-life of :data:`HALF_LIFE` seconds, so ``rate(owner)`` is the owner's recent
 CPU use in cores. An owner above its fair share (``KB_QUERY_FAIR_SHARE`` cores) is *heavy*:
 its next pages start throttled (queries/query_throttle.pl: while other clients' pages are
-being computed, a throttled page pauses 45 ms after every 5 ms it runs). Everyone else's
+being served, a throttled page pauses 95 ms after every 5 ms it runs). Everyone else's
 page runs unthrottled for its time slice (``KB_QUERY_TIME_SLICE``) and is throttled after
 that. This is the classic decay-usage rule: a heavy client slows itself, not the others.
 

@@ -3,7 +3,8 @@
             page_ended/0,
             throttle/0,
             busy_pages/1,               % -Count
-            throttled/0
+            throttled/0,
+            pauses/1                    % -Count
           ]).
 /** <module> Throttling query threads that use more than their share
 
@@ -12,10 +13,13 @@ A query thread computes pages of a user query (run.pl). A page is either
 `kb_busy` from their start to their end. A throttled page (its owner used
 more than its CPU share, or it ran past its time slice: the service decides,
 queries/_fairshare.py) is interrupted every `run_slice/1` seconds by an
-alarm; while any normal page is being computed it then sleeps for
-`pause_slice/1` seconds before it goes on. So a throttled page takes at
-most run/(run + pause) of a core while other clients' pages are running,
-and all the idle CPU otherwise.
+alarm; while any normal page is being computed, or one ended less than
+`busy_linger/1` seconds ago, it then sleeps for `pause_slice/1` seconds
+before it goes on. So a throttled page takes at most run/(run + pause) of
+a core while other clients are being served, and all the idle CPU
+otherwise. (A request spends most of its time outside its page, in HTTP
+and the event loop; the linger keeps a steady stream of short pages
+counting as busy between them.)
 
 It pauses only at a call port, where the thread holds no lock (operating
 system priorities would let a low-priority thread holding the allocator's
@@ -24,10 +28,12 @@ or the interpreter's lock stall everyone), and sleeping uses no CPU.
 
 :- use_module(library(time)).
 
-%   run_slice(-Seconds), pause_slice(-Seconds): a throttled page runs
-%   5 ms, then pauses 45 ms while others are busy (10 % of a core).
+%   run_slice(-Seconds), pause_slice(-Seconds), busy_linger(-Seconds): a
+%   throttled page runs 5 ms, then pauses 95 ms while others are busy
+%   (5 % of a core); a normal page counts as busy until 50 ms after it ended.
 run_slice(0.005).
-pause_slice(0.045).
+pause_slice(0.095).
+busy_linger(0.05).
 
 %!  page_started(+Mode) is det.
 %
@@ -61,8 +67,20 @@ page_ended :-
 uncount :-
     (   nb_current(kb_counted, true)
     ->  nb_setval(kb_counted, false),
-        flag(kb_busy, N, max(0, N - 1))
+        flag(kb_busy, N, max(0, N - 1)),
+        get_time(Now),
+        busy_linger(L),
+        Until is truncate((Now + L) * 1000),
+        flag(kb_busy_until, _, Until)
     ;   true
+    ).
+
+busy :-
+    (   flag(kb_busy, B, B), B > 0
+    ->  true
+    ;   flag(kb_busy_until, Until, Until),
+        get_time(Now),
+        Now * 1000 < Until
     ).
 
 %!  throttle is det.
@@ -91,15 +109,17 @@ arm :-
     nb_setval(kb_throttle, Alarm).
 
 tick :-
-    (   flag(kb_busy, B, B), B > 0
+    (   busy
     ->  pause_slice(P),
-        sleep(P)
+        flag(kb_pauses, K, K + 1),
+        Steps is round(P / 0.01),               % in 10 ms steps: an abort (a cancel) waits
+        forall(between(1, Steps, _), sleep(0.01))   % for the current step only
     ;   true
     ),
     (   nb_current(kb_in_page, true),         % not ended meanwhile
         nb_current(kb_throttle, Alarm), Alarm \== none
     ->  run_slice(Run),
-        catch(install_alarm(Alarm, Run), error(permission_error(_, _, _), _), true)  % still installed
+        catch((uninstall_alarm(Alarm), install_alarm(Alarm, Run)), _, true)  % it counts as installed while it runs
     ;   true
     ).
 
@@ -112,6 +132,13 @@ throttled :-
 
 %!  busy_pages(-Count) is det.
 %
-%   The number of normal pages being computed now (over all threads).
+%   The number of normal pages being computed now (over all threads; the
+%   linger after a page's end is not counted).
 busy_pages(N) :-
     flag(kb_busy, N, N).
+
+%!  pauses(-Count) is det.
+%
+%   How many times throttled pages paused since the process started.
+pauses(N) :-
+    flag(kb_pauses, N, N).

@@ -1,0 +1,63 @@
+:- begin_tests(query_throttle).
+
+:- use_module(query_throttle).
+
+test(normal_page_counts_as_busy_until_it_ends, [true(B0-B1-B2 == 0-1-0)]) :-
+    busy_pages(B0),
+    page_started(normal),
+    busy_pages(B1),
+    \+ throttled,
+    page_ended,
+    page_ended,                                 % twice is harmless
+    busy_pages(B2).
+
+test(throttled_page_is_not_busy, [true(B-T == 0-true)]) :-
+    page_started(throttled),
+    busy_pages(B),
+    ( throttled -> T = true ; T = false ),
+    page_ended,
+    \+ throttled.
+
+test(throttling_a_normal_page_stops_counting_it, [true(B1-B2 == 1-0)]) :-
+    page_started(normal),
+    busy_pages(B1),
+    throttle,
+    busy_pages(B2),
+    throttled,
+    page_ended.
+
+test(throttle_outside_a_page_is_a_no_op, [true(B == 0)]) :-
+    page_ended,
+    throttle,
+    \+ throttled,
+    busy_pages(B).
+
+%   While another page is busy, a throttled page pauses at its next tick
+%   (at most 5 ms of work later); with nobody busy (and the linger after the
+%   last normal page over) it never pauses.
+test(throttled_page_pauses_only_while_others_are_busy, [true(Idle-Busy == 0-true)]) :-
+    sleep(0.06),
+    pauses(P0),
+    page_started(throttled),
+    work(0.05),
+    page_ended,
+    pauses(P1),
+    Idle is P1 - P0,
+    flag(kb_busy, N, N + 1),                    % another page is busy
+    page_started(throttled),
+    (   between(1, 200, _), work(0.01), pauses(P2), P2 > P1   % bounded: 2 s of work at most
+    ->  Busy = true
+    ;   Busy = false
+    ),
+    page_ended,
+    flag(kb_busy, M, M - 1),
+    M =:= N + 1.
+
+work(D) :-
+    get_time(T0),
+    repeat,
+    get_time(T),
+    T - T0 >= D,
+    !.
+
+:- end_tests(query_throttle).
