@@ -30,7 +30,8 @@ class Settings(BaseSettings):
     query_time_slice: float = Field(0.1, gt=0, description="Seconds a user query's page runs at normal priority; "
                                      "past them its thread gets the lowest priority, so heavy queries yield to others")
     query_fair_share: float = Field(0.25, gt=0, description="Cores one client's queries may use at normal priority "
-                                    "(CPU averaged with a 2 s half-life); past it its pages start at the lowest priority")
+                                    "(CPU, plus the time its pages ran throttled, averaged with a 2 s half-life); past it its "
+                                    "pages start throttled")
     query_stack_limit: int = Field(256 << 20, gt=0, description="Bytes of stack a user query's Prolog thread may use "
                                                                 "(a larger term is a 408 stack_limit).")
     sparql_workers: int = Field(1, gt=0, description="Processes answering /api/sparql, each with its own store "

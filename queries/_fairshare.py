@@ -2,7 +2,8 @@
 
 Each page a query thread computes is charged to the query's owner (the client the server
 names, see ``Engine.aopen_query``) with the CPU time the thread took, read from the kernel's
-per-thread counter (``/proc/self/task/<tid>/schedstat``, nanoseconds on a CPU). The charges
+per-thread counter (``/proc/self/task/<tid>/schedstat``, nanoseconds on a CPU), plus the wall
+time it ran throttled (what it asked for, not what the throttle let it have). The charges
 decay with a half-life of :data:`HALF_LIFE` seconds, so ``rate(owner)`` is the owner's recent
 CPU use in cores. An owner above its fair share (``KB_QUERY_FAIR_SHARE`` cores) is *heavy*:
 its next pages start throttled (queries/query_throttle.pl: while other clients' pages are

@@ -19,6 +19,7 @@ import concurrent.futures
 import ctypes
 import itertools
 import threading
+import time
 from typing import Any, Optional
 
 from queries._fairshare import thread_cpu
@@ -158,19 +159,28 @@ class _Page:
         s = engine.settings
         self.limit = float(s.query_time_limit if time_limit is None else time_limit)
         self.slice = 0.0 if heavy else min(float(s.query_time_slice), self.limit * 1.1)
+        self.throttled_at: Optional[float] = None
         if heavy:  # it started throttled (the page request said so)
             engine._throttled.add(qid)
+            self.throttled_at = time.monotonic()
 
     def late(self) -> None:
         """The page ran past its slice: throttle it (queries/query_throttle.pl)."""
         self.engine._throttled.add(self.qid)
+        self.throttled_at = time.monotonic()
         self.engine.submit(self.engine._w_throttle, self.qid)
 
     def settle(self) -> None:
-        """Charge the page's CPU to its owner (its throttle ends with the page, in the thread)."""
+        """Charge the page to its owner: the CPU it took, and for the time it ran throttled, that time.
+
+        A throttled page is charged what it asked for, not the little CPU the throttle let it
+        have: else a client hanging up on query after query would look light again as soon
+        as its pages are throttled, and its next pages would start unthrottled.
+        """
         cpu1 = thread_cpu(self.tid)
-        if self.cpu0 is not None and cpu1 is not None:
-            self.engine.fair.charge(self.owner, cpu1 - self.cpu0)
+        used = cpu1 - self.cpu0 if self.cpu0 is not None and cpu1 is not None else 0.0
+        held = time.monotonic() - self.throttled_at if self.throttled_at is not None else 0.0
+        self.engine.fair.charge(self.owner, used + held)
         self.engine._throttled.discard(self.qid)
 
     def stop(self, goal: str) -> BaseException:

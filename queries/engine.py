@@ -228,11 +228,6 @@ class Engine:
         """Throttle the page thread query ``qid`` computes (queries/query_throttle.pl)."""
         self._once(f"kb_run:kb_throttle({int(qid)})")
 
-    def _w_tid(self, qid: int) -> Optional[int]:
-        """The operating system's id of thread query ``qid``'s thread, or None once it has ended."""
-        r = list(self._prolog.query(f"kb_run:kb_query_tid({int(qid)}, TID)", maxresult=1))
-        return int(r[0]["TID"]) if r else None
-
     def _kill(self, qid: int) -> bool:
         """Stop thread query ``qid``; True if its thread was running it (it then replies ``ended``)."""
         self._pt.replies.forget(qid)

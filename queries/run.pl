@@ -10,7 +10,6 @@
             kb_kill/1,                  % +Id
             kb_kill/2,                  % +Id, -Signalled
             kb_thread_count/1,          % -Count
-            kb_query_tid/2,             % +Id, -SystemThreadId
             kb_throttle/1               % +Id
           ]).
 /** <module> Running user queries: parse, plan, page through solutions under limits
@@ -363,14 +362,6 @@ kb_throttle(Id) :-
     ->  catch(thread_signal(T, query_throttle:throttle), _, true)
     ;   true
     ).
-
-%!  kb_query_tid(+Id, -SystemThreadId) is semidet.
-%
-%   The operating system's id of query Id's thread (the service reads the
-%   CPU time it took from it); fails if the query is gone.
-kb_query_tid(Id, TID) :-
-    query_in(Id, T),
-    catch(thread_property(T, system_thread_id(TID)), _, fail).
 
 %!  kb_thread_count(-Count) is det.
 %

@@ -187,4 +187,10 @@ test(page_without_cuts_says_0, true(Cut == 0)) :-
     atom_json_dict(Json, D, [value_string_as(string)]),
     Cut = D.cut.
 
+test(kill_of_an_ended_query_signals_nothing, [true(S == false)]) :-
+    kb_kill(987654321, S).
+
+test(throttle_of_an_ended_query_is_a_no_op) :-
+    kb_throttle(987654321).
+
 :- end_tests(kb_run).
