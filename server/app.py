@@ -17,7 +17,7 @@ from fastapi.staticfiles import StaticFiles
 from kb.settings import Settings
 from server.dependencies import close_idle, start_service, stop_service
 from server.errors import install_error_handlers
-from server.routers import docs, episodes, params, query, sparql
+from server.routers import docs, episodes, params, plots, query, sparql
 from server.routers.docs import STATIC
 
 __all__ = ["create_app"]
@@ -51,11 +51,11 @@ def create_app(settings: Settings, *, engine: Any = None, announce: Callable[[st
             sweeper.cancel()
             await stop_service(app.state.kb, close_engine=engine is None)
 
-    app = FastAPI(title="episodic-kb", version="0.1.0", lifespan=lifespan,
+    app = FastAPI(title="episodic-kb", version="0.1.0", lifespan=lifespan, docs_url=None, redoc_url=None,
                   description="An openEASE-like service over an episodic memory of VR demonstrations and robot runs.")
     install_error_handlers(app)
     app.state.close_idle = close_idle_queries
-    for router in (query.router, episodes.router, params.router, sparql.router, docs.router):
+    for router in (query.router, episodes.router, params.router, sparql.router, plots.router, docs.router):
         app.include_router(router)
     app.mount("/static", StaticFiles(directory=STATIC, check_dir=False), name="static")
     return app

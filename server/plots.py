@@ -1,15 +1,100 @@
-"""Figures of the VR demonstrations (matplotlib, headless): the spoon-placement plot.
+"""Figures of the VR demonstrations (matplotlib, headless): the spoon-placement plot and an
+episode's statistics (its events by type over time, the speed of its hands).
 
-The one module that imports matplotlib; it draws what the Prolog queries return.
+The one module that imports matplotlib; it draws what the Prolog queries and the pose store return.
 """
 from __future__ import annotations
 
+import io
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
+
+import numpy as np
 
 from queries import _plterm as pt
 
-__all__ = ["placements_relative_to_reference", "plot_placements"]
+__all__ = ["placements_relative_to_reference", "plot_placements", "events_over_time_png", "hand_speed_png",
+           "hand_speeds"]
+
+
+def _pyplot() -> Any:
+    try:
+        import matplotlib
+    except ImportError as e:  # pragma: no cover - a dependency of the project
+        raise ImportError("matplotlib is needed for plots: pip install matplotlib") from e
+    matplotlib.use("Agg")
+    from matplotlib import pyplot as plt
+    return plt
+
+
+def _png(fig: Any) -> bytes:
+    buf = io.BytesIO()
+    fig.tight_layout()
+    fig.savefig(buf, format="png")
+    _pyplot().close(fig)
+    return buf.getvalue()
+
+
+def events_over_time_png(events: Sequence[Mapping[str, Any]], start: float, end: float, title: str) -> bytes:
+    """A PNG of how many events of each type are going on over the episode (step lines, one per
+    type); ``events`` are the timeline's (``type``, ``start``, ``end`` in seconds, ``end`` None while open)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.0, 3.2), dpi=110)
+    types = sorted({str(e["type"]) for e in events})
+    grid = np.linspace(start, end if end > start else start + 1.0, 600)
+    for kind in types:
+        spans = [(float(e["start"]), end if e["end"] is None else float(e["end"])) for e in events if e["type"] == kind]
+        going_on = [sum(1 for a, b in spans if a <= t <= b) for t in grid]
+        ax.step(grid, going_on, where="post", lw=1.4, label=f"{kind} ({len(spans)})")
+    ax.set_xlabel("time since the episode's start (s)")
+    ax.set_ylabel("events going on")
+    ax.set_title(title, fontsize=10)
+    if types:
+        ax.legend(fontsize=7, loc="upper right")
+    else:
+        ax.text(0.5, 0.5, "no events", ha="center", va="center", transform=ax.transAxes, color="0.4")
+    ax.grid(alpha=0.3)
+    return _png(fig)
+
+
+def hand_speeds(times: np.ndarray, positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(midpoint times s, speeds m/s) between consecutive samples of one track; ``positions`` shape
+    (n, 3), metres; samples at one time are skipped."""
+    dt = np.diff(times)
+    keep = dt > 0
+    speed = np.linalg.norm(np.diff(positions, axis=0), axis=1)[keep] / dt[keep]
+    return ((times[:-1] + times[1:]) / 2)[keep], speed
+
+
+#: m/s: the top of the hand-speed axis (people move their hands at up to about 3 m/s; faster
+#: samples are jumps in the log, such as the first poses of an episode).
+MAX_HAND_SPEED = 5.0
+#: s: samples further apart than this are drawn without a line between them.
+GAP = 0.5
+
+
+def hand_speed_png(tracks: Mapping[str, tuple[np.ndarray, np.ndarray]], title: str) -> bytes:
+    """A PNG of the speed of each hand over time; ``tracks`` maps a hand's name to its sample
+    times (s) and positions (shape (n, 3), metres, map frame)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.0, 3.2), dpi=110)
+    off_scale = 0
+    for name, (times, positions) in sorted(tracks.items()):
+        t, v = hand_speeds(np.asarray(times, dtype=float), np.asarray(positions, dtype=float))
+        off_scale += int((v > MAX_HAND_SPEED).sum())
+        gaps = np.flatnonzero(np.diff(t) > GAP)  # no line across a stretch without samples
+        ax.plot(np.insert(t, gaps + 1, np.nan), np.insert(v, gaps + 1, np.nan), lw=1.2,
+                marker="." if len(t) < 200 else None,
+                label=f"{name} (median {np.median(v) if len(v) else 0:.2f} m/s)")
+    ax.set_ylim(0, MAX_HAND_SPEED)
+    ax.set_xlabel("time since the episode's start (s)")
+    ax.set_ylabel("speed (m/s)")
+    if off_scale:
+        title += f" ({off_scale} samples above {MAX_HAND_SPEED:g} m/s off the scale)"
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=7, loc="upper right")
+    ax.grid(alpha=0.3)
+    return _png(fig)
 
 
 def placements_relative_to_reference(engine: Any, object_type: str, batch: str) -> list[tuple[float, float]]:
@@ -24,12 +109,7 @@ def placements_relative_to_reference(engine: Any, object_type: str, batch: str) 
 def plot_placements(series: Sequence[tuple[str, list[tuple[float, float]]]], out: Path, object_type: str) -> Path:
     """Scatter the placements of each (label, points) series around the bowl (at the origin),
     seen from above with the person at the bottom, and write a PNG."""
-    try:
-        import matplotlib
-    except ImportError as e:  # pragma: no cover - a dependency of the project
-        raise ImportError("matplotlib is needed for plots: pip install matplotlib") from e
-    matplotlib.use("Agg")
-    from matplotlib import pyplot as plt
+    plt = _pyplot()
     from matplotlib.patches import Circle
 
     fig, ax = plt.subplots(figsize=(5.5, 5.0), dpi=120)

@@ -1,5 +1,7 @@
 # The console's question library: natural-language questions with the Prolog that answers them.
-# Each entry: id, question, query, and optionally `needs` (what the data must contain).
+# Each entry: id, question, query, and optionally `needs` (what the data must contain) and `note`
+# (shown under the question). Questions that ask for a surface ask for furniture
+# (type(Surface, 'FurniturePiece')): objects also touch the hands that carry them.
 questions:
   - id: episodes
     question: Which episodes exist?
@@ -23,7 +25,16 @@ questions:
     question: How long did each grasp take?
     query: occurs(Episode, Event, Start, End), type(Event, 'GraspingSomething'), property(Event, objectActedOn, Object), Duration is End - Start
   - id: object-likely-location
-    question: Where did an object stand before it was grasped (the object-likely-location query)?
+    question: On which furniture did each bowl stand before it was grasped?
+    query: >-
+      subclass_of(Object, 'bowl'), episode(Episode), occurs(Episode, Event, GraspStart, GraspTime),
+      type(Event, 'GraspingSomething'), property(Event, 'objectActedOn', Object),
+      occurs(Episode, TouchEvent, TouchStart, TouchEnd), type(TouchEvent, 'TouchingSituation'),
+      property(TouchEvent, 'inContact', Object), property(TouchEvent, 'inContact', Surface),
+      not(Object==Surface), type(Surface, 'FurniturePiece'), time_between(GraspStart, TouchStart, TouchEnd)
+  - id: object-likely-location-verbatim
+    question: The object-likely-location query of the literature, verbatim
+    note: "as published: its Surface is whatever touched the bowl, the grasping hand too"
     query: >-
       subclass_of(Object, 'bowl'), episode(Episode), occurs(Episode, Event, GraspStart, GraspTime),
       type(Event, 'GraspingSomething'), property(Event, 'objectActedOn', Object),
@@ -31,22 +42,22 @@ questions:
       property(TouchEvent, 'inContact', Object), property(TouchEvent, 'inContact', Surface),
       not(Object==Surface), time_between(GraspStart, TouchStart, TouchEnd)
   - id: object-likely-location-poses
-    question: Where exactly were the object and its surface at grasp start (with poses)?
+    question: Where exactly were each bowl and its furniture when the grasp started (with poses)?
     query: >-
       subclass_of(Object, 'bowl'), episode(Episode), occurs(Episode, Event, GraspStart, GraspTime),
       type(Event, 'GraspingSomething'), property(Event, 'objectActedOn', Object),
       occurs(Episode, TouchEvent, TouchStart, TouchEnd), type(TouchEvent, 'TouchingSituation'),
       property(TouchEvent, 'inContact', Object), property(TouchEvent, 'inContact', Surface),
-      not(Object==Surface), time_between(GraspStart, TouchStart, TouchEnd),
+      not(Object==Surface), type(Surface, 'FurniturePiece'), time_between(GraspStart, TouchStart, TouchEnd),
       actor_pose(Episode, Object, GraspStart, ObjectPose), actor_pose(Episode, Surface, GraspStart, SurfPose)
     needs: pose logs
   - id: put-on-surface
-    question: Which surface was each grasped object put on?
+    question: Which furniture was each grasped object put on?
     query: >-
       occurs(Episode, Event, _, GraspEnd), type(Event, 'GraspingSomething'), property(Event, objectActedOn, Object),
       occurs(Episode, Touch, TouchStart, TouchEnd), type(Touch, 'TouchingSituation'),
       property(Touch, inContact, Object), property(Touch, inContact, Surface), Object \== Surface,
-      T is GraspEnd + 1.0, time_between(T, TouchStart, TouchEnd)
+      type(Surface, 'FurniturePiece'), T is GraspEnd + 1.0, time_between(T, TouchStart, TouchEnd)
   - id: contacts-of
     question: What did the bowls touch, and when?
     query: type(Bowl, 'Bowl'), property(Touch, inContact, Bowl), property(Touch, inContact, Other), Other \== Bowl, occurs(_, Touch, Start, End)

@@ -1,4 +1,5 @@
-"""What is not a resource: the predicate documentation, the question library, liveness, the console page."""
+"""What is not a resource: the predicate documentation, the question library, liveness, the console
+page and the API's Swagger UI (served from the vendored copy, so /docs works offline)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -6,7 +7,8 @@ from typing import Any
 
 import yaml
 from fastapi import APIRouter, Request
-from fastapi.responses import FileResponse
+from fastapi.openapi.docs import get_swagger_ui_html
+from fastapi.responses import FileResponse, HTMLResponse
 
 from server.dependencies import service_of
 
@@ -50,3 +52,15 @@ async def health(request: Request) -> dict[str, Any]:
 async def console() -> FileResponse:
     """The browser console."""
     return FileResponse(STATIC / "index.html")
+
+
+SWAGGER = "/static/vendor/swagger-ui"
+
+
+@router.get("/docs", include_in_schema=False)
+async def swagger_ui() -> HTMLResponse:
+    """The API's interactive documentation, with Swagger UI from ``static/vendor`` (no CDN)."""
+    return get_swagger_ui_html(
+        openapi_url="/openapi.json", title="episodic-kb API", swagger_js_url=f"{SWAGGER}/swagger-ui-bundle.js",
+        swagger_css_url=f"{SWAGGER}/swagger-ui.css", swagger_favicon_url=f"{SWAGGER}/favicon-32x32.png",
+        swagger_ui_parameters={"validatorUrl": None, "deepLinking": True})

@@ -5,7 +5,7 @@ import { api, ApiError } from "./js/api.js";
 import { History } from "./js/history.js";
 import { highlight, quoteAtom } from "./js/prolog.js";
 import { SceneView } from "./js/scene.js";
-import { isIri, localName, renderTerm } from "./js/terms.js";
+import { copiedText, isIri, localName, renderTerm } from "./js/terms.js";
 import { Timeline } from "./js/timeline.js";
 
 const $ = (sel) => document.querySelector(sel);
@@ -14,12 +14,15 @@ const ui = {
   limit: $("#limit"), status: $("#status"), error: $("#error"), results: $("#results"), library: $("#library"),
   history: $("#history"), picker: $("#episode-picker"), episodeInfo: $("#episode-info"), time: $("#time"),
   timeLabel: $("#time-label"), sceneMessage: $("#scene-message"), selection: $("#selection"),
-  followups: $("#followups"), health: $("#health"),
+  followups: $("#followups"), health: $("#health"), limitNote: $("#limit-note"), notice: $("#notice"),
 };
 
 const history = new History();
-// The open query: its id while more solutions remain, its variables, rows and labels.
-const query = { id: null, vars: [], rows: [], labels: {}, more: false, busy: false };
+// The open query: its id while more solutions remain, its variables, rows and labels; while a page
+// is awaited, `busy` and the AbortController that stops waiting; `seq` numbers the requests so
+// that the answer of a stopped one is dropped; `cut` counts the values cut to a marker.
+const query = { id: null, vars: [], rows: [], labels: {}, more: false, busy: false, seq: 0, controller: null, cut: 0 };
+const MAX_LIMIT = 1000; // solutions a page, the service's maximum
 const episode = { info: null, events: [], sceneSeq: 0, pendingT: null, loading: false };
 let sceneView = null;
 let timeline = null;
@@ -48,8 +51,7 @@ ui.editor.addEventListener("keydown", (ev) => {
     runQuery();
   } else if ((ev.key === "ArrowUp" || ev.key === "ArrowDown") && (ev.ctrlKey || ev.metaKey)) {
     ev.preventDefault();
-    const q = history.step(ev.key === "ArrowUp" ? 1 : -1);
-    setEditor(q ?? "");
+    setEditor(history.step(ev.key === "ArrowUp" ? 1 : -1, ui.editor.value));
   }
 });
 
@@ -83,7 +85,8 @@ async function loadLibrary() {
     ui.library.replaceChildren(...questions.map((q) => {
       const li = listItem(q.question, q.query, () => setEditor(q.query));
       li.dataset.id = q.id;
-      if (q.needs) li.firstChild.dataset.needs = `needs ${q.needs}`;
+      const notes = [q.note, q.needs && `needs ${q.needs}`].filter(Boolean);
+      if (notes.length) li.firstChild.dataset.needs = notes.join(" · ");
       li.firstChild.addEventListener("dblclick", () => runQuery());
       return li;
     }));
@@ -117,20 +120,42 @@ function clearError() {
   ui.error.replaceChildren();
 }
 
+/** The page size: the limit typed, at most MAX_LIMIT (and the note beside it says so). */
 function limit() {
   const n = Math.round(Number(ui.limit.value));
-  return Number.isFinite(n) && n >= 1 ? Math.min(n, 1000) : 10;
+  const asked = Number.isFinite(n) && n >= 1 ? n : 10;
+  ui.limitNote.hidden = asked <= MAX_LIMIT;
+  ui.limitNote.textContent = `${asked} is more than the ${MAX_LIMIT} a page the service sends: pages of ${MAX_LIMIT}`;
+  return Math.min(asked, MAX_LIMIT);
 }
+ui.limit.addEventListener("input", limit);
 
 function updateControls() {
   ui.run.disabled = query.busy;
   ui.next.disabled = query.busy || !query.more;
-  ui.stop.disabled = query.busy || !query.more;
+  ui.stop.disabled = !query.busy && !query.more;
+  ui.stop.title = query.busy ? "Interrupt the running query" : "Close the open query";
   const n = query.rows.length;
-  ui.status.textContent = query.busy ? "running…"
+  const count = `${n} solution${n === 1 ? "" : "s"}`;
+  ui.status.textContent = query.busy ? (n ? `${count}, running…` : "running…")
     : query.ran === undefined ? ""
+    : query.stopped ? (n ? `${count}, stopped` : "stopped before the first solution")
     : n === 0 ? "no solutions (false)"
-    : `${n} solution${n === 1 ? "" : "s"}${query.more ? ", more available" : query.stopped ? ", stopped" : ""}`;
+    : `${count}${query.more ? ", more available" : ""}`;
+  ui.notice.hidden = !query.cut;
+  if (query.cut) {
+    ui.notice.replaceChildren(`${query.cut} value${query.cut === 1 ? " was" : "s were"} longer than the service sends `
+      + "(KB_QUERY_MAX_ANSWER_BYTES) and cut to a preview marked “… cut”. ");
+    const show = document.createElement("button");
+    show.type = "button";
+    show.className = "link";
+    show.textContent = "show the first";
+    show.addEventListener("click", () => {
+      const cell = ui.results.querySelector(".term-cut");
+      if (cell) cell.scrollIntoView({ block: "center", inline: "nearest" });
+    });
+    ui.notice.append(show);
+  }
 }
 
 function renderResults() {
@@ -158,7 +183,33 @@ function takePage(page) {
   query.more = page.more;
   query.vars = page.vars;
   query.rows.push(...page.solutions);
+  query.cut += page.truncated ? page.truncated.values : 0;
   Object.assign(query.labels, page.labels);
+}
+
+/** Await one page from `call(signal)`; a Stop meanwhile aborts it and drops its answer. */
+async function awaitPage(call, onError) {
+  const seq = ++query.seq;
+  const controller = new AbortController();
+  Object.assign(query, { busy: true, controller });
+  updateControls();
+  try {
+    const page = await call(controller.signal);
+    if (seq === query.seq) takePage(page);
+  } catch (e) {
+    if (seq === query.seq) {
+      showError(e);
+      query.id = null;
+      query.more = false;
+      onError && onError();
+    }
+  } finally {
+    if (seq === query.seq) {
+      Object.assign(query, { busy: false, controller: null });
+      renderResults();
+      updateControls();
+    }
+  }
 }
 
 async function closeOpenQuery() {
@@ -176,47 +227,41 @@ async function runQuery(text = ui.editor.value) {
   clearError();
   history.add(goal);
   renderHistory();
-  Object.assign(query, { rows: [], labels: {}, vars: [], ran: goal, stopped: false, busy: true });
-  updateControls();
+  Object.assign(query, { rows: [], labels: {}, vars: [], ran: goal, stopped: false, cut: 0 });
   renderResults();
-  try {
-    takePage(await api.openQuery(goal, limit()));
-  } catch (e) {
-    showError(e);
-    query.ran = undefined;
-  } finally {
-    query.busy = false;
-    renderResults();
-    updateControls();
-  }
+  const n = limit();
+  await awaitPage((signal) => api.openQuery(goal, n, signal), () => { query.ran = undefined; });
 }
 
 async function nextSolutions() {
   if (query.id === null || query.busy) return;
-  query.busy = true;
-  updateControls();
-  try {
-    takePage(await api.next(query.id, limit()));
-  } catch (e) {
-    showError(e);
-    query.id = null;
-    query.more = false;
-  } finally {
-    query.busy = false;
-    renderResults();
-    updateControls();
-  }
+  const id = query.id;
+  const n = limit();
+  await awaitPage((signal) => api.next(id, n, signal));
 }
 
-async function stopQuery() {
-  await closeOpenQuery();
-  query.stopped = true;
+/** Stop: abort the awaited page (the service stops a query whose request is gone) and close the query. */
+function stopQuery() {
+  const id = query.id;
+  query.seq++; // drops the answer of the aborted request
+  if (query.controller) query.controller.abort();
+  Object.assign(query, { busy: false, controller: null, id: null, more: false, stopped: true });
+  if (id !== null) api.close(id).catch(() => {}); // it may have been closed as idle already
+  renderResults();
   updateControls();
 }
 
 ui.run.addEventListener("click", () => runQuery());
 ui.next.addEventListener("click", nextSolutions);
 ui.stop.addEventListener("click", stopQuery);
+ui.results.addEventListener("copy", (ev) => {
+  const selection = document.getSelection();
+  if (!selection.rangeCount) return;
+  const box = document.createElement("div");
+  box.append(selection.getRangeAt(0).cloneContents());
+  ev.clipboardData.setData("text/plain", copiedText(box));
+  ev.preventDefault();
+});
 window.addEventListener("pagehide", () => {
   if (query.id !== null) fetch(`/api/query/${query.id}`, { method: "DELETE", keepalive: true });
 });
@@ -295,17 +340,21 @@ document.addEventListener("keydown", (ev) => {
 
 const fmt = (t) => `${(+t).toFixed(3)} s`;
 
+const plural = (n, word) => `${n} ${word}${n === 1 ? "" : "s"}`;
+
+/** The picker lists episodes and semantic maps (generation "map", environments without events) apart. */
 async function loadEpisodes() {
   try {
-    const episodes = await api.episodes();
-    episode.list = episodes;
-    for (const e of episodes) {
-      const option = document.createElement("option");
-      option.value = e.id;
-      option.textContent = `${e.id} · ${e.generation} · ${e.duration.toFixed(1)} s · ${e.events} events`;
-      ui.picker.append(option);
-    }
-    ui.health.textContent = `${episodes.length} episode${episodes.length === 1 ? "" : "s"} in memory`;
+    const all = await api.episodes();
+    episode.list = all;
+    const maps = all.filter((e) => e.generation === "map");
+    const episodes = all.filter((e) => e.generation !== "map");
+    const option = (e, label) => Object.assign(document.createElement("option"), { value: e.id, textContent: label });
+    $("#picker-episodes").replaceChildren(...episodes.map((e) =>
+      option(e, `${e.id} · ${e.generation} · ${e.duration.toFixed(1)} s · ${plural(e.events, "event")}`)));
+    $("#picker-maps").replaceChildren(...maps.map((e) => option(e, `${e.id} · ${plural(e.tracks, "object pose")}`)));
+    $("#picker-maps").hidden = !maps.length;
+    ui.health.textContent = `${plural(episodes.length, "episode")}${maps.length ? ` and ${plural(maps.length, "map")}` : ""} in memory`;
   } catch (e) {
     ui.health.textContent = `episodes unavailable: ${e.message}`;
   }
@@ -328,12 +377,13 @@ async function pickEpisode(id) {
   ui.time.max = end;
   ui.time.value = start;
   ui.time.disabled = false;
-  ui.episodeInfo.textContent = `${episode.info.short} · ${episode.info.tracks} tracks`;
+  const isMap = episode.info.generation === "map";
+  ui.episodeInfo.textContent = `${isMap ? "semantic map" : episode.info.short} · ${episode.info.tracks} tracks`;
   sceneView && sceneView.clear();
   sceneView && sceneView.highlight([]);
   try {
     episode.events = await api.events(id);
-    timeline.show(episode.events, start, end);
+    timeline.show(episode.events, start, end, isMap ? "A semantic map has no events." : undefined);
   } catch (e) {
     showError(e);
   }

@@ -10,8 +10,8 @@ export class ApiError extends Error {
   }
 }
 
-async function request(method, path, body) {
-  const init = { method, headers: { Accept: "application/json" } };
+async function request(method, path, body, signal) {
+  const init = { method, headers: { Accept: "application/json" }, signal };
   if (body !== undefined) {
     init.headers["Content-Type"] = "application/json";
     init.body = JSON.stringify(body);
@@ -20,6 +20,7 @@ async function request(method, path, body) {
   try {
     response = await fetch(path, init);
   } catch (e) {
+    if (e.name === "AbortError") throw new ApiError(0, "aborted", `${method} ${path} was stopped`);
     throw new ApiError(0, "network", `expected the service to answer ${method} ${path}, got ${e.message}`);
   }
   if (response.status === 204) return null;
@@ -38,7 +39,10 @@ export const api = {
   episodes: () => request("GET", "/api/episodes"),
   events: (episode) => request("GET", `/api/episodes/${encodeURIComponent(episode)}/events`),
   scene: (episode, t) => request("GET", `/api/episodes/${encodeURIComponent(episode)}/scene?t=${encodeURIComponent(t)}`),
-  openQuery: (query, limit) => request("POST", "/api/query", { query, limit }),
-  next: (id, limit) => request("POST", `/api/query/${id}/next`, { limit }),
+  // A signal (AbortController) stops waiting: the service notices the closed request and stops the query.
+  openQuery: (query, limit, signal) => request("POST", "/api/query", { query, limit }, signal),
+  next: (id, limit, signal) => request("POST", `/api/query/${id}/next`, { limit }, signal),
+  plots: (episode) => request("GET", `/api/plots/episodes/${encodeURIComponent(episode)}`),
+  results: () => request("GET", "/api/plots/results"),
   close: (id) => request("DELETE", `/api/query/${id}`),
 };

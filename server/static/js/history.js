@@ -7,6 +7,7 @@ export class History {
   constructor(storage = window.localStorage) {
     this.storage = storage;
     this.cursor = -1; // -1: editing a new query; 0..n-1: showing entries[cursor]
+    this.draft = ""; // what was typed before stepping into the history
   }
 
   get entries() {
@@ -30,11 +31,13 @@ export class History {
     this.cursor = -1;
   }
 
-  /** Step through history: +1 is older, -1 is newer; returns the query or null past the newest. */
-  step(direction) {
+  /** Step through history from the editor's `current` text: +1 is older, -1 is newer.
+   *  Returns the text to show: an entry, or past the newest the draft typed before stepping in. */
+  step(direction, current = "") {
     const list = this.entries;
-    if (!list.length) return null;
+    if (this.cursor === -1) this.draft = current;
+    if (!list.length) return current;
     this.cursor = Math.max(-1, Math.min(list.length - 1, this.cursor + direction));
-    return this.cursor === -1 ? null : list[this.cursor];
+    return this.cursor === -1 ? this.draft : list[this.cursor];
   }
 }
