@@ -3,6 +3,7 @@
 
 import { api, ApiError } from "./js/api.js";
 import { History } from "./js/history.js";
+import { PlotsDialog } from "./js/plots.js";
 import { highlight, quoteAtom } from "./js/prolog.js";
 import { SceneView } from "./js/scene.js";
 import { copiedText, isIri, localName, renderTerm } from "./js/terms.js";
@@ -481,6 +482,8 @@ function start() {
   }
   timeline = new Timeline($("#timeline"), { onPick: pickEvent, onSeek: (t) => episode.info && setTime(t) });
   timeline.draw();
+  const plots = new PlotsDialog($("#plots"), () => (episode.info ? episode.info.id : null));
+  $("#open-plots").addEventListener("click", () => plots.open());
   syncHighlight();
   renderHistory();
   updateControls();

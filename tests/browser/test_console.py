@@ -6,134 +6,40 @@ Screenshots go to ``artifacts/`` in the repository root.
 """
 from __future__ import annotations
 
-import json
-import os
-import socket
-import subprocess
-import sys
 import time
-import urllib.request
-from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import Any, Iterator
 from urllib.parse import urlparse
 
 import pytest
 
+from tests.browser._browser import (ARTIFACTS, By, chromium, column, open_console, result_rows, serve, severe_logs,
+                                    type_query, wait_for, wait_rows)
 from tests.conftest import ROBCOG_2016, ROBCOG_RVYS
 
+from selenium.webdriver.support.ui import Select  # noqa: E402  (after _browser skips without selenium)
+
 pytestmark = [pytest.mark.browser, pytest.mark.prolog]
-
-CHROMIUM = Path("/usr/bin/chromium")
-CHROMEDRIVER = Path("/usr/bin/chromedriver")
-REPO = Path(__file__).resolve().parents[2]
-ARTIFACTS = REPO / "artifacts"
-KB = Path(sys.executable).with_name("kb")
-WAIT = 20.0  # seconds for the page to react (the first Prolog query warms the engine)
-
-if not (CHROMIUM.exists() and CHROMEDRIVER.exists()):
-    pytest.skip("needs Debian's chromium and chromium-driver: run `make browser-deps`", allow_module_level=True)
-webdriver = pytest.importorskip("selenium.webdriver", reason="needs selenium: pip install -e '.[dev]'")
-from selenium.webdriver.common.by import By  # noqa: E402
-from selenium.webdriver.remote.webelement import WebElement  # noqa: E402
-from selenium.webdriver.support.ui import Select, WebDriverWait  # noqa: E402
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 @pytest.fixture(scope="module")
 def base_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     """URL of a running ``kb serve`` over u_0, u_1 and RvYS."""
     data = tmp_path_factory.mktemp("browser") / "kb-data"
-    env = {k: v for k, v in os.environ.items() if not k.startswith("KB_")}
-    subprocess.run([str(KB), "--data-dir", str(data), "ingest", str(ROBCOG_2016), str(ROBCOG_RVYS)],
-                   check=True, capture_output=True, env=env, cwd=REPO)
-    port = _free_port()
-    log = open(data.parent / "serve.log", "wb")
-    proc = subprocess.Popen([str(KB), "--data-dir", str(data), "serve", "--port", str(port)],
-                            stdout=log, stderr=subprocess.STDOUT, env=env, cwd=REPO)
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 60
-    while True:
-        try:
-            with urllib.request.urlopen(f"{url}/api/health", timeout=2) as r:
-                if json.load(r)["episodes"] == 3:
-                    break
-        except OSError:
-            pass
-        if proc.poll() is not None or time.monotonic() > deadline:
-            proc.kill()
-            pytest.fail(f"expected kb serve to answer on {url}, got: {(data.parent / 'serve.log').read_text()}")
-        time.sleep(0.2)
-    try:
+    with serve(data, [ROBCOG_2016, ROBCOG_RVYS], 3) as url:
         yield url
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-        log.close()
 
 
 @pytest.fixture(scope="module")
 def driver(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
     """A headless Chromium with no network besides the service and a software WebGL."""
-    options = webdriver.ChromeOptions()
-    options.binary_location = str(CHROMIUM)
-    for arg in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-quic",
-                "--no-first-run", "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage",
-                "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--window-size=1600,1000",
-                f"--user-data-dir={tmp_path_factory.mktemp('chromium')}"):
-        options.add_argument(arg)
-    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    d = webdriver.Chrome(options=options, service=webdriver.ChromeService(str(CHROMEDRIVER)))
-    try:
+    with chromium(tmp_path_factory.mktemp("chromium")) as d:
         yield d
-    finally:
-        d.quit()
 
 
 @pytest.fixture
 def page(driver: Any, base_url: str) -> Any:
     """The console, freshly loaded with an empty history, its library and episodes listed."""
-    driver.get(base_url + "/")
-    driver.execute_script("localStorage.clear()")
-    driver.get(base_url + "/")
-    wait_for(driver, lambda d: d.execute_script("return document.body.classList.contains('ready')"))
-    driver.get_log("browser")  # start each test with an empty console log
-    return driver
-
-
-def wait_for(driver: Any, condition: Callable[[Any], Any], timeout: float = WAIT) -> Any:
-    return WebDriverWait(driver, timeout).until(condition)
-
-
-def type_query(driver: Any, text: str) -> None:
-    editor = driver.find_element(By.ID, "editor")
-    editor.clear()
-    editor.send_keys(text)
-
-
-def result_rows(driver: Any) -> list[WebElement]:
-    return driver.find_elements(By.CSS_SELECTOR, "#results tbody tr")
-
-
-def column(driver: Any, name: str) -> list[str]:
-    heads = [th.text for th in driver.find_elements(By.CSS_SELECTOR, "#results thead th")]
-    i = heads.index(name)
-    return [row.find_elements(By.TAG_NAME, "td")[i].text for row in result_rows(driver)]
-
-
-def wait_rows(driver: Any, n: int) -> None:
-    wait_for(driver, lambda d: len(result_rows(d)) == n and not d.find_element(By.ID, "run").get_attribute("disabled"))
-
-
-def severe_logs(driver: Any) -> list[str]:
-    return [e["message"] for e in driver.get_log("browser") if e["level"] == "SEVERE"]
+    return open_console(driver, base_url)
 
 
 def test_page_lists_library_and_episodes(page: Any) -> None:

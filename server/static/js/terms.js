@@ -66,7 +66,11 @@ function atomNode(value, labels) {
     chip.className = "iri";
     chip.dataset.iri = value;
     chip.title = value;
-    chip.textContent = labels[value] || localName(value);
+    // Break opportunities after "_", so that a narrow table column wraps a long name there.
+    for (const part of (labels[value] || localName(value)).split(/(?<=_)/)) {
+      chip.append(part, document.createElement("wbr"));
+    }
+    chip.lastChild.remove();
     return chip;
   }
   return text(value, "term-atom");
@@ -101,7 +105,7 @@ function operatorTerm(value, labels, op) {
   const spaced = SPACED.has(f) || /^[a-z]/.test(f);
   const right = args[1];
   // `1- -1`: a negative number after a symbolic operator needs a space to read back.
-  const rightSpace = spaced || (typeof right === "number" && right < 0) || (priorityOf(right) && PREFIX.has(right.functor));
+  const rightSpace = spaced || (typeof right === "number" && right < 0) || (priorityOf(right) > 0 && right.args.length === 1);
   box.append(renderAt(args[0], labels, leftMax));
   box.append(text(f === "," ? ", " : spaced ? ` ${f} ` : f, "term-functor"));
   if (rightSpace && !spaced && f !== ",") box.append(" ");
@@ -164,6 +168,7 @@ export function renderTerm(value, labels) {
 export function copiedText(fragment) {
   for (const n of fragment.querySelectorAll("[data-full]")) n.textContent = n.dataset.full;
   const rows = fragment.querySelectorAll("tr");
-  if (!rows.length) return fragment.textContent;
-  return [...rows].map((tr) => [...tr.cells].map((c) => c.textContent).join("\t")).join("\n");
+  const cells = (parent) => [...parent.children].filter((c) => c.matches("td, th")).map((c) => c.textContent).join("\t");
+  if (rows.length) return [...rows].map(cells).join("\n");
+  return fragment.querySelector("td, th") ? cells(fragment) : fragment.textContent;
 }

@@ -81,7 +81,7 @@ export class Timeline {
   }
 
   labelWidth() {
-    return Math.round(Math.min(190, Math.max(110, this.container.clientWidth * 0.22)));
+    return Math.round(Math.min(240, Math.max(180, this.container.clientWidth * 0.3)));
   }
 
   x(t) {
@@ -165,7 +165,9 @@ export class Timeline {
     const step = niceStep(b - a, Math.max(2, Math.floor(this.plotWidth() / 80)));
     for (let t = Math.ceil(a / step) * step; t <= b + 1e-9; t += step) {
       el("line", { x1: this.x(t), x2: this.x(t), y1: AXIS_H - 5, y2: AXIS_H, class: "tick" }, svg);
-      const label = el("text", { x: this.x(t), y: AXIS_H - 8, class: "tick-label" }, svg);
+      const x = this.x(t);
+      const anchor = x < 24 ? "start" : x > this.plotWidth() - 24 ? "end" : "middle"; // labels at the edges stay whole
+      const label = el("text", { x, y: AXIS_H - 8, class: "tick-label", "text-anchor": anchor }, svg);
       label.textContent = seconds(t);
     }
     this.ticks = { a, step };
