@@ -231,7 +231,9 @@ async function runQuery(text = ui.editor.value) {
   Object.assign(query, { rows: [], labels: {}, vars: [], ran: goal, stopped: false, cut: 0 });
   renderResults();
   const n = limit();
-  await awaitPage((signal) => api.openQuery(goal, n, signal), () => { query.ran = undefined; });
+  const ticket = `q${Date.now().toString(36)}.${Math.random().toString(36).slice(2, 10)}`;
+  query.ticket = ticket;
+  await awaitPage((signal) => api.openQuery(goal, n, signal, ticket), () => { query.ran = undefined; });
 }
 
 async function nextSolutions() {
@@ -241,13 +243,15 @@ async function nextSolutions() {
   await awaitPage((signal) => api.next(id, n, signal));
 }
 
-/** Stop: abort the awaited page (the service stops a query whose request is gone) and close the query. */
+/** Stop: tell the service to stop the query (by its id, or by its ticket before the first page
+ *  came back) and abort the awaited page (the service also stops a query whose request is gone). */
 function stopQuery() {
-  const id = query.id;
+  const { id, ticket, busy } = query;
   query.seq++; // drops the answer of the aborted request
+  if (id !== null) api.close(id).catch(() => {}); // it may have been closed as idle already
+  else if (busy && ticket) api.cancel(ticket).catch(() => {}); // 404 when the abort was noticed first
   if (query.controller) query.controller.abort();
   Object.assign(query, { busy: false, controller: null, id: null, more: false, stopped: true });
-  if (id !== null) api.close(id).catch(() => {}); // it may have been closed as idle already
   renderResults();
   updateControls();
 }

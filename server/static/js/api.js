@@ -40,7 +40,9 @@ export const api = {
   events: (episode) => request("GET", `/api/episodes/${encodeURIComponent(episode)}/events`),
   scene: (episode, t) => request("GET", `/api/episodes/${encodeURIComponent(episode)}/scene?t=${encodeURIComponent(t)}`),
   // A signal (AbortController) stops waiting: the service notices the closed request and stops the query.
-  openQuery: (query, limit, signal) => request("POST", "/api/query", { query, limit }, signal),
+  // The ticket names the query before its first page (and its id) came back, for cancel(ticket).
+  openQuery: (query, limit, signal, ticket) => request("POST", "/api/query", { query, limit, ticket }, signal),
+  cancel: (ticket) => request("DELETE", `/api/query?ticket=${encodeURIComponent(ticket)}`),
   next: (id, limit, signal) => request("POST", `/api/query/${id}/next`, { limit }, signal),
   plots: (episode) => request("GET", `/api/plots/episodes/${encodeURIComponent(episode)}`),
   results: () => request("GET", "/api/plots/results"),
