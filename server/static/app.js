@@ -6,7 +6,8 @@ import { History } from "./js/history.js";
 import { PlotsDialog } from "./js/plots.js";
 import { highlight, quoteAtom } from "./js/prolog.js";
 import { SceneView } from "./js/scene.js";
-import { copiedText, isIri, localName, renderTerm } from "./js/terms.js";
+import { copyResults, renderTable, showCutNotice } from "./js/results.js";
+import { isIri, localName, renderTerm } from "./js/terms.js";
 import { Timeline } from "./js/timeline.js";
 
 const $ = (sel) => document.querySelector(sel);
@@ -143,40 +144,11 @@ function updateControls() {
     : query.stopped ? (n ? `${count}, stopped` : "stopped before the first solution")
     : n === 0 ? "no solutions (false)"
     : `${count}${query.more ? ", more available" : ""}`;
-  ui.notice.hidden = !query.cut;
-  if (query.cut) {
-    ui.notice.replaceChildren(`${query.cut} value${query.cut === 1 ? " was" : "s were"} longer than the service sends `
-      + "(KB_QUERY_MAX_ANSWER_BYTES) and cut to a preview marked “… cut”. ");
-    const show = document.createElement("button");
-    show.type = "button";
-    show.className = "link";
-    show.textContent = "show the first";
-    show.addEventListener("click", () => {
-      const cell = ui.results.querySelector(".term-cut");
-      if (cell) cell.scrollIntoView({ block: "center", inline: "nearest" });
-    });
-    ui.notice.append(show);
-  }
+  showCutNotice(ui.notice, query.cut, ui.results);
 }
 
 function renderResults() {
-  const table = ui.results;
-  table.replaceChildren();
-  if (query.ran === undefined) return;
-  const head = table.createTHead().insertRow();
-  for (const name of ["#", ...(query.vars.length ? query.vars : ["result"])]) {
-    const th = document.createElement("th");
-    th.textContent = name;
-    head.append(th);
-  }
-  const body = table.createTBody();
-  query.rows.forEach((row, i) => {
-    const tr = body.insertRow();
-    tr.insertCell().textContent = String(i + 1);
-    tr.cells[0].className = "row-number";
-    if (!query.vars.length) tr.insertCell().textContent = "true";
-    for (const name of query.vars) tr.insertCell().append(renderTerm(row[name], query.labels));
-  });
+  renderTable(ui.results, query.ran === undefined ? null : query);
 }
 
 function takePage(page) {
@@ -259,14 +231,7 @@ function stopQuery() {
 ui.run.addEventListener("click", () => runQuery());
 ui.next.addEventListener("click", nextSolutions);
 ui.stop.addEventListener("click", stopQuery);
-ui.results.addEventListener("copy", (ev) => {
-  const selection = document.getSelection();
-  if (!selection.rangeCount) return;
-  const box = document.createElement("div");
-  box.append(selection.getRangeAt(0).cloneContents());
-  ev.clipboardData.setData("text/plain", copiedText(box));
-  ev.preventDefault();
-});
+ui.results.addEventListener("copy", copyResults);
 window.addEventListener("pagehide", () => {
   if (query.id !== null) fetch(`/api/query/${query.id}`, { method: "DELETE", keepalive: true });
 });
