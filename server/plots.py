@@ -1,7 +1,8 @@
 """Figures of the VR demonstrations (matplotlib, headless): the spoon-placement plot and an
 episode's statistics (its events by type over time, the speed of its hands).
 
-The one module that imports matplotlib; it draws what the Prolog queries and the pose store return.
+The server's one module that draws (with the headless pyplot of :mod:`sim.experiments._plots`);
+it draws what the Prolog queries and the pose store return.
 """
 from __future__ import annotations
 
@@ -12,19 +13,10 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from queries import _plterm as pt
+from sim.experiments._plots import pyplot as _pyplot  # the project's headless pyplot (Agg)
 
 __all__ = ["placements_relative_to_reference", "plot_placements", "events_over_time_png", "hand_speed_png",
            "hand_speeds"]
-
-
-def _pyplot() -> Any:
-    try:
-        import matplotlib
-    except ImportError as e:  # pragma: no cover - a dependency of the project
-        raise ImportError("matplotlib is needed for plots: pip install matplotlib") from e
-    matplotlib.use("Agg")
-    from matplotlib import pyplot as plt
-    return plt
 
 
 def _png(fig: Any) -> bytes:

@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import asyncio
+import threading
+from collections import OrderedDict
 from pathlib import Path
 from typing import Any
 
@@ -44,7 +46,26 @@ def _hand_tracks(memory: Memory, episode: str) -> dict[str, Any]:
     return hands
 
 
+#: pyplot is not thread-safe: one figure is drawn at a time; the last few PNGs are kept.
+_DRAWING = threading.Lock()
+_CACHE: OrderedDict[tuple[str, float, str], bytes] = OrderedDict()
+_CACHE_SIZE = 16
+
+
 def _render(memory: Memory, episode: str, name: str) -> bytes:
+    """The PNG of plot ``name`` of ``episode``, drawn once per ingested version of the episode."""
+    info = memory.info(episode)
+    key = (info.id, info.ingested_at, name)
+    with _DRAWING:
+        if key not in _CACHE:
+            _CACHE[key] = _draw(memory, info.id, name)
+            while len(_CACHE) > _CACHE_SIZE:
+                _CACHE.popitem(last=False)
+        _CACHE.move_to_end(key)
+        return _CACHE[key]
+
+
+def _draw(memory: Memory, episode: str, name: str) -> bytes:
     from server import plots  # matplotlib is imported when a figure is first drawn
 
     info = memory.info(episode)

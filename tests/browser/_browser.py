@@ -29,7 +29,7 @@ from selenium.webdriver.common.by import By  # noqa: E402
 from selenium.webdriver.remote.webelement import WebElement  # noqa: E402
 from selenium.webdriver.support.ui import WebDriverWait  # noqa: E402
 
-__all__ = ["ARTIFACTS", "By", "KB", "REPO", "WebElement", "chromium", "column", "open_console", "result_rows", "serve",
+__all__ = ["ARTIFACTS", "By", "KB", "REPO", "WebElement", "chromium", "column", "driver", "open_console", "result_rows", "serve",
            "severe_logs", "type_query", "wait_for", "wait_rows"]
 
 
@@ -90,6 +90,13 @@ def chromium(profile: Path, size: tuple[int, int] = (1600, 1000)) -> Iterator[An
         yield d
     finally:
         d.quit()
+
+
+@pytest.fixture(scope="module")
+def driver(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
+    """One headless Chromium for a test module (import this fixture into the module)."""
+    with chromium(tmp_path_factory.mktemp("chromium")) as d:
+        yield d
 
 
 def open_console(driver: Any, base_url: str) -> Any:

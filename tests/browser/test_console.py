@@ -12,8 +12,8 @@ from urllib.parse import urlparse
 
 import pytest
 
-from tests.browser._browser import (ARTIFACTS, By, chromium, column, open_console, result_rows, serve, severe_logs,
-                                    type_query, wait_for, wait_rows)
+from tests.browser._browser import (ARTIFACTS, By, column, driver, open_console, result_rows, serve,  # noqa: F401
+                                    severe_logs, type_query, wait_for, wait_rows)
 from tests.conftest import ROBCOG_2016, ROBCOG_RVYS
 
 from selenium.webdriver.support.ui import Select  # noqa: E402  (after _browser skips without selenium)
@@ -27,13 +27,6 @@ def base_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     data = tmp_path_factory.mktemp("browser") / "kb-data"
     with serve(data, [ROBCOG_2016, ROBCOG_RVYS], 3) as url:
         yield url
-
-
-@pytest.fixture(scope="module")
-def driver(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
-    """A headless Chromium with no network besides the service and a software WebGL."""
-    with chromium(tmp_path_factory.mktemp("chromium")) as d:
-        yield d
 
 
 @pytest.fixture

@@ -17,8 +17,8 @@ from urllib.parse import urlparse
 
 import pytest
 
-from tests.browser._browser import (KB, REPO, By, chromium, column, open_console, result_rows, serve, severe_logs,
-                                    type_query, wait_for, wait_rows)
+from tests.browser._browser import (KB, REPO, By, column, driver, open_console, result_rows, serve,  # noqa: F401
+                                    severe_logs, type_query, wait_for, wait_rows)
 from tests.conftest import DATA, ROBCOG_2016, ROBCOG_RVYS
 
 from selenium.webdriver.common.keys import Keys  # noqa: E402  (after _browser skips without selenium)
@@ -40,12 +40,6 @@ def base_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     with serve(root / "kb-data", logs, 6, {"KB_MAX_RUNNING_QUERIES_PER_CLIENT": "1",
                                                  "KB_QUERY_MAX_ANSWER_BYTES": "100000"}) as url:
         yield url
-
-
-@pytest.fixture(scope="module")
-def driver(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
-    with chromium(tmp_path_factory.mktemp("chromium")) as d:
-        yield d
 
 
 @pytest.fixture

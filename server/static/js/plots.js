@@ -12,7 +12,6 @@ function figure(title, url, caption) {
   const img = document.createElement("img");
   img.src = url;
   img.alt = title;
-  img.loading = "lazy";
   link.append(img);
   const cap = document.createElement("figcaption");
   cap.textContent = caption || title;
