@@ -234,6 +234,7 @@ ui.stop.addEventListener("click", stopQuery);
 ui.results.addEventListener("copy", copyResults);
 window.addEventListener("pagehide", () => {
   if (query.id !== null) fetch(`/api/query/${query.id}`, { method: "DELETE", keepalive: true });
+  else if (query.busy && query.ticket) fetch(`/api/query?ticket=${query.ticket}`, { method: "DELETE", keepalive: true });
 });
 
 // -- follow-up questions about an entity --------------------------------------------------
@@ -303,7 +304,9 @@ document.addEventListener("click", (ev) => {
   else if (!ev.target.closest("#followups")) closeFollowups();
 });
 document.addEventListener("keydown", (ev) => {
-  if (ev.key === "Escape") closeFollowups();
+  if (ev.key !== "Escape") return;
+  if (!ui.followups.hidden) closeFollowups();
+  else if (query.busy) stopQuery();
 });
 
 // -- episodes: picker, scene, timeline ----------------------------------------------------

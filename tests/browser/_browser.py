@@ -29,8 +29,8 @@ from selenium.webdriver.common.by import By  # noqa: E402
 from selenium.webdriver.remote.webelement import WebElement  # noqa: E402
 from selenium.webdriver.support.ui import WebDriverWait  # noqa: E402
 
-__all__ = ["ARTIFACTS", "By", "KB", "REPO", "WebElement", "chromium", "column", "driver", "open_console", "result_rows", "serve",
-           "severe_logs", "type_query", "wait_for", "wait_rows"]
+__all__ = ["ARTIFACTS", "By", "KB", "REPO", "WebElement", "chromium", "column", "driver", "open_console", "result_rows",
+           "serve", "severe_logs", "type_query", "wait_for", "wait_rows"]
 
 
 def _free_port() -> int:

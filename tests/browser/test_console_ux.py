@@ -236,6 +236,14 @@ def test_timeline_rows_group_zoom_and_tooltips(page: Any) -> None:
     page.find_element(By.CSS_SELECTOR, "#timeline button[data-zoom=in]").click()
     assert page.find_element(By.CSS_SELECTOR, "#timeline .tl-range").text == "1.436 s – 4.307 s"
     page.find_element(By.CSS_SELECTOR, "#timeline button[data-zoom=reset]").click()
+    # The wheel over the axis zooms around the pointer: at the middle (2.871 s), by 0.8.
+    page.execute_script("""const axis = document.querySelector('#timeline .tl-axis'), r = axis.getBoundingClientRect();
+        axis.dispatchEvent(new WheelEvent('wheel', {deltaY: -100, clientX: r.left + r.width / 2, clientY: r.top + 5,
+                                                    bubbles: true, cancelable: true}));""")
+    shown = page.find_element(By.CSS_SELECTOR, "#timeline .tl-range").text
+    a, b = (float(x.removesuffix(" s")) for x in shown.split(" – "))
+    assert b - a == pytest.approx(0.8 * 5.742653, abs=0.002) and (a, b) == pytest.approx((0.574, 5.168), abs=0.01)
+    page.find_element(By.CSS_SELECTOR, "#timeline button[data-zoom=reset]").click()
     bar = page.find_elements(By.CSS_SELECTOR, "#timeline .tl-row[data-type=FurnitureStateClosed] rect.event")[0]
     page.execute_script("arguments[0].dispatchEvent(new MouseEvent('mouseenter', {clientX: 600, clientY: 400}))", bar)
     tip = page.find_element(By.CSS_SELECTOR, ".tl-tooltip")
@@ -256,7 +264,8 @@ def test_plots_of_an_episode_and_the_results(page: Any) -> None:
     assert captions == [f"results/{p}" for p in expected] and len(expected) >= 10
     wait_for(page, lambda d: all(d.execute_script(loaded, "#plots-results img")))
     statuses = page.execute_script("""return Promise.all(['/api/plots/results/..%2Fpyproject.toml',
-        '/api/plots/results/../pyproject.toml', '/api/plots/results/README.md'].map(u => fetch(u).then(r => r.status)))""")
+        '/api/plots/results/../pyproject.toml', '/api/plots/results/README.md']
+        .map(u => fetch(u).then(r => r.status)))""")
     assert statuses == [404, 404, 404]
     page.find_element(By.ID, "close-plots").click()
 
