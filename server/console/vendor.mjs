@@ -15,6 +15,7 @@ const FILES = [
   ["three/build/three.core.js", "three/three.core.js"],
   ["three/build/three.module.js", "three/three.module.js"],
   ["three/examples/jsm/controls/OrbitControls.js", "three/addons/OrbitControls.js"],
+  ["three/examples/jsm/loaders/OBJLoader.js", "three/addons/OBJLoader.js"],
 ];
 const LICENSES = [["three/LICENSE", "three/LICENSE"]];
 

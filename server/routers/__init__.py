@@ -2,6 +2,6 @@
 and the documentation and console pages."""
 from __future__ import annotations
 
-from server.routers import docs, episodes, params, query
+from server.routers import docs, episodes, params, query, scene
 
-__all__ = ["docs", "episodes", "params", "query"]
+__all__ = ["docs", "episodes", "params", "query", "scene"]

@@ -5,6 +5,7 @@ import { api, ApiError } from "./js/api.js";
 import { History } from "./js/history.js";
 import { highlight, quoteAtom } from "./js/prolog.js";
 import { SceneView } from "./js/scene.js";
+import { mountScene } from "./js/scene_mount.js";
 import { isIri, localName, renderTerm } from "./js/terms.js";
 import { Timeline } from "./js/timeline.js";
 
@@ -23,6 +24,7 @@ const query = { id: null, vars: [], rows: [], labels: {}, more: false, busy: fal
 const episode = { info: null, events: [], sceneSeq: 0, pendingT: null, loading: false };
 let sceneView = null;
 let timeline = null;
+let scenery = null; // the 3D view's player, answers and parameters panel (js/scene_mount.js)
 
 // -- editor -------------------------------------------------------------------------------
 
@@ -150,6 +152,7 @@ function renderResults() {
     tr.cells[0].className = "row-number";
     if (!query.vars.length) tr.insertCell().textContent = "true";
     for (const name of query.vars) tr.insertCell().append(renderTerm(row[name], query.labels));
+    tr.addEventListener("click", (ev) => scenery && !ev.target.closest("button") && scenery.selectRow(tr, row, query.vars));
   });
 }
 
@@ -323,17 +326,17 @@ async function pickEpisode(id) {
     ui.sceneMessage.hidden = false;
     return;
   }
-  const { start, end } = episode.info;
+  const { start } = episode.info;
   ui.time.min = start;
-  ui.time.max = end;
+  ui.time.max = episode.info.end;
   ui.time.value = start;
   ui.time.disabled = false;
   ui.episodeInfo.textContent = `${episode.info.short} · ${episode.info.tracks} tracks`;
-  sceneView && sceneView.clear();
-  sceneView && sceneView.highlight([]);
   try {
-    episode.events = await api.events(id);
-    timeline.show(episode.events, start, end);
+    const [events, span] = await Promise.all([api.events(id), scenery.load(id)]);
+    if (span) ui.time.max = episode.info.end = Math.max(episode.info.end, span[1]); // reach every sample
+    episode.events = events;
+    timeline.show(episode.events, start, episode.info.end);
   } catch (e) {
     showError(e);
   }
@@ -348,38 +351,8 @@ function setTime(t) {
   loadScene(t);
 }
 
-async function loadScene(t) {
-  if (!episode.info) return;
-  if (episode.loading) {
-    episode.pendingT = t; // one request at a time; the latest wanted time wins
-    return;
-  }
-  episode.loading = true;
-  const id = episode.info.id;
-  try {
-    const scene = await api.scene(id, t);
-    if (episode.info && episode.info.id === id) {
-      if (!sceneView) {
-        ui.sceneMessage.textContent = "The 3D view needs WebGL, which this browser does not offer.";
-      } else if (!scene.actors.length) {
-        sceneView.clear();
-        ui.sceneMessage.textContent = `No poses were logged for ${id} (no RawData), so there is no scene to show.`;
-        ui.sceneMessage.hidden = false;
-      } else {
-        sceneView.update(scene);
-        ui.sceneMessage.hidden = true;
-      }
-    }
-  } catch (e) {
-    showError(e);
-  } finally {
-    episode.loading = false;
-    if (episode.pendingT !== null) {
-      const next = episode.pendingT;
-      episode.pendingT = null;
-      loadScene(next);
-    }
-  }
+function loadScene(t) {
+  if (episode.info) scenery.show(t); // drawn from the trajectories fetched once, no request
 }
 
 function showSelection(ev) {
@@ -429,6 +402,7 @@ function start() {
   } catch (e) {
     ui.sceneMessage.textContent = `The 3D view is unavailable: ${e.message}`;
   }
+  scenery = mountScene(sceneView, { ui, setTime, pickEpisode, episode });
   timeline = new Timeline($("#timeline"), { onPick: pickEvent, onSeek: (t) => episode.info && setTime(t) });
   timeline.draw();
   syncHighlight();

@@ -1,99 +1,27 @@
-// The 3D view of an episode's scene at one time, with three.js.
+// The 3D view of an episode, with three.js: its kitchen, its actors (meshes, boxes, hands,
+// heads, robots from their URDF) at any time from the samples fetched once, and overlays
+// (answers, motion-parameter candidates) drawn into it by other modules.
 //
 // Poses come as [x, y, z, qx, qy, qz, qw] (metres, map frame, z up); dimensions as
 // [depth, width, height] in metres along the actor's own x, y and z axes.
 
 import * as THREE from "three";
 import { OrbitControls } from "three/addons/OrbitControls.js";
+import { COLORS, OVERHEAD, actorGroup } from "./scene_shapes.js";
+import { Tracks } from "./scene_tracks.js";
 
-const LARGE = 3.0; // metres: walls and rooms are drawn as outlines only, floors as flat slabs
-const OVERHEAD = 2.2; // metres above the floor: fixtures drawn see-through
-const REACH = 2.5; // metres around the demonstrator that the camera frames
-const COLORS = { hand: 0xf28c28, head: 0x7b4fd6, highlight: 0xffd400, object: 0x9fb3c8 };
+const FADED = 0.3; // opacity of an actor before its first sample
 
-function hashColor(key) {
-  let h = 0;
-  for (const c of key) h = (h * 31 + c.charCodeAt(0)) >>> 0;
-  return new THREE.Color().setHSL((h % 360) / 360, 0.35, 0.62);
-}
-
-function labelSprite(text, color) {
-  const canvas = document.createElement("canvas");
-  const ctx = canvas.getContext("2d");
-  const font = "600 28px system-ui, sans-serif";
-  ctx.font = font;
-  canvas.width = Math.ceil(ctx.measureText(text).width) + 24;
-  canvas.height = 44;
-  ctx.font = font;
-  ctx.fillStyle = "rgba(255,255,255,0.92)";
-  ctx.strokeStyle = color;
-  ctx.lineWidth = 4;
-  ctx.beginPath();
-  ctx.roundRect(2, 2, canvas.width - 4, canvas.height - 4, 10);
-  ctx.fill();
-  ctx.stroke();
-  ctx.fillStyle = "#1d2733";
-  ctx.textBaseline = "middle";
-  ctx.fillText(text, 12, canvas.height / 2 + 1);
-  const texture = new THREE.CanvasTexture(canvas);
-  texture.colorSpace = THREE.SRGBColorSpace;
-  // A constant size on screen, drawn over everything.
-  const sprite = new THREE.Sprite(new THREE.SpriteMaterial({ map: texture, depthTest: false, sizeAttenuation: false }));
-  sprite.renderOrder = 10;
-  sprite.scale.set((canvas.width / canvas.height) * 0.04, 0.04, 1);
-  return sprite;
-}
-
-const hasSize = (d) => Array.isArray(d) && d.length === 3 && d.every((v) => v > 0.001);
-
-function actorObject(actor) {
-  const group = new THREE.Group();
-  group.name = actor.name;
-  const dims = actor.dimensions;
-  const kind = actor.kind;
-  if (kind === "head") {
-    // A camera-like cone looking along the head's x axis.
-    const cone = new THREE.Mesh(new THREE.ConeGeometry(0.09, 0.2, 4),
-      new THREE.MeshStandardMaterial({ color: COLORS.head }));
-    cone.rotation.z = Math.PI / 2;
-    group.add(cone, new THREE.Mesh(new THREE.SphereGeometry(0.06, 16, 12),
-      new THREE.MeshStandardMaterial({ color: COLORS.head })));
-  } else if (kind === "hand") {
-    const size = hasSize(dims) ? dims.map((d) => Math.min(d, 0.25)) : [0.1, 0.1, 0.1];
-    group.add(new THREE.Mesh(new THREE.BoxGeometry(...size),
-      new THREE.MeshStandardMaterial({ color: COLORS.hand, transparent: true, opacity: 0.85 })));
-    group.add(new THREE.Mesh(new THREE.SphereGeometry(0.035, 16, 12), new THREE.MeshStandardMaterial({ color: COLORS.hand })));
-  } else if (!hasSize(dims)) {
-    group.add(new THREE.Mesh(new THREE.OctahedronGeometry(0.04), new THREE.MeshStandardMaterial({ color: 0x5b6b7c })));
-  } else {
-    const geometry = new THREE.BoxGeometry(...dims);
-    const large = Math.max(...dims) > LARGE;
-    const window_ = /window/i.test(actor.name);
-    const overhead = actor.pose[2] > OVERHEAD; // ceiling lights would hide the scene from above
-    const floor = large && dims[2] < 0.5;
-    if (floor) {
-      group.add(new THREE.Mesh(geometry, new THREE.MeshStandardMaterial({ color: 0xe6e1d8, roughness: 1 })));
-    } else if (!large) {
-      const material = new THREE.MeshStandardMaterial({
-        color: window_ ? 0xbfe3ff : hashColor((actor.types && actor.types[0]) || actor.name),
-        transparent: window_ || overhead, opacity: window_ ? 0.25 : overhead ? 0.2 : 1, roughness: 0.8,
-      });
-      group.add(new THREE.Mesh(geometry, material));
+function setOpacity(group, faded) {
+  group.traverse((o) => {
+    if (!o.material || o.isSprite) return;
+    if (o.userData.opacity === undefined) {
+      o.userData.opacity = o.material.opacity;
+      o.userData.transparent = o.material.transparent;
     }
-    group.add(new THREE.LineSegments(new THREE.EdgesGeometry(geometry),
-      new THREE.LineBasicMaterial({ color: large ? 0xb8c2cc : 0x46525e, transparent: true, opacity: large ? 0.6 : 0.35 })));
-    group.userData.large = large;
-    group.userData.window = window_;
-  }
-  if (kind === "hand" || kind === "head") {
-    const label = labelSprite(actor.name.replace(/_[^_]*$/, ""), kind === "hand" ? "#f28c28" : "#7b4fd6");
-    // Beside the hand, away from the other one; above the head.
-    if (kind === "hand") label.center.set(/left/i.test(actor.name) ? 1.1 : -0.1, 0.5);
-    else label.center.set(0.5, -0.5);
-    group.userData.label = label; // positioned in world space, upright, in update()
-  }
-  group.userData.actor = actor;
-  return group;
+    o.material.transparent = faded || o.userData.transparent;
+    o.material.opacity = faded ? Math.min(FADED, o.userData.opacity) : o.userData.opacity;
+  });
 }
 
 export class SceneView {
@@ -117,11 +45,16 @@ export class SceneView {
     const grid = new THREE.GridHelper(30, 30, 0xc5ccd4, 0xdde2e8);
     grid.rotation.x = Math.PI / 2;
     this.scene.add(grid, new THREE.AxesHelper(0.5));
-    this.actors = new Map(); // name -> Group
+    this.world = new THREE.Group(); // the episode: backdrop and actors
     this.labels = new THREE.Group();
-    this.scene.add(this.labels);
+    this.overlays = new Map(); // name -> Group drawn by other modules (answers, parameters)
+    this.scene.add(this.world, this.labels);
+    this.actors = new Map(); // track name -> Group
+    this.backdrop = [];
+    this.arms = [];
     this.highlighted = new Set();
     this.episode = null;
+    this.tracks = null;
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
   }
@@ -139,70 +72,172 @@ export class SceneView {
     this.renderer.render(this.scene, this.camera);
   }
 
-  /** Remove every actor (a new episode). */
+  /** Remove the episode (its actors, its backdrop, the overlays). */
   clear() {
-    for (const group of this.actors.values()) {
-      this.scene.remove(group);
-      if (group.userData.helper) this.scene.remove(group.userData.helper);
-    }
+    this.world.clear();
     this.labels.clear();
+    for (const g of this.overlays.values()) this.scene.remove(g);
+    this.overlays.clear();
     this.actors.clear();
+    this.backdrop = [];
+    this.arms = [];
     this.episode = null;
+    this.tracks = null;
     this.render();
   }
 
-  /** Show the scene JSON of /api/episodes/{id}/scene; the camera is fitted on a new episode. */
-  update(scene) {
-    const fresh = this.episode !== scene.episode;
-    if (fresh) this.clear();
-    this.episode = scene.episode;
-    for (const actor of scene.actors) {
-      if (!actor.pose) continue;
-      let group = this.actors.get(actor.name);
-      if (!group) {
-        group = actorObject(actor);
-        this.actors.set(actor.name, group);
-        this.scene.add(group);
-        if (group.userData.label) this.labels.add(group.userData.label);
-      }
-      const [x, y, z, qx, qy, qz, qw] = actor.pose;
-      group.position.set(x, y, z);
-      group.quaternion.set(qx, qy, qz, qw);
-      if (group.userData.label) group.userData.label.position.set(x, y, z);
+  addLabel(group, at) {
+    const label = group.userData.label;
+    if (!label) return;
+    label.position.copy(at);
+    this.labels.add(label);
+  }
+
+  /** Draw an episode from its /api/episodes/{id}/trajectories answer; the camera is fitted. */
+  async load(data) {
+    this.clear();
+    this.episode = data.episode;
+    this.data = data;
+    this.tracks = new Tracks(data.tracks);
+    const robot = Object.keys(data.robots || {})[0] || null;
+    const backdrop = data.map ? data.map.actors : [];
+    const made = await Promise.all([
+      ...backdrop.map((a) => actorGroup(a, { z: a.pose[2], robots: data.robots, backdrop: true })),
+      ...data.tracks.map((a) => actorGroup(a, { z: a.p[2], robots: data.robots, robot, moving: a.moves })),
+    ]);
+    if (this.episode !== data.episode) return; // another episode was picked meanwhile
+    backdrop.forEach((a, i) => {
+      const g = made[i];
+      const [x, y, z, qx, qy, qz, qw] = a.pose;
+      g.position.set(x, y, z);
+      g.quaternion.set(qx, qy, qz, qw);
+      g.userData.backdrop = true;
+      this.world.add(g);
+      this.backdrop.push(g);
+      this.addLabel(g, new THREE.Vector3(x, y, z + (a.dimensions ? a.dimensions[2] / 2 : 0)));
+    });
+    data.tracks.forEach((a, i) => {
+      const g = made[backdrop.length + i];
+      this.world.add(g);
+      this.actors.set(a.name, g);
+      if (g.userData.label) this.labels.add(g.userData.label);
+    });
+    this.makeArms();
+    this.show(data.span[0]); // where the actors start, so that the fit frames them
+    this.fit();
+  }
+
+  /** Dashed lines from each robot shoulder to its gripper: the arm's joints are not logged. */
+  makeArms() {
+    const base = [...this.actors.values()].find((g) => g.userData.actor.kind === "robot");
+    if (!base || !base.userData.shoulders) return;
+    for (const g of this.actors.values()) {
+      const { kind, arm } = g.userData.actor;
+      const shoulder = kind === "gripper" && base.userData.shoulders[arm];
+      if (!shoulder) continue;
+      const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints([shoulder, shoulder]),
+        new THREE.LineDashedMaterial({ color: arm === "left" ? 0x3b82c4 : 0xe07b39, dashSize: 0.05, gapSize: 0.035 }));
+      this.world.add(line);
+      this.arms.push({ line, base, shoulder, gripper: g });
     }
-    this.applyHighlight();
-    if (fresh) this.fit();
-    this.render();
   }
 
-  /** Frame the demonstrator (hands and head) and what stands within reach; else every object. */
+  /**
+   * Put every actor at its pose at t ("hold": latest sample at or before t; "interpolate"). Returns
+   * counts per state and the actors whose pose is older than `stale` seconds, for the caption.
+   */
+  show(t, mode = "hold", stale = 0.5) {
+    if (!this.tracks) return null;
+    const counts = { sample: 0, held: 0, interpolated: 0, before: 0, after: 0 };
+    const old = [];
+    const exact = [];
+    for (const [name, g] of this.actors) {
+      const at = this.tracks.poseAt(name, t, mode);
+      if (!at) continue;
+      const [x, y, z, qx, qy, qz, qw] = at.pose;
+      g.position.set(x, y, z);
+      g.quaternion.set(qx, qy, qz, qw);
+      counts[at.state] += 1;
+      const { kind, moves } = g.userData.actor;
+      const watched = moves || kind !== "object";
+      if (at.state === "sample" && watched) exact.push(name);
+      setOpacity(g, at.state === "before");
+      if (watched && (at.state === "held" || at.state === "after") && at.since > stale) {
+        old.push({ name, since: at.since });
+      }
+      const label = g.userData.label;
+      if (label) label.position.set(x, y, z + (g.userData.actor.kind === "robot" ? 1.2 : 0));
+    }
+    for (const arm of this.arms) {
+      arm.base.updateMatrixWorld();
+      const from = arm.shoulder.clone().applyMatrix4(arm.base.matrixWorld);
+      arm.line.geometry.setFromPoints([from, arm.gripper.position]);
+      arm.line.computeLineDistances();
+    }
+    this.time = t;
+    this.applyHighlight();
+    this.render();
+    return { counts, old, exact };
+  }
+
+  /** Frame everything: the kitchen's furniture, the actors and the overlays (walls and ceilings aside). */
   fit() {
-    const groups = [...this.actors.values()];
-    const people = groups.filter((g) => ["hand", "head"].includes(g.userData.actor.kind));
-    const focus = new THREE.Vector3();
-    people.forEach((g) => focus.add(g.position));
-    focus.divideScalar(people.length || 1);
-    const near = (g) => !people.length || Math.hypot(g.position.x - focus.x, g.position.y - focus.y) < REACH;
     const box = new THREE.Box3();
-    for (const g of groups) if (!g.userData.large && !g.userData.window && g.position.z < OVERHEAD && near(g)) box.expandByObject(g);
-    if (box.isEmpty()) for (const g of groups) box.expandByObject(g);
+    const take = (g) => !g.userData.large && !g.userData.window && !g.userData.overhead && g.position.z < OVERHEAD + 1;
+    for (const g of [...this.backdrop, ...this.actors.values()]) if (take(g)) box.expandByObject(g);
+    for (const g of this.overlays.values()) if (g.visible) box.expandByObject(g);
+    if (box.isEmpty()) for (const g of this.world.children) box.expandByObject(g);
+    this.frame(box);
+  }
+
+  /**
+   * Frame these objects (an answer, the parameters' candidates) at least `min` metres across,
+   * looking along `from` (a direction towards the camera); `inset` pixels on the right stay free
+   * (a panel over the view).
+   */
+  fitTo(objects, { min = 1.2, from, inset = 0 } = {}) {
+    const box = new THREE.Box3();
+    for (const o of objects) box.expandByObject(o);
+    this.frame(box, { min, from, inset });
+  }
+
+  frame(box, { min = 1.5, from = [0.55, -0.75, 0.9], inset = 0 } = {}) {
     if (box.isEmpty()) return;
     const center = box.getCenter(new THREE.Vector3());
-    const size = Math.max(1.5, box.getSize(new THREE.Vector3()).length());
+    const size = Math.max(min, box.getSize(new THREE.Vector3()).length());
     this.controls.target.copy(center);
-    // Look from the room's middle towards the framed part, so walls stay behind the camera.
-    const room = new THREE.Box3();
-    for (const g of groups) if (!g.userData.large) room.expandByObject(g);
-    const away = room.getCenter(new THREE.Vector3()).sub(center).setZ(0);
-    if (away.lengthSq() < 0.01) away.set(1, -1, 0);
-    away.normalize().applyAxisAngle(new THREE.Vector3(0, 0, 1), Math.PI / 8);
-    this.camera.position.copy(center).addScaledVector(away, size * 0.95).add(new THREE.Vector3(0, 0, size * 0.75));
-    this.camera.far = size * 40;
+    const { clientWidth: w, clientHeight: h } = this.container;
+    if (inset > 0 && w > inset * 1.5) this.camera.setViewOffset(w, h, inset / 2, 0, w, h);
+    else this.camera.clearViewOffset();
+    const fov = (this.camera.fov * Math.PI) / 180;
+    const fitAspect = Math.min(1, ((w - (inset > 0 && w > inset * 1.5 ? inset : 0)) / h) || 1);
+    const distance = (size / 2 / Math.tan(fov / 2) / fitAspect) * 0.72;
+    const dir = new THREE.Vector3(...from).normalize();
+    this.camera.position.copy(center).addScaledVector(dir, distance);
+    this.camera.far = Math.max(50, distance * 20);
     this.camera.updateProjectionMatrix();
     this.controls.update();
+    this.render();
   }
 
-  /** Highlight the actors with these IRIs (the participants of an event). */
+  /** An overlay group by name (made on first use); `clearOverlay` empties it. */
+  overlay(name) {
+    if (!this.overlays.has(name)) {
+      const g = new THREE.Group();
+      g.name = name;
+      this.overlays.set(name, g);
+      this.scene.add(g);
+    }
+    return this.overlays.get(name);
+  }
+
+  clearOverlay(name) {
+    const g = this.overlays.get(name);
+    if (g) g.clear();
+    this.render();
+  }
+
+  /** Highlight the actors with these IRIs (an event's participants, an answer's individuals). */
   highlight(iris) {
     this.highlighted = new Set(iris);
     this.applyHighlight();
@@ -210,7 +245,7 @@ export class SceneView {
   }
 
   applyHighlight() {
-    for (const group of this.actors.values()) {
+    for (const group of [...this.actors.values(), ...this.backdrop]) {
       const on = this.highlighted.has(group.userData.actor.iri);
       group.traverse((o) => {
         if (o.isMesh && o.material.emissive) o.material.emissive.setHex(on ? 0x8a6d00 : 0x000000);
@@ -219,10 +254,9 @@ export class SceneView {
       if (on && !helper) {
         helper = new THREE.BoxHelper(group, COLORS.highlight);
         helper.material.depthTest = false; // visible through what stands in front
-        helper.material.linewidth = 2;
         helper.renderOrder = 5;
         group.userData.helper = helper;
-        this.scene.add(helper);
+        this.world.add(helper);
       }
       if (helper) {
         helper.visible = on;
@@ -234,6 +268,12 @@ export class SceneView {
   /** Names of the shown actors with these IRIs. */
   shown(iris) {
     const wanted = new Set(iris);
-    return [...this.actors.values()].filter((g) => wanted.has(g.userData.actor.iri)).map((g) => g.name);
+    return [...this.actors.values(), ...this.backdrop].filter((g) => wanted.has(g.userData.actor.iri)).map((g) => g.name);
+  }
+
+  /** The actor group of an IRI or a track name. */
+  find(key) {
+    return this.actors.get(key) || [...this.actors.values(), ...this.backdrop].find((g) => g.userData.actor.iri === key
+      || g.name === key) || null;
   }
 }
