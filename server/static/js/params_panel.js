@@ -24,7 +24,7 @@ function viridis(u) {
 }
 
 const yawOf = (p) => 2 * Math.atan2(p[5], p[6]);
-const poseText = (p) => p.map((v) => +v.toFixed(4)).join(",");
+const poseText = (p) => p.map(String).join(",");
 
 function el(tag, attrs = {}, text) {
   const node = document.createElement(tag);
@@ -159,6 +159,7 @@ export class ParamsPanel {
         Math.sin(yaw / 2), Math.cos(yaw / 2)]);
     }
     const body = await api.robot(this.inputs.robot.value);
+    this.lastQuery = extra;
     const answer = await this.query(parameter, extra);
     const heat = base && this.heat.checked ? await this.query(parameter, { ...extra, samples: HEAT_SAMPLES }) : null;
     this.draw(answer, { body, object, heat });

@@ -37,7 +37,7 @@ export class SceneView {
     this.camera.up.set(0, 0, 1);
     this.camera.position.set(6, -8, 7);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
-    this.controls.addEventListener("change", () => this.render());
+    this.controls.addEventListener("change", () => this.requestRender());
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x8090a0, 2.2));
     const sun = new THREE.DirectionalLight(0xffffff, 1.4);
     sun.position.set(4, -6, 10);
@@ -70,6 +70,16 @@ export class SceneView {
 
   render() {
     this.renderer.render(this.scene, this.camera);
+  }
+
+  /** Render at the next frame, once however many changes come before it (scrubbing, playing). */
+  requestRender() {
+    if (this.pending) return;
+    this.pending = true;
+    requestAnimationFrame(() => {
+      this.pending = false;
+      this.render();
+    });
   }
 
   /** Remove the episode (its actors, its backdrop, the overlays). */
@@ -163,7 +173,7 @@ export class SceneView {
       if (at.state === "sample" && watched) exact.push(name);
       setOpacity(g, at.state === "before");
       if (watched && (at.state === "held" || at.state === "after") && at.since > stale) {
-        old.push({ name, since: at.since });
+        old.push({ name, since: at.since, kind });
       }
       const label = g.userData.label;
       if (label) label.position.set(x, y, z + (g.userData.actor.kind === "robot" ? 1.2 : 0));
@@ -176,7 +186,7 @@ export class SceneView {
     }
     this.time = t;
     this.applyHighlight();
-    this.render();
+    this.requestRender();
     return { counts, old, exact };
   }
 

@@ -108,7 +108,7 @@ export class EpisodePlayer {
         + `(${fmt(this.data.first_sample)}): drawn faded at it.`);
     }
     if (old.length) {
-      const names = old.sort((a, b) => b.since - a.since).slice(0, 3)
+      const names = old.sort((a, b) => (a.kind === "object") - (b.kind === "object") || b.since - a.since).slice(0, 3)
         .map((o) => `${short(o.name)} ${o.since.toFixed(2)} s ago`).join(", ");
       parts.push(el("br"), `Not sampled for a while (${this.mode === "hold" ? "held" : "past its last sample"}): ${names}`
         + `${old.length > 3 ? ` and ${old.length - 3} more` : ""}.`);
