@@ -229,7 +229,8 @@ def test_episode_timeline_moves_time_and_scene(page: Any) -> None:
     wait_for(page, lambda d: len(d.find_elements(By.CSS_SELECTOR, "#timeline rect.event")) == 133)
     wait_for(page, lambda d: not d.find_element(By.ID, "scene-message").is_displayed())
     time_input = page.find_element(By.ID, "time")
-    assert (time_input.get_attribute("min"), time_input.get_attribute("max")) == ("0", "5.742653")
+    # the slider reaches the last sample (the right hand at 5.7426533699 s), past the rounded end 5.742653 s
+    assert (time_input.get_attribute("min"), time_input.get_attribute("max")) == ("0", "5.7426533699035645")
     bars = page.find_elements(By.CSS_SELECTOR, "#timeline rect.event")
     bar = max(bars, key=lambda b: float(b.get_attribute("data-start")))
     start = float(bar.get_attribute("data-start"))

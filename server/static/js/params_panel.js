@@ -209,7 +209,7 @@ function footprint(c, body) {
   g.add(new THREE.Line(new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(0, 0, 0.02), new THREE.Vector3(len / 2 + 0.12, 0, 0.02)]),
     new THREE.LineBasicMaterial({ color }))); // the heading
   if (c.rank === 1) {
-    g.add(new THREE.Mesh(new THREE.PlaneGeometry(len, wid), new THREE.MeshBasicMaterial({ color, transparent: true, opacity: 0.18, depthWrite: false })));
+    g.add(new THREE.Mesh(new THREE.PlaneGeometry(len, wid), new THREE.MeshBasicMaterial({ color, transparent: true, opacity: 0.1, depthWrite: false })));
     g.children[g.children.length - 1].position.z = 0.015;
   }
   g.position.set(c.value[0], c.value[1], 0);
@@ -249,7 +249,7 @@ function heatmap(cells) {
   const mesh = new THREE.InstancedMesh(geometry, new THREE.MeshBasicMaterial({ transparent: true, opacity: 0.9, depthWrite: false }), cells.length);
   const m = new THREE.Matrix4();
   cells.forEach((c, k) => {
-    mesh.setMatrixAt(k, m.makeTranslation(c.x, c.y, 0.01));
+    mesh.setMatrixAt(k, m.makeTranslation(c.x, c.y, 0.018)); // over the rank-1 fill, under the outlines
     mesh.setColorAt(k, viridis(c.share / top));
   });
   mesh.name = "heatmap";

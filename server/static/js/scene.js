@@ -170,7 +170,7 @@ export class SceneView {
       counts[at.state] += 1;
       const { kind, moves } = g.userData.actor;
       const watched = moves || kind !== "object";
-      if (at.state === "sample" && watched) exact.push(name);
+      if (at.state === "sample" && watched) exact.push({ name, kind });
       setOpacity(g, at.state === "before");
       if (watched && (at.state === "held" || at.state === "after") && at.since > stale) {
         old.push({ name, since: at.since, kind });
@@ -187,7 +187,9 @@ export class SceneView {
     this.time = t;
     this.applyHighlight();
     this.requestRender();
-    return { counts, old, exact };
+    // people and robots first: they are what a caption is read for
+    exact.sort((a, b) => (a.kind === "object") - (b.kind === "object"));
+    return { counts, old, exact: exact.map((e) => e.name) };
   }
 
   /** Frame everything: the kitchen's furniture, the actors and the overlays (walls and ceilings aside). */

@@ -118,7 +118,7 @@ export class AnswerView {
     this.shown = { found, marks, iris, drawn: group.children.length };
     if (times.length) this.onTime(times[0]);
     const framed = [group, ...iris.map((iri) => this.view.find(iri)).filter(Boolean)];
-    if (group.children.length || framed.length > 1) this.view.fitTo(framed);
+    if (group.children.length || framed.length > 1) this.view.fitTo(framed, { min: 2.5 });
     else this.view.render();
     return found;
   }
