@@ -118,8 +118,12 @@ export class AnswerView {
     this.shown = { found, marks, iris, drawn: group.children.length };
     if (times.length) this.onTime(times[0]);
     const framed = [group, ...iris.map((iri) => this.view.find(iri)).filter(Boolean)];
-    if (group.children.length || framed.length > 1) this.view.fitTo(framed, { min: 2.5 });
-    else this.view.render();
+    // with the robot in the frame, seen from higher up so that its body does not hide the rest
+    const robot = [...this.view.actors.values()].find((g) => g.userData.actor.kind === "robot");
+    if (group.children.length || framed.length > 1) {
+      this.view.fitTo(robot ? [...framed, robot] : framed, { min: 2.5, from: [0.45, -0.65, 1.25] });
+    }
+    this.view.render();
     return found;
   }
 

@@ -78,9 +78,24 @@ export class EpisodePlayer {
     }
     await this.view.load(data);
     this.data = data;
+    this.legend(Object.keys(data.robots || {}).length > 0);
     this.message.hidden = true;
     this.setEnabled(data.tracks.length > 0);
     return data.span;
+  }
+
+  /** The legend's robot entries, shown for an episode with a robot. */
+  legend(robot) {
+    const list = document.querySelector("#scene .legend");
+    if (!list) return;
+    for (const li of list.querySelectorAll(".scene-legend")) li.remove();
+    const entries = [["answer", "answer"]];
+    if (robot) entries.unshift(["robot", "robot (URDF)"], ["gripper", "grippers (arm joints not logged)"]);
+    for (const [kind, text] of entries) {
+      const li = el("li", { class: "scene-legend" });
+      li.append(el("i", { class: `swatch ${kind}` }), text);
+      list.append(li);
+    }
   }
 
   /** Draw time t (seconds since the episode's start) and say how its poses are shown. */
