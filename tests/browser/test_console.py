@@ -6,19 +6,17 @@ Screenshots go to ``artifacts/`` in the repository root.
 """
 from __future__ import annotations
 
-import json
 import os
-import socket
 import subprocess
 import sys
 import time
-import urllib.request
 from pathlib import Path
 from typing import Any, Callable, Iterator
 from urllib.parse import urlparse
 
 import pytest
 
+from tests.browser import _chromium
 from tests.conftest import ROBCOG_2016, ROBCOG_RVYS
 
 pytestmark = [pytest.mark.browser, pytest.mark.prolog]
@@ -38,12 +36,6 @@ from selenium.webdriver.remote.webelement import WebElement  # noqa: E402
 from selenium.webdriver.support.ui import Select, WebDriverWait  # noqa: E402
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
 @pytest.fixture(scope="module")
 def base_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     """URL of a running ``kb serve`` over u_0, u_1 and RvYS."""
@@ -51,50 +43,15 @@ def base_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     env = {k: v for k, v in os.environ.items() if not k.startswith("KB_")}
     subprocess.run([str(KB), "--data-dir", str(data), "ingest", str(ROBCOG_2016), str(ROBCOG_RVYS)],
                    check=True, capture_output=True, env=env, cwd=REPO)
-    port = _free_port()
-    log = open(data.parent / "serve.log", "wb")
-    proc = subprocess.Popen([str(KB), "--data-dir", str(data), "serve", "--port", str(port)],
-                            stdout=log, stderr=subprocess.STDOUT, env=env, cwd=REPO)
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 60
-    while True:
-        try:
-            with urllib.request.urlopen(f"{url}/api/health", timeout=2) as r:
-                if json.load(r)["episodes"] == 3:
-                    break
-        except OSError:
-            pass
-        if proc.poll() is not None or time.monotonic() > deadline:
-            proc.kill()
-            pytest.fail(f"expected kb serve to answer on {url}, got: {(data.parent / 'serve.log').read_text()}")
-        time.sleep(0.2)
-    try:
+    with _chromium.serving(data, 3) as url:
         yield url
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-        log.close()
 
 
 @pytest.fixture(scope="module")
 def driver(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
     """A headless Chromium with no network besides the service and a software WebGL."""
-    options = webdriver.ChromeOptions()
-    options.binary_location = str(CHROMIUM)
-    for arg in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-quic",
-                "--no-first-run", "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage",
-                "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--window-size=1600,1000",
-                f"--user-data-dir={tmp_path_factory.mktemp('chromium')}"):
-        options.add_argument(arg)
-    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    d = webdriver.Chrome(options=options, service=webdriver.ChromeService(str(CHROMEDRIVER)))
-    try:
+    with _chromium.chromium(tmp_path_factory.mktemp("chromium"), 1600, 1000) as d:
         yield d
-    finally:
-        d.quit()
 
 
 @pytest.fixture

@@ -82,8 +82,16 @@ export class SceneView {
     });
   }
 
-  /** Remove the episode (its actors, its backdrop, the overlays). */
+  /** Remove the episode (its actors, its backdrop, the overlays), freeing what the GPU holds for them. */
   clear() {
+    const free = (root) => root.traverse((o) => {
+      if (o.geometry && !o.geometry.userData.shared) o.geometry.dispose();
+      for (const m of [o.material].flat().filter(Boolean)) {
+        if (m.map) m.map.dispose();
+        m.dispose();
+      }
+    });
+    for (const g of [this.world, this.labels, ...this.overlays.values()]) free(g);
     this.world.clear();
     this.labels.clear();
     for (const g of this.overlays.values()) this.scene.remove(g);

@@ -38,6 +38,7 @@ export function mountScene(view, { ui, setTime, pickEpisode, episode }) {
       if (answers) answers.show(row, vars);
     },
   };
+  ui.picker.addEventListener("change", () => ui.picker.value || player.reset());
   window.kbScene = scenery; // for the browser tests and the developer console
   return scenery;
 }

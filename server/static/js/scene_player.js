@@ -56,13 +56,18 @@ export class EpisodePlayer {
     for (const c of [this.prev, this.play, this.next, this.speedPicker, this.modePicker]) c.disabled = !on;
   }
 
-  /** Fetch and draw an episode; returns its time span [first, last] (to every sample) or null. */
-  async load(id) {
+  /** No episode: controls off, no caption, no marks. */
+  reset() {
     this.pause();
     this.data = null;
     this.setMarks([]);
     this.caption.textContent = "";
     this.setEnabled(false);
+  }
+
+  /** Fetch and draw an episode; returns its time span [first, last] (to every sample) or null. */
+  async load(id) {
+    this.reset();
     if (!this.view) {
       this.message.textContent = "The 3D view needs WebGL, which this browser does not offer.";
       this.message.hidden = false;

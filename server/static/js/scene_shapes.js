@@ -28,6 +28,7 @@ export function loadMesh(url) {
       new OBJLoader().parse(text).traverse((o) => o.isMesh && geometries.push(o.geometry));
       const g = geometries[0] || null;
       if (g && !g.attributes.normal) g.computeVertexNormals();
+      if (g) g.userData.shared = true; // one geometry for every actor with this mesh: never disposed
       return g;
     }).catch(() => null));
   }
