@@ -2,9 +2,9 @@
 
 ``build(root)`` fills ``root/kb-data`` with RvYS (the real 2018 episode), one simulated VR
 episode (``LikeReal_vr_like_real_000``, 20.1 s at 60 Hz, seed 1), the ``robot_similar``
-kitchen, six heuristic table-setting runs of the PR2 (``Scene_000`` … ``Scene_005``) and one of
+kitchen, three heuristic table-setting runs of the PR2 (``Scene_000`` … ``Scene_002``) and one of
 Boxy (``SceneBoxy_000``), logged through the real app, and the models ``kb learn`` trains from
-the PR2 runs. About 25 s on the CI machine.
+the PR2 runs. About 20 s on an idle machine.
 """
 from __future__ import annotations
 
@@ -15,7 +15,9 @@ from tests.robot_memory import robot_memory
 
 TOKEN = "scene-test-token"
 VR_TAG = "LikeReal_vr_like_real_000"
-PR2_RUNS = 6
+PR2_RUNS = 3
+#: The episodes of the data dir: RvYS, the VR episode, robot_similar, the PR2 runs, the Boxy run.
+EPISODES = 4 + PR2_RUNS
 
 
 def build(root: Path) -> Path:

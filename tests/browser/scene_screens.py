@@ -20,7 +20,7 @@ from selenium.webdriver.common.by import By
 from selenium.webdriver.support.ui import Select, WebDriverWait
 
 from tests.browser import _chromium
-from tests.browser._scene_data import build
+from tests.browser._scene_data import EPISODES, build
 
 SIZES = ((1024, 768), (1600, 900), (2560, 1440))
 
@@ -82,7 +82,7 @@ def main(out: Path, data: Path | None = None) -> list[Path]:
     saved = []
     with tempfile.TemporaryDirectory() as tmp:
         data = data or build(Path(tmp) / "data")
-        with _chromium.serving(data, 10) as url:
+        with _chromium.serving(data, EPISODES) as url:
             for width, height in SIZES:
                 with _chromium.chromium(Path(tmp) / f"chromium-{width}", width, height) as d:
                     d.execute_cdp_cmd("Emulation.setDeviceMetricsOverride",

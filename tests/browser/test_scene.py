@@ -27,10 +27,9 @@ from selenium.webdriver.common.by import By  # noqa: E402
 from selenium.webdriver.common.keys import Keys  # noqa: E402
 from selenium.webdriver.support.ui import Select, WebDriverWait  # noqa: E402
 
-from tests.browser._scene_data import VR_TAG, build  # noqa: E402
+from tests.browser._scene_data import EPISODES, VR_TAG, build  # noqa: E402
 
 WAIT = 30.0
-EPISODES = 10  # RvYS, the VR episode, robot_similar, six PR2 runs, one Boxy run
 RVYS_RIGHT_LAST = (5.7426533699035645, [-2.927236795425415, -1.4468293190002441, 1.0626922845840454])  # the tail file
 RVYS_RIGHT_BEFORE = (0.11328042298555374, [-2.714428424835205, -2.251359462738037, 1.2979191541671753])  # the head file
 

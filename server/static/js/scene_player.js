@@ -125,7 +125,7 @@ export class EpisodePlayer {
     }
     if (counts.before) {
       parts.push(el("br"), `${counts.before} actor${counts.before === 1 ? " is" : "s are"} before the first sample `
-        + `(${fmt(this.data.first_sample)}): drawn faded at it.`);
+        + `(${+this.data.first_sample.toPrecision(4)} s): drawn faded at it.`);
     }
     if (old.length) {
       const names = old.sort((a, b) => (a.kind === "object") - (b.kind === "object") || b.since - a.since).slice(0, 3)
