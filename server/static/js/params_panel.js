@@ -12,6 +12,7 @@ import { labelSprite } from "./scene_shapes.js";
 const CELL = 0.05; // metres: the learned source's lattice and the figures' bins
 const HEAT_SAMPLES = 1000;
 const SHOWN = 10; // candidates drawn
+const LABELLED = 3; // of them with their rank on the floor (all are in the list)
 const GRASPS = ["", "top", "front", "back", "left-side", "right-side", "handle"];
 // viridis at 0, 0.25, 0.5, 0.75, 1 (matplotlib's colormap of the figures)
 const VIRIDIS = [[0.267, 0.005, 0.329], [0.229, 0.322, 0.546], [0.128, 0.567, 0.551], [0.369, 0.789, 0.383], [0.993, 0.906, 0.144]];
@@ -205,18 +206,23 @@ function footprint(c, body) {
   const pts = [[-len / 2, -wid / 2], [len / 2, -wid / 2], [len / 2, wid / 2], [-len / 2, wid / 2], [-len / 2, -wid / 2]]
     .map(([x, y]) => new THREE.Vector3(x, y, 0.02));
   const color = c.rank === 1 ? 0x2563a8 : 0x9aaec4;
-  g.add(new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts), new THREE.LineBasicMaterial({ color })));
+  const faint = c.rank > LABELLED; // the lower ranks as faint outlines, so that the heatmap stays readable
+  const lineMaterial = () => new THREE.LineBasicMaterial({ color, transparent: faint, opacity: faint ? 0.45 : 1 });
+  g.add(new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts), lineMaterial()));
   g.add(new THREE.Line(new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(0, 0, 0.02), new THREE.Vector3(len / 2 + 0.12, 0, 0.02)]),
-    new THREE.LineBasicMaterial({ color }))); // the heading
+    lineMaterial())); // the heading
   if (c.rank === 1) {
     g.add(new THREE.Mesh(new THREE.PlaneGeometry(len, wid), new THREE.MeshBasicMaterial({ color, transparent: true, opacity: 0.1, depthWrite: false })));
     g.children[g.children.length - 1].position.z = 0.015;
   }
   g.position.set(c.value[0], c.value[1], 0);
   g.rotation.z = yawOf(c.value);
-  const label = labelSprite(`#${c.rank}`, c.rank === 1 ? "#2563a8" : "#6f8aa8", { small: true });
-  label.position.set(0, 0, 0.05);
-  g.add(label);
+  if (!faint) {
+    const label = labelSprite(`#${c.rank}`, c.rank === 1 ? "#2563a8" : "#6f8aa8", { small: true });
+    label.position.set(0, 0, 0.05);
+    label.center.set(0.5, c.rank === 1 ? -0.2 : c.rank === 2 ? 0.5 : 1.2); // apart when the bases lie close
+    g.add(label);
+  }
   g.userData.rank = c.rank;
   return g;
 }
