@@ -95,7 +95,7 @@ export class EpisodePlayer {
     if (!list) return;
     for (const li of list.querySelectorAll(".scene-legend")) li.remove();
     const entries = [["answer", "answer"]];
-    if (robot) entries.unshift(["robot", "robot (URDF)"], ["gripper", "grippers (arm joints not logged)"]);
+    if (robot) entries.unshift(["robot", "robot"], ["gripper", "grippers"]);
     for (const [kind, text] of entries) {
       const li = el("li", { class: "scene-legend" });
       li.append(el("i", { class: `swatch ${kind}` }), text);
@@ -126,6 +126,9 @@ export class EpisodePlayer {
     if (counts.before) {
       parts.push(el("br"), `${counts.before} actor${counts.before === 1 ? " is" : "s are"} before the first sample `
         + `(${+this.data.first_sample.toPrecision(4)} s): drawn faded at it.`);
+    }
+    if (Object.keys(this.data.robots || {}).length) {
+      parts.push(el("br"), "Robot: its URDF at the logged base and tool frames; arm joints not logged (dashed).");
     }
     if (old.length) {
       const names = old.sort((a, b) => (a.kind === "object") - (b.kind === "object") || b.since - a.since).slice(0, 3)
