@@ -38,6 +38,10 @@ export const api = {
   questions: () => request("GET", "/api/questions"),
   episodes: () => request("GET", "/api/episodes"),
   events: (episode) => request("GET", `/api/episodes/${encodeURIComponent(episode)}/events`),
+  trajectories: (episode) => request("GET", `/api/episodes/${encodeURIComponent(episode)}/trajectories`),
+  parameters: () => request("GET", "/api/params"),
+  params: (parameter, query) => request("GET", `/api/params/${encodeURIComponent(parameter)}?${new URLSearchParams(query)}`),
+  robot: (name) => request("GET", `/api/robots/${encodeURIComponent(name)}`),
   scene: (episode, t) => request("GET", `/api/episodes/${encodeURIComponent(episode)}/scene?t=${encodeURIComponent(t)}`),
   // A signal (AbortController) stops waiting: the service notices the closed request and stops the query.
   // The ticket names the query before its first page (and its id) came back, for cancel(ticket).

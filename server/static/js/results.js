@@ -3,8 +3,9 @@
 
 import { copiedText, renderTerm } from "./terms.js";
 
-/** Fill `table` with the rows of `query` ({vars, rows, labels}), or empty it for null. */
-export function renderTable(table, query) {
+/** Fill `table` with the rows of `query` ({vars, rows, labels}), or empty it for null; a click on a
+ * row (not on a button in it) calls `onRow(tr, row, vars)`. */
+export function renderTable(table, query, onRow = null) {
   table.replaceChildren();
   if (!query) return;
   const head = table.createTHead().insertRow();
@@ -20,6 +21,7 @@ export function renderTable(table, query) {
     tr.cells[0].className = "row-number";
     if (!query.vars.length) tr.insertCell().textContent = "true";
     for (const name of query.vars) tr.insertCell().append(renderTerm(row[name], query.labels));
+    if (onRow) tr.addEventListener("click", (ev) => !ev.target.closest("button") && onRow(tr, row, query.vars));
   });
 }
 
