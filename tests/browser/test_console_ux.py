@@ -317,7 +317,7 @@ def screenshot(page: Any, width: int, height: int) -> None:
     label = ".tl-row[data-type=TouchingSituation] .tl-label"
     page.find_element(By.CSS_SELECTOR, label).click()
     page.set_window_size(width, max(height, page.execute_script("return document.documentElement.scrollHeight")))
-    page.execute_script("return new Promise((r) => setTimeout(r, 500))")  # the scene renders at the new size
+    page.execute_script("scrollTo(0, 0); return new Promise((r) => setTimeout(r, 500))")  # the scene renders anew
     SCREENS.mkdir(parents=True, exist_ok=True)
     page.save_screenshot(str(SCREENS / f"console-{width}.png"))
     page.find_element(By.CSS_SELECTOR, label).click()

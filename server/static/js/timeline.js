@@ -81,7 +81,7 @@ export class Timeline {
   }
 
   labelWidth() {
-    return Math.round(Math.min(240, Math.max(180, this.container.clientWidth * 0.3)));
+    return Math.round(Math.min(240, Math.max(200, this.container.clientWidth * 0.3)));
   }
 
   x(t) {
