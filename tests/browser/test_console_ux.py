@@ -316,7 +316,8 @@ def screenshot(page: Any, width: int, height: int) -> None:
     """The whole page at this width (the window as tall as the page) with the touches expanded."""
     label = ".tl-row[data-type=TouchingSituation] .tl-label"
     page.find_element(By.CSS_SELECTOR, label).click()
-    page.set_window_size(width, max(height, page.execute_script("return document.documentElement.scrollHeight")))
+    full = page.execute_script("return document.documentElement.scrollHeight + outerHeight - innerHeight")
+    page.set_window_size(width, max(height, full))
     page.execute_script("scrollTo(0, 0); return new Promise((r) => setTimeout(r, 500))")  # the scene renders anew
     SCREENS.mkdir(parents=True, exist_ok=True)
     page.save_screenshot(str(SCREENS / f"console-{width}.png"))
