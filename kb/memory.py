@@ -7,6 +7,7 @@ Layout of ``data_dir``::
         graph.nt                 the episode's named graph (N-Triples)
         meta.json                its catalog entry and the sha256 of each file beside it
         poses/                   its pose columns (embedded store only)
+        clouds/, images/         its objects' point clouds and views (kb.perception_files)
     staging/                     uploads on their way to an ingest (removed at open when unused)
     .lock                        serialises writers across processes
 
@@ -30,11 +31,13 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterator, Optional
 
+import numpy as np
 import rdflib
 from rdflib import URIRef
 
 from kb.errors import CorruptStore, EpisodeNotFound, StoreError
 from kb.model import Episode, PoseTable
+from kb.perception_files import load_cloud, load_image, recorded_names, write_perception
 from kb.posestore import PoseStore, open_pose_store, write_durably
 from kb.readers.eventdata import episode_event_nodes, time_from_timepoint
 from kb.settings import Settings
@@ -311,6 +314,25 @@ class Memory:
             self._poses[info.id] = t
         return t
 
+    def point_clouds(self, episode: str) -> dict[str, np.ndarray]:
+        """The episode's object point clouds by object local name: shape (N, 3), float32, metres, map, t = 0."""
+        d = self.episode_dir(episode)
+        return {name: load_cloud(d, name) for name in recorded_names(d, "clouds")}
+
+    def point_cloud(self, episode: str, obj: str) -> np.ndarray:
+        """One object's cloud (``obj`` a local name or IRI); KeyError naming the stored ones if absent."""
+        d = self.episode_dir(episode)
+        names = recorded_names(d, "clouds")
+        name = local_name(obj)
+        if name not in names:
+            raise KeyError(f"expected an object with a stored cloud in episode {episode!r} ({names!r}), got {obj!r}")
+        return load_cloud(d, name)
+
+    def images(self, episode: str) -> dict[str, bytes]:
+        """The episode's object views by ``<Object>_<k>``: PNG bytes."""
+        d = self.episode_dir(episode)
+        return {name: load_image(d, name) for name in recorded_names(d, "images")}
+
     def dataset(self) -> rdflib.Dataset:
         """All episodes as one rdflib Dataset, one named graph per episode."""
         ds = rdflib.Dataset()
@@ -357,6 +379,7 @@ class Memory:
                 sums = {"graph.nt": write_durably(staging / "graph.nt",
                                                   episode.graph.serialize(format="nt", encoding="utf-8"))}
                 sums.update(self.pose_store.write(info.id, version, episode.poses, staging))
+                sums.update(write_perception(episode, staging))
                 write_durably(staging / "meta.json", json.dumps({**asdict(info), "sha256": sums}).encode())
                 os.rename(staging, final)
                 _fsync_dir(final.parent)

@@ -182,6 +182,11 @@ class Episode:
         Files the episode was read from.
     warnings : list of str
         What the reader noticed but read anyway (e.g. a NEEM without triples); not stored.
+    clouds : dict of str to ndarray
+        Point clouds by object local name, shape (N, 3), float32, metres, map frame at t = 0
+        (``PointClouds/<Object>.ply`` of a demonstration, :mod:`kb.readers.perception`).
+    images : dict of str to bytes
+        PNG views by ``<Object>_<k>`` (``Images/<Object>_<k>.png``).
     """
 
     id: str
@@ -192,3 +197,5 @@ class Episode:
     convention: Optional[str] = None
     sources: list[str] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
+    clouds: dict[str, np.ndarray] = field(default_factory=dict)
+    images: dict[str, bytes] = field(default_factory=dict)

@@ -25,6 +25,7 @@ from kb.model import CONVENTIONS, Episode, PoseTable
 from kb.readers.eventdata import read_event_log
 from kb.readers.exported import is_exported_graph, read_exported
 from kb.readers.neem import is_neem_dir, neem_collections, read_neem
+from kb.readers.perception import read_perception
 from kb.readers.rawdata import read_raw_log
 from kb.readers.semantic_map import read_semantic_map
 
@@ -198,10 +199,12 @@ def read_episode(
                 times.extend(ts.tolist())
                 rows.extend(ps.tolist())
             poses = PoseTable.concat([poses, PoseTable.from_samples(names, times, rows)])
+    seen = read_perception(source.event_file, graph, log.episode_id)
     return Episode(
         id=log.episode_id, iri=log.episode_iri, generation=log.generation, graph=graph, poses=poses,
         convention=recorded, sources=[str(f) for f in [source.event_file, *raw_files] +
                                       ([source.map_file] if source.map_file else [])],
+        warnings=seen.warnings, clouds=seen.clouds, images=seen.images,
     )
 
 
