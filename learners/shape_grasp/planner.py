@@ -1,0 +1,194 @@
+"""The grasp plan for a segmented cloud: class, best demonstration, grasp pose, hand shapes, approach.
+
+:class:`GraspPlanner` reads the demonstrations from the memory (:mod:`.demos`) whenever the
+memory's catalog changed, trains the view classifier on their stored views (:mod:`.recognise`,
+stored in the model directory when one is given) and plans:
+
+1. the class: given, else recognised from the request's views;
+2. the candidates: the demonstrations of that class;
+3. the current cloud (a seeded sample of :data:`CLOUD_POINTS`) is split into ``clusters``
+   K-means clusters (one for ``registration="whole"``) and every candidate's cloud
+   (object frame, clustered once and cached) is registered onto it (:mod:`.registration`);
+4. the candidate with the highest match rate wins; its transform carries the demonstrated grasp
+   pose and approach into the map;
+5. the approach: the DMP of the demonstrated approach from the hand's start to the grasp pose
+   (or the straight line, ``motion="line"``), orientation set to the grasp's (:mod:`.motion`).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Optional, Sequence
+
+import numpy as np
+
+from kb.memory import Memory
+from kb.pose import pose_compose, pose_from_matrix
+from learners.shape_grasp.demos import Demonstration, read_demonstrations
+from learners.shape_grasp.hand import Hand, load_hand
+from learners.shape_grasp.model_file import save_classifier
+from learners.shape_grasp.motion import MOTIONS, trajectory
+from learners.shape_grasp.recognise import ViewClassifier, view_from_png
+from learners.shape_grasp.registration import ClusteredCloud, Registration, _tree, cluster_cloud, register, sample_points
+
+__all__ = ["CLOUD_POINTS", "DEFAULT_CLUSTERS", "REGISTRATIONS", "GraspPlan", "GraspPlanner"]
+
+#: Points of the current cloud that are clustered and matched against.
+CLOUD_POINTS = 1500
+#: K-means clusters per cloud unless a request says otherwise.
+DEFAULT_CLUSTERS = 8
+#: The registration methods by name.
+REGISTRATIONS = ("clusters", "whole")
+
+
+@dataclass
+class GraspPlan:
+    """A plan: class, its probability (1.0 when given), the demonstration, tool poses in the map."""
+
+    cls: str
+    class_probability: float
+    episode: str
+    obj: str
+    grasp_pose: list[float]
+    match_rate: float
+    preshape: list[float]
+    closure: list[float]
+    trajectory: np.ndarray
+    timings: dict[str, float]
+
+    def as_json(self) -> dict[str, Any]:
+        """The plan as the HTTP API answers it."""
+        return {"class": self.cls, "class_probability": self.class_probability, "episode": self.episode,
+                "object": self.obj, "grasp_pose": self.grasp_pose, "match_rate": self.match_rate,
+                "preshape": self.preshape, "closure": self.closure,
+                "trajectory": [[float(v) for v in row] for row in self.trajectory], "timings": self.timings}
+
+
+class GraspPlanner:
+    """Plans grasps from the demonstrations in ``memory``.
+
+    Parameters
+    ----------
+    memory : the memory whose demonstrations (episodes with stored clouds) are read
+    hand : the hand (default: ``ontology/robots/hand16.json``)
+    models : where the trained view classifier is stored (None: not stored)
+    tolerance : metres, the distance within which a point counts as matched
+    seed : seeds the samples and K-means
+    """
+
+    def __init__(self, memory: Memory, hand: Optional[Hand] = None, models: Optional[Path] = None,
+                 tolerance: float = 0.01, seed: int = 0) -> None:
+        self.memory, self.hand, self.models = memory, hand or load_hand(), models
+        self.tolerance, self.seed = tolerance, seed
+        self._generation = -1
+        self.demos: list[Demonstration] = []
+        self.classifier: Optional[ViewClassifier] = None
+        self._clustered: dict[tuple[int, int], ClusteredCloud] = {}
+
+    def refresh(self) -> None:
+        """Re-read the demonstrations and retrain the classifier if the memory changed."""
+        self.memory.refresh()
+        if self.memory.generation == self._generation:
+            return
+        self.demos = read_demonstrations(self.memory, self.hand)
+        self._clustered = {}
+        views, labels, episodes = [], [], []
+        for d in self.demos:
+            for png in d.images:
+                views.append(view_from_png(png))
+                labels.append(d.cls)
+                episodes.append(d.episode)
+        self.classifier = ViewClassifier.fit(views, labels) if len(set(labels)) >= 2 else None
+        if self.classifier is not None and self.models is not None:
+            save_classifier(self.models, self.classifier, episodes, labels)
+        for k in (1, DEFAULT_CLUSTERS):  # cluster every demonstrated cloud now, not during a plan
+            for i in range(len(self.demos)):
+                self._demo_cloud(k, i)
+        self._generation = self.memory.generation
+
+    def classes(self) -> list[str]:
+        """The classes that have demonstrations."""
+        self.refresh()
+        return sorted({d.cls for d in self.demos})
+
+    def _demo_cloud(self, k: int, index: int) -> ClusteredCloud:
+        key = (k, index)
+        if key not in self._clustered:
+            pts = sample_points(self.demos[index].cloud, CLOUD_POINTS, self.seed)
+            self._clustered[key] = cluster_cloud(pts, k, self.seed)
+        return self._clustered[key]
+
+    def recognise(self, images: Sequence[bytes]) -> tuple[str, float]:
+        """The class of the views (PNG bytes) and its probability; ValueError without a classifier."""
+        self.refresh()
+        if self.classifier is None:
+            raise ValueError(f"expected demonstrations with views of two classes or more to recognise from, "
+                             f"got views of {sorted({d.cls for d in self.demos if d.images})!r}; give the class")
+        return self.classifier.predict([view_from_png(b) for b in images])
+
+    def _class(self, images: Sequence[bytes], cls: Optional[str]) -> tuple[str, float]:
+        if cls is not None:
+            if cls not in self.classes():
+                raise ValueError(f"expected a class with demonstrations ({self.classes()!r}), got {cls!r}")
+            return cls, 1.0
+        if not images:
+            raise ValueError("expected views to recognise the class from or the class, got neither")
+        return self.recognise(images)
+
+    def best_match(self, points: np.ndarray, cls: str, clusters: int, registration: str,
+                   exclude: Sequence[str] = ()) -> tuple[int, Registration]:
+        """The candidate demonstration (index) of ``cls`` whose cloud registers best onto ``points`` (map)."""
+        if registration not in REGISTRATIONS:
+            raise ValueError(f"expected a registration among {REGISTRATIONS!r}, got {registration!r}")
+        k = 1 if registration == "whole" else clusters
+        candidates = [i for i, d in enumerate(self.demos) if d.cls == cls and d.episode not in exclude]
+        if not candidates:
+            raise ValueError(f"expected a demonstration of class {cls!r} to match against, got none")
+        current = cluster_cloud(sample_points(points, CLOUD_POINTS, self.seed), k, self.seed)
+        tree = _tree(current.points)
+        best: Optional[tuple[int, Registration]] = None
+        for i in candidates:
+            reg = register(current, self._demo_cloud(k, i), self.tolerance, self.seed, tree)
+            if best is None or reg.match_rate > best[1].match_rate:
+                best = (i, reg)
+        assert best is not None
+        return best
+
+    def plan(self, points: np.ndarray, start: Sequence[float], images: Sequence[bytes] = (), cls: Optional[str] = None,
+             clusters: int = DEFAULT_CLUSTERS, registration: str = "clusters", motion: str = "dmp", steps: int = 100,
+             exclude: Sequence[str] = ()) -> GraspPlan:
+        """The grasp plan for ``points`` (N, 3, map) with the hand's tool frame at ``start`` (7, map)."""
+        if motion not in MOTIONS:
+            raise ValueError(f"expected a motion among {MOTIONS!r}, got {motion!r}")
+        t0 = time.perf_counter()
+        self.refresh()
+        t1 = time.perf_counter()
+        name, prob = self._class(images, cls)
+        t2 = time.perf_counter()
+        index, reg = self.best_match(np.asarray(points, dtype=float), name, clusters, registration, exclude)
+        t3 = time.perf_counter()
+        demo = self.demos[index]
+        obj2map = pose_from_matrix(reg.matrix)
+        grasp = pose_compose(obj2map, demo.grasp)
+        m = reg.matrix
+        approach = demo.approach[:, :3] @ m[:3, :3].T + m[:3, 3]
+        traj = trajectory(motion, demo.approach_t, approach, list(start)[:3], grasp, steps)
+        t4 = time.perf_counter()
+        timings = {"demonstrations_s": t1 - t0, "recognition_s": t2 - t1, "registration_s": t3 - t2,
+                   "motion_s": t4 - t3, "total_s": t4 - t0}
+        return GraspPlan(name, prob, demo.episode, demo.obj, [float(v) for v in grasp], reg.match_rate,
+                         demo.preshape.tolist(), demo.closure.tolist(), traj, timings)
+
+    def plan_stored(self, episode: str, obj: str, clusters: int = DEFAULT_CLUSTERS, registration: str = "clusters") -> GraspPlan:
+        """The plan for a stored cloud against the other episodes' demonstrations (class from its views)."""
+        self.refresh()
+        points = np.asarray(self.memory.point_cloud(episode, obj), dtype=float)
+        name = obj.rsplit("#", 1)[-1]
+        views = [v for k, v in sorted(self.memory.images(episode).items()) if k.rsplit("_", 1)[0] == name]
+        own = next((d for d in self.demos if d.episode == episode and d.obj == name), None)
+        cls = None if (views and self.classifier is not None) or own is None else own.cls
+        start = own.approach[0] if own is not None else [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]
+        if own is not None:
+            start = pose_compose(own.object_pose, own.approach[0])
+        return self.plan(points, start, views, cls, clusters, registration, "dmp", 50, exclude=[episode])

@@ -1,0 +1,165 @@
+"""Registration of a demonstrated cloud onto the current one: K-means cluster pairs, then ICP.
+
+The transform sought maps the demonstration's object frame onto the current map frame, so
+that it carries the demonstrated grasp pose onto the current object.
+
+``clusters`` (the method): both clouds are split into K clusters by K-means
+(scikit-learn ``KMeans``, seeded). Every pair (current cluster i, demonstrated cluster j)
+proposes the rigid transforms that put cluster j's centroid on cluster i's and its principal
+axes (PCA) on cluster i's, in the four right-handed sign choices of the axes. Each proposal is
+scored by its **match rate**: the fraction of the demonstrated cloud's points (a seeded sample of
+:data:`SCORE_POINTS`) that land within ``tolerance`` metres of the current cloud (a
+``scipy.spatial.cKDTree`` over the current cloud). The best :data:`REFINE` proposals are refined
+by ICP of the whole clouds (``trimesh.registration.icp``, point-to-point, rigid: no scaling, no
+reflection), and the refined transform with the highest match rate wins.
+
+``whole`` (the ablation without clustering): the same with K = 1, i.e. one proposal family from
+the whole clouds' centroids and principal axes, refined by ICP.
+
+trimesh's ICP was chosen over ``pycpd``: it is rigid point-to-point ICP with an initial
+transform, which the cluster proposals supply, and it costs milliseconds on a thousand points;
+CPD's EM over all point pairs costs much more per registration and gains little once the
+proposals are close.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Optional
+
+import numpy as np
+
+from learners.shape_grasp._libs import need
+
+__all__ = ["SCORE_POINTS", "REFINE", "Registration", "ClusteredCloud", "cluster_cloud", "register", "match_rate",
+           "sample_points", "pca_frame"]
+
+#: Points of the demonstrated cloud a proposal is scored on.
+SCORE_POINTS = 200
+#: Proposals refined by ICP.
+REFINE = 4
+#: Points of each cloud ICP runs on.
+ICP_POINTS = 600
+
+_SIGNS = [np.diag(s) for s in ((1, 1, 1), (-1, -1, 1), (-1, 1, -1), (1, -1, -1))]
+
+
+@dataclass(frozen=True)
+class Registration:
+    """A transform (4, 4) from the demonstration's object frame to the map, its match rate and cluster pair."""
+
+    matrix: np.ndarray
+    match_rate: float
+    pair: Optional[tuple[int, int]]
+
+
+@dataclass(frozen=True)
+class ClusteredCloud:
+    """A cloud with its K-means clusters' centroids (K, 3) and principal axes (K, 3, 3)."""
+
+    points: np.ndarray
+    centroids: np.ndarray
+    axes: np.ndarray
+
+
+def sample_points(points: np.ndarray, n: int, seed: int = 0) -> np.ndarray:
+    """At most ``n`` of ``points`` (N, 3), a seeded uniform sample without replacement."""
+    pts = np.asarray(points, dtype=float)
+    if len(pts) <= n:
+        return pts
+    idx = np.random.default_rng(seed).choice(len(pts), size=n, replace=False)
+    return pts[np.sort(idx)]
+
+
+def pca_frame(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Centroid (3,) and principal axes as the columns of a rotation matrix (3, 3), largest first."""
+    c = points.mean(axis=0)
+    if len(points) < 3:
+        return c, np.eye(3)
+    _, vecs = np.linalg.eigh(np.cov((points - c).T))
+    r = vecs[:, ::-1].copy()
+    if np.linalg.det(r) < 0:
+        r[:, 2] *= -1
+    return c, r
+
+
+def cluster_cloud(points: np.ndarray, k: int, seed: int = 0) -> ClusteredCloud:
+    """K-means (scikit-learn, seeded, one initialisation) of ``points`` into ``k`` clusters with their frames."""
+    pts = np.asarray(points, dtype=float)
+    k = max(1, min(k, len(pts) // 3 or 1))
+    if k == 1:
+        labels = np.zeros(len(pts), dtype=int)
+    else:
+        cluster = need("sklearn.cluster", "clustering point clouds")
+        limits = need("threadpoolctl", "clustering point clouds")
+        # One thread: on small clouds OpenMP's start-up costs twenty times the clustering itself.
+        with limits.threadpool_limits(1):
+            labels = cluster.KMeans(n_clusters=k, n_init=1, random_state=seed).fit_predict(pts)
+    cents, axes = [], []
+    for j in range(k):
+        c, r = pca_frame(pts[labels == j])
+        cents.append(c)
+        axes.append(r)
+    return ClusteredCloud(pts, np.asarray(cents), np.asarray(axes))
+
+
+def _tree(points: np.ndarray) -> Any:
+    spatial = need("scipy.spatial", "matching point clouds")
+    return spatial.cKDTree(points)
+
+
+def match_rate(tree: Any, points: np.ndarray, matrix: np.ndarray, tolerance: float) -> float:
+    """Fraction of ``points`` (N, 3) moved by ``matrix`` (4, 4) within ``tolerance`` m of the tree's cloud."""
+    moved = points @ matrix[:3, :3].T + matrix[:3, 3]
+    d, _ = tree.query(moved, k=1, distance_upper_bound=tolerance)
+    return float(np.mean(np.isfinite(d)))
+
+
+def _proposals(current: ClusteredCloud, demo: ClusteredCloud) -> tuple[np.ndarray, list[tuple[int, int]]]:
+    """Every cluster pair's four transforms (P, 4, 4) and their pairs."""
+    mats, pairs = [], []
+    for i in range(len(current.centroids)):
+        for j in range(len(demo.centroids)):
+            for s in _SIGNS:
+                r = current.axes[i] @ s @ demo.axes[j].T
+                m = np.eye(4)
+                m[:3, :3] = r
+                m[:3, 3] = current.centroids[i] - r @ demo.centroids[j]
+                mats.append(m)
+                pairs.append((i, j))
+    return np.asarray(mats), pairs
+
+
+def _scores(tree: Any, points: np.ndarray, mats: np.ndarray, tolerance: float) -> np.ndarray:
+    moved = np.einsum("pij,nj->pni", mats[:, :3, :3], points) + mats[:, None, :3, 3]
+    d, _ = tree.query(moved.reshape(-1, 3), k=1, distance_upper_bound=tolerance)
+    return np.isfinite(d).reshape(len(mats), len(points)).mean(axis=1)
+
+
+def _icp(demo: np.ndarray, current: np.ndarray, initial: np.ndarray) -> np.ndarray:
+    registration = need("trimesh.registration", "registering point clouds")
+    matrix, _, _ = registration.icp(demo, current, initial=initial, threshold=1e-6, max_iterations=30,
+                                    reflection=False, scale=False)
+    return np.asarray(matrix, dtype=float)
+
+
+def register(current: ClusteredCloud, demo: ClusteredCloud, tolerance: float = 0.01, seed: int = 0,
+             current_tree: Any = None) -> Registration:
+    """The best transform of ``demo`` (object frame) onto ``current`` (map) by cluster-pair proposals and ICP.
+
+    ``current_tree``: a ``cKDTree`` of ``current.points`` when the caller registers many
+    demonstrations onto the same cloud.
+    """
+    tree = current_tree if current_tree is not None else _tree(current.points)
+    mats, pairs = _proposals(current, demo)
+    scored = _scores(tree, sample_points(demo.points, SCORE_POINTS, seed), mats, tolerance)
+    order = np.argsort(-scored, kind="stable")[:REFINE]
+    demo_icp = sample_points(demo.points, ICP_POINTS, seed)
+    cur_icp = sample_points(current.points, ICP_POINTS, seed + 1)
+    best: Optional[Registration] = None
+    for k in order.tolist():
+        m = _icp(demo_icp, cur_icp, mats[k])
+        rate = match_rate(tree, demo_icp, m, tolerance)
+        if best is None or rate > best.match_rate:
+            best = Registration(m, rate, pairs[k])
+    assert best is not None  # at least one proposal exists
+    return best
