@@ -18,13 +18,16 @@ __all__ = ["LearnedForeign"]
 _term_t = ctypes.c_size_t
 _CVT_ATOM, _CVT_STRING, _BUF_STACK, _REP_UTF8, _PL_STRING = 0x1, 0x2, 0x10000, 0x100000, 6
 
-Handler = Callable[[dict[str, Any]], Optional[list[dict[str, Any]]]]
-
 
 class LearnedForeign:
-    """Registers ``user:kb_learned_call/2``; ``handler()`` gives the current handler or None."""
+    """Registers ``user:kb_learned_call/2``; ``handler()`` gives the current handler or None.
 
-    def __init__(self, lib: Any, handler: Callable[[], Optional[Handler]]) -> None:
+    ``name`` registers the same JSON bridge under another name (``kb_cloud_call``,
+    ``kb_shape_grasp_call``) for another handler; a handler may answer any JSON value.
+    """
+
+    def __init__(self, lib: Any, handler: Callable[[], Optional[Callable[[dict[str, Any]], Any]]],
+                 name: str = "kb_learned_call") -> None:
         lib = ctypes.CDLL(lib._name, mode=ctypes.RTLD_GLOBAL)  # own handle: keep pyswip's argtypes
         self.lib, self.handler = lib, handler
         lib.PL_get_chars.argtypes = [_term_t, ctypes.POINTER(ctypes.c_char_p), ctypes.c_uint]
@@ -33,10 +36,10 @@ class LearnedForeign:
         lib.PL_unify_chars.restype = ctypes.c_int
         self._fn = ctypes.CFUNCTYPE(ctypes.c_size_t, _term_t, _term_t)(self._call)
         lib.PL_register_foreign_in_module.restype = ctypes.c_int
-        ok = lib.PL_register_foreign_in_module(b"user", b"kb_learned_call", ctypes.c_int(2),
+        ok = lib.PL_register_foreign_in_module(b"user", name.encode(), ctypes.c_int(2),
                                                ctypes.cast(self._fn, ctypes.c_void_p), ctypes.c_int(0))
         if not ok:
-            raise RuntimeError("expected to register foreign predicate kb_learned_call/2, SWI-Prolog refused")
+            raise RuntimeError(f"expected to register foreign predicate {name}/2, SWI-Prolog refused")
 
     def _call(self, request_t: int, answer_t: int) -> int:
         try:

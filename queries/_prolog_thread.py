@@ -115,7 +115,8 @@ class _PrologThread:
             pyswip.Prolog._init_prolog_thread()  # attach this thread's engine before registering
             self.prolog = pyswip.Prolog()
             self._register_foreign(pyswip)
-            for name in ("kb.pl", "plan.pl", "transform.pl", "params.pl", "designators.pl", "allen.pl", "run.pl"):
+            for name in ("kb.pl", "plan.pl", "transform.pl", "params.pl", "designators.pl", "allen.pl", "clouds.pl",
+                         "run.pl"):
                 self.once(f"use_module(user:{pt.atom(str(PROLOG_DIR / name))})")
             # robcog's actor_pose/4 and bone_pose/5 would clash with kb's in user: import nothing.
             self.once(f"use_module(user:{pt.atom(str(PROLOG_DIR / 'robcog.pl'))}, [])")
@@ -153,11 +154,20 @@ class _PrologThread:
         owner = self.owner
         return None if owner is None else owner.learned
 
+    def _shape_grasp_handler(self) -> Any:
+        owner = self.owner
+        return None if owner is None else getattr(owner, "shape_grasp", None)
+
     def _register_foreign(self, pyswip: Any) -> None:
         from queries._learned import LearnedForeign
         from queries._native import NATIVE_LIB, NativePoses
 
+        from queries._clouds import CloudAnswers
+
         self.learned_foreign = LearnedForeign(pyswip.core._lib, self._learned_handler)
+        clouds = CloudAnswers(self._memory)
+        self.cloud_foreign = LearnedForeign(pyswip.core._lib, lambda: clouds, "kb_cloud_call")
+        self.shape_foreign = LearnedForeign(pyswip.core._lib, self._shape_grasp_handler, "kb_shape_grasp_call")
         self.replies = Replies(pyswip.core._lib)
 
         tables = lambda tag: self._memory().poses(tag)  # noqa: E731

@@ -50,12 +50,16 @@ class Engine:
     learned : the handler of the ``learned`` and ``auto`` parameter sources (a callable from
         a question dict to candidate dicts, or None when no model answers; see
         :mod:`queries._learned`), or None: then only the heuristics answer ``auto``.
+    shape_grasp : the handler of ``shape_grasp/5`` (queries/clouds.pl): a callable from
+        ``{"tag", "object"}`` to ``{"class", "grasp_pose", "match_rate", ...}``, or None (then
+        ``shape_grasp/5`` fails); the server sets it to the shape-grasp learner's.
     """
 
     def __init__(self, memory: Memory, settings: Optional[Settings] = None) -> None:
         self.memory = memory
         self.settings = settings or memory.settings
         self.learned: Optional[Callable[[dict[str, Any]], Optional[list[dict[str, Any]]]]] = None
+        self.shape_grasp: Optional[Callable[[dict[str, Any]], Optional[dict[str, Any]]]] = None
         self.mirror = Mirror(memory)
         self._vars: dict[int, list[str]] = {}
         self._count: dict[int, int] = {}  # solutions each open query delivered so far

@@ -19,6 +19,7 @@ named).
 :- use_module(designators, []).
 :- use_module(robcog, []).
 :- use_module(allen, []).
+:- use_module(clouds, []).
 
 
 %   User queries run in module kb_query: it imports the memory predicates
@@ -43,6 +44,7 @@ query_module(kb_params).
 query_module(kb_designators).
 query_module(robcog).
 query_module(allen).
+query_module(kb_clouds).
 :- initialization(setup_query_module, now).
 
 %!  kb_safe_goal(+Goal) is det.
@@ -205,12 +207,13 @@ sandbox:safe_primitive(kb:kb_predicate(_, _, _)).
 %   The motion-parameter predicates read the same facts; the heuristics
 %   reseed the random generator, which only affects later random numbers.
 %   The knowrob_robcog API and the Allen relations only read facts and
-%   poses.
+%   poses; the cloud predicates (clouds.pl) only read the stored clouds
+%   and ask the shape-grasp learner, which reads the memory.
 %   kb_params re-exports predicates of the modules in params/: the
 %   sandbox looks them up in the module that defines them.
 term_expansion(safe_parameter_predicates, Clauses) :-
     findall(sandbox:safe_primitive(D:H),
-            ( member(M, [kb_params, kb_designators, robcog, allen]),
+            ( member(M, [kb_params, kb_designators, robcog, allen, kb_clouds]),
               module_property(M, exports(PIs)),
               member(N/A, PIs), functor(H, N, A),
               (   predicate_property(M:H, imported_from(D0)) -> D = D0 ; D = M ) ),

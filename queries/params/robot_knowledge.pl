@@ -98,12 +98,21 @@ term_expansion(robot_bodies, Clauses) :-
             ( member(Entry, Sorted),
               file_name_extension(Name, json, Entry),
               directory_file_path(Abs, Entry, File),
+              \+ hand_file(File),
               body_file(File, Name, Props) ),
             Clauses),
     (   Clauses == []
     ->  existence_error(robot_files, Abs)
     ;   true
     ).
+
+%   hand_file(+File): File describes a hand (a `joints` key, as
+%   hand16.json of the grasp lab), not a mobile robot body.
+hand_file(File) :-
+    setup_call_cleanup(open(File, read, In, [encoding(utf8)]),
+                       json_read_dict(In, Dict),
+                       close(In)),
+    get_dict(joints, Dict, _).
 
 %   body_file(+File, +Name, -Props): the properties of the robot body
 %   file File, which must name the robot Name.
