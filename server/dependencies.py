@@ -103,6 +103,10 @@ def start_service(settings: Settings, engine: Any, announce: Callable[[str], Any
         from learners.answer import LearnedAnswers
 
         eng.learned = LearnedAnswers(settings.models_path)
+    if getattr(eng, "shape_grasp", None) is None:  # shape_grasp/5 and POST /api/grasps/plan
+        from learners.shape_grasp.service import ShapeGraspAnswers
+
+        eng.shape_grasp = ShapeGraspAnswers(memory, settings.models_path)
     token, created = load_or_create_token(Path(settings.data_dir), settings.api_token)
     if created:
         announce(f"Generated API token (stored in {Path(settings.data_dir) / 'api_token'}): {token}")

@@ -1,7 +1,7 @@
-"""The service's routes, one router per resource: the query protocol, episodes, motion parameters,
+"""The service's routes, one router per resource: the query protocol, episodes, motion parameters, grasp plans,
 and the documentation and console pages."""
 from __future__ import annotations
 
-from server.routers import docs, episodes, params, query
+from server.routers import docs, episodes, grasps, params, query
 
-__all__ = ["docs", "episodes", "params", "query"]
+__all__ = ["docs", "episodes", "grasps", "params", "query"]

@@ -108,3 +108,30 @@ def write_demo(out: Path, hand: Hand, tag: str, cls: str, obj_pose: Sequence[flo
     for k in range(3):
         (d / "Images" / f"{obj}_{k}.png").write_bytes(view_png(local, COLOURS[cls], k))
     return d
+
+
+#: The demonstrated grasps per class: the tool frame in the object frame.
+GRASPS = {
+    "Hammer": (0.0, -0.06, 0.12, 0.0, 0.7071067811865476, 0.0, 0.7071067811865476),
+    "Cup": (0.0, -0.1, 0.05, -0.7071067811865476, 0.0, 0.0, 0.7071067811865476),
+}
+#: The closure of every demonstration, radians (the pre-shape is hand16.json's).
+CLOSURE = 0.8
+
+
+def random_quaternion(rng: np.random.Generator) -> list[float]:
+    """A uniformly random unit quaternion x-y-z-w."""
+    q = rng.normal(size=4)
+    return [float(v) for v in q / np.linalg.norm(q)]
+
+
+def write_demo_set(out: Path, hand: Hand, per_class: int = 2, seed: int = 0) -> list[Path]:
+    """``per_class`` demonstrations of each class of :data:`GRASPS`, objects in seeded random orientations."""
+    rng = np.random.default_rng(seed)
+    dirs = []
+    for cls, grasp in GRASPS.items():
+        for j in range(per_class):
+            tag = f"{cls}Demo{j}"
+            pose = [0.5, 0.1 * j, 0.8, *random_quaternion(rng)]
+            dirs.append(write_demo(out, hand, tag, cls, pose, grasp, hand.preshape, [CLOSURE] * 16, seed=len(dirs)))
+    return dirs

@@ -1,0 +1,48 @@
+"""The shape-grasp learner as the service uses it: one planner, its lock, the Prolog handler.
+
+:class:`ShapeGraspAnswers` is what the server sets as ``Engine.shape_grasp`` (the handler of
+``shape_grasp/5`` in queries/clouds.pl, called on the Prolog thread) and what
+``POST /api/grasps/plan`` plans with (called from a worker thread). A lock serialises the two:
+the planner re-reads the demonstrations when the memory changed, which must not interleave.
+The planner is built on first use, so a service whose memory has no demonstrations pays nothing.
+"""
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+from typing import Any, Optional, Sequence
+
+import numpy as np
+
+from kb.memory import Memory
+from learners.shape_grasp.planner import GraspPlan, GraspPlanner
+
+__all__ = ["ShapeGraspAnswers"]
+
+
+class ShapeGraspAnswers:
+    """Plans over ``memory``'s demonstrations; the view classifier is stored under ``models``."""
+
+    def __init__(self, memory: Memory, models: Optional[Path] = None) -> None:
+        self.memory, self.models = memory, models
+        self._lock = threading.Lock()
+        self._planner: Optional[GraspPlanner] = None
+
+    def planner(self) -> GraspPlanner:
+        """The planner (built on first use)."""
+        if self._planner is None:
+            self._planner = GraspPlanner(self.memory, models=self.models)
+        return self._planner
+
+    def plan(self, points: np.ndarray, start: Sequence[float], images: Sequence[bytes] = (), cls: Optional[str] = None,
+             clusters: int = 8, registration: str = "clusters", motion: str = "dmp", steps: int = 100) -> GraspPlan:
+        """A plan for a segmented cloud (see :meth:`GraspPlanner.plan`)."""
+        with self._lock:
+            return self.planner().plan(points, start, images, cls, clusters, registration, motion, steps)
+
+    def __call__(self, request: dict[str, Any]) -> dict[str, Any]:
+        """The answer of ``shape_grasp/5``: ``{"tag", "object"}`` -> class, grasp pose, match rate."""
+        with self._lock:
+            plan = self.planner().plan_stored(str(request["tag"]), str(request["object"]))
+        return {"class": plan.cls, "grasp_pose": plan.grasp_pose, "match_rate": plan.match_rate,
+                "episode": plan.episode}
