@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import io
 from pathlib import Path
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 from PIL import Image
@@ -22,6 +22,9 @@ from kb.pose import matrix_from_pose, pose_compose
 from kb.readers.ply import ply_bytes
 from learners.shape_grasp.hand import Hand
 from sim.vr.vrlog import Actor, Event, event_data_text, raw_data_text
+
+if TYPE_CHECKING:
+    from kb.memory import Memory
 
 T_GRASP, T_END, DT = 1.0, 1.5, 0.02
 UP = (0.3, 0.0, 1.3, 0.0, 0.0, 0.0, 1.0)
@@ -135,3 +138,22 @@ def write_demo_set(out: Path, hand: Hand, per_class: int = 2, seed: int = 0) -> 
             pose = [0.5, 0.1 * j, 0.8, *random_quaternion(rng)]
             dirs.append(write_demo(out, hand, tag, cls, pose, grasp, hand.preshape, [CLOSURE] * 16, seed=len(dirs)))
     return dirs
+
+
+def build_shape_memory(root: Path, per_class: int = 2) -> "Memory":
+    """A memory under ``root / 'data'`` holding :func:`write_demo_set`'s demonstrations."""
+    from kb.memory import Memory
+    from kb.readers import discover, read_episode
+    from kb.settings import Settings
+
+    write_demo_set(root / "logs", _hand(), per_class=per_class, seed=0)
+    mem = Memory(Settings(data_dir=root / "data", _env_file=None))
+    for src in discover([root / "logs"]):
+        mem.ingest(read_episode(src))
+    return mem
+
+
+def _hand() -> Hand:
+    from learners.shape_grasp.hand import load_hand
+
+    return load_hand()

@@ -1,0 +1,117 @@
+"""The shape-grasp learner on hand-made data: registration, DMP, joint angles, demonstrations, plans."""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from kb.memory import Memory
+from kb.pose import pose_compose
+from learners.shape_grasp import (GraspPlanner, cluster_cloud, dmp_positions, load_classifier, load_hand,
+                                  read_demonstrations, register)
+from learners.shape_grasp.hand import HAND_PATH
+from tests.learners.shape_demos import CLOSURE, COLOURS, GRASPS, UP, build_shape_memory, shape_points, view_png
+
+
+def _angle_deg(q1: list[float], q2: list[float]) -> float:
+    return float(np.degrees((Rotation.from_quat(q1) * Rotation.from_quat(q2).inv()).magnitude()))
+
+
+def test_registration_recovers_a_known_transform() -> None:
+    demo = shape_points("Hammer", seed=3)
+    rot = Rotation.from_euler("xyz", [0.7, -1.2, 2.0])
+    t = np.array([0.5, 0.1, 0.8])
+    current = rot.apply(demo) + t
+    reg = register(cluster_cloud(current, 8), cluster_cloud(demo, 8), tolerance=0.005)
+    assert reg.match_rate == 1.0
+    assert np.linalg.norm(reg.matrix[:3, 3] - t) < 0.001
+    assert np.degrees((Rotation.from_matrix(reg.matrix[:3, :3]) * rot.inv()).magnitude()) < 1.0
+
+
+def test_dmp_reproduces_and_reaches_a_shifted_goal() -> None:
+    t = np.linspace(0.0, 2.0, 101)
+    s = t / 2
+    m = 10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5  # minimum jerk: at rest at both ends
+    y = np.c_[0.3 * m, 0.1 * np.sin(np.pi * s), 0.5 - 0.4 * m]
+    tt, yy = dmp_positions(t, y, y[0], y[-1])
+    again = np.column_stack([np.interp(t, tt, yy[:, k]) for k in range(3)])
+    assert np.abs(again - y).max() < 0.01  # within 1 cm of the demonstration everywhere
+    goal = y[-1] + np.array([0.1, -0.05, 0.02])
+    _, shifted = dmp_positions(t, y, y[0] + 0.05, goal)
+    assert np.linalg.norm(shifted[-1] - goal) < 0.002 and np.linalg.norm(shifted[0] - (y[0] + 0.05)) < 1e-9
+
+
+def test_joint_angles_of_hand_made_bones() -> None:
+    doc = json.loads(HAND_PATH.read_text())
+    angles = {j["name"]: 0.05 * (k + 1) for k, j in enumerate(doc["joints"])}
+    # The bones built here with scipy from the file alone: child = parent · origin · Rot(axis, angle).
+    frames = {doc["palm"]: (Rotation.from_euler("z", 0.3), np.array([0.2, -0.1, 1.0]))}
+    for j in doc["joints"]:
+        pr, pt = frames[j["parent"]]
+        o = Rotation.from_euler("xyz", j["origin"]["rpy"])  # URDF rpy: fixed axes x, y, z
+        frames[j["child"]] = (pr * o * Rotation.from_rotvec(np.asarray(j["axis"], float) * angles[j["name"]]),
+                              pt + pr.apply(j["origin"]["xyz"]))
+    bones = {k: [*p, *r.as_quat()] for k, (r, p) in frames.items()}
+    got = load_hand().joint_angles(bones)
+    assert np.allclose(got, [0.05 * (k + 1) for k in range(16)], atol=1e-6)
+
+
+@pytest.fixture(scope="module")
+def shape_memory(tmp_path_factory: pytest.TempPathFactory) -> Memory:
+    return build_shape_memory(tmp_path_factory.mktemp("shape"))
+
+
+def test_demonstrations_read_back(shape_memory: Memory) -> None:
+    hand = load_hand()
+    demos = read_demonstrations(shape_memory, hand)
+    assert [(d.episode, d.cls) for d in demos] == [("CupDemo0", "Cup"), ("CupDemo1", "Cup"),
+                                                  ("HammerDemo0", "Hammer"), ("HammerDemo1", "Hammer")]
+    for d in demos:
+        assert np.allclose(d.grasp[:3], GRASPS[d.cls][:3], atol=1e-4)
+        assert _angle_deg(list(d.grasp[3:]), list(GRASPS[d.cls][3:])) < 0.01
+        assert np.allclose(d.preshape, hand.preshape, atol=1e-4) and np.allclose(d.closure, CLOSURE, atol=1e-4)
+        assert np.allclose(pose_compose(d.object_pose, d.approach[0])[:3], UP[:3], atol=1e-4)
+        assert len(d.images) == 3
+        assert np.allclose(d.cloud, shape_points(d.cls, seed=int(d.episode[-1]) + (2 if d.cls == "Cup" else 0)),
+                           atol=1e-5)
+
+
+@pytest.mark.parametrize("cls", ["Hammer", "Cup"])
+def test_plan_for_an_unseen_orientation(shape_memory: Memory, cls: str, tmp_path: Path) -> None:
+    planner = GraspPlanner(shape_memory, models=tmp_path / "models")
+    pose = [0.4, -0.2, 0.85, *Rotation.from_euler("xyz", [2.5, 0.4, -1.0]).as_quat()]
+    local = shape_points(cls, seed=99)
+    o = Rotation.from_quat(pose[3:])
+    points = o.apply(local) + pose[:3]
+    views = [view_png(local, COLOURS[cls], k) for k in range(3)]
+    plan = planner.plan(points, list(UP), views, steps=20)
+    truth = pose_compose(pose, GRASPS[cls])
+    assert plan.cls == cls and plan.class_probability > 0.5
+    assert np.linalg.norm(np.asarray(plan.grasp_pose[:3]) - truth[:3]) < 0.01
+    assert _angle_deg(plan.grasp_pose[3:], truth[3:]) < 5.0
+    assert plan.trajectory.shape == (20, 8)
+    assert np.allclose(plan.trajectory[0, 1:4], UP[:3], atol=1e-6)
+    assert np.linalg.norm(plan.trajectory[-1, 1:4] - np.asarray(plan.grasp_pose[:3])) < 0.005
+    assert np.allclose(plan.trajectory[:, 4:], plan.grasp_pose[3:])
+    assert plan.closure == pytest.approx([CLOSURE] * 16, abs=1e-4)
+    line = planner.plan(points, list(UP), cls=cls, motion="line", steps=3)
+    mid = (np.asarray(UP[:3]) + np.asarray(line.grasp_pose[:3])) / 2
+    assert np.allclose(line.trajectory[1, 1:4], mid, atol=1e-9)
+    _, info = load_classifier(tmp_path / "models")
+    assert info.kind == "shape-class" and info.counts == {"Cup": 6, "Hammer": 6} and info.n_records == 12
+
+
+def test_plan_errors(shape_memory: Memory) -> None:
+    planner = GraspPlanner(shape_memory)
+    points = shape_points("Hammer")
+    with pytest.raises(ValueError, match=r"expected a class with demonstrations \(\['Cup', 'Hammer'\]\), got 'Lamp'"):
+        planner.plan(points, list(UP), cls="Lamp")
+    with pytest.raises(ValueError, match="expected views to recognise the class from or the class, got neither"):
+        planner.plan(points, list(UP))
+    with pytest.raises(ValueError, match=r"expected a registration among \('clusters', 'whole'\), got 'icp'"):
+        planner.plan(points, list(UP), cls="Cup", registration="icp")
+    assert math.isfinite(planner.plan(points, list(UP), cls="Hammer", registration="whole").match_rate)
