@@ -13,11 +13,13 @@ motion's start; metres, map frame; the tool frame's pose).
 """
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Sequence, Union
 
 import numpy as np
 
 from learners.shape_grasp._libs import need
+
+Vector = Union[Sequence[float], np.ndarray]
 
 __all__ = ["WEIGHTS", "DT", "MOTIONS", "dmp_positions", "line_positions", "trajectory"]
 
@@ -36,7 +38,7 @@ def _uniform(times: np.ndarray, positions: np.ndarray) -> tuple[np.ndarray, np.n
     return grid, np.column_stack([np.interp(grid, t, positions[:, k]) for k in range(3)])
 
 
-def dmp_positions(times: np.ndarray, positions: np.ndarray, start: Sequence[float], goal: Sequence[float]
+def dmp_positions(times: np.ndarray, positions: np.ndarray, start: Vector, goal: Vector
                   ) -> tuple[np.ndarray, np.ndarray]:
     """The DMP of the demonstration (times (M,) s, positions (M, 3) m) from ``start`` to ``goal``.
 
@@ -59,7 +61,7 @@ def dmp_positions(times: np.ndarray, positions: np.ndarray, start: Sequence[floa
     return np.asarray(t, dtype=float), np.asarray(y, dtype=float)
 
 
-def line_positions(duration: float, start: Sequence[float], goal: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+def line_positions(duration: float, start: Vector, goal: Vector) -> tuple[np.ndarray, np.ndarray]:
     """The straight line from ``start`` to ``goal`` over ``duration`` seconds, uniform in time."""
     n = max(2, int(round(duration / DT)) + 1)
     s = np.linspace(0.0, 1.0, n)[:, None]
