@@ -87,6 +87,8 @@ def experiment_list() -> None:
     table.add_row("specialisation", "pr2", "robot_similar", "heuristics vs learned", "",
                   "general vs specialised plan, models trained on the robot's own runs "
                   "(--variant vr: on its VR-seeded runs)")
+    table.add_row("ShapeGrasps", "panda_hand16", "grasp lab", "vr (simulated operator)", "",
+                  "10 objects x 10 unseen orientations from VR demonstrations; ablations whole / line")
     out.print(table)
 
 
@@ -107,7 +109,8 @@ def experiment_run(
     no_log: bool = typer.Option(False, "--no-log", help="Do not record the runs as robot episodes in the memory "
                                                         "(specialisation: its training runs are always recorded)."),
     eval_runs: int = typer.Option(25, "--eval-runs", min=1,
-                                  help="specialisation: runs per configuration and object of each plan."),
+                                  help="specialisation: runs per configuration and object of each plan; "
+                                       "ShapeGrasps: trials per object of each ablation (default 5)."),
     skip_training: bool = typer.Option(False, "--skip-training",
                                        help="specialisation: the training episodes are in the memory already."),
     variant: str = typer.Option("heuristic", help="specialisation: models from the heuristic training runs "
@@ -123,6 +126,14 @@ def experiment_run(
 ) -> None:
     """Run table-setting experiments (or the specialisation experiment) against the service and write
     their rows and summaries."""
+    if "ShapeGrasps" in names:
+        from server.cli_shape_grasps import run_shape_grasps
+
+        if len(names) > 1:
+            _fail("expected ShapeGrasps alone, got " + " ".join(names), 2)
+        run_shape_grasps(runs=runs or 10, ablation_runs=eval_runs if eval_runs != 25 else 5, jobs=jobs, seed=seed,
+                         out_dir=out_dir or Path("results/shape_grasps"), url=url, token=token)
+        return
     if "specialisation" in names:
         if len(names) > 1:
             _fail("expected specialisation alone, got " + " ".join(names), 2)

@@ -30,7 +30,7 @@ SKIN, DARK = "0.85 0.72 0.62 1", "0.25 0.25 0.28 1"
 
 
 def _fmt(values: Any) -> str:
-    return " ".join(f"{float(v):.6g}" for v in values)
+    return " ".join(f"{float(v):.9g}" for v in values)
 
 
 def _inertial(mass: float, ixx: float, iyy: float, izz: float, centre: tuple[float, float, float]) -> str:

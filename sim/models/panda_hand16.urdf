@@ -305,7 +305,7 @@
     <visual><origin xyz="0 0 0.015"/><geometry><capsule radius="0.0095" length="0.0205"/></geometry><material name="ring_link_3_m"><color rgba="0.85 0.72 0.62 1"/></material></visual>
     <collision><origin xyz="0 0 0.015"/><geometry><capsule radius="0.0095" length="0.0205"/></geometry></collision>
   </link>
-  <joint name="thumb_joint_0" type="revolute"><parent link="palm"/><child link="thumb_link_0"/><origin xyz="0.022 -0.035 0.025" rpy="3.14159 -1.5708 0"/><axis xyz="1 0 0"/><limit lower="-0.6" upper="0.6" effort="2" velocity="2"/></joint>
+  <joint name="thumb_joint_0" type="revolute"><parent link="palm"/><child link="thumb_link_0"/><origin xyz="0.022 -0.035 0.025" rpy="3.14159265 -1.57079633 0"/><axis xyz="1 0 0"/><limit lower="-0.6" upper="0.6" effort="2" velocity="2"/></joint>
   <link name="thumb_link_0">
     <inertial><origin xyz="0 0 0.006"/><mass value="0.02"/><inertia ixx="7.913e-07" iyy="7.913e-07" izz="1.103e-06" ixy="0" ixz="0" iyz="0"/></inertial>
     <visual><origin xyz="0 0 0.006"/><geometry><sphere radius="0.0105"/></geometry><material name="thumb_link_0_m"><color rgba="0.85 0.72 0.62 1"/></material></visual>

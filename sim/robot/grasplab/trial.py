@@ -21,6 +21,7 @@ Success: the object is more than 5 cm above where it rested at every check (each
 from __future__ import annotations
 
 import base64
+import time
 from dataclasses import dataclass, field
 from typing import Any, Sequence
 
@@ -50,11 +51,13 @@ class PlanError(RuntimeError):
 class PlanClient:
     """Asks ``POST <url>/api/grasps/plan`` over httpx (one connection kept open)."""
 
-    def __init__(self, url: str, token: str | None = None, timeout: float = 60.0) -> None:
+    def __init__(self, url: str = "", token: str | None = None, timeout: float = 60.0, client: Any = None) -> None:
         import httpx
 
         headers = {"Authorization": f"Bearer {token}"} if token else {}
-        self._client = httpx.Client(base_url=url.rstrip("/"), headers=headers, timeout=timeout)
+        self._client = client if client is not None else httpx.Client(base_url=url.rstrip("/"), headers=headers,
+                                                                      timeout=timeout)
+        self.seconds = 0.0
 
     def plan(self, points: np.ndarray, crops: Sequence[np.ndarray], start: Sequence[float],
              registration: str = "clusters", motion: str = "dmp", steps: int = 100,
@@ -66,7 +69,9 @@ class PlanClient:
             "start": [float(v) for v in start], "registration": registration, "motion": motion, "steps": steps}
         if cls is not None:
             body["class"] = cls
+        t0 = time.perf_counter()
         r = self._client.post("/api/grasps/plan", json=body)
+        self.seconds = time.perf_counter() - t0
         if r.status_code != 200:
             raise PlanError(r.status_code, r.text)
         out: dict[str, Any] = r.json()

@@ -1,0 +1,82 @@
+"""``kb experiment run ShapeGrasps``: demonstrations generated and ingested, trials, results.
+
+The CLI side of :mod:`sim.experiments.shape_grasps`: it ingests the simulated demonstrations
+into the memory of ``--data-dir`` (as ``kb ingest`` does), starts the service over that memory
+(unless ``--url`` names one, whose memory must hold them already: ``kb ingest <data
+dir>/shape_grasp_demos``) and runs the trials in ``jobs`` worker processes.
+"""
+from __future__ import annotations
+
+import contextlib
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any, Optional
+
+from rich.table import Table
+
+from server._cli_common import _fail, _settings, err, out
+
+__all__ = ["run_shape_grasps"]
+
+
+def _commit() -> str:
+    try:
+        head = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
+                               text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return head + ("-dirty" if dirty else "")
+
+
+def _summary_table(summary: dict[str, Any]) -> Table:
+    table = Table(title="ShapeGrasps: success rate per object (method: cluster registration + DMP)")
+    table.add_column("object")
+    table.add_column("success", justify="right")
+    for name, rate in summary["success"].items():
+        table.add_row(name, f"{100 * rate:.0f} %")
+    for name, rate in summary["ablations"].items():
+        table.add_row(f"ablation: {name}", f"{100 * rate:.0f} %")
+    return table
+
+
+def run_shape_grasps(*, runs: int, ablation_runs: int, jobs: int, seed: int, out_dir: Path, url: Optional[str],
+                     token: Optional[str], demo_dir: Optional[Path] = None) -> None:
+    """Generate and ingest the demonstrations, run the trials, write ``out_dir``."""
+    from server.cli import ingest
+    from server.cli_experiments import _local_service, _stored_token
+    from sim.experiments.runner import run_tasks
+    from sim.experiments.shape_grasps import generate_demonstrations, run_one, trial_tasks, write_results
+
+    settings = _settings()
+    demo_dir = demo_dir or Path(settings.data_dir) / "shape_grasp_demos"
+    t0 = time.perf_counter()
+    records = generate_demonstrations(demo_dir, seed=seed, jobs=jobs)
+    failed = [r["tag"] for r in records if not r["ok"]]
+    if failed:
+        err.print(f"demonstrations that did not lift their object in three attempts (left out): {failed}")
+    err.print(f"{len(records)} demonstrations in {demo_dir} ({time.perf_counter() - t0:.0f} s)", highlight=False)
+    tasks = trial_tasks(runs, seed, ablation_runs)
+    with contextlib.ExitStack() as stack:
+        if url is None:
+            ingest([Path(r["path"]) for r in records if r["ok"]], convention="ros")
+            url, token = stack.enter_context(_local_service(settings))
+        elif token is None:
+            token = _stored_token(settings)
+        t1 = time.perf_counter()
+        results = run_tasks(run_one, tasks, url, token=token, jobs=jobs)
+    if not results:
+        _fail("expected trials to run, got none")
+    rows = [r for r, _ in results]
+    captured = next((c for _, c in results if c), {})
+    command = "kb experiment run ShapeGrasps " + " ".join(sys.argv[sys.argv.index("ShapeGrasps") + 1:]) \
+        if "ShapeGrasps" in sys.argv else "kb experiment run ShapeGrasps"
+    meta = {"experiment": "ShapeGrasps", "commit": _commit(), "command": command, "seed": seed,
+            "runs_per_object": runs, "ablation_runs_per_object": ablation_runs, "jobs": jobs,
+            "trials_wall_seconds": round(time.perf_counter() - t1, 1),
+            "simulated": "the VR operator (grasp choices, motion, variability) and the whole world are simulated"}
+    summary = write_results(rows, records, captured, out_dir, meta)
+    err.print(f"wrote {out_dir}/shape_grasps.csv, table.md, summary.json, grasp.png", highlight=False)
+    out.print(_summary_table(summary))

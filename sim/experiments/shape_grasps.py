@@ -1,0 +1,264 @@
+"""The ShapeGrasps experiment: the Panda + 16-DoF hand grasps ten objects in unseen orientations.
+
+1. Demonstrations (SIMULATED VR operator, :mod:`sim.robot.grasplab.operator`): per object
+   :data:`DEMOS_PER_OBJECT` episodes with the object standing at the yaws of :func:`demo_yaws`,
+   written by :func:`generate_demonstrations` (the caller ingests them with ``kb ingest``). A
+   demonstration that does not lift its object is redone with the next seed (the operator tries
+   again), at most three times; every attempt is recorded.
+2. Trials: per object ``runs`` yaws drawn from a seeded generator, each at least
+   :data:`MIN_UNSEEN_DEG` away from every demonstrated orientation (the minimum angular distance
+   is reported per trial); each trial asks ``POST /api/grasps/plan`` and executes the plan
+   (:func:`sim.robot.grasplab.trial.run_trial`).
+3. Ablations: the same yaws (the first ``ablation_runs`` per object) with ``registration=whole``
+   and with ``motion=line``.
+
+Results (:func:`write_results`): ``results/shape_grasps/shape_grasps.csv`` (one row per trial),
+``table.md`` (per object, like the literature's Table 1), ``summary.json`` (commit, command,
+seed, runs, rates, timings) and ``grasp.png`` (one predicted grasp on its cloud).
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+__all__ = ["DEMOS_PER_OBJECT", "MIN_UNSEEN_DEG", "demo_yaws", "test_yaws", "generate_demonstrations", "TrialRow",
+           "run_one", "trial_tasks", "write_results", "LITERATURE"]
+
+DEMOS_PER_OBJECT = 4
+MIN_UNSEEN_DEG = 10.0
+#: The literature's Table 1 success rates (per object, overall).
+LITERATURE = {"overall": 0.97, "cup": 0.90, "scissors": 0.80}
+
+
+def demo_yaws(name: str) -> list[float]:
+    """The demonstrated yaws of object ``name`` (rad): a quarter turn apart, offset per object."""
+    from sim.robot.grasplab.world import object_names
+
+    offset = 0.35 + 0.11 * object_names().index(name)
+    return [round((offset + k * math.pi / 2) % (2 * math.pi), 4) for k in range(DEMOS_PER_OBJECT)]
+
+
+def _yaw_distance(a: float, b: float) -> float:
+    d = abs(a - b) % (2 * math.pi)
+    return min(d, 2 * math.pi - d)
+
+
+def test_yaws(name: str, runs: int, seed: int) -> list[tuple[float, float]]:
+    """(yaw, min angular distance to a demonstrated yaw), both rad, for ``runs`` trials of ``name``."""
+    from sim.robot.grasplab.world import object_names
+
+    rng = np.random.default_rng([seed, object_names().index(name)])
+    seen = demo_yaws(name)
+    out: list[tuple[float, float]] = []
+    while len(out) < runs:
+        yaw = float(rng.uniform(0.0, 2 * math.pi))
+        dist = min(_yaw_distance(yaw, s) for s in seen)
+        if math.degrees(dist) >= MIN_UNSEEN_DEG:
+            out.append((round(yaw, 4), dist))
+    return out
+
+
+def _demo_job(args: tuple[str, float, int, str, str]) -> dict[str, Any]:
+    from sim.robot.grasplab.demos import demonstrate, write_episode
+
+    name, yaw, seed, tag, out_dir = args
+    attempts = []
+    for attempt in range(3):
+        demo = demonstrate(name, yaw, seed + 1000 * attempt, tag)
+        attempts.append(round(demo.lifted, 4))
+        if demo.lifted > 0.10:
+            path = write_episode(demo, Path(out_dir))
+            return {"object": name, "yaw": yaw, "tag": tag, "path": str(path), "lifted_m": attempts, "ok": True}
+    return {"object": name, "yaw": yaw, "tag": tag, "path": "", "lifted_m": attempts, "ok": False}
+
+
+def generate_demonstrations(out_dir: Path, seed: int = 0, jobs: int = 1) -> list[dict[str, Any]]:
+    """Simulate and write every object's demonstrations into ``out_dir``; one record per demonstration.
+
+    Directories already written with the same tag are kept (the tag holds seed, object and yaw).
+    """
+    from concurrent.futures import ProcessPoolExecutor
+    import multiprocessing
+
+    from sim.robot.grasplab.world import object_names
+
+    manifest = Path(out_dir) / "demonstrations.json"
+    if manifest.exists():
+        records: list[dict[str, Any]] = json.loads(manifest.read_text(encoding="utf-8"))
+        if records and all(Path(r["path"]).is_dir() for r in records if r["ok"]) and \
+                {r["tag"] for r in records} == {_tag(n, k, seed) for n in object_names() for k in range(DEMOS_PER_OBJECT)}:
+            return records
+    work = [(name, yaw, seed * 100 + k, _tag(name, k, seed), str(out_dir))
+            for name in object_names() for k, yaw in enumerate(demo_yaws(name))]
+    Path(out_dir).mkdir(parents=True, exist_ok=True)
+    if jobs <= 1:
+        records = [_demo_job(w) for w in work]
+    else:
+        with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+            records = list(pool.map(_demo_job, work))
+    manifest.write_text(json.dumps(records, indent=1) + "\n", encoding="utf-8")
+    return records
+
+
+def _tag(name: str, k: int, seed: int) -> str:
+    return f"ShapeGraspDemo_{name}_{seed}_{k}"
+
+
+@dataclass
+class TrialRow:
+    """One trial: what was asked, what came back, what happened (times wall seconds)."""
+
+    object: str
+    yaw: float
+    min_demo_distance_deg: float
+    registration: str
+    motion: str
+    success: bool
+    held_s: float
+    lifted_m: float
+    recognised: str
+    class_probability: float
+    match_rate: float
+    episode: str
+    approach_error_m: float
+    plan_s: float
+    trial_s: float
+    error: str
+
+
+def run_one(name: str, yaw: float, dist: float, registration: str, motion: str, keep_plan: bool,
+            client: Any) -> tuple[TrialRow, dict[str, Any]]:
+    """One trial (a task of :func:`sim.experiments.runner.run_tasks`); the row and, if ``keep_plan``,
+    the cloud and plan for the figure."""
+    from sim.robot.grasplab.trial import PlanClient, run_trial
+
+    t0 = time.perf_counter()
+    planner = PlanClient(client=client)
+    captured: dict[str, Any] = {}
+    plan_fn = planner.plan
+
+    def plan(points: np.ndarray, *args: Any, **kw: Any) -> dict[str, Any]:
+        out = plan_fn(points, *args, **kw)
+        if keep_plan:
+            captured.update({"points": np.asarray(points).tolist(), "plan": out})
+        return out
+
+    planner.plan = plan  # type: ignore[method-assign]
+    result = run_trial(name, yaw, planner, registration=registration, motion=motion)
+    p = result.plan
+    row = TrialRow(name, yaw, round(math.degrees(dist), 2), registration, motion, result.success,
+                   result.held_seconds, round(result.lifted_m, 4), str(p.get("class", "")),
+                   round(float(p.get("class_probability", 0.0)), 4), round(float(p.get("match_rate", 0.0)), 4),
+                   str(p.get("episode", "")), round(result.approach_error_m, 4), round(planner.seconds, 4),
+                   round(time.perf_counter() - t0, 3), result.error)
+    return row, captured
+
+
+def trial_tasks(runs: int, seed: int, ablation_runs: int) -> list[tuple[Any, ...]]:
+    """The tasks of the experiment: every object's ``runs`` trials, then the two ablations'."""
+    from sim.robot.grasplab.world import object_names
+
+    tasks: list[tuple[Any, ...]] = []
+    for variant in (("clusters", "dmp"), ("whole", "dmp"), ("clusters", "line")):
+        for name in object_names():
+            for k, (yaw, dist) in enumerate(test_yaws(name, runs, seed)):
+                if variant != ("clusters", "dmp") and k >= ablation_runs:
+                    break
+                keep = variant == ("clusters", "dmp") and k == 0 and name == object_names()[0]
+                tasks.append((name, yaw, dist, *variant, keep))
+    return tasks
+
+
+def _rate(rows: Sequence[TrialRow]) -> float:
+    return sum(r.success for r in rows) / len(rows) if rows else float("nan")
+
+
+def _table(rows: Sequence[TrialRow], names: Sequence[str]) -> str:
+    variants = [("clusters", "dmp", "clusters + DMP (the method)"), ("whole", "dmp", "whole-cloud registration"),
+                ("clusters", "line", "straight-line approach")]
+    out = ["| object | " + " | ".join(v[2] for v in variants) + " | literature |", "|---|---|---|---|---|"]
+    for name in [*names, "overall"]:
+        cells = []
+        for reg, mot, _ in variants:
+            sel = [r for r in rows if r.registration == reg and r.motion == mot and (name == "overall" or r.object == name)]
+            cells.append(f"{100 * _rate(sel):.0f} % ({sum(r.success for r in sel)}/{len(sel)})" if sel else "—")
+        lit = LITERATURE.get(name, 1.0 if name != "overall" else 0.97)
+        out.append(f"| {name} | " + " | ".join(cells) + f" | {100 * lit:.0f} % |")
+    return "\n".join(out) + "\n"
+
+
+def _figure(captured: dict[str, Any], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from kb.pose import matrix_from_pose
+
+    pts = np.asarray(captured["points"])
+    plan = captured["plan"]
+    traj = np.asarray(plan["trajectory"])[:, 1:4]
+    m = matrix_from_pose(plan["grasp_pose"])
+    fig = plt.figure(figsize=(6, 5))
+    ax = fig.add_subplot(projection="3d")
+    ax.scatter(pts[:, 0], pts[:, 1], pts[:, 2], s=1, c="tab:orange", label="merged cloud (3 wrist captures)")
+    ax.plot(traj[:, 0], traj[:, 1], traj[:, 2], "k-", lw=1, label=f"approach ({plan.get('motion', 'dmp')})")
+    for k, colour in enumerate(("r", "g", "b")):
+        end = m[:3, 3] + 0.05 * m[:3, k]
+        ax.plot([m[0, 3], end[0]], [m[1, 3], end[1]], [m[2, 3], end[2]], colour, lw=2)
+    ax.set_title(f"{plan.get('class', '?')}: grasp pose (tool frame x/y/z = r/g/b), match {plan.get('match_rate', 0):.2f}",
+                 fontsize=9)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def write_results(rows: Sequence[TrialRow], demos: Sequence[dict[str, Any]], captured: dict[str, Any], out_dir: Path,
+                  meta: dict[str, Any]) -> dict[str, Any]:
+    """Write the experiment's files into ``out_dir``; returns the summary."""
+    from sim.robot.grasplab.world import object_names
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows = sorted(rows, key=lambda r: (r.registration, r.motion, object_names().index(r.object), r.yaw))
+    with open(out_dir / "shape_grasps.csv", "w", newline="", encoding="utf-8") as f:
+        w = csv.DictWriter(f, fieldnames=list(asdict(rows[0])))
+        w.writeheader()
+        w.writerows(asdict(r) for r in rows)
+    names = object_names()
+    (out_dir / "table.md").write_text(_table(rows, names), encoding="utf-8")
+    main = [r for r in rows if (r.registration, r.motion) == ("clusters", "dmp")]
+    summary = {
+        **meta, "objects": names, "demonstrations": list(demos),
+        "runs": {"method": len(main), "whole": sum(r.registration == "whole" for r in rows),
+                 "line": sum(r.motion == "line" for r in rows)},
+        "success": {"overall": _rate(main), **{n: _rate([r for r in main if r.object == n]) for n in names}},
+        "ablations": {"whole": _rate([r for r in rows if r.registration == "whole"]),
+                      "line": _rate([r for r in rows if r.motion == "line"])},
+        "recognition_accuracy": sum(r.recognised.lower() == _cls(r.object).lower() for r in main) / max(1, len(main)),
+        "min_demo_distance_deg": {"min": min(r.min_demo_distance_deg for r in main),
+                                  "median": float(np.median([r.min_demo_distance_deg for r in main]))},
+        "plan_seconds_median": float(np.median([r.plan_s for r in rows])),
+        "trial_seconds_median": float(np.median([r.trial_s for r in rows])),
+        "bars": {"overall": 0.97, "per_object": 0.90}, "literature": LITERATURE,
+    }
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=1) + "\n", encoding="utf-8")
+    if captured:
+        _figure(captured, out_dir / "grasp.png")
+    return summary
+
+
+def _cls(name: str) -> str:
+    from sim.robot.grasplab.world import OBJECTS
+
+    return str(OBJECTS[name]["class"])
