@@ -97,9 +97,9 @@ def panda_arm(panda_urdf: str) -> str:
     return "  " + arm.rstrip() + "\n"
 
 
-#: The wrist camera: a fixed link on the flange behind the back of the hand, optical axis +z (along
-#: the open fingers), image "up" towards -x; (xyz, rpy) in the flange frame.
-WRIST_CAMERA = ((-0.075, 0.0, 0.03), (0.0, 0.0, 0.0))
+#: The wrist camera: a fixed link on the flange beside the wrist end of the palm, optical axis +z (the
+#: palm's normal), image "up" towards -x; (xyz, rpy) in the flange frame.
+WRIST_CAMERA = ((-0.10, 0.0, 0.02), (0.0, 0.0, 0.0))
 
 
 def _camera() -> str:

@@ -15,6 +15,7 @@ millimetres, and a physiological tremor of 0.3 mm.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -58,8 +59,10 @@ def palm_down(centre: tuple[float, float, float], along: tuple[float, float, flo
 
 
 def _power(centre: tuple[float, float, float], along: tuple[float, float, float], half_width: float,
-           half_height: float, note: str, normal: tuple[float, float, float] = (0.0, 0.0, -1.0)) -> "Grasp":
-    return Grasp(palm_down(centre, along, half_width, half_height, normal), _POWER_PRE, _POWER, note, centre, normal)
+           half_height: float, note: str, normal: tuple[float, float, float] = (0.0, 0.0, -1.0),
+           pivot: tuple[float, float, float] | None = None) -> "Grasp":
+    return Grasp(palm_down(centre, along, half_width, half_height, normal), _POWER_PRE, _POWER, note,
+                 centre if pivot is None else pivot, normal)
 
 
 def _claw(fingers: tuple[float, float, float], position: tuple[float, float, float], pivot: tuple[float, float, float],
@@ -84,6 +87,7 @@ class Grasp:
     note: str
     pivot: tuple[float, float, float] = (0.0, 0.0, 0.0)
     normal: tuple[float, float, float] = (0.0, 0.0, -1.0)
+    flippable: bool = True
 
     def flipped(self) -> tuple[float, ...]:
         """The same grasp from the other side: ``tool2obj`` turned by pi about ``normal`` through ``pivot``."""
@@ -106,15 +110,17 @@ GRASPS: dict[str, Grasp] = {
     "telephone": _power((0.0, 0.0, 0.032), (1, 0, 0), 0.0175, 0.013,
                         "power grasp across the handset's grip between ear and mouth pieces"),
     "valve": _power((0.045, 0.0, 0.125), (0, 1, 0), 0.007, 0.007,
-                    "power grasp over a segment of the hand wheel's rim, fingers curling inwards"),
+                    "power grasp over a segment of the hand wheel's rim, fingers curling inwards", pivot=(0.0, 0.0, 0.125)),
     "hammer": _power((-0.05, 0.0025, 0.015), (1, 0, 0), 0.015, 0.012,
                      "power grasp across the handle, a third of the way from its end"),
-    "wrench": _power((-0.08, -0.006, 0.011), (1, 0, 0), 0.013, 0.006,
-                     "power grasp across the handle, fingers wrapping under it where it lies raised"),
+    "wrench": _power((0.084, 0.0, 0.011), (1, 0, 0), 0.0325, 0.011,
+                     "power grasp across the jaw head (the handle is too thin to close around on the table)"),
     "skillet": _power((0.173 - 0.0865, 0.0, 0.055), (_C12, 0, _S12), 0.014, 0.009,
                       "power grasp across the handle near the pan, palm on top, tilted with it", (_S12, 0, -_C12)),
-    "scissors": _power((-0.06, 0.0, 0.007), (0, -1, 0), 0.025, 0.007,
-                       "fingers along the blades' axis, clamping the finger loops between fingertips and thumb"),
+    "scissors": dataclasses.replace(_power(
+        (-0.06, 0.0, 0.007), (0, -1, 0), 0.025, 0.007,
+        "fingers along the blades' axis, clamping the finger loops between fingertips and thumb; always from the "
+        "blades' side (from the other side the fingertips would curl onto the thin blades)"), flippable=False),
     "lamp": _power((0.05 - 0.07, 0.0, 0.24), (1, 0, 0), 0.011, 0.011, "power grasp around the arm next to the post"),
 }
 
@@ -123,6 +129,8 @@ def comfortable_tool2obj(grasp: "Grasp", obj2map: list[float], operator: tuple[f
     """The variant of ``grasp`` (as tabled or flipped) a person standing at ``operator`` (map x, y)
     uses on the object at ``obj2map``: the one whose fingers point away from them."""
     away = np.array([obj2map[0] - operator[0], obj2map[1] - operator[1], 0.0])
+    if not grasp.flippable:
+        return list(grasp.tool2obj)
     for tool2obj in (list(grasp.tool2obj), list(grasp.flipped())):
         fingers = matrix_from_pose(pose_compose(obj2map, tool2obj))[:3, 2]
         if float(np.dot(fingers, away)) >= 0.0:

@@ -100,11 +100,23 @@ def _steps(seconds: float) -> int:
 
 
 def _move(lab: GraspLab, poses: Sequence[Sequence[float]], seconds: float) -> None:
-    """The tool frame through ``poses`` (map) in ``seconds``: IK per pose, joint position control."""
+    """The tool frame through ``poses`` (map) in ``seconds``: IK per pose (seeded with the last
+    answer), joint position control."""
     n = _steps(seconds / max(1, len(poses)))
+    q = lab.arm_angles()
     for pose in poses:
-        lab.set_arm(lab.ik(pose))
+        q = lab.ik(pose, seeds=[q], refine=3)
+        lab.set_arm(q)
         lab.step(n)
+
+
+def _turn(lab: GraspLab, pose: Sequence[float], seconds: float) -> None:
+    """Joint-space motion to the IK answer for ``pose`` (every seed tried): the orientation first."""
+    start, goal = np.asarray(lab.arm_angles()), np.asarray(lab.ik(pose))
+    n = 20
+    for s in np.linspace(1.0 / n, 1.0, n):
+        lab.set_arm((start + (3 * s * s - 2 * s ** 3) * (goal - start)).tolist())
+        lab.step(_steps(seconds / n))
 
 
 def _flexion_squeeze(lab: GraspLab, closure: Sequence[float]) -> list[float]:
@@ -132,9 +144,8 @@ def execute_plan(lab: GraspLab, body: int, plan: dict[str, Any], rest_z: float) 
     grasp = [float(v) for v in plan["grasp_pose"]]
     orientation = grasp[3:]
     start = lab.tool_pose()
-    turn = [[*start[:3], *orientation]]
     lab.set_fingers([float(v) for v in plan["preshape"]])
-    _move(lab, turn * 4, 1.0)
+    _turn(lab, [*start[:3], *orientation], 1.0)
     traj = np.asarray(plan["trajectory"], dtype=float)
     duration = float(np.clip(traj[-1, 0] - traj[0, 0], 1.5, 4.0)) if len(traj) > 1 else 1.5
     _move(lab, [[*row[1:4], *orientation] for row in traj], duration)

@@ -1,7 +1,7 @@
 """The grasp lab's PyBullet world: a table, the Panda with the 16-DoF hand (or the hand alone), objects.
 
 Poses are ``[x, y, z, qx, qy, qz, qw]`` (metres, map frame: the table top is z = 0, the Panda's
-base at the origin, +x away from the robot). Physics: 240 Hz steps, 150 solver iterations,
+base at the origin, +x away from the robot). Physics: 240 Hz steps, 60 solver iterations,
 Coulomb friction 1.0 on objects and the table, ``HandSpec.friction`` on the hand's skin,
 finger motors position-controlled with the hand's torque limit. Nothing but contacts holds an
 object in the hand.
@@ -54,7 +54,7 @@ class GraspLab:
     hand follows its controller).
     """
 
-    def __init__(self, robot: bool = True, hand: HandSpec | None = None, solver_iterations: int = 150) -> None:
+    def __init__(self, robot: bool = True, hand: HandSpec | None = None, solver_iterations: int = 60) -> None:
         self.p = p = require_pybullet()
         self.client = p.connect(p.DIRECT)
         self.hand = hand or load_hand()
@@ -164,7 +164,7 @@ class GraspLab:
         return [s[0] for s in self.p.getJointStates(self.body, self.arm, physicsClientId=self.client)]
 
     def ik(self, target: Sequence[float], link: int | None = None, seeds: Sequence[Sequence[float]] | None = None,
-           tolerance: float = 0.001) -> list[float]:
+           tolerance: float = 0.001, refine: int = 8) -> list[float]:
         """Arm angles (7, rad) putting ``link`` (default the tool frame) at pose ``target``.
 
         PyBullet's damped least squares from each seed (default: the current angles, then
@@ -177,7 +177,8 @@ class GraspLab:
         current = self.arm_angles()
         if seeds is None:
             seeds = [current, HOME, (*HOME[:6], HOME[6] + 2.4), (*HOME[:6], HOME[6] - 2.4)]
-        return self._ik.solve(self.tool if link is None else link, target, seeds, self.finger_angles(), tolerance)
+        return self._ik.solve(self.tool if link is None else link, target, seeds, self.finger_angles(), tolerance,
+                              refine)
 
     def _drive_free_hand(self) -> None:
         """Attach the free hand's tool frame to a movable world frame (the VR controller)."""
@@ -256,12 +257,12 @@ class _KinematicCopy:
         return dp + 0.1 * 2 * float(np.arccos(min(1.0, dot)))
 
     def solve(self, link: int, target: Sequence[float], seeds: Sequence[Sequence[float]], fingers: Sequence[float],
-              tolerance: float) -> list[float]:
+              tolerance: float, refine: int) -> list[float]:
         p, best, best_err = self.p, list(seeds[0]), float("inf")
         ranges = [u - lo for lo, u in zip(self.lower, self.upper)]
         for seed in seeds:
             q = [min(max(v, lo), hi) for v, lo, hi in zip(seed, self.lower, self.upper)]
-            for _ in range(8):
+            for _ in range(refine):
                 for j, v in zip(self.movable, [*q, *fingers]):
                     p.resetJointState(self.body, j, v, physicsClientId=self.client)
                 q = list(p.calculateInverseKinematics(
