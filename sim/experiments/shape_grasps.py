@@ -58,10 +58,10 @@ def test_yaws(name: str, runs: int, seed: int) -> list[tuple[float, float]]:
     seen = demo_yaws(name)
     out: list[tuple[float, float]] = []
     while len(out) < runs:
-        yaw = float(rng.uniform(0.0, 2 * math.pi))
+        yaw = round(float(rng.uniform(0.0, 2 * math.pi)), 4)
         dist = min(_yaw_distance(yaw, s) for s in seen)
         if math.degrees(dist) >= MIN_UNSEEN_DEG:
-            out.append((round(yaw, 4), dist))
+            out.append((yaw, dist))
     return out
 
 

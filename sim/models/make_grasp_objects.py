@@ -145,9 +145,17 @@ OBJECTS: dict[str, tuple[str, float, Callable[[], list[trimesh.Trimesh]]]] = {
 }
 
 
+#: Each object's colour (RGBA): its usual material (a red screwdriver handle, a white mug, ...).
+COLOURS = {"screwdriver": "0.8 0.12 0.1 1", "cup": "0.92 0.92 0.88 1", "carafe": "0.6 0.8 0.9 1",
+           "telephone": "0.12 0.12 0.13 1", "valve": "0.75 0.6 0.2 1", "hammer": "0.6 0.4 0.2 1",
+           "wrench": "0.55 0.57 0.6 1", "skillet": "0.25 0.25 0.28 1", "scissors": "0.95 0.5 0.1 1",
+           "lamp": "0.2 0.55 0.3 1"}
+
+
 def composed(name: str) -> trimesh.Trimesh:
     """Object ``name``'s mesh in its object frame (bounding box centred over the origin, resting on z = 0)."""
     mesh = trimesh.util.concatenate(OBJECTS[name][2]())
+    assert isinstance(mesh, trimesh.Trimesh)
     lo, hi = mesh.bounds
     mesh.apply_translation((-(lo[0] + hi[0]) / 2, -(lo[1] + hi[1]) / 2, -lo[2]))
     return mesh
@@ -167,7 +175,7 @@ def _urdf(name: str, mass: float, mesh: trimesh.Trimesh) -> str:
             f'<inertia ixx="{inertia[0, 0]:.4g}" iyy="{inertia[1, 1]:.4g}" izz="{inertia[2, 2]:.4g}" '
             f'ixy="{inertia[0, 1]:.4g}" ixz="{inertia[0, 2]:.4g}" iyz="{inertia[1, 2]:.4g}"/></inertial>\n'
             f'    <visual><geometry><mesh filename="{name}.obj"/></geometry>'
-            f'<material name="{name}_m"><color rgba="0.75 0.45 0.2 1"/></material></visual>\n'
+            f'<material name="{name}_m"><color rgba="{COLOURS[name]}"/></material></visual>\n'
             f'    <collision><geometry><mesh filename="{name}_vhacd.obj"/></geometry></collision>\n'
             '  </link>\n</robot>\n')
 

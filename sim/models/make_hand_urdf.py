@@ -77,8 +77,9 @@ def hand_urdf(hand: dict[str, Any]) -> str:
     out = (f'  <joint name="hand_mount" type="fixed"><parent link="{mount["parent"]}"/><child link="{hand["palm"]}"/>'
            f'<origin xyz="{_fmt(mount["xyz"])}" rpy="{_fmt(mount["rpy"])}"/></joint>\n')
     out += _palm(hand)
-    for j in hand["joints"]:
-        out += _joint(j, float(hand["effort"]), float(hand["velocity"]))
+    efforts = hand.get("efforts", [hand["effort"]] * len(hand["joints"]))
+    for j, effort in zip(hand["joints"], efforts):
+        out += _joint(j, float(effort), float(hand["velocity"]))
         out += _finger_link(j["child"], hand["links"][j["child"]])
     tool = hand["tool_frame"]
     out += (f'  <joint name="tool_joint" type="fixed"><parent link="{hand["palm"]}"/><child link="{tool["name"]}"/>'
@@ -99,7 +100,7 @@ def panda_arm(panda_urdf: str) -> str:
 
 #: The wrist camera: a fixed link on the flange beside the wrist end of the palm, optical axis +z (the
 #: palm's normal), image "up" towards -x; (xyz, rpy) in the flange frame.
-WRIST_CAMERA = ((-0.10, 0.0, 0.02), (0.0, 0.0, 0.0))
+WRIST_CAMERA = ((-0.10, 0.0, -0.015), (0.0, 0.0, 0.0))
 
 
 def _camera() -> str:

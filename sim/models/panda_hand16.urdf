@@ -225,7 +225,7 @@
     <child link="panda_link8"/>
     <axis xyz="0 0 0"/>
   </joint>
-  <joint name="wrist_camera_joint" type="fixed"><parent link="panda_link8"/><child link="wrist_camera"/><origin xyz="-0.1 0 0.02" rpy="0 0 0"/></joint>
+  <joint name="wrist_camera_joint" type="fixed"><parent link="panda_link8"/><child link="wrist_camera"/><origin xyz="-0.1 0 -0.015" rpy="0 0 0"/></joint>
   <link name="wrist_camera"><inertial><origin xyz="0 0 0"/><mass value="0.05"/><inertia ixx="1e-05" iyy="1e-05" izz="1e-05" ixy="0" ixz="0" iyz="0"/></inertial><visual><geometry><box size="0.03 0.08 0.025"/></geometry></visual></link>
   <joint name="hand_mount" type="fixed"><parent link="panda_link8"/><child link="palm"/><origin xyz="-0.0525 0 0.015" rpy="3.14159265 -1.57079633 0"/></joint>
   <link name="palm">

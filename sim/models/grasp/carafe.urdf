@@ -4,7 +4,7 @@
   <link name="carafe">
     <contact><lateral_friction value="1.0"/><rolling_friction value="0.001"/><spinning_friction value="0.001"/></contact>
     <inertial><origin xyz="-0.00000 0.00000 0.08650"/><mass value="0.45"/><inertia ixx="0.001769" iyy="0.001769" izz="0.0008963" ixy="-8.246e-21" ixz="-2.45e-20" iyz="4.524e-20"/></inertial>
-    <visual><geometry><mesh filename="carafe.obj"/></geometry><material name="carafe_m"><color rgba="0.75 0.45 0.2 1"/></material></visual>
+    <visual><geometry><mesh filename="carafe.obj"/></geometry><material name="carafe_m"><color rgba="0.6 0.8 0.9 1"/></material></visual>
     <collision><geometry><mesh filename="carafe_vhacd.obj"/></geometry></collision>
   </link>
 </robot>

@@ -4,7 +4,7 @@
   <link name="cup">
     <contact><lateral_friction value="1.0"/><rolling_friction value="0.001"/><spinning_friction value="0.001"/></contact>
     <inertial><origin xyz="-0.00000 -0.00928 0.04170"/><mass value="0.3"/><inertia ixx="0.0005515" iyy="0.0004331" izz="0.0004675" ixy="2.228e-20" ixz="2.779e-20" iyz="-1.797e-05"/></inertial>
-    <visual><geometry><mesh filename="cup.obj"/></geometry><material name="cup_m"><color rgba="0.75 0.45 0.2 1"/></material></visual>
+    <visual><geometry><mesh filename="cup.obj"/></geometry><material name="cup_m"><color rgba="0.92 0.92 0.88 1"/></material></visual>
     <collision><geometry><mesh filename="cup_vhacd.obj"/></geometry></collision>
   </link>
 </robot>

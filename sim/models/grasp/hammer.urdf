@@ -4,7 +4,7 @@
   <link name="hammer">
     <contact><lateral_friction value="1.0"/><rolling_friction value="0.001"/><spinning_friction value="0.001"/></contact>
     <inertial><origin xyz="0.03959 0.00192 0.01500"/><mass value="0.45"/><inertia ixx="0.0002526" iyy="0.00412" izz="0.004321" ixy="2.5e-05" ixz="2.436e-21" iyz="-3.045e-22"/></inertial>
-    <visual><geometry><mesh filename="hammer.obj"/></geometry><material name="hammer_m"><color rgba="0.75 0.45 0.2 1"/></material></visual>
+    <visual><geometry><mesh filename="hammer.obj"/></geometry><material name="hammer_m"><color rgba="0.6 0.4 0.2 1"/></material></visual>
     <collision><geometry><mesh filename="hammer_vhacd.obj"/></geometry></collision>
   </link>
 </robot>

@@ -4,7 +4,7 @@
   <link name="lamp">
     <contact><lateral_friction value="1.0"/><rolling_friction value="0.001"/><spinning_friction value="0.001"/></contact>
     <inertial><origin xyz="-0.00471 0.00000 0.10750"/><mass value="0.7"/><inertia ixx="0.006391" iyy="0.01047" izz="0.00501" ixy="-4.337e-20" ixz="-0.003792" iyz="1.046e-19"/></inertial>
-    <visual><geometry><mesh filename="lamp.obj"/></geometry><material name="lamp_m"><color rgba="0.75 0.45 0.2 1"/></material></visual>
+    <visual><geometry><mesh filename="lamp.obj"/></geometry><material name="lamp_m"><color rgba="0.2 0.55 0.3 1"/></material></visual>
     <collision><geometry><mesh filename="lamp_vhacd.obj"/></geometry></collision>
   </link>
 </robot>

@@ -4,7 +4,7 @@
   <link name="scissors">
     <contact><lateral_friction value="1.0"/><rolling_friction value="0.001"/><spinning_friction value="0.001"/></contact>
     <inertial><origin xyz="-0.04397 -0.00000 0.00653"/><mass value="0.08"/><inertia ixx="4.048e-05" iyy="0.0001212" izz="0.0001591" ixy="3.425e-20" ixz="2.943e-06" iyz="1.49e-07"/></inertial>
-    <visual><geometry><mesh filename="scissors.obj"/></geometry><material name="scissors_m"><color rgba="0.75 0.45 0.2 1"/></material></visual>
+    <visual><geometry><mesh filename="scissors.obj"/></geometry><material name="scissors_m"><color rgba="0.95 0.5 0.1 1"/></material></visual>
     <collision><geometry><mesh filename="scissors_vhacd.obj"/></geometry></collision>
   </link>
 </robot>

@@ -4,7 +4,7 @@
   <link name="screwdriver">
     <contact><lateral_friction value="1.0"/><rolling_friction value="0.001"/><spinning_friction value="0.001"/></contact>
     <inertial><origin xyz="-0.04868 0.00000 0.01600"/><mass value="0.09"/><inertia ixx="8.925e-06" iyy="0.0001482" izz="0.0001482" ixy="-0" ixz="-7.627e-21" iyz="4.171e-22"/></inertial>
-    <visual><geometry><mesh filename="screwdriver.obj"/></geometry><material name="screwdriver_m"><color rgba="0.75 0.45 0.2 1"/></material></visual>
+    <visual><geometry><mesh filename="screwdriver.obj"/></geometry><material name="screwdriver_m"><color rgba="0.8 0.12 0.1 1"/></material></visual>
     <collision><geometry><mesh filename="screwdriver_vhacd.obj"/></geometry></collision>
   </link>
 </robot>

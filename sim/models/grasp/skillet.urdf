@@ -4,7 +4,7 @@
   <link name="skillet">
     <contact><lateral_friction value="1.0"/><rolling_friction value="0.001"/><spinning_friction value="0.001"/></contact>
     <inertial><origin xyz="-0.03300 -0.00000 0.02667"/><mass value="0.6"/><inertia ixx="0.001728" iyy="0.006326" izz="0.007383" ixy="-3.548e-19" ixz="-0.001059" iyz="-4.914e-20"/></inertial>
-    <visual><geometry><mesh filename="skillet.obj"/></geometry><material name="skillet_m"><color rgba="0.75 0.45 0.2 1"/></material></visual>
+    <visual><geometry><mesh filename="skillet.obj"/></geometry><material name="skillet_m"><color rgba="0.25 0.25 0.28 1"/></material></visual>
     <collision><geometry><mesh filename="skillet_vhacd.obj"/></geometry></collision>
   </link>
 </robot>

@@ -4,7 +4,7 @@
   <link name="telephone">
     <contact><lateral_friction value="1.0"/><rolling_friction value="0.001"/><spinning_friction value="0.001"/></contact>
     <inertial><origin xyz="-0.00000 0.00000 0.02186"/><mass value="0.2"/><inertia ixx="6.791e-05" iyy="0.0007973" izz="0.0008122" ixy="-1.166e-21" ixz="7.434e-21" iyz="-1.496e-23"/></inertial>
-    <visual><geometry><mesh filename="telephone.obj"/></geometry><material name="telephone_m"><color rgba="0.75 0.45 0.2 1"/></material></visual>
+    <visual><geometry><mesh filename="telephone.obj"/></geometry><material name="telephone_m"><color rgba="0.12 0.12 0.13 1"/></material></visual>
     <collision><geometry><mesh filename="telephone_vhacd.obj"/></geometry></collision>
   </link>
 </robot>

@@ -4,7 +4,7 @@
   <link name="valve">
     <contact><lateral_friction value="1.0"/><rolling_friction value="0.001"/><spinning_friction value="0.001"/></contact>
     <inertial><origin xyz="0.00000 0.00000 0.05135"/><mass value="0.55"/><inertia ixx="0.0007919" iyy="0.001273" izz="0.0007863" ixy="4.577e-21" ixz="-7.323e-20" iyz="-1.373e-20"/></inertial>
-    <visual><geometry><mesh filename="valve.obj"/></geometry><material name="valve_m"><color rgba="0.75 0.45 0.2 1"/></material></visual>
+    <visual><geometry><mesh filename="valve.obj"/></geometry><material name="valve_m"><color rgba="0.75 0.6 0.2 1"/></material></visual>
     <collision><geometry><mesh filename="valve_vhacd.obj"/></geometry></collision>
   </link>
 </robot>

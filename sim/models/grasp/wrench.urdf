@@ -4,7 +4,7 @@
   <link name="wrench">
     <contact><lateral_friction value="1.0"/><rolling_friction value="0.001"/><spinning_friction value="0.001"/></contact>
     <inertial><origin xyz="0.03565 -0.00098 0.01100"/><mass value="0.3"/><inertia ixx="8.437e-05" iyy="0.001574" izz="0.001641" ixy="-9.313e-05" ixz="2.413e-21" iyz="8.486e-22"/></inertial>
-    <visual><geometry><mesh filename="wrench.obj"/></geometry><material name="wrench_m"><color rgba="0.75 0.45 0.2 1"/></material></visual>
+    <visual><geometry><mesh filename="wrench.obj"/></geometry><material name="wrench_m"><color rgba="0.55 0.57 0.6 1"/></material></visual>
     <collision><geometry><mesh filename="wrench_vhacd.obj"/></geometry></collision>
   </link>
 </robot>

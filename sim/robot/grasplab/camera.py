@@ -50,7 +50,7 @@ def crop_resized(rgb: np.ndarray, mask: np.ndarray, size: int = 64) -> np.ndarra
     if len(rows) == 0:
         raise ValueError("expected a mask with at least one pixel, got an empty mask")
     crop = np.ascontiguousarray(rgb[rows.min():rows.max() + 1, cols.min():cols.max() + 1, :3], dtype=np.uint8)
-    return np.asarray(Image.fromarray(crop).resize((size, size), Image.BILINEAR))
+    return np.asarray(Image.fromarray(crop).resize((size, size), Image.Resampling.BILINEAR))
 
 
 def png_bytes(rgb: np.ndarray) -> bytes:

@@ -81,24 +81,26 @@ def demonstrate(name: str, yaw: float, seed: int, tag: str) -> Demonstration:
         lab.set_fingers(lab.hand.open, reset=True)
         pre, clo, opn = (np.asarray(v, float) for v in (grasp.preshape, grasp.closure, lab.hand.open))
         per_tick = int(round((motion.times[1] - motion.times[0]) / TIME_STEP))
-        palms, bones, objs = [], [], []
+        palms, bones, objs, angles = [], [], [], []
         for i, t in enumerate(motion.times):
             if i:
                 lab.move_free_hand(motion.tool[i])
                 lab.set_fingers(_finger_targets(pre, clo, opn, float(t), motion.close_start,
-                                                motion.close_end - motion.close_start))
+                                                motion.close_end - motion.close_start).tolist())
                 lab.step(per_tick)
             bp = lab.bone_poses()
             palms.append(bp[0][1])
             bones.append([b for _, b in bp])
             objs.append(lab.object_pose(body))
+            angles.append(lab.finger_angles())
         lifted = float(objs[-1][2] - obj0[2])
     names = [lab.hand.palm, *lab.hand.links]
     arr = np.asarray(bones)
     return Demonstration(tag, name, yaw, motion.times, np.asarray(palms),
                          [(n, arr[:, k]) for k, n in enumerate(names)], np.asarray(objs), cap.points, cap.crops,
                          motion.close_start, motion.close_end, motion.lift_end, lifted,
-                         {"seed": seed, "object": name, "yaw": yaw, "lifted_m": round(lifted, 4)})
+                         {"seed": seed, "object": name, "yaw": yaw, "lifted_m": round(lifted, 4),
+                          "closure": np.round(angles[int(np.searchsorted(motion.times, motion.close_end))], 3).tolist()})
 
 
 def write_episode(demo: Demonstration, out_dir: Path) -> Path:

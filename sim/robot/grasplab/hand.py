@@ -41,7 +41,7 @@ class HandSpec:
     joints, links : the 16 joint names and their child links (the logged bones), file order.
     limits : (lower, upper) per joint, rad. open, preshape : 16 angles, rad.
     palm : the palm link's name. tool2palm : the tool frame in the palm frame, a pose.
-    effort : the finger motors' torque limit, N m. friction : the skin's lateral friction.
+    effort : the finger motors' largest torque limit, N m; efforts : per joint, N m. friction : the skin's lateral friction.
     """
 
     joints: tuple[str, ...]
@@ -53,6 +53,7 @@ class HandSpec:
     tool_link: str
     tool2palm: tuple[float, ...]
     effort: float
+    efforts: tuple[float, ...]
     friction: float
     urdf: str
 
@@ -70,4 +71,5 @@ def load_hand(path: Path = HAND_FILE) -> HandSpec:
         open=tuple(float(v) for v in data["open"]), preshape=tuple(float(v) for v in data["preshape"]),
         palm=str(data["palm"]), tool_link=str(tool["name"]),
         tool2palm=tuple(pose_from_matrix(euler_matrix(tool["xyz"], tool["rpy"]))),
-        effort=float(data["effort"]), friction=float(data["friction"]), urdf=str(data["urdf"]))
+        effort=float(data["effort"]),
+        efforts=tuple(float(v) for v in data.get("efforts", [data["effort"]] * 16)), friction=float(data["friction"]), urdf=str(data["urdf"]))

@@ -11,8 +11,8 @@ Steps (simulated time; physics at 240 Hz, see :mod:`sim.robot.grasplab.world`):
 4. the tool frame follows the plan's trajectory positions (orientation held) with IK and
    position-controlled joints, over the plan's duration clamped to 1.5-4 s, then settles 0.3 s
    at the grasp pose;
-5. the fingers close to the plan's closure over 0.8 s, then squeeze (0.15 rad further on every
-   flexion joint, 0.3 s);
+5. the fingers close to the plan's closure over 0.8 s, then squeeze (the flexion joints driven
+   1.0 / 0.5 / 0.3 rad further, proximal to distal, 0.3 s);
 6. the tool frame lifts 0.15 m straight up over 1.5 s and holds there.
 
 Success: the object is more than 5 cm above where it rested at every check (each 0.25 s) of the
@@ -37,7 +37,9 @@ __all__ = ["PlanClient", "PlanError", "TrialResult", "run_trial", "execute_plan"
 HOLD_SECONDS = 10.0
 LIFT = 0.15
 OBJECT_POSITION = (0.50, 0.0)
-_SQUEEZE = 0.15
+#: The squeeze: how much further each flexion joint (1, 2, 3: proximal to distal) is driven
+#: than the demonstrated closure, rad; the motors' torque limit sets the force.
+_SQUEEZE = {1: 1.0, 2: 0.5, 3: 0.3}
 
 
 class PlanError(RuntimeError):
@@ -122,9 +124,9 @@ def _turn(lab: GraspLab, pose: Sequence[float], seconds: float) -> None:
 def _flexion_squeeze(lab: GraspLab, closure: Sequence[float]) -> list[float]:
     out = list(closure)
     for k, name in enumerate(lab.hand.joints):
-        if not name.endswith("_0"):
-            lo, hi = lab.hand.limits[k]
-            out[k] = min(hi, out[k] + _SQUEEZE)
+        joint = int(name.rsplit("_", 1)[1])
+        if joint in _SQUEEZE:
+            out[k] = min(lab.hand.limits[k][1], out[k] + _SQUEEZE[joint])
     return out
 
 

@@ -27,6 +27,8 @@ TIME_STEP = 1.0 / 240.0
 OBJECTS: dict[str, dict[str, Any]] = json.loads((MODELS / "grasp" / "objects.json").read_text(encoding="utf-8"))
 #: The Panda's joint angles before a trial (rad): the hand above the table, fingers down.
 HOME = (0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785)
+#: The most force (N) the VR hand's constraint uses to follow its controller (a light VR hand).
+FREE_HAND_FORCE = 60.0
 _ARM_FORCES = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
 
 
@@ -56,7 +58,7 @@ class GraspLab:
 
     def __init__(self, robot: bool = True, hand: HandSpec | None = None, solver_iterations: int = 60) -> None:
         self.p = p = require_pybullet()
-        self.client = p.connect(p.DIRECT)
+        self.client: int | None = p.connect(p.DIRECT)
         self.hand = hand or load_hand()
         self.time = 0.0
         p.setGravity(0, 0, -9.81, physicsClientId=self.client)
@@ -146,9 +148,9 @@ class GraspLab:
         if reset:
             for j, v in zip(self.fingers, targets):
                 p.resetJointState(self.body, j, v, physicsClientId=self.client)
-        effort = self.hand.effort if force is None else force
+        forces = list(self.hand.efforts) if force is None else [force] * 16
         p.setJointMotorControlArray(self.body, self.fingers, p.POSITION_CONTROL, targetPositions=list(targets),
-                                    forces=[effort] * 16, positionGains=[0.15] * 16, physicsClientId=self.client)
+                                    forces=forces, positionGains=[0.15] * 16, physicsClientId=self.client)
 
     def set_arm(self, angles: Sequence[float], reset: bool = False) -> None:
         """Arm joint targets (7, rad); ``reset`` also places the joints there."""
@@ -189,7 +191,7 @@ class GraspLab:
         pose = self.tool_pose()
         self.constraint = p.createConstraint(self.body, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], tool2com[:3], pose[:3],
                                              tool2com[3:], pose[3:], physicsClientId=self.client)
-        p.changeConstraint(self.constraint, maxForce=300.0, physicsClientId=self.client)
+        p.changeConstraint(self.constraint, maxForce=FREE_HAND_FORCE, physicsClientId=self.client)
 
     def place_free_hand(self, tool: Sequence[float]) -> None:
         """Teleport the free hand so that its tool frame is at ``tool`` (before contacts)."""
@@ -204,7 +206,7 @@ class GraspLab:
     def move_free_hand(self, tool: Sequence[float]) -> None:
         """The free hand's controller target: its tool frame goes to ``tool``."""
         assert self.constraint is not None, "move_free_hand needs GraspLab(robot=False)"
-        self.p.changeConstraint(self.constraint, list(tool[:3]), list(tool[3:]), maxForce=300.0,
+        self.p.changeConstraint(self.constraint, list(tool[:3]), list(tool[3:]), maxForce=FREE_HAND_FORCE,
                                 physicsClientId=self.client)
 
     def step(self, n: int = 1) -> None:
@@ -224,7 +226,7 @@ class GraspLab:
             self._ik = None
         if self.client is not None:
             self.p.disconnect(physicsClientId=self.client)
-            self.client = None  # type: ignore[assignment]
+            self.client = None
 
     def __enter__(self) -> "GraspLab":
         return self
@@ -282,7 +284,7 @@ class _KinematicCopy:
     def close(self) -> None:
         if self.client is not None:
             self.p.disconnect(physicsClientId=self.client)
-            self.client = None  # type: ignore[assignment]
+            self.client = None
 
 
 def settle(lab: GraspLab, body: int, seconds: float = 0.5) -> list[float]:
