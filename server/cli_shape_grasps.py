@@ -8,6 +8,7 @@ dir>/shape_grasp_demos``) and runs the trials in ``jobs`` worker processes.
 from __future__ import annotations
 
 import contextlib
+import json
 import subprocess
 import sys
 import time
@@ -48,7 +49,7 @@ def run_shape_grasps(*, runs: int, ablation_runs: int, jobs: int, seed: int, out
     from server.cli import ingest
     from server.cli_experiments import _local_service, _stored_token
     from sim.experiments.runner import run_tasks
-    from sim.experiments.shape_grasps import generate_demonstrations, run_one, trial_tasks, write_results
+    from sim.experiments.shape_grasps import done_rows, generate_demonstrations, run_one, trial_tasks, write_results
 
     settings = _settings()
     demo_dir = demo_dir or Path(settings.data_dir) / "shape_grasp_demos"
@@ -58,7 +59,10 @@ def run_shape_grasps(*, runs: int, ablation_runs: int, jobs: int, seed: int, out
     if failed:
         err.print(f"demonstrations that did not lift their object in three attempts (left out): {failed}")
     err.print(f"{len(records)} demonstrations in {demo_dir} ({time.perf_counter() - t0:.0f} s)", highlight=False)
-    tasks = trial_tasks(runs, seed, ablation_runs)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    log = out_dir / "trials.jsonl"
+    tasks = trial_tasks(runs, seed, ablation_runs, log)
+    err.print(f"{len(tasks)} trials to run ({len(done_rows(log))} recorded in {log} already)", highlight=False)
     with contextlib.ExitStack() as stack:
         if url is None:
             ingest([Path(r["path"]) for r in records if r["ok"]], convention="ros")
@@ -66,11 +70,12 @@ def run_shape_grasps(*, runs: int, ablation_runs: int, jobs: int, seed: int, out
         elif token is None:
             token = _stored_token(settings)
         t1 = time.perf_counter()
-        results = run_tasks(run_one, tasks, url, token=token, jobs=jobs)
-    if not results:
+        run_tasks(run_one, tasks, url, token=token, jobs=jobs)
+    rows = done_rows(log)
+    if not rows:
         _fail("expected trials to run, got none")
-    rows = [r for r, _ in results]
-    captured = next((c for _, c in results if c), {})
+    plan_file = out_dir / "grasp_plan.json"
+    captured = json.loads(plan_file.read_text(encoding="utf-8")) if plan_file.exists() else {}
     command = "kb experiment run ShapeGrasps " + " ".join(sys.argv[sys.argv.index("ShapeGrasps") + 1:]) \
         if "ShapeGrasps" in sys.argv else "kb experiment run ShapeGrasps"
     meta = {"experiment": "ShapeGrasps", "commit": _commit(), "command": command, "seed": seed,

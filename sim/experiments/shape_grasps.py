@@ -12,7 +12,9 @@
 3. Ablations: the same yaws (the first ``ablation_runs`` per object) with ``registration=whole``
    and with ``motion=line``.
 
-Results (:func:`write_results`): ``results/shape_grasps/shape_grasps.csv`` (one row per trial),
+Each trial's row is appended to ``results/shape_grasps/trials.jsonl`` when it ends; a rerun skips
+the trials recorded there (delete it to start over). Results (:func:`write_results`):
+``results/shape_grasps/shape_grasps.csv`` (one row per trial),
 ``table.md`` (per object, like the literature's Table 1), ``summary.json`` (commit, command,
 seed, runs, rates, timings) and ``grasp.png`` (one predicted grasp on its cloud).
 """
@@ -29,7 +31,7 @@ from typing import Any, Sequence
 import numpy as np
 
 __all__ = ["DEMOS_PER_OBJECT", "MIN_UNSEEN_DEG", "demo_yaws", "test_yaws", "generate_demonstrations", "TrialRow",
-           "run_one", "trial_tasks", "write_results", "LITERATURE"]
+           "run_one", "trial_tasks", "write_results", "LITERATURE", "task_key", "done_rows"]
 
 DEMOS_PER_OBJECT = 4
 MIN_UNSEEN_DEG = 10.0
@@ -133,10 +135,24 @@ class TrialRow:
     error: str
 
 
-def run_one(name: str, yaw: float, dist: float, registration: str, motion: str, keep_plan: bool,
+def task_key(name: str, yaw: float, registration: str, motion: str) -> str:
+    """The identity of a trial in ``trials.jsonl`` (object, yaw, registration, motion)."""
+    return f"{name}|{yaw:.4f}|{registration}|{motion}"
+
+
+def done_rows(path: Path) -> list[TrialRow]:
+    """The rows already recorded in ``path`` (one JSON object per line); none if it does not exist."""
+    if not path.exists():
+        return []
+    return [TrialRow(**json.loads(line)) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
+
+
+def run_one(name: str, yaw: float, dist: float, registration: str, motion: str, keep_plan: bool, log: str,
             client: Any) -> tuple[TrialRow, dict[str, Any]]:
     """One trial (a task of :func:`sim.experiments.runner.run_tasks`); the row and, if ``keep_plan``,
-    the cloud and plan for the figure."""
+    the cloud and plan for the figure. The row is appended to the JSON-lines file ``log`` as soon
+    as it is known (so an interrupted experiment resumes), the figure's data to ``grasp_plan.json``
+    beside it."""
     from sim.robot.grasplab.trial import PlanClient, run_trial
 
     t0 = time.perf_counter()
@@ -158,11 +174,16 @@ def run_one(name: str, yaw: float, dist: float, registration: str, motion: str, 
                    round(float(p.get("class_probability", 0.0)), 4), round(float(p.get("match_rate", 0.0)), 4),
                    str(p.get("episode", "")), round(result.approach_error_m, 4), round(planner.seconds, 4),
                    round(time.perf_counter() - t0, 3), result.error)
+    with open(log, "a", encoding="utf-8") as f:
+        f.write(json.dumps(asdict(row)) + "\n")
+    if captured:
+        (Path(log).parent / "grasp_plan.json").write_text(json.dumps(captured) + "\n", encoding="utf-8")
     return row, captured
 
 
-def trial_tasks(runs: int, seed: int, ablation_runs: int) -> list[tuple[Any, ...]]:
-    """The tasks of the experiment: every object's ``runs`` trials, then the two ablations'."""
+def trial_tasks(runs: int, seed: int, ablation_runs: int, log: Path) -> list[tuple[Any, ...]]:
+    """The tasks of the experiment: every object's ``runs`` trials, then the two ablations', less
+    those already recorded in ``log``."""
     from sim.robot.grasplab.world import object_names
 
     tasks: list[tuple[Any, ...]] = []
@@ -172,8 +193,9 @@ def trial_tasks(runs: int, seed: int, ablation_runs: int) -> list[tuple[Any, ...
                 if variant != ("clusters", "dmp") and k >= ablation_runs:
                     break
                 keep = variant == ("clusters", "dmp") and k == 0 and name == object_names()[0]
-                tasks.append((name, yaw, dist, *variant, keep))
-    return tasks
+                tasks.append((name, yaw, dist, *variant, keep, str(log)))
+    done = {task_key(r.object, r.yaw, r.registration, r.motion) for r in done_rows(log)}
+    return [t for t in tasks if task_key(t[0], t[1], t[3], t[4]) not in done]
 
 
 def _rate(rows: Sequence[TrialRow]) -> float:

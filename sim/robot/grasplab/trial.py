@@ -9,7 +9,7 @@ Steps (simulated time; physics at 240 Hz, see :mod:`sim.robot.grasplab.world`):
 3. orientation and pre-shape first: at the start position the hand turns to the plan's grasp
    orientation and takes the plan's pre-shape (1.0 s);
 4. the tool frame follows the plan's trajectory positions (orientation held) with IK and
-   position-controlled joints, over the plan's duration clamped to 1.5-4 s, then settles 0.3 s
+   position-controlled joints, over the plan's duration clamped to 1.5-3 s, then settles 0.3 s
    at the grasp pose;
 5. the fingers close to the plan's closure over 0.8 s, then squeeze (the flexion joints driven
    1.0 / 0.5 / 0.3 rad further, proximal to distal, 0.3 s);
@@ -149,7 +149,7 @@ def execute_plan(lab: GraspLab, body: int, plan: dict[str, Any], rest_z: float) 
     lab.set_fingers([float(v) for v in plan["preshape"]])
     _turn(lab, [*start[:3], *orientation], 1.0)
     traj = np.asarray(plan["trajectory"], dtype=float)
-    duration = float(np.clip(traj[-1, 0] - traj[0, 0], 1.5, 4.0)) if len(traj) > 1 else 1.5
+    duration = float(np.clip(traj[-1, 0] - traj[0, 0], 1.5, 3.0)) if len(traj) > 1 else 1.5
     _move(lab, [[*row[1:4], *orientation] for row in traj], duration)
     _move(lab, [grasp], 0.3)
     error = float(np.linalg.norm(np.asarray(lab.tool_pose()[:3]) - grasp[:3]))
