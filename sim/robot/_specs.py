@@ -175,9 +175,21 @@ def load_robot(path: Path) -> RobotSpec:
     return RobotSpec(**fields)
 
 
+def _is_hand_file(path: Path) -> bool:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError):
+        return False
+    return isinstance(data, dict) and "joints" in data
+
+
 def load_robots(directory: Path = ROBOTS_DIR) -> dict[str, RobotSpec]:
-    """The robot bodies of the data files in ``directory`` by name, in name order."""
-    paths = sorted(directory.glob("*.json"))
+    """The robot bodies of the data files in ``directory`` by name, in name order.
+
+    A file with a ``joints`` key describes a hand (``hand16.json`` of the grasp lab), not a robot
+    body, and is left out (as ``robot_knowledge.pl`` does).
+    """
+    paths = [p for p in sorted(directory.glob("*.json")) if not _is_hand_file(p)]
     if not paths:
         raise InvalidRobotFile(directory, "", "a directory of robot files <name>.json", [])
     return {p.stem: load_robot(p) for p in paths}

@@ -40,6 +40,8 @@ OBJECT_POSITION = (0.50, 0.0)
 #: The squeeze: how much further each flexion joint (1, 2, 3: proximal to distal) is driven
 #: than the demonstrated closure, rad; the motors' torque limit sets the force.
 _SQUEEZE = {1: 1.0, 2: 0.5, 3: 0.3}
+#: How long the squeeze lasts before the lift, s.
+SQUEEZE_SECONDS = 0.3
 
 
 class PlanError(RuntimeError):
@@ -159,7 +161,7 @@ def execute_plan(lab: GraspLab, body: int, plan: dict[str, Any], rest_z: float) 
         lab.set_fingers((now + s * (np.asarray(closure) - now)).tolist())
         lab.step(_steps(0.08))
     lab.set_fingers(_flexion_squeeze(lab, closure))
-    lab.step(_steps(0.3))
+    lab.step(_steps(SQUEEZE_SECONDS))
     lift = [[grasp[0], grasp[1], grasp[2] + LIFT * (3 * s * s - 2 * s ** 3), *orientation] for s in np.linspace(0, 1, 30)[1:]]
     _move(lab, lift, 1.5)
     held = _hold(lab, body, rest_z)
