@@ -61,7 +61,8 @@ def test_robot_constants():
 
 
 def test_the_robots_come_from_their_data_files():
-    assert sorted(p.stem for p in ROBOTS_DIR.glob("*.json")) == sorted(ROBOTS)
+    # hand16.json (a `joints` key) is the grasp lab's hand, not a robot body.
+    assert sorted(p.stem for p in ROBOTS_DIR.glob("*.json")) == sorted([*ROBOTS, "hand16"])
     assert all(load_robot(ROBOTS_DIR / f"{name}.json") == spec for name, spec in ROBOTS.items())
 
 
