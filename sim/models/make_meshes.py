@@ -24,6 +24,14 @@ HERE = Path(__file__).resolve().parent
 SECTIONS = 48
 
 
+def _joined(pieces: list[trimesh.Trimesh]) -> trimesh.Trimesh:
+    """The pieces as one mesh (their triangles side by side, not a boolean union)."""
+    mesh = trimesh.util.concatenate(pieces)
+    if not isinstance(mesh, trimesh.Trimesh):
+        raise TypeError(f"expected the joined pieces to be one Trimesh, got {type(mesh).__name__}")
+    return mesh
+
+
 def _revolved(profile: list[tuple[float, float]]) -> trimesh.Trimesh:
     """A solid of revolution about +z from a (radius, z) polyline that starts and ends on the axis."""
     return trimesh.creation.revolve(np.asarray(profile, dtype=float), sections=SECTIONS)
@@ -49,7 +57,7 @@ def cup() -> trimesh.Trimesh:
     grip = trimesh.creation.box(extents=(thick, bar, 0.6 + bar))
     grip.apply_translation((0.0, -r - reach + bar / 2, 0.55))
     pieces.append(grip)
-    return trimesh.util.concatenate(pieces)
+    return _joined(pieces)
 
 
 def spoon() -> trimesh.Trimesh:
@@ -59,7 +67,7 @@ def spoon() -> trimesh.Trimesh:
     head = trimesh.creation.icosphere(subdivisions=2)
     head.apply_scale((0.19, 0.11, 0.05))
     head.apply_translation((0.80, 0.0, 0.05))
-    return trimesh.util.concatenate([handle, head])
+    return _joined([handle, head])
 
 
 def fork() -> trimesh.Trimesh:
@@ -73,7 +81,7 @@ def fork() -> trimesh.Trimesh:
         tine = trimesh.creation.box(extents=(0.3, 0.03, 0.02))
         tine.apply_translation((0.85, y, 0.01))
         pieces.append(tine)
-    return trimesh.util.concatenate(pieces)
+    return _joined(pieces)
 
 
 def normalised(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
