@@ -8,8 +8,9 @@ that it carries the demonstrated grasp pose onto the current object.
 proposes the rigid transforms that put cluster j's centroid on cluster i's and its principal
 axes (PCA) on cluster i's, in the four right-handed sign choices of the axes. Each proposal is
 scored by its **match rate**: the fraction of the demonstrated cloud's points (a seeded sample of
-:data:`SCORE_POINTS`) that land within ``tolerance`` metres of the current cloud (a
-``scipy.spatial.cKDTree`` over the current cloud). The best :data:`REFINE` proposals are refined
+:data:`COARSE_POINTS`, then :data:`SCORE_POINTS` for the best :data:`SHORTLIST`) that land within
+``tolerance`` metres of the current cloud (a ``scipy.spatial.cKDTree`` over the current cloud).
+The best :data:`REFINE` proposals are refined
 by ICP of the whole clouds (``trimesh.registration.icp``, point-to-point, rigid: no scaling, no
 reflection), and the refined transform with the highest match rate wins.
 
@@ -33,12 +34,16 @@ from learners.shape_grasp._libs import need
 __all__ = ["SCORE_POINTS", "REFINE", "Registration", "ClusteredCloud", "cluster_cloud", "register", "match_rate",
            "sample_points", "pca_frame"]
 
-#: Points of the demonstrated cloud a proposal is scored on.
-SCORE_POINTS = 200
+#: Points of the demonstrated cloud every proposal is scored on first, and the best
+#: :data:`SHORTLIST` proposals again.
+COARSE_POINTS = 60
+SHORTLIST = 16
+SCORE_POINTS = 300
 #: Proposals refined by ICP.
 REFINE = 4
-#: Points of each cloud ICP runs on.
-ICP_POINTS = 600
+#: Points of each cloud ICP runs on, and its most iterations.
+ICP_POINTS = 500
+ICP_ITERATIONS = 20
 
 _SIGNS = [np.diag(s) for s in ((1, 1, 1), (-1, -1, 1), (-1, 1, -1), (1, -1, -1))]
 
@@ -137,7 +142,7 @@ def _scores(tree: Any, points: np.ndarray, mats: np.ndarray, tolerance: float) -
 
 def _icp(demo: np.ndarray, current: np.ndarray, initial: np.ndarray) -> np.ndarray:
     registration = need("trimesh.registration", "registering point clouds")
-    matrix, _, _ = registration.icp(demo, current, initial=initial, threshold=1e-6, max_iterations=30,
+    matrix, _, _ = registration.icp(demo, current, initial=initial, threshold=1e-6, max_iterations=ICP_ITERATIONS,
                                     reflection=False, scale=False)
     return np.asarray(matrix, dtype=float)
 
@@ -151,8 +156,10 @@ def register(current: ClusteredCloud, demo: ClusteredCloud, tolerance: float = 0
     """
     tree = current_tree if current_tree is not None else _tree(current.points)
     mats, pairs = _proposals(current, demo)
-    scored = _scores(tree, sample_points(demo.points, SCORE_POINTS, seed), mats, tolerance)
-    order = np.argsort(-scored, kind="stable")[:REFINE]
+    coarse = _scores(tree, sample_points(demo.points, COARSE_POINTS, seed), mats, tolerance)
+    short = np.argsort(-coarse, kind="stable")[:SHORTLIST]
+    fine = _scores(tree, sample_points(demo.points, SCORE_POINTS, seed), mats[short], tolerance)
+    order = short[np.argsort(-fine, kind="stable")[:REFINE]]
     demo_icp = sample_points(demo.points, ICP_POINTS, seed)
     cur_icp = sample_points(current.points, ICP_POINTS, seed + 1)
     best: Optional[Registration] = None
