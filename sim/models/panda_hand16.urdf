@@ -225,6 +225,8 @@
     <child link="panda_link8"/>
     <axis xyz="0 0 0"/>
   </joint>
+  <joint name="wrist_camera_joint" type="fixed"><parent link="panda_link8"/><child link="wrist_camera"/><origin xyz="-0.075 0 0.03" rpy="0 0 0"/></joint>
+  <link name="wrist_camera"><inertial><origin xyz="0 0 0"/><mass value="0.05"/><inertia ixx="1e-05" iyy="1e-05" izz="1e-05" ixy="0" ixz="0" iyz="0"/></inertial><visual><geometry><box size="0.03 0.08 0.025"/></geometry></visual></link>
   <joint name="hand_mount" type="fixed"><parent link="panda_link8"/><child link="palm"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>
   <link name="palm">
     <inertial><origin xyz="0 0 0.0525"/><mass value="0.4"/><inertia ixx="0.0006683" iyy="0.0003975" izz="0.0003308" ixy="0" ixz="0" iyz="0"/></inertial>
@@ -303,7 +305,7 @@
     <visual><origin xyz="0 0 0.015"/><geometry><capsule radius="0.0095" length="0.0205"/></geometry><material name="ring_link_3_m"><color rgba="0.85 0.72 0.62 1"/></material></visual>
     <collision><origin xyz="0 0 0.015"/><geometry><capsule radius="0.0095" length="0.0205"/></geometry></collision>
   </link>
-  <joint name="thumb_joint_0" type="revolute"><parent link="palm"/><child link="thumb_link_0"/><origin xyz="0.022 -0.035 0.025" rpy="3.14159 -1.5708 0"/><axis xyz="1 0 0"/><limit lower="-0.6" upper="0.6" effort="2" velocity="2"/></joint>
+  <joint name="thumb_joint_0" type="revolute"><parent link="palm"/><child link="thumb_link_0"/><origin xyz="0.022 -0.035 0.025" rpy="3.14159265 -1.57079633 0"/><axis xyz="1 0 0"/><limit lower="-0.6" upper="0.6" effort="2" velocity="2"/></joint>
   <link name="thumb_link_0">
     <inertial><origin xyz="0 0 0.006"/><mass value="0.02"/><inertia ixx="7.913e-07" iyy="7.913e-07" izz="1.103e-06" ixy="0" ixz="0" iyz="0"/></inertial>
     <visual><origin xyz="0 0 0.006"/><geometry><sphere radius="0.0105"/></geometry><material name="thumb_link_0_m"><color rgba="0.85 0.72 0.62 1"/></material></visual>
