@@ -175,9 +175,17 @@ def load_robot(path: Path) -> RobotSpec:
     return RobotSpec(**fields)
 
 
+def _is_hand(path: Path) -> bool:
+    """True for a hand's data file (a ``joints`` key, as the grasp lab's hand16.json): not a robot body."""
+    try:
+        return "joints" in json.loads(path.read_text())
+    except (OSError, ValueError, TypeError):
+        return False
+
+
 def load_robots(directory: Path = ROBOTS_DIR) -> dict[str, RobotSpec]:
-    """The robot bodies of the data files in ``directory`` by name, in name order."""
-    paths = sorted(directory.glob("*.json"))
+    """The robot bodies of the data files in ``directory`` by name, in name order (hand files left out)."""
+    paths = sorted(p for p in directory.glob("*.json") if not _is_hand(p))
     if not paths:
         raise InvalidRobotFile(directory, "", "a directory of robot files <name>.json", [])
     return {p.stem: load_robot(p) for p in paths}
