@@ -24,13 +24,13 @@ from typing import Any, Optional, Sequence
 import numpy as np
 
 from kb.memory import Memory
-from kb.pose import pose_compose, pose_from_matrix
+from kb.pose import matrix_from_pose, pose_compose, pose_from_matrix
 from learners.shape_grasp.demos import Demonstration, read_demonstrations
 from learners.shape_grasp.hand import Hand, load_hand
 from learners.shape_grasp.model_file import save_classifier
 from learners.shape_grasp.motion import MOTIONS, trajectory
 from learners.shape_grasp.recognise import ViewClassifier, view_from_png
-from learners.shape_grasp.registration import ClusteredCloud, Registration, _tree, cluster_cloud, register, sample_points
+from learners.shape_grasp.registration import ClusteredCloud, Registration, _tree, cluster_cloud, register_all, sample_points
 
 __all__ = ["CLOUD_POINTS", "DEFAULT_CLUSTERS", "REGISTRATIONS", "GraspPlan", "GraspPlanner"]
 
@@ -38,6 +38,8 @@ __all__ = ["CLOUD_POINTS", "DEFAULT_CLUSTERS", "REGISTRATIONS", "GraspPlan", "Gr
 CLOUD_POINTS = 1500
 #: K-means clusters per cloud unless a request says otherwise.
 DEFAULT_CLUSTERS = 8
+#: Match rates this close to the best count as ties (broken by the demonstrated grasp side).
+TIE_MARGIN = 0.02
 #: The registration methods by name.
 REGISTRATIONS = ("clusters", "whole")
 
@@ -138,7 +140,13 @@ class GraspPlanner:
 
     def best_match(self, points: np.ndarray, cls: str, clusters: int, registration: str,
                    exclude: Sequence[str] = ()) -> tuple[int, Registration]:
-        """The candidate demonstration (index) of ``cls`` whose cloud registers best onto ``points`` (map)."""
+        """The candidate demonstration (index) of ``cls`` whose cloud registers best onto ``points`` (map).
+
+        Registrations within :data:`TIE_MARGIN` of the best match rate are the object's
+        near-symmetries (a handle turned over fits as well); among them the one whose grasp
+        orientation in the map is closest to its demonstration's own (the side the demonstrator
+        chose to grasp from) wins.
+        """
         if registration not in REGISTRATIONS:
             raise ValueError(f"expected a registration among {REGISTRATIONS!r}, got {registration!r}")
         k = 1 if registration == "whole" else clusters
@@ -147,13 +155,19 @@ class GraspPlanner:
             raise ValueError(f"expected a demonstration of class {cls!r} to match against, got none")
         current = cluster_cloud(sample_points(points, CLOUD_POINTS, self.seed), k, self.seed)
         tree = _tree(current.points)
-        best: Optional[tuple[int, Registration]] = None
-        for i in candidates:
-            reg = register(current, self._demo_cloud(k, i), self.tolerance, self.seed, tree)
-            if best is None or reg.match_rate > best[1].match_rate:
-                best = (i, reg)
-        assert best is not None
-        return best
+        found = [(i, reg) for i in candidates
+                 for reg in register_all(current, self._demo_cloud(k, i), self.tolerance, self.seed, tree)]
+        top = max(reg.match_rate for _, reg in found)
+        near = [(i, reg) for i, reg in found if reg.match_rate >= top - TIE_MARGIN]
+        return min(near, key=lambda ir: (self._turn(ir[0], ir[1]), -ir[1].match_rate))
+
+    def _turn(self, index: int, reg: Registration) -> float:
+        """Angle (rad) between the grasp ``reg`` carries into the map and the demonstrated one there."""
+        d = self.demos[index]
+        demonstrated = matrix_from_pose(pose_compose(list(d.object_pose), list(d.grasp)))[:3, :3]
+        carried = reg.matrix[:3, :3] @ matrix_from_pose(list(d.grasp))[:3, :3]
+        c = (np.trace(demonstrated.T @ carried) - 1.0) / 2.0
+        return float(np.arccos(np.clip(c, -1.0, 1.0)))
 
     def plan(self, points: np.ndarray, start: Sequence[float], images: Sequence[bytes] = (), cls: Optional[str] = None,
              clusters: int = DEFAULT_CLUSTERS, registration: str = "clusters", motion: str = "dmp", steps: int = 100,

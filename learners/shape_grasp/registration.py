@@ -31,7 +31,7 @@ import numpy as np
 
 from learners.shape_grasp._libs import need
 
-__all__ = ["SCORE_POINTS", "REFINE", "Registration", "ClusteredCloud", "cluster_cloud", "register", "match_rate",
+__all__ = ["SCORE_POINTS", "REFINE", "Registration", "ClusteredCloud", "cluster_cloud", "register", "register_all", "match_rate",
            "sample_points", "pca_frame"]
 
 #: Points of the demonstrated cloud every proposal is scored on first, and the best
@@ -40,7 +40,7 @@ COARSE_POINTS = 60
 SHORTLIST = 16
 SCORE_POINTS = 300
 #: Proposals refined by ICP.
-REFINE = 4
+REFINE = 6
 #: Points of each cloud ICP runs on, and its most iterations.
 ICP_POINTS = 500
 ICP_ITERATIONS = 20
@@ -147,9 +147,9 @@ def _icp(demo: np.ndarray, current: np.ndarray, initial: np.ndarray) -> np.ndarr
     return np.asarray(matrix, dtype=float)
 
 
-def register(current: ClusteredCloud, demo: ClusteredCloud, tolerance: float = 0.01, seed: int = 0,
-             current_tree: Any = None) -> Registration:
-    """The best transform of ``demo`` (object frame) onto ``current`` (map) by cluster-pair proposals and ICP.
+def register_all(current: ClusteredCloud, demo: ClusteredCloud, tolerance: float = 0.01, seed: int = 0,
+                 current_tree: Any = None) -> list[Registration]:
+    """The :data:`REFINE` ICP-refined registrations of ``demo`` (object frame) onto ``current`` (map), best first.
 
     ``current_tree``: a ``cKDTree`` of ``current.points`` when the caller registers many
     demonstrations onto the same cloud.
@@ -162,11 +162,15 @@ def register(current: ClusteredCloud, demo: ClusteredCloud, tolerance: float = 0
     order = short[np.argsort(-fine, kind="stable")[:REFINE]]
     demo_icp = sample_points(demo.points, ICP_POINTS, seed)
     cur_icp = sample_points(current.points, ICP_POINTS, seed + 1)
-    best: Optional[Registration] = None
+    out = []
     for k in order.tolist():
         m = _icp(demo_icp, cur_icp, mats[k])
-        rate = match_rate(tree, demo_icp, m, tolerance)
-        if best is None or rate > best.match_rate:
-            best = Registration(m, rate, pairs[k])
-    assert best is not None  # at least one proposal exists
-    return best
+        out.append(Registration(m, match_rate(tree, demo_icp, m, tolerance), pairs[k]))
+    out.sort(key=lambda r: -r.match_rate)
+    return out
+
+
+def register(current: ClusteredCloud, demo: ClusteredCloud, tolerance: float = 0.01, seed: int = 0,
+             current_tree: Any = None) -> Registration:
+    """The best transform of ``demo`` (object frame) onto ``current`` (map): :func:`register_all`'s first."""
+    return register_all(current, demo, tolerance, seed, current_tree)[0]
