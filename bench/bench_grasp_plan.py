@@ -67,16 +67,16 @@ def nearest_neighbour_pass(planner: object, points: np.ndarray, cls: str, exclud
 
 
 def classifier_accuracy(planner: object) -> float:
-    from learners.shape_grasp.recognise import ViewClassifier, view_from_png
+    from learners.shape_grasp.recognise import ViewClassifier, cloud_size, view_from_png
 
     demos = planner.demos  # type: ignore[attr-defined]
     hits = total = 0
     for i, d in enumerate(demos):
-        train = [(view_from_png(b), o.cls) for j, o in enumerate(demos) if j != i for b in o.images]
-        if not d.images or len({c for _, c in train}) < 2:
+        train = [(view_from_png(b), o.cls, cloud_size(o.cloud)) for j, o in enumerate(demos) if j != i for b in o.images]
+        if not d.images or len({c for _, c, _ in train}) < 2:
             continue
-        clf = ViewClassifier.fit([v for v, _ in train], [c for _, c in train])
-        hits += clf.predict([view_from_png(b) for b in d.images])[0] == d.cls
+        clf = ViewClassifier.fit([v for v, _, _ in train], [c for _, c, _ in train], [s for _, _, s in train])
+        hits += clf.predict([view_from_png(b) for b in d.images], cloud_size(d.cloud))[0] == d.cls
         total += 1
     return hits / total if total else float("nan")
 

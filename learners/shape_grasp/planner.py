@@ -4,7 +4,7 @@
 memory's catalog changed, trains the view classifier on their stored views (:mod:`.recognise`,
 stored in the model directory when one is given) and plans:
 
-1. the class: given, else recognised from the request's views;
+1. the class: given, else recognised from the request's views and its cloud's size;
 2. the candidates: the demonstrations of that class;
 3. the current cloud (a seeded sample of :data:`CLOUD_POINTS`) is split into ``clusters``
    K-means clusters (one for ``registration="whole"``) and every candidate's cloud
@@ -29,7 +29,7 @@ from learners.shape_grasp.demos import Demonstration, read_demonstrations
 from learners.shape_grasp.hand import Hand, load_hand
 from learners.shape_grasp.model_file import save_classifier
 from learners.shape_grasp.motion import MOTIONS, trajectory
-from learners.shape_grasp.recognise import ViewClassifier, view_from_png
+from learners.shape_grasp.recognise import ViewClassifier, cloud_size, view_from_png
 from learners.shape_grasp.registration import ClusteredCloud, Registration, _tree, cluster_cloud, register_all, sample_points
 
 __all__ = ["CLOUD_POINTS", "DEFAULT_CLUSTERS", "REGISTRATIONS", "GraspPlan", "GraspPlanner"]
@@ -95,13 +95,15 @@ class GraspPlanner:
             return
         self.demos = read_demonstrations(self.memory, self.hand)
         self._clustered = {}
-        views, labels, episodes = [], [], []
+        views, labels, episodes, sizes = [], [], [], []
         for d in self.demos:
+            size = cloud_size(d.cloud)
             for png in d.images:
                 views.append(view_from_png(png))
                 labels.append(d.cls)
                 episodes.append(d.episode)
-        self.classifier = ViewClassifier.fit(views, labels) if len(set(labels)) >= 2 else None
+                sizes.append(size)
+        self.classifier = ViewClassifier.fit(views, labels, sizes) if len(set(labels)) >= 2 else None
         if self.classifier is not None and self.models is not None:
             save_classifier(self.models, self.classifier, episodes, labels)
         for k in (1, DEFAULT_CLUSTERS):  # cluster every demonstrated cloud now, not during a plan
@@ -121,22 +123,22 @@ class GraspPlanner:
             self._clustered[key] = cluster_cloud(pts, k, self.seed)
         return self._clustered[key]
 
-    def recognise(self, images: Sequence[bytes]) -> tuple[str, float]:
-        """The class of the views (PNG bytes) and its probability; ValueError without a classifier."""
+    def recognise(self, images: Sequence[bytes], points: np.ndarray) -> tuple[str, float]:
+        """The class of the views (PNG bytes) of the cloud ``points`` and its probability; ValueError without a classifier."""
         self.refresh()
         if self.classifier is None:
             raise ValueError(f"expected demonstrations with views of two classes or more to recognise from, "
                              f"got views of {sorted({d.cls for d in self.demos if d.images})!r}; give the class")
-        return self.classifier.predict([view_from_png(b) for b in images])
+        return self.classifier.predict([view_from_png(b) for b in images], cloud_size(points))
 
-    def _class(self, images: Sequence[bytes], cls: Optional[str]) -> tuple[str, float]:
+    def _class(self, images: Sequence[bytes], cls: Optional[str], points: np.ndarray) -> tuple[str, float]:
         if cls is not None:
             if cls not in self.classes():
                 raise ValueError(f"expected a class with demonstrations ({self.classes()!r}), got {cls!r}")
             return cls, 1.0
         if not images:
             raise ValueError("expected views to recognise the class from or the class, got neither")
-        return self.recognise(images)
+        return self.recognise(images, points)
 
     def best_match(self, points: np.ndarray, cls: str, clusters: int, registration: str,
                    exclude: Sequence[str] = ()) -> tuple[int, Registration]:
@@ -178,7 +180,7 @@ class GraspPlanner:
         t0 = time.perf_counter()
         self.refresh()
         t1 = time.perf_counter()
-        name, prob = self._class(images, cls)
+        name, prob = self._class(images, cls, np.asarray(points, dtype=float))
         t2 = time.perf_counter()
         index, reg = self.best_match(np.asarray(points, dtype=float), name, clusters, registration, exclude)
         t3 = time.perf_counter()

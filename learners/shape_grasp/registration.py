@@ -36,14 +36,14 @@ __all__ = ["SCORE_POINTS", "REFINE", "Registration", "ClusteredCloud", "cluster_
 
 #: Points of the demonstrated cloud every proposal is scored on first, and the best
 #: :data:`SHORTLIST` proposals again.
-COARSE_POINTS = 60
+COARSE_POINTS = 40
 SHORTLIST = 16
 SCORE_POINTS = 300
 #: Proposals refined by ICP.
-REFINE = 6
+REFINE = 3
 #: Points of each cloud ICP runs on, and its most iterations.
-ICP_POINTS = 500
-ICP_ITERATIONS = 20
+ICP_POINTS = 300
+ICP_ITERATIONS = 15
 
 _SIGNS = [np.diag(s) for s in ((1, 1, 1), (-1, -1, 1), (-1, 1, -1), (1, -1, -1))]
 
@@ -120,18 +120,18 @@ def match_rate(tree: Any, points: np.ndarray, matrix: np.ndarray, tolerance: flo
 
 
 def _proposals(current: ClusteredCloud, demo: ClusteredCloud) -> tuple[np.ndarray, list[tuple[int, int]]]:
-    """Every cluster pair's four transforms (P, 4, 4) and their pairs."""
-    mats, pairs = [], []
-    for i in range(len(current.centroids)):
-        for j in range(len(demo.centroids)):
-            for s in _SIGNS:
-                r = current.axes[i] @ s @ demo.axes[j].T
-                m = np.eye(4)
-                m[:3, :3] = r
-                m[:3, 3] = current.centroids[i] - r @ demo.centroids[j]
-                mats.append(m)
-                pairs.append((i, j))
-    return np.asarray(mats), pairs
+    """Every cluster pair's four transforms (P, 4, 4), ordered by pair then sign, and their pairs."""
+    ni, nj = len(current.centroids), len(demo.centroids)
+    signs = np.asarray(_SIGNS)
+    # r[i, j, s] = A_i · S_s · B_jᵀ
+    r = np.einsum("iab,sbc,jdc->ijsad", current.axes, signs, demo.axes)
+    t = current.centroids[:, None, None, :] - np.einsum("ijsad,jd->ijsa", r, demo.centroids)
+    mats = np.zeros((ni, nj, len(signs), 4, 4))
+    mats[..., :3, :3] = r
+    mats[..., :3, 3] = t
+    mats[..., 3, 3] = 1.0
+    pairs = [(i, j) for i in range(ni) for j in range(nj) for _ in signs]
+    return mats.reshape(-1, 4, 4), pairs
 
 
 def _scores(tree: Any, points: np.ndarray, mats: np.ndarray, tolerance: float) -> np.ndarray:
