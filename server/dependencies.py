@@ -107,6 +107,7 @@ def start_service(settings: Settings, engine: Any, announce: Callable[[str], Any
         from learners.shape_grasp.service import ShapeGraspAnswers
 
         eng.shape_grasp = ShapeGraspAnswers(memory, settings.models_path)
+        eng.shape_grasp.warm_up()
     token, created = load_or_create_token(Path(settings.data_dir), settings.api_token)
     if created:
         announce(f"Generated API token (stored in {Path(settings.data_dir) / 'api_token'}): {token}")

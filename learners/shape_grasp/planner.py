@@ -87,13 +87,33 @@ class GraspPlanner:
         self.demos: list[Demonstration] = []
         self.classifier: Optional[ViewClassifier] = None
         self._clustered: dict[tuple[int, int], ClusteredCloud] = {}
+        self._has_clouds: dict[tuple[str, str], bool] = {}
+        self._versions: Optional[tuple[tuple[str, str], ...]] = None
+
+    def _demo_versions(self) -> tuple[tuple[str, str], ...]:
+        """(id, version) of the stored episodes that hold clouds; each version is looked at once."""
+        out = []
+        for info in self.memory.episodes():
+            key = (info.id, info.version)
+            if key not in self._has_clouds:
+                self._has_clouds[key] = info.generation != "map" and bool(self.memory.point_clouds(info.id))
+            if self._has_clouds[key]:
+                out.append(key)
+        return tuple(out)
 
     def refresh(self) -> None:
-        """Re-read the demonstrations and retrain the classifier if the memory changed."""
+        """Re-read the demonstrations and retrain the classifier if episodes with clouds came, went or changed.
+
+        Other ingests (a robot's episodes, say) cost one look at the catalog.
+        """
         self.memory.refresh()
         if self.memory.generation == self._generation:
             return
-        self.demos = read_demonstrations(self.memory, self.hand)
+        versions = self._demo_versions()
+        self._generation = self.memory.generation
+        if versions == self._versions:
+            return
+        self.demos = read_demonstrations(self.memory, self.hand, [e for e, _ in versions])
         self._clustered = {}
         views, labels, episodes, sizes = [], [], [], []
         for d in self.demos:
@@ -109,7 +129,7 @@ class GraspPlanner:
         for k in (1, DEFAULT_CLUSTERS):  # cluster every demonstrated cloud now, not during a plan
             for i in range(len(self.demos)):
                 self._demo_cloud(k, i)
-        self._generation = self.memory.generation
+        self._versions = versions
 
     def classes(self) -> list[str]:
         """The classes that have demonstrations."""

@@ -4,7 +4,8 @@
 ``shape_grasp/5`` in queries/clouds.pl, called on the Prolog thread) and what
 ``POST /api/grasps/plan`` plans with (called from a worker thread). A lock serialises the two:
 the planner re-reads the demonstrations when the memory changed, which must not interleave.
-The planner is built on first use, so a service whose memory has no demonstrations pays nothing.
+The service starts :meth:`ShapeGraspAnswers.warm_up` (the demonstrations read and the classifier
+trained in the background), so the first plan does not pay for it; a plan that comes earlier waits.
 """
 from __future__ import annotations
 
@@ -27,6 +28,19 @@ class ShapeGraspAnswers:
         self.memory, self.models = memory, models
         self._lock = threading.Lock()
         self._planner: Optional[GraspPlanner] = None
+
+    def warm_up(self) -> threading.Thread:
+        """Read the demonstrations and train the classifier in a background thread (started, returned)."""
+        def work() -> None:
+            with self._lock:
+                try:
+                    self.planner().refresh()
+                except Exception:  # a broken demonstration shows at the first plan, with its message
+                    pass
+
+        t = threading.Thread(target=work, name="shape-grasp-warm-up", daemon=True)
+        t.start()
+        return t
 
     def planner(self) -> GraspPlanner:
         """The planner (built on first use)."""

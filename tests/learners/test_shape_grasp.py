@@ -115,3 +115,19 @@ def test_plan_errors(shape_memory: Memory) -> None:
     with pytest.raises(ValueError, match=r"expected a registration among \('clusters', 'whole'\), got 'icp'"):
         planner.plan(points, list(UP), cls="Cup", registration="icp")
     assert math.isfinite(planner.plan(points, list(UP), cls="Hammer", registration="whole").match_rate)
+
+
+def test_refresh_follows_demonstrations_only(tmp_path: Path) -> None:
+    from tests.conftest import ROBCOG_2016, ingest_paths
+
+    memory = build_shape_memory(tmp_path, per_class=1)
+    planner = GraspPlanner(memory)
+    planner.refresh()
+    demos = planner.demos
+    assert [d.episode for d in demos] == ["CupDemo0", "HammerDemo0"]
+    ingest_paths(memory, ROBCOG_2016 / "u_0_EventData.owl")  # an episode without clouds
+    planner.refresh()
+    assert planner.demos is demos  # not read again
+    memory.delete("CupDemo0")
+    planner.refresh()
+    assert [d.episode for d in planner.demos] == ["HammerDemo0"] and planner.classifier is None
