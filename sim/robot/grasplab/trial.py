@@ -9,10 +9,10 @@ Steps (simulated time; physics at 240 Hz, see :mod:`sim.robot.grasplab.world`):
 3. orientation and pre-shape first: at the start position the hand turns to the plan's grasp
    orientation and takes the plan's pre-shape (1.0 s);
 4. the tool frame follows the plan's trajectory positions (orientation held) with IK and
-   position-controlled joints, over the plan's duration clamped to 1.5-4 s, then settles 0.3 s
+   position-controlled joints, over the plan's duration clamped to 1.5-3 s, then settles 0.3 s
    at the grasp pose;
-5. the fingers close to the plan's closure over 0.8 s, then squeeze (0.15 rad further on every
-   flexion joint, 0.3 s);
+5. the fingers close to the plan's closure over 0.8 s, then squeeze (the flexion joints driven
+   1.0 / 0.5 / 0.3 rad further, proximal to distal, 0.3 s);
 6. the tool frame lifts 0.15 m straight up over 1.5 s and holds there.
 
 Success: the object is more than 5 cm above where it rested at every check (each 0.25 s) of the
@@ -37,7 +37,9 @@ __all__ = ["PlanClient", "PlanError", "TrialResult", "run_trial", "execute_plan"
 HOLD_SECONDS = 10.0
 LIFT = 0.15
 OBJECT_POSITION = (0.50, 0.0)
-_SQUEEZE = 0.15
+#: The squeeze: how much further each flexion joint (1, 2, 3: proximal to distal) is driven
+#: than the demonstrated closure, rad; the motors' torque limit sets the force.
+_SQUEEZE = {1: 1.0, 2: 0.5, 3: 0.3}
 
 
 class PlanError(RuntimeError):
@@ -100,19 +102,31 @@ def _steps(seconds: float) -> int:
 
 
 def _move(lab: GraspLab, poses: Sequence[Sequence[float]], seconds: float) -> None:
-    """The tool frame through ``poses`` (map) in ``seconds``: IK per pose, joint position control."""
+    """The tool frame through ``poses`` (map) in ``seconds``: IK per pose (seeded with the last
+    answer), joint position control."""
     n = _steps(seconds / max(1, len(poses)))
+    q = lab.arm_angles()
     for pose in poses:
-        lab.set_arm(lab.ik(pose))
+        q = lab.ik(pose, seeds=[q], refine=3)
+        lab.set_arm(q)
         lab.step(n)
+
+
+def _turn(lab: GraspLab, pose: Sequence[float], seconds: float) -> None:
+    """Joint-space motion to the IK answer for ``pose`` (every seed tried): the orientation first."""
+    start, goal = np.asarray(lab.arm_angles()), np.asarray(lab.ik(pose))
+    n = 20
+    for s in np.linspace(1.0 / n, 1.0, n):
+        lab.set_arm((start + (3 * s * s - 2 * s ** 3) * (goal - start)).tolist())
+        lab.step(_steps(seconds / n))
 
 
 def _flexion_squeeze(lab: GraspLab, closure: Sequence[float]) -> list[float]:
     out = list(closure)
     for k, name in enumerate(lab.hand.joints):
-        if not name.endswith("_0"):
-            lo, hi = lab.hand.limits[k]
-            out[k] = min(hi, out[k] + _SQUEEZE)
+        joint = int(name.rsplit("_", 1)[1])
+        if joint in _SQUEEZE:
+            out[k] = min(lab.hand.limits[k][1], out[k] + _SQUEEZE[joint])
     return out
 
 
@@ -132,11 +146,10 @@ def execute_plan(lab: GraspLab, body: int, plan: dict[str, Any], rest_z: float) 
     grasp = [float(v) for v in plan["grasp_pose"]]
     orientation = grasp[3:]
     start = lab.tool_pose()
-    turn = [[*start[:3], *orientation]]
     lab.set_fingers([float(v) for v in plan["preshape"]])
-    _move(lab, turn * 4, 1.0)
+    _turn(lab, [*start[:3], *orientation], 1.0)
     traj = np.asarray(plan["trajectory"], dtype=float)
-    duration = float(np.clip(traj[-1, 0] - traj[0, 0], 1.5, 4.0)) if len(traj) > 1 else 1.5
+    duration = float(np.clip(traj[-1, 0] - traj[0, 0], 1.5, 3.0)) if len(traj) > 1 else 1.5
     _move(lab, [[*row[1:4], *orientation] for row in traj], duration)
     _move(lab, [grasp], 0.3)
     error = float(np.linalg.norm(np.asarray(lab.tool_pose()[:3]) - grasp[:3]))
