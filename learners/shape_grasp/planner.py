@@ -224,7 +224,6 @@ class GraspPlanner:
         views = [v for k, v in sorted(self.memory.images(episode).items()) if k.rsplit("_", 1)[0] == name]
         own = next((d for d in self.demos if d.episode == episode and d.obj == name), None)
         cls = None if (views and self.classifier is not None) or own is None else own.cls
-        start = own.approach[0] if own is not None else [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]
-        if own is not None:
-            start = pose_compose(own.object_pose, own.approach[0])
+        # The hand starts where the demonstrator's did (the map's origin without a demonstration).
+        start = pose_compose(own.object_pose, own.approach[0]) if own is not None else [0.0] * 6 + [1.0]
         return self.plan(points, start, views, cls, clusters, registration, "dmp", 50, exclude=[episode])

@@ -10,8 +10,8 @@ Each view (a PNG crop of the object, resized to 64 × 64) gives one feature vect
   its three principal axes, metres), which a crop resized to 64 × 64 has lost: without it a
   hammer and a screwdriver look alike. After standardisation these 6 values are multiplied by
   :data:`SIZE_WEIGHT`, so that they weigh against the 336 view values (chosen by the
-  leave-one-demonstration-out accuracy over the lab's demonstrations: 0.81 without the size,
-  0.94 with it).
+  leave-one-demonstration-out accuracy over the lab's first 32 demonstrations: 0.81 without the
+  size, 0.94 with it).
 
 Features are standardised (training mean and standard deviation) and a multinomial logistic
 regression (scikit-learn ``LogisticRegression``, L2, ``C``) is fitted on every view of every
