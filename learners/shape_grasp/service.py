@@ -28,6 +28,7 @@ class ShapeGraspAnswers:
         self.memory, self.models = memory, models
         self._lock = threading.Lock()
         self._planner: Optional[GraspPlanner] = None
+        self._warming: Optional[threading.Thread] = None
 
     def warm_up(self) -> threading.Thread:
         """Read the demonstrations and train the classifier in a background thread (started, returned)."""
@@ -40,7 +41,15 @@ class ShapeGraspAnswers:
 
         t = threading.Thread(target=work, name="shape-grasp-warm-up", daemon=True)
         t.start()
+        self._warming = t
         return t
+
+    def wait_ready(self, timeout: Optional[float] = None) -> bool:
+        """Wait for the warm-up (if one runs) at most ``timeout`` seconds; True once it is over."""
+        if self._warming is not None:
+            self._warming.join(timeout)
+            return not self._warming.is_alive()
+        return True
 
     def planner(self) -> GraspPlanner:
         """The planner (built on first use)."""

@@ -96,6 +96,7 @@ def test_openapi_documents_the_body(client: TestClient) -> None:
 
 
 def test_cloud_predicates_and_shape_grasp(client: TestClient, shape_engine: Any) -> None:
+    assert shape_engine.shape_grasp.wait_ready(120)  # a query during the warm-up waits, up to its time limit
     rows = shape_engine.query("object_point_cloud('HammerDemo0', O, C), point_cloud_size(C, N), "
                               "point_cloud_points(C, Ps), length(Ps, M)")
     assert [(r["O"], r["N"], r["M"]) for r in rows] == [
