@@ -4,7 +4,7 @@
 memory's catalog changed, trains the view classifier on their stored views (:mod:`.recognise`,
 stored in the model directory when one is given) and plans:
 
-1. the class: given, else recognised from the request's views;
+1. the class: given, else recognised from the request's views and its cloud's size;
 2. the candidates: the demonstrations of that class;
 3. the current cloud (a seeded sample of :data:`CLOUD_POINTS`) is split into ``clusters``
    K-means clusters (one for ``registration="whole"``) and every candidate's cloud
@@ -24,13 +24,13 @@ from typing import Any, Optional, Sequence
 import numpy as np
 
 from kb.memory import Memory
-from kb.pose import pose_compose, pose_from_matrix
+from kb.pose import matrix_from_pose, pose_compose, pose_from_matrix
 from learners.shape_grasp.demos import Demonstration, read_demonstrations
 from learners.shape_grasp.hand import Hand, load_hand
 from learners.shape_grasp.model_file import save_classifier
 from learners.shape_grasp.motion import MOTIONS, trajectory
-from learners.shape_grasp.recognise import ViewClassifier, view_from_png
-from learners.shape_grasp.registration import ClusteredCloud, Registration, _tree, cluster_cloud, register, sample_points
+from learners.shape_grasp.recognise import ViewClassifier, cloud_size, view_from_png
+from learners.shape_grasp.registration import ClusteredCloud, Registration, _tree, cluster_cloud, register_all, sample_points
 
 __all__ = ["CLOUD_POINTS", "DEFAULT_CLUSTERS", "REGISTRATIONS", "GraspPlan", "GraspPlanner"]
 
@@ -38,6 +38,8 @@ __all__ = ["CLOUD_POINTS", "DEFAULT_CLUSTERS", "REGISTRATIONS", "GraspPlan", "Gr
 CLOUD_POINTS = 1500
 #: K-means clusters per cloud unless a request says otherwise.
 DEFAULT_CLUSTERS = 8
+#: Match rates this close to the best count as ties (broken by the demonstrated grasp side).
+TIE_MARGIN = 0.02
 #: The registration methods by name.
 REGISTRATIONS = ("clusters", "whole")
 
@@ -85,27 +87,49 @@ class GraspPlanner:
         self.demos: list[Demonstration] = []
         self.classifier: Optional[ViewClassifier] = None
         self._clustered: dict[tuple[int, int], ClusteredCloud] = {}
+        self._has_clouds: dict[tuple[str, str], bool] = {}
+        self._versions: Optional[tuple[tuple[str, str], ...]] = None
+
+    def _demo_versions(self) -> tuple[tuple[str, str], ...]:
+        """(id, version) of the stored episodes that hold clouds; each version is looked at once."""
+        out = []
+        for info in self.memory.episodes():
+            key = (info.id, info.version)
+            if key not in self._has_clouds:
+                self._has_clouds[key] = info.generation != "map" and bool(self.memory.point_clouds(info.id))
+            if self._has_clouds[key]:
+                out.append(key)
+        return tuple(out)
 
     def refresh(self) -> None:
-        """Re-read the demonstrations and retrain the classifier if the memory changed."""
+        """Re-read the demonstrations and retrain the classifier if episodes with clouds came, went or changed.
+
+        Other ingests (a robot's episodes, say) cost one look at the catalog.
+        """
         self.memory.refresh()
         if self.memory.generation == self._generation:
             return
-        self.demos = read_demonstrations(self.memory, self.hand)
+        versions = self._demo_versions()
+        self._generation = self.memory.generation
+        if versions == self._versions:
+            return
+        self.demos = read_demonstrations(self.memory, self.hand, [e for e, _ in versions])
         self._clustered = {}
-        views, labels, episodes = [], [], []
+        views, labels, episodes, sizes = [], [], [], []
         for d in self.demos:
+            size = cloud_size(d.cloud)
             for png in d.images:
                 views.append(view_from_png(png))
                 labels.append(d.cls)
                 episodes.append(d.episode)
-        self.classifier = ViewClassifier.fit(views, labels) if len(set(labels)) >= 2 else None
+                sizes.append(size)
+        self.classifier = ViewClassifier.fit(views, labels, sizes) if len(set(labels)) >= 2 else None
         if self.classifier is not None and self.models is not None:
             save_classifier(self.models, self.classifier, episodes, labels)
         for k in (1, DEFAULT_CLUSTERS):  # cluster every demonstrated cloud now, not during a plan
             for i in range(len(self.demos)):
                 self._demo_cloud(k, i)
-        self._generation = self.memory.generation
+        self._versions = versions
 
     def classes(self) -> list[str]:
         """The classes that have demonstrations."""
@@ -119,26 +143,32 @@ class GraspPlanner:
             self._clustered[key] = cluster_cloud(pts, k, self.seed)
         return self._clustered[key]
 
-    def recognise(self, images: Sequence[bytes]) -> tuple[str, float]:
-        """The class of the views (PNG bytes) and its probability; ValueError without a classifier."""
+    def recognise(self, images: Sequence[bytes], points: np.ndarray) -> tuple[str, float]:
+        """The class of the views (PNG bytes) of the cloud ``points`` and its probability; ValueError without a classifier."""
         self.refresh()
         if self.classifier is None:
             raise ValueError(f"expected demonstrations with views of two classes or more to recognise from, "
                              f"got views of {sorted({d.cls for d in self.demos if d.images})!r}; give the class")
-        return self.classifier.predict([view_from_png(b) for b in images])
+        return self.classifier.predict([view_from_png(b) for b in images], cloud_size(points))
 
-    def _class(self, images: Sequence[bytes], cls: Optional[str]) -> tuple[str, float]:
+    def _class(self, images: Sequence[bytes], cls: Optional[str], points: np.ndarray) -> tuple[str, float]:
         if cls is not None:
             if cls not in self.classes():
                 raise ValueError(f"expected a class with demonstrations ({self.classes()!r}), got {cls!r}")
             return cls, 1.0
         if not images:
             raise ValueError("expected views to recognise the class from or the class, got neither")
-        return self.recognise(images)
+        return self.recognise(images, points)
 
     def best_match(self, points: np.ndarray, cls: str, clusters: int, registration: str,
                    exclude: Sequence[str] = ()) -> tuple[int, Registration]:
-        """The candidate demonstration (index) of ``cls`` whose cloud registers best onto ``points`` (map)."""
+        """The candidate demonstration (index) of ``cls`` whose cloud registers best onto ``points`` (map).
+
+        Registrations within :data:`TIE_MARGIN` of the best match rate are the object's
+        near-symmetries (a handle turned over fits as well); among them the one whose grasp
+        orientation in the map is closest to its demonstration's own (the side the demonstrator
+        chose to grasp from) wins.
+        """
         if registration not in REGISTRATIONS:
             raise ValueError(f"expected a registration among {REGISTRATIONS!r}, got {registration!r}")
         k = 1 if registration == "whole" else clusters
@@ -147,13 +177,19 @@ class GraspPlanner:
             raise ValueError(f"expected a demonstration of class {cls!r} to match against, got none")
         current = cluster_cloud(sample_points(points, CLOUD_POINTS, self.seed), k, self.seed)
         tree = _tree(current.points)
-        best: Optional[tuple[int, Registration]] = None
-        for i in candidates:
-            reg = register(current, self._demo_cloud(k, i), self.tolerance, self.seed, tree)
-            if best is None or reg.match_rate > best[1].match_rate:
-                best = (i, reg)
-        assert best is not None
-        return best
+        found = [(i, reg) for i in candidates
+                 for reg in register_all(current, self._demo_cloud(k, i), self.tolerance, self.seed, tree)]
+        top = max(reg.match_rate for _, reg in found)
+        near = [(i, reg) for i, reg in found if reg.match_rate >= top - TIE_MARGIN]
+        return min(near, key=lambda ir: (self._turn(ir[0], ir[1]), -ir[1].match_rate))
+
+    def _turn(self, index: int, reg: Registration) -> float:
+        """Angle (rad) between the grasp ``reg`` carries into the map and the demonstrated one there."""
+        d = self.demos[index]
+        demonstrated = matrix_from_pose(pose_compose(list(d.object_pose), list(d.grasp)))[:3, :3]
+        carried = reg.matrix[:3, :3] @ matrix_from_pose(list(d.grasp))[:3, :3]
+        c = (np.trace(demonstrated.T @ carried) - 1.0) / 2.0
+        return float(np.arccos(np.clip(c, -1.0, 1.0)))
 
     def plan(self, points: np.ndarray, start: Sequence[float], images: Sequence[bytes] = (), cls: Optional[str] = None,
              clusters: int = DEFAULT_CLUSTERS, registration: str = "clusters", motion: str = "dmp", steps: int = 100,
@@ -164,7 +200,7 @@ class GraspPlanner:
         t0 = time.perf_counter()
         self.refresh()
         t1 = time.perf_counter()
-        name, prob = self._class(images, cls)
+        name, prob = self._class(images, cls, np.asarray(points, dtype=float))
         t2 = time.perf_counter()
         index, reg = self.best_match(np.asarray(points, dtype=float), name, clusters, registration, exclude)
         t3 = time.perf_counter()
@@ -188,7 +224,6 @@ class GraspPlanner:
         views = [v for k, v in sorted(self.memory.images(episode).items()) if k.rsplit("_", 1)[0] == name]
         own = next((d for d in self.demos if d.episode == episode and d.obj == name), None)
         cls = None if (views and self.classifier is not None) or own is None else own.cls
-        start = own.approach[0] if own is not None else [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]
-        if own is not None:
-            start = pose_compose(own.object_pose, own.approach[0])
+        # The hand starts where the demonstrator's did (the map's origin without a demonstration).
+        start = pose_compose(own.object_pose, own.approach[0]) if own is not None else [0.0] * 6 + [1.0]
         return self.plan(points, start, views, cls, clusters, registration, "dmp", 50, exclude=[episode])

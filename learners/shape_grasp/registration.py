@@ -8,8 +8,9 @@ that it carries the demonstrated grasp pose onto the current object.
 proposes the rigid transforms that put cluster j's centroid on cluster i's and its principal
 axes (PCA) on cluster i's, in the four right-handed sign choices of the axes. Each proposal is
 scored by its **match rate**: the fraction of the demonstrated cloud's points (a seeded sample of
-:data:`SCORE_POINTS`) that land within ``tolerance`` metres of the current cloud (a
-``scipy.spatial.cKDTree`` over the current cloud). The best :data:`REFINE` proposals are refined
+:data:`COARSE_POINTS`, then :data:`SCORE_POINTS` for the best :data:`SHORTLIST`) that land within
+``tolerance`` metres of the current cloud (a ``scipy.spatial.cKDTree`` over the current cloud).
+The best :data:`REFINE` proposals are refined
 by ICP of the whole clouds (``trimesh.registration.icp``, point-to-point, rigid: no scaling, no
 reflection), and the refined transform with the highest match rate wins.
 
@@ -30,15 +31,19 @@ import numpy as np
 
 from learners.shape_grasp._libs import need
 
-__all__ = ["SCORE_POINTS", "REFINE", "Registration", "ClusteredCloud", "cluster_cloud", "register", "match_rate",
+__all__ = ["SCORE_POINTS", "REFINE", "Registration", "ClusteredCloud", "cluster_cloud", "register", "register_all", "match_rate",
            "sample_points", "pca_frame"]
 
-#: Points of the demonstrated cloud a proposal is scored on.
-SCORE_POINTS = 200
+#: Points of the demonstrated cloud every proposal is scored on first, and the best
+#: :data:`SHORTLIST` proposals again.
+COARSE_POINTS = 40
+SHORTLIST = 16
+SCORE_POINTS = 300
 #: Proposals refined by ICP.
-REFINE = 4
-#: Points of each cloud ICP runs on.
-ICP_POINTS = 600
+REFINE = 3
+#: Points of each cloud ICP runs on, and its most iterations.
+ICP_POINTS = 300
+ICP_ITERATIONS = 15
 
 _SIGNS = [np.diag(s) for s in ((1, 1, 1), (-1, -1, 1), (-1, 1, -1), (1, -1, -1))]
 
@@ -115,18 +120,18 @@ def match_rate(tree: Any, points: np.ndarray, matrix: np.ndarray, tolerance: flo
 
 
 def _proposals(current: ClusteredCloud, demo: ClusteredCloud) -> tuple[np.ndarray, list[tuple[int, int]]]:
-    """Every cluster pair's four transforms (P, 4, 4) and their pairs."""
-    mats, pairs = [], []
-    for i in range(len(current.centroids)):
-        for j in range(len(demo.centroids)):
-            for s in _SIGNS:
-                r = current.axes[i] @ s @ demo.axes[j].T
-                m = np.eye(4)
-                m[:3, :3] = r
-                m[:3, 3] = current.centroids[i] - r @ demo.centroids[j]
-                mats.append(m)
-                pairs.append((i, j))
-    return np.asarray(mats), pairs
+    """Every cluster pair's four transforms (P, 4, 4), ordered by pair then sign, and their pairs."""
+    ni, nj = len(current.centroids), len(demo.centroids)
+    signs = np.asarray(_SIGNS)
+    # r[i, j, s] = A_i · S_s · B_jᵀ
+    r = np.einsum("iab,sbc,jdc->ijsad", current.axes, signs, demo.axes)
+    t = current.centroids[:, None, None, :] - np.einsum("ijsad,jd->ijsa", r, demo.centroids)
+    mats = np.zeros((ni, nj, len(signs), 4, 4))
+    mats[..., :3, :3] = r
+    mats[..., :3, 3] = t
+    mats[..., 3, 3] = 1.0
+    pairs = [(i, j) for i in range(ni) for j in range(nj) for _ in signs]
+    return mats.reshape(-1, 4, 4), pairs
 
 
 def _scores(tree: Any, points: np.ndarray, mats: np.ndarray, tolerance: float) -> np.ndarray:
@@ -137,29 +142,35 @@ def _scores(tree: Any, points: np.ndarray, mats: np.ndarray, tolerance: float) -
 
 def _icp(demo: np.ndarray, current: np.ndarray, initial: np.ndarray) -> np.ndarray:
     registration = need("trimesh.registration", "registering point clouds")
-    matrix, _, _ = registration.icp(demo, current, initial=initial, threshold=1e-6, max_iterations=30,
+    matrix, _, _ = registration.icp(demo, current, initial=initial, threshold=1e-6, max_iterations=ICP_ITERATIONS,
                                     reflection=False, scale=False)
     return np.asarray(matrix, dtype=float)
 
 
-def register(current: ClusteredCloud, demo: ClusteredCloud, tolerance: float = 0.01, seed: int = 0,
-             current_tree: Any = None) -> Registration:
-    """The best transform of ``demo`` (object frame) onto ``current`` (map) by cluster-pair proposals and ICP.
+def register_all(current: ClusteredCloud, demo: ClusteredCloud, tolerance: float = 0.01, seed: int = 0,
+                 current_tree: Any = None) -> list[Registration]:
+    """The :data:`REFINE` ICP-refined registrations of ``demo`` (object frame) onto ``current`` (map), best first.
 
     ``current_tree``: a ``cKDTree`` of ``current.points`` when the caller registers many
     demonstrations onto the same cloud.
     """
     tree = current_tree if current_tree is not None else _tree(current.points)
     mats, pairs = _proposals(current, demo)
-    scored = _scores(tree, sample_points(demo.points, SCORE_POINTS, seed), mats, tolerance)
-    order = np.argsort(-scored, kind="stable")[:REFINE]
+    coarse = _scores(tree, sample_points(demo.points, COARSE_POINTS, seed), mats, tolerance)
+    short = np.argsort(-coarse, kind="stable")[:SHORTLIST]
+    fine = _scores(tree, sample_points(demo.points, SCORE_POINTS, seed), mats[short], tolerance)
+    order = short[np.argsort(-fine, kind="stable")[:REFINE]]
     demo_icp = sample_points(demo.points, ICP_POINTS, seed)
     cur_icp = sample_points(current.points, ICP_POINTS, seed + 1)
-    best: Optional[Registration] = None
+    out = []
     for k in order.tolist():
         m = _icp(demo_icp, cur_icp, mats[k])
-        rate = match_rate(tree, demo_icp, m, tolerance)
-        if best is None or rate > best.match_rate:
-            best = Registration(m, rate, pairs[k])
-    assert best is not None  # at least one proposal exists
-    return best
+        out.append(Registration(m, match_rate(tree, demo_icp, m, tolerance), pairs[k]))
+    out.sort(key=lambda r: -r.match_rate)
+    return out
+
+
+def register(current: ClusteredCloud, demo: ClusteredCloud, tolerance: float = 0.01, seed: int = 0,
+             current_tree: Any = None) -> Registration:
+    """The best transform of ``demo`` (object frame) onto ``current`` (map): :func:`register_all`'s first."""
+    return register_all(current, demo, tolerance, seed, current_tree)[0]
