@@ -281,12 +281,16 @@ class Actor:
     poses : shape (T, 7), ``[x, y, z, qx, qy, qz, qw]`` per tick, metres, map; shape (1, 7) for a static actor.
     bones : (bone name, poses of shape (T, 7)) of a skeletal actor, world coordinates.
     static : written in the first tick only.
+    moved_by_bones : written also when a bone moved more than the threshold (a body whose root
+        stands still while its limbs move, like a seated humanoid); by default only the actor's
+        own position counts, as the legacy logger does for hands.
     """
 
     name: str
     poses: np.ndarray
     bones: list[tuple[str, np.ndarray]] = field(default_factory=list)
     static: bool = False
+    moved_by_bones: bool = False
 
 
 def _pose_lines(indent: str, pose: Sequence[str]) -> str:
@@ -312,7 +316,8 @@ def raw_data_text(times: Sequence[float] | np.ndarray, actors: Sequence[Actor], 
     """
     n = len(times)
     dynamic = [a for a in actors if not a.static]
-    pos32 = [np.asarray(a.poses[:, :3], dtype=np.float32).astype(np.float64) for a in dynamic]
+    pos32 = [np.asarray(np.hstack([a.poses[:, :3], *(bp[:, :3] for _, bp in a.bones if a.moved_by_bones)]),
+                        dtype=np.float32).astype(np.float64) for a in dynamic]
     written = np.zeros((n, len(dynamic)), dtype=bool)
     for j, p in enumerate(pos32):
         last = p[0]
@@ -321,6 +326,8 @@ def raw_data_text(times: Sequence[float] | np.ndarray, actors: Sequence[Actor], 
         # Sequential by nature: the reference is the last written position.
         for i in range(1, n):
             d = p[i] - last
+            if len(d) > 3:  # bones count too: the largest displacement of any of them
+                d = d.reshape(-1, 3)[int(np.argmax(np.einsum("ij,ij->i", d.reshape(-1, 3), d.reshape(-1, 3))))]
             if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > threshold * threshold:
                 col[i] = True
                 last = p[i]
