@@ -1,0 +1,229 @@
+"""The predictive motion model: an LSTM that predicts the next posture from the posture and the box.
+
+A frame is 147 values: the 20 parts' poses then the box's pose (``[x, y, z, qx, qy, qz, qw]``
+each, metres, map; :data:`learners.motion.dataset.BONES`). The network sees per step
+
+* the frame, positions made relative to the robot's pelvis and every value standardised by
+  the training frames' mean and standard deviation (:class:`Normaliser`);
+* the box's position relative to the left wrist, the left elbow and each left finger
+  (7 x 3 values, in decimetres): the feature that carries over to untrained box positions,
+  because reaching is the same motion relative to the box wherever the box is;
+* the approach (one-hot: above, above-right, above-left);
+
+and predicts the change to the next frame (standardised by the changes' standard deviation).
+Generation runs closed loop: the prediction, added to the frame, is the next input.
+Training is teacher-forced with Gaussian noise on the inputs (so that closed-loop errors are
+inputs it has seen) and a fixed seed; every sequence is padded to one length by repeating its
+last frame (the operator holds the box). The LSTM is equinox's ``nn.LSTMCell``; optax's Adam
+fits it. Parameters are stored as plain lists of numbers (no pickle).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+
+from learners.errors import MissingDependency
+from learners.motion.dataset import BONES, Demonstration
+
+__all__ = ["APPROACHES", "MotionModel", "Normaliser", "TrainConfig"]
+
+APPROACHES: tuple[str, ...] = ("above", "above-right", "above-left")
+_N = len(BONES) * 7 + 7
+_POS = np.array([k * 7 + i for k in range(len(BONES) + 1) for i in range(3)])
+_RELATIVE = tuple(BONES.index(b) for b in ("wrist_l", "elbow_l", "thumb_l", "index_l", "middle_l", "ring_l", "pinky_l"))
+_BOX = len(BONES) * 7
+
+
+def _jax() -> Any:
+    try:
+        import equinox as eqx
+        import jax
+        import jax.numpy as jnp
+        import optax
+    except ImportError as e:  # pragma: no cover - the venv has them
+        raise MissingDependency("jax[cpu], equinox and optax", "the predictive motion model") from e
+    return jax, jnp, eqx, optax
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Training settings: hidden units, Adam steps and learning rate, input noise (standardised units), seed."""
+
+    hidden: int = 128
+    steps: int = 1500
+    learning_rate: float = 3e-3
+    noise: float = 0.05
+    seed: int = 0
+
+
+@dataclass
+class Normaliser:
+    """Standardisation of frames and of frame changes; ``origin`` (3,) is the pelvis, map."""
+
+    origin: np.ndarray
+    mean: np.ndarray
+    std: np.ndarray
+    delta_std: np.ndarray
+
+    @classmethod
+    def fit(cls, frames: Sequence[np.ndarray], origin: np.ndarray) -> Normaliser:
+        local = np.concatenate([_local(f, origin) for f in frames])
+        deltas = np.concatenate([np.diff(_local(f, origin), axis=0) for f in frames])
+        return cls(origin, local.mean(0), np.maximum(local.std(0), 1e-3), np.maximum(deltas.std(0), 1e-4))
+
+    def to_dict(self) -> dict[str, list[float]]:
+        return {k: np.asarray(getattr(self, k)).tolist() for k in ("origin", "mean", "std", "delta_std")}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Normaliser:
+        return cls(*(np.asarray(d[k], dtype=float) for k in ("origin", "mean", "std", "delta_std")))
+
+
+def _local(frames: np.ndarray, origin: np.ndarray) -> np.ndarray:
+    out = np.array(frames, dtype=float)
+    out[:, _POS] -= np.tile(origin, len(_POS) // 3)
+    return out
+
+
+def _features(jnp: Any, local: Any, norm: dict[str, Any], approach: Any) -> Any:
+    """The network's input for frames ``local`` (..., 147) in the pelvis frame."""
+    box = local[..., _BOX:_BOX + 3]
+    rel = [(box - local[..., k * 7:k * 7 + 3]) * 10.0 for k in _RELATIVE]
+    return jnp.concatenate([(local - norm["mean"]) / norm["std"], *rel, approach], axis=-1)
+
+
+@dataclass
+class MotionModel:
+    """A trained predictive motion model (see the module's docstring)."""
+
+    params: Any
+    norm: Normaliser
+    length: int
+    start: dict[str, list[float]]
+    config: TrainConfig = field(default_factory=TrainConfig)
+    episodes: tuple[str, ...] = ()
+    losses: list[float] = field(default_factory=list)
+
+    # --- training --------------------------------------------------------------------------
+
+    @classmethod
+    def fit(cls, demos: Sequence[Demonstration], config: TrainConfig = TrainConfig(),
+            origin: Sequence[float] = (0.0, 0.0, 0.0)) -> MotionModel:
+        """Train on ``demos``; the start posture per approach is the mean of their first frames."""
+        jax, jnp, eqx, optax = _jax()
+        if not demos:
+            raise ValueError("expected at least one demonstration to train on, got none")
+        frames = [d.frames for d in demos]
+        norm = Normaliser.fit(frames, np.asarray(origin, dtype=float))
+        length = max(len(f) for f in frames)
+        local = np.stack([_pad(_local(f, norm.origin), length) for f in frames])
+        onehot = np.stack([_onehot(d.approach) for d in demos])
+        start = {a: np.mean([f[0] for f, d in zip(frames, demos) if d.approach == a], axis=0).tolist()
+                 for a in APPROACHES if any(d.approach == a for d in demos)}
+        key = jax.random.PRNGKey(config.seed)
+        k_cell, k_head, k_noise = jax.random.split(key, 3)
+        n_in = _N + 3 * len(_RELATIVE) + len(APPROACHES)
+        params = {"cell": eqx.nn.LSTMCell(n_in, config.hidden, key=k_cell),
+                  "head": eqx.nn.Linear(config.hidden, _N, key=k_head)}
+        nd = {k: jnp.asarray(v) for k, v in norm.to_dict().items()}
+        x = jnp.asarray(local)
+        target = (x[:, 1:] - x[:, :-1]) / nd["delta_std"]
+        a = jnp.asarray(onehot)
+        opt = optax.adam(optax.cosine_decay_schedule(config.learning_rate, config.steps, 0.05))
+
+        def loss_fn(p: Any, noise: Any) -> Any:
+            inputs = x[:, :-1] + noise * nd["std"]
+            pred = jax.vmap(lambda seq, ap: _run(jax, jnp, p, _features(jnp, seq, nd, ap[None].repeat(len(seq), 0)),
+                                                 config.hidden))(inputs, a)
+            return jnp.mean((pred - target) ** 2)
+
+        @eqx.filter_jit
+        def step(p: Any, state: Any, k: Any) -> Any:
+            noise = config.noise * jax.random.normal(k, x[:, :-1].shape)
+            loss, grads = eqx.filter_value_and_grad(loss_fn)(p, noise)
+            updates, state = opt.update(grads, state, p)
+            return eqx.apply_updates(p, updates), state, loss
+
+        state = opt.init(eqx.filter(params, eqx.is_array))
+        losses = []
+        for i in range(config.steps):
+            params, state, loss = step(params, state, jax.random.fold_in(k_noise, i))
+            if i % 50 == 0 or i == config.steps - 1:
+                losses.append(float(loss))
+        return cls(params, norm, length, start, config, tuple(sorted(d.tag for d in demos)), losses)
+
+    # --- generation ------------------------------------------------------------------------
+
+    def generate(self, box_pose: Sequence[float], approach: str, start: Sequence[float] | None = None,
+                 steps: int | None = None) -> np.ndarray:
+        """Frames (steps + 1, 147) from the start posture (default: the training mean for ``approach``)
+        with the box at ``box_pose``, closed loop."""
+        jax, jnp, eqx, _ = _jax()
+        if approach not in self.start:
+            raise ValueError(f"expected an approach of {sorted(self.start)}, got {approach!r}")
+        first = np.array(self.start[approach] if start is None else start, dtype=float)
+        first[_BOX:] = np.asarray(box_pose, dtype=float)
+        n = self.length - 1 if steps is None else int(steps)
+        out = _generate(jax, jnp, self.params, {k: jnp.asarray(v) for k, v in self.norm.to_dict().items()},
+                        jnp.asarray(_local(first[None], self.norm.origin)[0]), jnp.asarray(_onehot(approach)), n,
+                        self.config.hidden)
+        frames = np.asarray(out, dtype=float)
+        frames[:, _POS] += np.tile(self.norm.origin, len(_POS) // 3)
+        return np.vstack([np.asarray(first)[None], frames])
+
+    # --- storage ---------------------------------------------------------------------------
+
+    def to_dict(self) -> dict[str, Any]:
+        """The model as plain numbers and names."""
+        jax, _, eqx, _ = _jax()
+        leaves = jax.tree_util.tree_leaves(eqx.filter(self.params, eqx.is_array))
+        return {"config": self.config.__dict__, "normaliser": self.norm.to_dict(), "length": self.length,
+                "start": self.start, "losses": self.losses,
+                "leaves": [{"shape": list(l.shape), "values": np.asarray(l).ravel().tolist()} for l in leaves]}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any], episodes: Sequence[str] = ()) -> MotionModel:
+        """A model from :meth:`to_dict`'s output; answers exactly as the saved one."""
+        jax, jnp, eqx, _ = _jax()
+        config = TrainConfig(**d["config"])
+        n_in = _N + 3 * len(_RELATIVE) + len(APPROACHES)
+        k = jax.random.PRNGKey(0)
+        skeleton = {"cell": eqx.nn.LSTMCell(n_in, config.hidden, key=k), "head": eqx.nn.Linear(config.hidden, _N, key=k)}
+        arrays, treedef = jax.tree_util.tree_flatten(eqx.filter(skeleton, eqx.is_array))
+        if len(arrays) != len(d["leaves"]):
+            raise ValueError(f"expected {len(arrays)} parameter arrays, got {len(d['leaves'])}")
+        leaves = [jnp.asarray(np.asarray(l["values"], dtype=np.float32).reshape(l["shape"])) for l in d["leaves"]]
+        params = eqx.combine(jax.tree_util.tree_unflatten(treedef, leaves), skeleton)
+        return cls(params, Normaliser.from_dict(d["normaliser"]), int(d["length"]), dict(d["start"]), config,
+                   tuple(episodes), list(d.get("losses", [])))
+
+
+def _onehot(approach: str) -> np.ndarray:
+    v = np.zeros(len(APPROACHES))
+    v[APPROACHES.index(approach)] = 1.0
+    return v
+
+
+def _pad(frames: np.ndarray, length: int) -> np.ndarray:
+    return np.vstack([frames, np.repeat(frames[-1:], length - len(frames), 0)])
+
+
+def _run(jax: Any, jnp: Any, p: Any, feats: Any, hidden: int) -> Any:
+    """The normalised changes predicted at every step of one sequence of features (T, n_in)."""
+    def body(carry: Any, f: Any) -> Any:
+        h, c = p["cell"](f, carry)
+        return (h, c), p["head"](h)
+    zero = (jnp.zeros(hidden), jnp.zeros(hidden))
+    return jax.lax.scan(body, zero, feats)[1]
+
+
+def _generate(jax: Any, jnp: Any, p: Any, nd: Any, first: Any, approach: Any, n: int, hidden: int) -> Any:
+    def body(carry: Any, _: Any) -> Any:
+        (h, c), frame = carry
+        h, c = p["cell"](_features(jnp, frame, nd, approach), (h, c))
+        nxt = frame + p["head"](h) * nd["delta_std"]
+        return ((h, c), nxt), nxt
+    zero = (jnp.zeros(hidden), jnp.zeros(hidden))
+    return jax.lax.scan(body, (zero, first), None, length=n)[1]
