@@ -41,7 +41,7 @@ def _jax() -> Any:
         import equinox as eqx
         import jax
         import jax.numpy as jnp
-        import optax
+        import optax  # type: ignore[import-untyped]
     except ImportError as e:  # pragma: no cover - the venv has them
         raise MissingDependency("jax[cpu], equinox and optax", "the predictive motion model") from e
     return jax, jnp, eqx, optax
@@ -139,7 +139,7 @@ class MotionModel:
                                                  config.hidden))(inputs, a)
             return jnp.mean((pred - target) ** 2)
 
-        @eqx.filter_jit
+        @eqx.filter_jit  # type: ignore[untyped-decorator]
         def step(p: Any, state: Any, k: Any) -> Any:
             noise = config.noise * jax.random.normal(k, x[:, :-1].shape)
             loss, grads = eqx.filter_value_and_grad(loss_fn)(p, noise)

@@ -15,6 +15,8 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Sequence
+
+from numpy.typing import ArrayLike
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -172,9 +174,10 @@ class HumanoidWorld:
             t[j] = self.spec.finger_open
         return t
 
-    def reset(self, box_pose: Sequence[float], targets: dict[int, float] | None = None) -> None:
+    def reset(self, box_pose: ArrayLike, targets: dict[int, float] | None = None) -> None:
         """Arms at rest (or at ``targets``), hands open, box at ``box_pose``, every velocity zero."""
         p = self._p
+        box_pose = [float(v) for v in np.asarray(box_pose, dtype=float)]
         self.targets = dict(targets or self.rest_targets())
         for j, v in self.targets.items():
             p.resetJointState(self.body, j, v, 0.0, physicsClientId=self.client)
@@ -201,7 +204,7 @@ class HumanoidWorld:
 
     # --- commands --------------------------------------------------------------------------
 
-    def solve_left(self, grasp2map: Sequence[float]) -> list[float]:
+    def solve_left(self, grasp2map: ArrayLike) -> list[float]:
         """Left-arm joint angles (8) that put the grasp frame at ``grasp2map``, from the current targets.
 
         PyBullet's null-space IK over the kinematic copy; every joint but the left arm's is
@@ -209,6 +212,7 @@ class HumanoidWorld:
         at the previous round's solution.
         """
         p, c, body = self._p, self._ik_client, self._ik_body
+        grasp2map = [float(v) for v in np.asarray(grasp2map, dtype=float)]
         arm = set(self.left_arm)
         held = {j: self.targets.get(j, 0.0) for j in self._movable}
         for j, v in held.items():
