@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from kb.pose import quaternion_rotate
 from sim._common.bullet import require_pybullet
 
 __all__ = ["BODY_FILE", "HumanoidSpec", "HumanoidWorld", "TIME_STEP", "load_spec"]
@@ -69,6 +70,21 @@ class HumanoidSpec:
     def desk_top(self) -> float:
         """Height of the desk's top, metres."""
         return self.desk_size[2]
+
+    def part_centres(self) -> list[tuple[float, float, float]]:
+        """Each part's centre in its link frame, metres (``parts`` order; as the URDF script places the boxes)."""
+        arm, hand, d = self.data["arm"], self.data["hand"], self.data
+        palm_z, finger_z = float(hand["palm"][2]), float(hand["finger"][2])
+        cl = float(arm["clavicle_length"])
+        centre = {"head": (0.01, 0.0, float(d["head"]["size"][2]) / 2), "neck": (0.0, 0.0, float(d["neck"]["size"][2]) / 2)}
+        for side, sign in (("l", 1.0), ("r", -1.0)):
+            centre[f"shoulder_{side}"] = (0.0, sign * cl / 2, 0.0)
+            centre[f"upperarm_{side}"] = (0.0, 0.0, -float(arm["upper_arm"]) / 2)
+            centre[f"elbow_{side}"] = (0.0, 0.0, -float(arm["forearm"]) / 2)
+            centre[f"wrist_{side}"] = (0.0, 0.0, -0.01 - palm_z / 2)
+            for f in ("thumb", "index", "middle", "ring", "pinky"):
+                centre[f"{f}_{side}"] = (0.0, 0.0, -finger_z / 2)
+        return [centre[p] for p in self.parts]
 
     def box_pose_at(self, x: float, y: float, yaw: float = 0.0) -> list[float]:
         """The pose of the box standing on the desk at (x, y) turned by ``yaw`` radians."""
@@ -246,10 +262,15 @@ class HumanoidWorld:
     # --- read-outs -------------------------------------------------------------------------
 
     def part_poses(self) -> np.ndarray:
-        """The 20 parts' link poses, shape (20, 7), map (the link frames, at their joints)."""
+        """The 20 parts' poses, shape (20, 7), map: each part's centre (its box's centre) with its link's
+        orientation, so that a finger closing moves its logged position (the log writes positions)."""
         states = self._p.getLinkStates(self.body, self.part_links, computeForwardKinematics=True,
                                        physicsClientId=self.client)
-        return np.array([[*s[4], *s[5]] for s in states], dtype=float)
+        out = np.empty((len(states), 7))
+        for k, (s, off) in enumerate(zip(states, self.spec.part_centres())):
+            out[k, :3] = np.asarray(s[4]) + quaternion_rotate(s[5], off)
+            out[k, 3:] = s[5]
+        return out
 
     def grasp_pose(self) -> list[float]:
         """The left grasp frame's pose, map."""

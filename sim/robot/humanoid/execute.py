@@ -3,8 +3,8 @@
 A frame holds the 20 parts' poses then the box's (``[x, y, z, qx, qy, qz, qw]``, metres,
 map; parts in the body's ``parts`` order) at :data:`~sim.robot.humanoid.operator.FRAME_HZ`.
 The executor turns frames into a controller :class:`~sim.robot.humanoid.operator.Track`:
-the grasp-frame target is the generated ``wrist_l`` pose moved ``hand.grasp_point`` along its
--z (the URDF's grasp frame), interpolated to the control rate; the trigger is read from how
+the grasp-frame target is the generated ``wrist_l`` pose (the palm's centre) moved along its -z
+to the URDF's grasp frame, interpolated to the control rate; the trigger is read from how
 far the generated left thumb and index are closed relative to the wrist (pulled fully once
 they are closed past 40 % of their range, as a trigger is pulled); neck and head from their
 generated orientations. The same controller as the operator's plays it
@@ -29,7 +29,8 @@ SETTLE_TICKS = 30
 
 def _flex(wrist_q: np.ndarray, finger_q: np.ndarray, axis_sign: float) -> np.ndarray:
     rel = np.array([quaternion_multiply(quaternion_conjugate(w), f) for w, f in zip(wrist_q, finger_q)])
-    return 2 * np.arctan2(axis_sign * rel[:, 1], rel[:, 3])
+    angle = 2 * np.arctan2(axis_sign * rel[:, 1], rel[:, 3])
+    return np.asarray((angle + np.pi) % (2 * np.pi) - np.pi)
 
 
 def track_from_frames(world: HumanoidWorld, frames: np.ndarray) -> Track:
@@ -39,12 +40,12 @@ def track_from_frames(world: HumanoidWorld, frames: np.ndarray) -> Track:
     idx = {name: k for k, name in enumerate(spec.parts)}
     wrist = parts[:, idx["wrist_l"]]
     wq = wrist[:, 3:] / np.linalg.norm(wrist[:, 3:], axis=1, keepdims=True)
-    offset = np.array([0.0, 0.0, -float(spec.data["hand"]["grasp_point"])])
+    # The logged wrist is the palm's centre; the grasp frame is grasp_point below the wrist joint.
+    offset = np.array([0.0, 0.0, -float(spec.data["hand"]["grasp_point"]) - spec.part_centres()[idx["wrist_l"]][2]])
     grasp = np.hstack([wrist[:, :3] + np.array([quaternion_rotate(q, offset) for q in wq]), wq])
     closed = (_flex(wq, parts[:, idx["thumb_l"], 3:], -1.0) + _flex(wq, parts[:, idx["index_l"], 3:], 1.0)) / 2
     fraction = (closed - spec.finger_open) / (spec.finger_closed - spec.finger_open)
     trigger = np.clip((fraction - 0.25) / 0.15, 0.0, 1.0)
-    trigger[0] = trigger[1]  # the first recorded frame is taken before the fingers' link states update
     neck = np.array([_yaw(q) for q in parts[:, idx["neck"], 3:]])
     head = np.array([_pitch(quaternion_multiply(quaternion_conjugate(n), h))
                      for n, h in zip(parts[:, idx["neck"], 3:], parts[:, idx["head"], 3:])])
