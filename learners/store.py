@@ -41,11 +41,13 @@ from learners.grasp_model import GraspModel
 from learners.records import Attempt, ComboKey, unique_records
 from learners.taxonomy import Taxonomy
 
-__all__ = ["FORMAT", "FORMAT_VERSION", "ModelInfo", "ModelStore"]
+__all__ = ["FORMAT", "FORMAT_VERSION", "MOTION_KIND", "ModelInfo", "ModelStore"]
 
 FORMAT = "episodic-kb/learned-model"
 FORMAT_VERSION = 1
 GRASP_KEY = "all"
+#: The predictive motion models (``learners.motion.store`` writes and reads them).
+MOTION_KIND = "motion"
 
 Model = GraspModel | SuccessClassifier
 
@@ -111,6 +113,8 @@ class ModelStore:
         if kind == BASE_KIND:
             parts = ComboKey.parse(key)
             return self.directory / BASE_KIND / (",".join(quote(p, safe="-_") for p in parts) + ".json")
+        if kind == MOTION_KIND:
+            return self.directory / MOTION_KIND / f"{quote(key, safe='-_')}.json"
         raise ValueError(f"expected a model kind {GRASP_KIND!r} or {BASE_KIND!r}, got {kind!r}")
 
     def save(self, model: Model, *, version: int | None = None, trained_at: str | None = None) -> ModelInfo:
@@ -166,7 +170,7 @@ class ModelStore:
     def list(self, kind: str | None = None) -> list[ModelInfo]:
         """The metadata of every stored model (or of one kind), sorted by kind and key."""
         out = []
-        for k in (GRASP_KIND, BASE_KIND) if kind is None else (kind,):
+        for k in (GRASP_KIND, BASE_KIND, MOTION_KIND) if kind is None else (kind,):
             for path in sorted((self.directory / k).glob("[!.]*.json")):
                 out.append(_info(self._read(path, k, path.stem), path))
         return sorted(out, key=lambda i: (i.kind, i.key))

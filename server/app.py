@@ -17,7 +17,7 @@ from fastapi.staticfiles import StaticFiles
 from kb.settings import Settings
 from server.dependencies import close_idle, start_service, stop_service
 from server.errors import install_error_handlers
-from server.routers import docs, episodes, params, query, sparql
+from server.routers import docs, episodes, motions, params, query, sparql
 from server.routers.docs import STATIC
 
 __all__ = ["create_app"]
@@ -55,7 +55,7 @@ def create_app(settings: Settings, *, engine: Any = None, announce: Callable[[st
                   description="An openEASE-like service over an episodic memory of VR demonstrations and robot runs.")
     install_error_handlers(app)
     app.state.close_idle = close_idle_queries
-    for router in (query.router, episodes.router, params.router, sparql.router, docs.router):
+    for router in (query.router, episodes.router, params.router, motions.router, sparql.router, docs.router):
         app.include_router(router)
     app.mount("/static", StaticFiles(directory=STATIC, check_dir=False), name="static")
     return app

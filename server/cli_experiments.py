@@ -119,10 +119,18 @@ def experiment_run(
                                   "(repeatable; default those of the PR2 VR experiments)."),
     log_eval: bool = typer.Option(False, "--log", help="specialisation: record the evaluation runs too."),
     gui: bool = typer.Option(False, "--gui", help="Show the robot in PyBullet's GUI window (needs a display; "
-                                                  "one process).")
+                                                  "one process)."),
+    demos_dir: Path = typer.Option(Path("kb-data-demos/teleop"), "--demos",
+                                   help="PredictiveGrasp: where the teleoperation demonstrations are written."),
+    retrain: bool = typer.Option(False, "--retrain", help="PredictiveGrasp: train the LSTM even if one is stored."),
 ) -> None:
     """Run table-setting experiments (or the specialisation experiment) against the service and write
     their rows and summaries."""
+    if "PredictiveGrasp" in names:  # the humanoid's grasps from teleoperation demonstrations (server/cli_motion.py)
+        from server.cli_motion import run_predictive_grasp
+        run_predictive_grasp(out_dir=out_dir or Path("results/predictive_grasp"), demos_dir=demos_dir, seed=seed,
+                             jobs=jobs, retrain=retrain)
+        return
     if "specialisation" in names:
         if len(names) > 1:
             _fail("expected specialisation alone, got " + " ".join(names), 2)
