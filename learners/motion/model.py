@@ -10,7 +10,7 @@ each, metres, map; :data:`learners.motion.dataset.BONES`). The network sees per 
   because reaching is the same motion relative to the box wherever the box is;
 * the approach (one-hot: above, above-right, above-left);
 
-and predicts the change to the next frame (standardised by the changes' standard deviation).
+and predicts the change to the next frame (divided by the changes' root mean square).
 Generation runs closed loop: the prediction, added to the frame, is the next input.
 Training is teacher-forced with Gaussian noise on the inputs (so that closed-loop errors are
 inputs it has seen) and a fixed seed; every sequence is padded to one length by repeating its
@@ -49,18 +49,22 @@ def _jax() -> Any:
 
 @dataclass(frozen=True)
 class TrainConfig:
-    """Training settings: hidden units, Adam steps and learning rate, input noise (standardised units), seed."""
+    """Training settings: hidden units, Adam steps and learning rate, input noise (standardised units), seed,
+    and the stride over the demonstrations' frames (2: the model steps at 10 Hz)."""
 
-    hidden: int = 128
-    steps: int = 1500
+    hidden: int = 64
+    steps: int = 600
     learning_rate: float = 3e-3
     noise: float = 0.05
     seed: int = 0
+    stride: int = 2
 
 
 @dataclass
 class Normaliser:
-    """Standardisation of frames and of frame changes; ``origin`` (3,) is the pelvis, map."""
+    """Standardisation of frames (mean, standard deviation) and of frame changes (their root mean
+    square, so that a constant change is 1); ``origin`` (3,) is the pelvis, map. Floors: 1 mm for
+    a frame value's deviation, 0.1 mm for a change's."""
 
     origin: np.ndarray
     mean: np.ndarray
@@ -71,7 +75,7 @@ class Normaliser:
     def fit(cls, frames: Sequence[np.ndarray], origin: np.ndarray) -> Normaliser:
         local = np.concatenate([_local(f, origin) for f in frames])
         deltas = np.concatenate([np.diff(_local(f, origin), axis=0) for f in frames])
-        return cls(origin, local.mean(0), np.maximum(local.std(0), 1e-3), np.maximum(deltas.std(0), 1e-4))
+        return cls(origin, local.mean(0), np.maximum(local.std(0), 1e-3), np.maximum(np.sqrt((deltas**2).mean(0)), 1e-4))
 
     def to_dict(self) -> dict[str, list[float]]:
         return {k: np.asarray(getattr(self, k)).tolist() for k in ("origin", "mean", "std", "delta_std")}
@@ -115,7 +119,7 @@ class MotionModel:
         jax, jnp, eqx, optax = _jax()
         if not demos:
             raise ValueError("expected at least one demonstration to train on, got none")
-        frames = [d.frames for d in demos]
+        frames = [d.frames[::config.stride] for d in demos]
         norm = Normaliser.fit(frames, np.asarray(origin, dtype=float))
         length = max(len(f) for f in frames)
         local = np.stack([_pad(_local(f, norm.origin), length) for f in frames])

@@ -1,7 +1,7 @@
 """Grasp motions predicted from teleoperation demonstrations: generate a motion or the next postures.
 
 A frame is 147 numbers: the humanoid's 20 parts' poses, then the box's, each
-`[x, y, z, qx, qy, qz, qw]` (metres, map), at 20 frames per second. Methods: `lstm` (the
+`[x, y, z, qx, qy, qz, qw]` (metres, map), at `hz` frames per second (the answer says). Methods: `lstm` (the
 predictive model in the model store, trained by `kb experiment run PredictiveGrasp`),
 `replay` (the nearest training demonstration) and `dmp` (a DMP of it, moved to the box).
 """
@@ -88,16 +88,18 @@ def _demos(engine: Any, episodes: tuple[str, ...]) -> Any:
     return [d for d in demos if d.tag in set(episodes)] if episodes else demos
 
 
-def _generate(models: Path, engine: Any, body: GenerateRequest) -> list[list[float]]:
+def _generate(models: Path, engine: Any, body: GenerateRequest) -> tuple[int, list[list[float]]]:
     from learners.motion import baselines
+    from learners.motion.dataset import FRAME_HZ
 
     model = _model(models)
     if body.method == "lstm":
         frames = model.generate(body.box_pose, body.approach, steps=body.steps)
+        hz = FRAME_HZ // model.config.stride
     else:
         fn = baselines.replay if body.method == "replay" else baselines.dmp
-        frames = fn(_demos(engine, model.episodes), body.box_pose, body.approach)
-    return [[float(v) for v in row] for row in frames]
+        frames, hz = fn(_demos(engine, model.episodes), body.box_pose, body.approach), FRAME_HZ
+    return hz, [[float(v) for v in row] for row in frames]
 
 
 def _errors(fn: Any, *args: Any) -> Any:
@@ -116,8 +118,8 @@ async def generate(body: GenerateRequest, request: Request) -> dict[str, Any]:
     """A whole grasp motion for the box at `box_pose`: frames at 20 Hz, the first one the start posture."""
     service = service_of(request)
     service.check_read()
-    frames = await asyncio.to_thread(_errors, _generate, service.settings.models_path, service.engine, body)
-    return {"method": body.method, "approach": body.approach, "hz": 20, "frames": frames}
+    hz, frames = await asyncio.to_thread(_errors, _generate, service.settings.models_path, service.engine, body)
+    return {"method": body.method, "approach": body.approach, "hz": hz, "frames": frames}
 
 
 @router.post("/next")
@@ -126,14 +128,16 @@ async def next_postures(body: NextRequest, request: Request) -> dict[str, Any]:
     service = service_of(request)
     service.check_read()
 
-    def run() -> list[list[float]]:
+    def run() -> tuple[int, list[list[float]]]:
+        from learners.motion.dataset import FRAME_HZ
+
         model = _model(service.settings.models_path)
         box = body.frame[_FRAME - 7:]
         out = model.generate(box, body.approach, start=body.frame, steps=body.steps)
-        return [[float(v) for v in row] for row in out[1:]]
+        return FRAME_HZ // model.config.stride, [[float(v) for v in row] for row in out[1:]]
 
-    frames = await asyncio.to_thread(_errors, run)
-    return {"approach": body.approach, "hz": 20, "frames": frames}
+    hz, frames = await asyncio.to_thread(_errors, run)
+    return {"approach": body.approach, "hz": hz, "frames": frames}
 
 
 @router.get("/models")

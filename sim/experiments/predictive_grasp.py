@@ -81,8 +81,8 @@ def run_trials(client: httpx.Client, seed: int = 0, methods: Sequence[str] = MET
                 if r.status_code != 200:
                     raise RuntimeError(f"expected 200 from /api/motions/generate ({m}, {p}, {a}), got "
                                        f"{r.status_code}: {r.text[:300]}")
-                frames = np.asarray(r.json()["frames"], dtype=float)
-                rec, ok = execute_frames(world, frames, np.asarray(box))
+                body = r.json()
+                rec, ok = execute_frames(world, np.asarray(body["frames"], dtype=float), np.asarray(box), int(body["hz"]))
                 if keep_paths is not None and g == 0:
                     keep_paths[(p, a, m)] = rec.parts[:, world.spec.parts.index("wrist_l"), :3]
                 trials.append(Trial(p, p in TRAINED, a, g, m, round(math.hypot(box[0], box[1]), 4), round(box[0], 4),

@@ -33,8 +33,8 @@ def _flex(wrist_q: np.ndarray, finger_q: np.ndarray, axis_sign: float) -> np.nda
     return np.asarray((angle + np.pi) % (2 * np.pi) - np.pi)
 
 
-def track_from_frames(world: HumanoidWorld, frames: np.ndarray) -> Track:
-    """The controller track that plays ``frames`` (T, 147)."""
+def track_from_frames(world: HumanoidWorld, frames: np.ndarray, hz: int = FRAME_HZ) -> Track:
+    """The controller track that plays ``frames`` (T, 147) given at ``hz`` frames per second."""
     spec = world.spec
     parts = np.asarray(frames, dtype=float)[:, :len(spec.parts) * 7].reshape(len(frames), len(spec.parts), 7)
     idx = {name: k for k, name in enumerate(spec.parts)}
@@ -49,7 +49,7 @@ def track_from_frames(world: HumanoidWorld, frames: np.ndarray) -> Track:
     neck = np.array([_yaw(q) for q in parts[:, idx["neck"], 3:]])
     head = np.array([_pitch(quaternion_multiply(quaternion_conjugate(n), h))
                      for n, h in zip(parts[:, idx["neck"], 3:], parts[:, idx["head"], 3:])])
-    per = CONTROL_HZ // FRAME_HZ
+    per = CONTROL_HZ // hz
     n = (len(frames) - 1) * per + 1
     s = np.arange(n) / per
     i0 = np.minimum(np.floor(s).astype(int), len(frames) - 2)
@@ -73,8 +73,9 @@ def _pitch(q: np.ndarray) -> float:
     return math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
 
 
-def execute_frames(world: HumanoidWorld, frames: np.ndarray, box_pose: np.ndarray) -> tuple[Recording, bool]:
-    """Play ``frames`` with the box at ``box_pose``; the recording and whether the box ends lifted and held."""
-    rec = run_track(world, track_from_frames(world, frames), np.asarray(box_pose, dtype=float),
+def execute_frames(world: HumanoidWorld, frames: np.ndarray, box_pose: np.ndarray,
+                   hz: int = FRAME_HZ) -> tuple[Recording, bool]:
+    """Play ``frames`` (at ``hz``) with the box at ``box_pose``; the recording and whether the box ends lifted and held."""
+    rec = run_track(world, track_from_frames(world, frames, hz), np.asarray(box_pose, dtype=float),
                     settle_ticks=SETTLE_TICKS)
     return rec, lifted(rec)

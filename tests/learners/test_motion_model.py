@@ -1,0 +1,50 @@
+"""The predictive motion model on a tiny synthetic demonstration: it learns it, and a stored model
+generates exactly what the trained one did."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from learners.motion.model import MotionModel, TrainConfig
+from learners.motion.store import load_motion_model, save_motion_model
+from learners.store import ModelStore
+from tests.motion_data import LEFT_HAND, tiny_demo
+
+CONFIG = TrainConfig(hidden=16, steps=200, learning_rate=1e-2, noise=0.0, seed=0, stride=1)
+
+
+@pytest.fixture(scope="module")
+def trained() -> MotionModel:
+    return MotionModel.fit([tiny_demo()], CONFIG, origin=(0.0, 0.0, 0.72))
+
+
+def test_the_model_learns_the_sequence(trained: MotionModel) -> None:
+    # The loss is the mean squared error of the scaled frame changes over all 147 values: 18 of
+    # them (the left hand's six positions) change by exactly 1 after scaling, so predicting no
+    # change scores 18/147 = 0.122; the bound is 5 % of that.
+    assert trained.losses[0] > 0.1
+    assert trained.losses[-1] < 0.006
+    demo = tiny_demo()
+    out = trained.generate(demo.box[0], "above")
+    assert out.shape == (12, 147)
+    wrist = LEFT_HAND[0]
+    # closed loop, the wrist ends within 2 cm of where the demonstration's did (it travelled 28 cm)
+    assert np.linalg.norm(out[-1, wrist * 7:wrist * 7 + 3] - demo.parts[-1, wrist, :3]) < 0.02
+
+
+def test_a_saved_model_generates_the_same_motion(trained: MotionModel, tmp_path: Path) -> None:
+    store = ModelStore(tmp_path / "models")
+    info = save_motion_model(store, trained, [tiny_demo()])
+    assert (info.kind, info.key, info.version, info.episodes, info.counts) == (
+        "motion", "lstm", 1, ("Teleop_P1_above_0",), {"above": 1})
+    loaded = load_motion_model(store)
+    box = [0.32, 0.12, 0.76, 0.0, 0.0, 0.0, 1.0]
+    np.testing.assert_array_equal(loaded.generate(box, "above"), trained.generate(box, "above"))
+    assert [i.key for i in store.list("motion")] == ["lstm"]
+
+
+def test_an_unknown_approach_is_refused(trained: MotionModel) -> None:
+    with pytest.raises(ValueError, match="expected an approach of \\['above'\\], got 'below'"):
+        trained.generate([0.3, 0.1, 0.76, 0, 0, 0, 1], "below")
