@@ -24,6 +24,9 @@ BONES: tuple[str, ...] = ("head", "neck", "shoulder_l", "shoulder_r", "upperarm_
                           "thumb_r", "index_r", "middle_r", "ring_r", "pinky_r")
 #: Frames per second of a read demonstration.
 FRAME_HZ = 20
+#: Seconds past the grasp's end up to which the box's samples are read: the OWL end time has 6
+#: decimals, the raw stamps are float32 (timepoint_0.2 is 0.2, its sample 0.200000003).
+_SLACK = 1e-3
 _CONTEXT = re.compile(r"from (?P<approach>[\w-]+) at position (?P<position>\w+)$")
 _FIND = ("episode_tag(E, Tag), sub_atom(Tag, 0, _, _, '{prefix}'), property(E, taskContext, C), "
          "occurs(E, G, _, End), type(G, 'GraspingSomething'), property(G, objectActedOn, B), "
@@ -72,7 +75,7 @@ def read_demonstration(engine: _Engine, episode: str, humanoid: str, box: str, e
     ts = "[" + ",".join(repr(t) for t in times) + "]"
     bones = "[" + ",".join(_atom(b) for b in BONES) + "]"
     goal = (f"findall(P, (member(T, {ts}), member(Bo, {bones}), bone_pose({_atom(episode)}, {_atom(humanoid)}, Bo, T, P)), Ps), "
-            f"actor_trajectory({_atom(episode)}, {_atom(box)}, 0, {end!r}, Tr)")
+            f"actor_trajectory({_atom(episode)}, {_atom(box)}, 0, {end + _SLACK!r}, Tr)")
     sol = engine.query(goal)[0]
     parts = np.asarray(sol["Ps"], dtype=float)
     if parts.shape != (len(times) * len(BONES), 7):
