@@ -132,6 +132,9 @@ class LearnedAnswers:
                 return self._grasps(request)
             if parameter in _BASES:
                 return self._bases(request, _BASES[parameter])
+            if parameter == "motion_models":  # the Prolog listing of queries/motions.pl
+                return [{"value": i.key, "score": i.version, "evidence": {"trained_at": i.trained_at,
+                         "episodes": len(i.episodes), "counts": i.counts}} for i in self.store.list("motion")]
         except NoModel:
             return None
         return None

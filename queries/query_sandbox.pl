@@ -19,6 +19,7 @@ named).
 :- use_module(designators, []).
 :- use_module(robcog, []).
 :- use_module(allen, []).
+:- use_module(motions, []).
 
 
 %   User queries run in module kb_query: it imports the memory predicates
@@ -43,6 +44,7 @@ query_module(kb_params).
 query_module(kb_designators).
 query_module(robcog).
 query_module(allen).
+query_module(motions).
 :- initialization(setup_query_module, now).
 
 %!  kb_safe_goal(+Goal) is det.
@@ -103,6 +105,7 @@ public_module(kb_params).
 public_module(kb_designators).
 public_module(robcog).
 public_module(allen).
+public_module(motions).
 public_module(kb_query).
 public_module(system).
 public_module(lists).
@@ -210,7 +213,7 @@ sandbox:safe_primitive(kb:kb_predicate(_, _, _)).
 %   sandbox looks them up in the module that defines them.
 term_expansion(safe_parameter_predicates, Clauses) :-
     findall(sandbox:safe_primitive(D:H),
-            ( member(M, [kb_params, kb_designators, robcog, allen]),
+            ( member(M, [kb_params, kb_designators, robcog, allen, motions]),
               module_property(M, exports(PIs)),
               member(N/A, PIs), functor(H, N, A),
               (   predicate_property(M:H, imported_from(D0)) -> D = D0 ; D = M ) ),

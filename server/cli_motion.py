@@ -85,8 +85,10 @@ def run_predictive_grasp(*, out_dir: Path, demos_dir: Path, seed: int, jobs: int
     paths: dict[Any, Any] = {}
     t0 = time.perf_counter()
     with _local_service(settings) as (url, token):
-        with httpx.Client(base_url=url, headers={"Authorization": f"Bearer {token}"}, timeout=120) as client:
-            trials = run_trials(client, seed=seed, keep_paths=paths)
+        headers = {"Authorization": f"Bearer {token}"}
+        httpx.post(f"{url}/api/motions/generate", headers=headers, timeout=600,  # warm the service's caches
+                   json={"box_pose": [0.38, 0.22, 0.76, 0, 0, 0, 1], "approach": "above", "method": "dmp"})
+        trials = run_trials(url, headers, seed=seed, jobs=jobs, keep_paths=paths)
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):

@@ -15,7 +15,7 @@ from __future__ import annotations
 import csv
 import json
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -28,8 +28,8 @@ from sim.robot.humanoid.demos import POSITIONS, TRAINED, UNTRAINED
 from sim.robot.humanoid.execute import execute_frames
 from sim.robot.humanoid.operator import APPROACHES
 
-__all__ = ["GENERATIONS", "METHODS", "Trial", "plot_paths", "run_trials", "summarise", "tables_markdown",
-           "write_results"]
+__all__ = ["GENERATIONS", "METHODS", "Trial", "box_poses", "box_poses_keys", "plot_paths", "run_trials", "summarise",
+           "tables_markdown", "write_results"]
 
 METHODS = ("lstm", "replay", "dmp")
 GENERATIONS = 2
@@ -67,15 +67,14 @@ def box_poses(world: HumanoidWorld, seed: int) -> dict[tuple[str, str, int], lis
     return out
 
 
-def run_trials(client: httpx.Client, seed: int = 0, methods: Sequence[str] = METHODS,
-               progress: Callable[[int, int], Any] | None = None,
-               keep_paths: dict[tuple[str, str, str], np.ndarray] | None = None) -> list[Trial]:
-    """Every trial of the experiment, asking the service at ``client`` for each motion."""
-    trials = []
-    with HumanoidWorld() as world:
-        poses = box_poses(world, seed)
-        total, done = len(poses) * len(methods), 0
-        for (p, a, g), box in poses.items():
+def _trials_at(args: tuple[str, dict[str, str], int, tuple[str, ...], tuple[str, ...]]) -> tuple[list[Trial], dict[Any, Any]]:
+    """The trials at the positions ``args[3]`` (one worker process: its own client and world)."""
+    url, headers, seed, methods, positions = args
+    trials, paths = [], {}
+    with HumanoidWorld() as world, httpx.Client(base_url=url, headers=headers, timeout=300) as client:
+        for (p, a, g), box in box_poses(world, seed).items():
+            if p not in positions:
+                continue
             for m in methods:
                 r = client.post("/api/motions/generate", json={"box_pose": box, "approach": a, "method": m})
                 if r.status_code != 200:
@@ -83,14 +82,40 @@ def run_trials(client: httpx.Client, seed: int = 0, methods: Sequence[str] = MET
                                        f"{r.status_code}: {r.text[:300]}")
                 body = r.json()
                 rec, ok = execute_frames(world, np.asarray(body["frames"], dtype=float), np.asarray(box), int(body["hz"]))
-                if keep_paths is not None and g == 0:
-                    keep_paths[(p, a, m)] = rec.parts[:, world.spec.parts.index("wrist_l"), :3]
+                if g == 0:
+                    paths[(p, a, m)] = rec.parts[:, world.spec.parts.index("wrist_l"), :3]
                 trials.append(Trial(p, p in TRAINED, a, g, m, round(math.hypot(box[0], box[1]), 4), round(box[0], 4),
                                     round(box[1], 4), bool(ok), round(float(rec.box[-1, 2] - rec.box[0, 2]), 4)))
-                done += 1
-                if progress:
-                    progress(done, total)
+    return trials, paths
+
+
+def run_trials(url: str, headers: dict[str, str], seed: int = 0, methods: Sequence[str] = METHODS, jobs: int = 2,
+               keep_paths: dict[tuple[str, str, str], np.ndarray] | None = None) -> list[Trial]:
+    """Every trial of the experiment, asking the service at ``url`` for each motion; the positions are
+    spread over ``jobs`` worker processes (the rows are the same for any number)."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    order = (*TRAINED, *UNTRAINED)
+    tasks = [(url, headers, seed, tuple(methods), order[i::jobs]) for i in range(max(1, jobs))]
+    if jobs > 1:
+        import multiprocessing
+
+        with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+            results = list(pool.map(_trials_at, tasks))
+    else:
+        results = [_trials_at(t) for t in tasks]
+    rank = {(p, a, g, m): i for i, (p, a, g, m) in enumerate(
+        (p, a, g, m) for (p, a, g) in sorted(box_poses_keys(), key=lambda k: (order.index(k[0]), k[1:])) for m in methods)}
+    trials = sorted((t for ts, _ in results for t in ts), key=lambda t: rank[(t.position, t.approach, t.generation, t.method)])
+    if keep_paths is not None:
+        for _, paths in results:
+            keep_paths.update(paths)
     return trials
+
+
+def box_poses_keys() -> list[tuple[str, str, int]]:
+    """The (position, approach, generation) keys of :func:`box_poses`, in its order."""
+    return [(p, a, g) for p in (*TRAINED, *UNTRAINED) for a in APPROACHES for g in range(GENERATIONS)]
 
 
 def _rate(ts: Sequence[Trial]) -> float:

@@ -164,6 +164,8 @@ class HumanoidWorld:
         self.box = p.createMultiBody(self.spec.box_mass, shape, visual, [0.4, 0.2, 1.0], physicsClientId=self.client)
         p.changeDynamics(self.box, -1, lateralFriction=self.spec.box_friction, physicsClientId=self.client)
         self.targets: dict[int, float] = {}
+        #: Rounds of IK per solve (the demonstrations were recorded with 4).
+        self.ik_rounds = 4
         self.reset(self.spec.box_pose_at(0.42, 0.16))
 
     def _static_boxes(self) -> tuple[int, int]:
@@ -224,8 +226,8 @@ class HumanoidWorld:
         """Left-arm joint angles (8) that put the grasp frame at ``grasp2map``, from the current targets.
 
         PyBullet's null-space IK over the kinematic copy; every joint but the left arm's is
-        held at its target by a 0.2 mrad window, and each of the four rounds starts and rests
-        at the previous round's solution.
+        held at its target by a 0.2 mrad window, and each of the ``ik_rounds`` rounds starts and
+        rests at the previous round's solution.
         """
         p, c, body = self._p, self._ik_client, self._ik_body
         grasp2map = [float(v) for v in np.asarray(grasp2map, dtype=float)]
@@ -237,7 +239,7 @@ class HumanoidWorld:
         upper = [hi if j in arm else held[j] + 1e-4 for j, hi in zip(self._movable, self._upper)]
         ranges = [max(hi - lo, 1e-3) for lo, hi in zip(lower, upper)]
         rest = list(held.values())
-        for _ in range(4):
+        for _ in range(self.ik_rounds):
             sol = p.calculateInverseKinematics(body, self.grasp_l, list(grasp2map[:3]), list(grasp2map[3:]),
                                                lowerLimits=lower, upperLimits=upper, jointRanges=ranges,
                                                restPoses=rest, maxNumIterations=40, residualThreshold=1e-5,
