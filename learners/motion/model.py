@@ -1,16 +1,18 @@
 """The predictive motion model: an LSTM that predicts the next posture from the posture and the box.
 
 A frame is 147 values: the 20 parts' poses then the box's pose (``[x, y, z, qx, qy, qz, qw]``
-each, metres, map; :data:`learners.motion.dataset.BONES`). The network sees per step
+each, metres, map; :data:`learners.motion.dataset.BONES`), positions taken relative to the
+robot's pelvis. With ``inputs="relative"`` (the default) the network sees per step
 
-* the frame, positions made relative to the robot's pelvis and every value standardised by
-  the training frames' mean and standard deviation (:class:`Normaliser`);
-* the box's position relative to the left wrist, the left elbow and each left finger
-  (7 x 3 values, in decimetres): the feature that carries over to untrained box positions,
-  because reaching is the same motion relative to the box wherever the box is;
-* the approach (one-hot: above, above-right, above-left);
+* the left arm's nine parts (shoulder to fingers) relative to the box, in decimetres, and no
+  absolute position at all: reaching is the same motion relative to the box wherever the box
+  is, so what is learnt at five positions carries over to the positions between them;
+* every part's and the box's orientation, standardised by the training frames' mean and
+  standard deviation (:class:`Normaliser`);
+* the approach (one-hot: above, above-right, above-left).
 
-and predicts the change to the next frame (divided by the changes' root mean square).
+With ``inputs="absolute"`` it sees the whole standardised frame (the literature's input), the
+box relative to the left hand's parts and the approach. Either way it predicts the change to the next frame (divided by the changes' root mean square).
 Generation runs closed loop: the prediction, added to the frame, is the next input.
 Training is teacher-forced with Gaussian noise on the inputs (so that closed-loop errors are
 inputs it has seen) and a fixed seed; every sequence is padded to one length by repeating its
@@ -33,7 +35,18 @@ APPROACHES: tuple[str, ...] = ("above", "above-right", "above-left")
 _N = len(BONES) * 7 + 7
 _POS = np.array([k * 7 + i for k in range(len(BONES) + 1) for i in range(3)])
 _RELATIVE = tuple(BONES.index(b) for b in ("wrist_l", "elbow_l", "thumb_l", "index_l", "middle_l", "ring_l", "pinky_l"))
+_LEFT_ARM = tuple(BONES.index(b) for b in ("shoulder_l", "upperarm_l", "elbow_l", "wrist_l", "thumb_l", "index_l",
+                                           "middle_l", "ring_l", "pinky_l"))
+_QUAT = np.array([k * 7 + i for k in range(len(BONES) + 1) for i in range(3, 7)])
 _BOX = len(BONES) * 7
+
+
+def _n_inputs(inputs: str) -> int:
+    if inputs == "relative":
+        return 3 * len(_LEFT_ARM) + len(_QUAT) + len(APPROACHES)
+    if inputs == "absolute":
+        return _N + 3 * len(_RELATIVE) + len(APPROACHES)
+    raise ValueError(f"expected inputs 'relative' or 'absolute', got {inputs!r}")
 
 
 def _jax() -> Any:
@@ -50,7 +63,10 @@ def _jax() -> Any:
 @dataclass(frozen=True)
 class TrainConfig:
     """Training settings: hidden units, Adam steps and learning rate, input noise (standardised units), seed,
-    and the stride over the demonstrations' frames (2: the model steps at 10 Hz)."""
+    the stride over the demonstrations' frames (2: the model steps at 10 Hz), and what the network
+    sees: ``"relative"`` (the left arm's positions relative to the box, every orientation, the
+    approach) or ``"absolute"`` (the whole standardised frame as the literature's model, plus the
+    box relative to the left hand and the approach)."""
 
     hidden: int = 64
     steps: int = 600
@@ -58,6 +74,7 @@ class TrainConfig:
     noise: float = 0.05
     seed: int = 0
     stride: int = 2
+    inputs: str = "relative"
 
 
 @dataclass
@@ -91,9 +108,13 @@ def _local(frames: np.ndarray, origin: np.ndarray) -> np.ndarray:
     return out
 
 
-def _features(jnp: Any, local: Any, norm: dict[str, Any], approach: Any) -> Any:
+def _features(jnp: Any, local: Any, norm: dict[str, Any], approach: Any, inputs: str) -> Any:
     """The network's input for frames ``local`` (..., 147) in the pelvis frame."""
     box = local[..., _BOX:_BOX + 3]
+    if inputs == "relative":
+        rel = [(local[..., k * 7:k * 7 + 3] - box) * 10.0 for k in _LEFT_ARM]
+        quats = (local[..., _QUAT] - norm["mean"][_QUAT]) / norm["std"][_QUAT]
+        return jnp.concatenate([*rel, quats, approach], axis=-1)
     rel = [(box - local[..., k * 7:k * 7 + 3]) * 10.0 for k in _RELATIVE]
     return jnp.concatenate([(local - norm["mean"]) / norm["std"], *rel, approach], axis=-1)
 
@@ -128,7 +149,7 @@ class MotionModel:
                  for a in APPROACHES if any(d.approach == a for d in demos)}
         key = jax.random.PRNGKey(config.seed)
         k_cell, k_head, k_noise = jax.random.split(key, 3)
-        n_in = _N + 3 * len(_RELATIVE) + len(APPROACHES)
+        n_in = _n_inputs(config.inputs)
         params = {"cell": eqx.nn.LSTMCell(n_in, config.hidden, key=k_cell),
                   "head": eqx.nn.Linear(config.hidden, _N, key=k_head)}
         nd = {k: jnp.asarray(v) for k, v in norm.to_dict().items()}
@@ -139,8 +160,8 @@ class MotionModel:
 
         def loss_fn(p: Any, noise: Any) -> Any:
             inputs = x[:, :-1] + noise * nd["std"]
-            pred = jax.vmap(lambda seq, ap: _run(jax, jnp, p, _features(jnp, seq, nd, ap[None].repeat(len(seq), 0)),
-                                                 config.hidden))(inputs, a)
+            pred = jax.vmap(lambda seq, ap: _run(jax, jnp, p, _features(
+                jnp, seq, nd, ap[None].repeat(len(seq), 0), config.inputs), config.hidden))(inputs, a)
             return jnp.mean((pred - target) ** 2)
 
         @eqx.filter_jit  # type: ignore[untyped-decorator]
@@ -172,7 +193,7 @@ class MotionModel:
         n = self.length - 1 if steps is None else int(steps)
         out = _generate(jax, jnp, self.params, {k: jnp.asarray(v) for k, v in self.norm.to_dict().items()},
                         jnp.asarray(_local(first[None], self.norm.origin)[0]), jnp.asarray(_onehot(approach)), n,
-                        self.config.hidden)
+                        self.config.hidden, self.config.inputs)
         frames = np.asarray(out, dtype=float)
         frames[:, _POS] += np.tile(self.norm.origin, len(_POS) // 3)
         return np.vstack([np.asarray(first)[None], frames])
@@ -192,7 +213,7 @@ class MotionModel:
         """A model from :meth:`to_dict`'s output; answers exactly as the saved one."""
         jax, jnp, eqx, _ = _jax()
         config = TrainConfig(**d["config"])
-        n_in = _N + 3 * len(_RELATIVE) + len(APPROACHES)
+        n_in = _n_inputs(config.inputs)
         k = jax.random.PRNGKey(0)
         skeleton = {"cell": eqx.nn.LSTMCell(n_in, config.hidden, key=k), "head": eqx.nn.Linear(config.hidden, _N, key=k)}
         arrays, treedef = jax.tree_util.tree_flatten(eqx.filter(skeleton, eqx.is_array))
@@ -223,10 +244,11 @@ def _run(jax: Any, jnp: Any, p: Any, feats: Any, hidden: int) -> Any:
     return jax.lax.scan(body, zero, feats)[1]
 
 
-def _generate(jax: Any, jnp: Any, p: Any, nd: Any, first: Any, approach: Any, n: int, hidden: int) -> Any:
+def _generate(jax: Any, jnp: Any, p: Any, nd: Any, first: Any, approach: Any, n: int, hidden: int,
+              inputs: str) -> Any:
     def body(carry: Any, _: Any) -> Any:
         (h, c), frame = carry
-        h, c = p["cell"](_features(jnp, frame, nd, approach), (h, c))
+        h, c = p["cell"](_features(jnp, frame, nd, approach, inputs), (h, c))
         nxt = frame + p["head"](h) * nd["delta_std"]
         return ((h, c), nxt), nxt
     zero = (jnp.zeros(hidden), jnp.zeros(hidden))
