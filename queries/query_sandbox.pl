@@ -20,6 +20,7 @@ named).
 :- use_module(robcog, []).
 :- use_module(allen, []).
 :- use_module(clouds, []).
+:- use_module(motions, []).
 
 
 %   User queries run in module kb_query: it imports the memory predicates
@@ -45,6 +46,7 @@ query_module(kb_designators).
 query_module(robcog).
 query_module(allen).
 query_module(kb_clouds).
+query_module(motions).
 :- initialization(setup_query_module, now).
 
 %!  kb_safe_goal(+Goal) is det.
@@ -105,6 +107,7 @@ public_module(kb_params).
 public_module(kb_designators).
 public_module(robcog).
 public_module(allen).
+public_module(motions).
 public_module(kb_query).
 public_module(system).
 public_module(lists).
@@ -213,7 +216,7 @@ sandbox:safe_primitive(kb:kb_predicate(_, _, _)).
 %   sandbox looks them up in the module that defines them.
 term_expansion(safe_parameter_predicates, Clauses) :-
     findall(sandbox:safe_primitive(D:H),
-            ( member(M, [kb_params, kb_designators, robcog, allen, kb_clouds]),
+            ( member(M, [kb_params, kb_designators, robcog, allen, kb_clouds, motions]),
               module_property(M, exports(PIs)),
               member(N/A, PIs), functor(H, N, A),
               (   predicate_property(M:H, imported_from(D0)) -> D = D0 ; D = M ) ),
