@@ -28,7 +28,7 @@ class Settings(BaseSettings):
     query_max_solutions: int = Field(10_000, gt=0, description="Most solutions one query returns.")
     query_max_answer_bytes: int = Field(1_000_000, gt=0, description="Longest JSON of one binding; longer ones are cut with a marker.")
     query_time_slice: float = Field(0.1, gt=0, description="Seconds a user query's page runs at normal priority; "
-                                     "past them its thread gets the lowest priority, so heavy queries yield to others")
+                                     "past them it is throttled (queries/query_throttle.pl), so heavy queries yield to others")
     query_fair_share: float = Field(0.25, gt=0, description="Cores one client's queries may use at normal priority "
                                     "(CPU, plus the time its pages ran throttled, averaged with a 2 s half-life); past it its "
                                     "pages start throttled")

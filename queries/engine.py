@@ -354,7 +354,7 @@ class Engine:
         Its pages are awaited, not waited for on the Prolog thread; one that runs past
         1.1 × ``KB_QUERY_TIME_LIMIT`` (inside a builtin the alarm cannot interrupt) is stopped.
         The CPU its thread takes is charged to ``owner`` (the server passes the client), and an
-        owner above ``KB_QUERY_FAIR_SHARE`` has its pages start at the lowest priority.
+        owner above ``KB_QUERY_FAIR_SHARE`` has its pages start throttled (queries/query_throttle.pl).
         ``qid`` (from :meth:`new_query_id`) lets another task :meth:`cancel` it before its
         first page; cancelling the await stops the query too.
         """
