@@ -149,9 +149,14 @@ def _time(o: rdflib.term.Node) -> Optional[float]:
         return None
     try:
         v = o.toPython()
-        return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else None
+        if isinstance(v, (int, float)) and not isinstance(v, bool):
+            return float(v)
     except (TypeError, ValueError, OverflowError):
         return math.nan
+    try:  # a number written as a plain or ill-typed literal ("inf") is read as one downstream
+        return float(str(o))
+    except ValueError:
+        return None
 
 
 def _check_times(path: Path, graph: rdflib.Graph) -> None:
