@@ -137,8 +137,8 @@ def _read_dir(d: Path) -> None:
     ("episode.json", lambda t: "[" * 5000 + "]" * 5000, "line 1", "expected JSON, got: RecursionError"),
     ("episode.json", lambda t: "[]", "line 1", "expected a JSON object, got list"),
     ("episode.json", lambda t: t.replace(",", "", 1), "line 3, column 2", "expected JSON, got: Expecting ',' delimiter"),
-    # a statement with no object before the file's own first line (rdflib's prefix table, which earlier
-    # tests may extend, decides how many lines the export's header has)
+    # a statement with no object before the export's first line: the position does not depend on how
+    # many prefix lines the export's header has
     ("graph.trig", lambda t: "<http://example.org/a> <http://example.org/b> {\n" + t, "line 1",
      "expected TriG, got: objectList expected"),
     ("graph.trig", lambda t: t.replace("1700000000.5", "Infinity"), "individual <http://example.org/kitchen.owl#PickingUp_A1>",
