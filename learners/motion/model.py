@@ -191,7 +191,7 @@ class MotionModel:
         first = np.array(self.start[approach] if start is None else start, dtype=float)
         first[_BOX:] = np.asarray(box_pose, dtype=float)
         n = self.length - 1 if steps is None else int(steps)
-        out = _generate(jax, jnp, self.params, {k: jnp.asarray(v) for k, v in self.norm.to_dict().items()},
+        out = _generate_jit()(self.params, {k: jnp.asarray(v) for k, v in self.norm.to_dict().items()},
                         jnp.asarray(_local(first[None], self.norm.origin)[0]), jnp.asarray(_onehot(approach)), n,
                         self.config.hidden, self.config.inputs)
         frames = np.asarray(out, dtype=float)
@@ -242,6 +242,20 @@ def _run(jax: Any, jnp: Any, p: Any, feats: Any, hidden: int) -> Any:
         return (h, c), p["head"](h)
     zero = (jnp.zeros(hidden), jnp.zeros(hidden))
     return jax.lax.scan(body, zero, feats)[1]
+
+
+_GENERATE: Any = None
+
+
+def _generate_jit() -> Any:
+    """:func:`_generate` compiled once per (steps, units, inputs) (equinox's filter_jit: the ints and
+    the string are static)."""
+    global _GENERATE
+    if _GENERATE is None:
+        jax, jnp, eqx, _ = _jax()
+        _GENERATE = eqx.filter_jit(lambda p, nd, first, approach, n, hidden, inputs: _generate(
+            jax, jnp, p, nd, first, approach, n, hidden, inputs))
+    return _GENERATE
 
 
 def _generate(jax: Any, jnp: Any, p: Any, nd: Any, first: Any, approach: Any, n: int, hidden: int,
