@@ -7,4 +7,4 @@ run results), :mod:`~sim.robot.executive` (transporting, table setting), :mod:`~
 (robot episodes). It imports :mod:`sim.vr` (kitchens, objects, log writers), :mod:`sim._common`
 and :mod:`kb.pose`; the memory only over HTTP.
 """
-__all__: list[str] = ["world", "robots", "actions", "decisions", "executive", "robotlog"]
+__all__: list[str] = ["world", "robots", "actions", "decisions", "executive", "robotlog", "humanoid"]
