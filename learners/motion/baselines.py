@@ -45,7 +45,7 @@ def replay(demos: Sequence[Demonstration], box_pose: Sequence[float], approach: 
 def dmp(demos: Sequence[Demonstration], box_pose: Sequence[float], approach: str, weights: int = 20) -> np.ndarray:
     """The nearest demonstration generalised to ``box_pose`` by a Cartesian DMP of its left wrist."""
     try:
-        from movement_primitives.dmp import CartesianDMP  # type: ignore[import-untyped]
+        from movement_primitives.dmp import CartesianDMP
     except ImportError as e:  # pragma: no cover - the venv has it
         raise MissingDependency("movement-primitives", "the DMP baseline") from e
     demo = nearest(demos, box_pose, approach)
