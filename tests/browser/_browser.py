@@ -3,17 +3,15 @@ Chromium (Debian's chromium and chromedriver, ``make browser-deps``) and helpers
 from __future__ import annotations
 
 import contextlib
-import json
 import os
-import socket
 import subprocess
 import sys
-import time
-import urllib.request
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping, Sequence
 
 import pytest
+
+from tests.browser import _chromium
 
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMEDRIVER = Path("/usr/bin/chromedriver")
@@ -33,12 +31,6 @@ __all__ = ["ARTIFACTS", "By", "KB", "REPO", "WebElement", "chromium", "column", 
            "serve", "severe_logs", "type_query", "wait_for", "wait_rows"]
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
 @contextlib.contextmanager
 def serve(data: Path, logs: Sequence[Path], entries: int, settings: Mapping[str, str] | None = None) -> Iterator[str]:
     """The URL of a ``kb serve`` over ``data`` after ``kb ingest`` of ``logs``; it is up when
@@ -46,50 +38,22 @@ def serve(data: Path, logs: Sequence[Path], entries: int, settings: Mapping[str,
     env = {k: v for k, v in os.environ.items() if not k.startswith("KB_")} | dict(settings or {})
     subprocess.run([str(KB), "--data-dir", str(data), "ingest", *map(str, logs)],
                    check=True, capture_output=True, env=env, cwd=REPO)
-    port = _free_port()
-    log_path = data.parent / "serve.log"
-    with open(log_path, "wb") as log:
-        proc = subprocess.Popen([str(KB), "--data-dir", str(data), "serve", "--port", str(port)],
-                                stdout=log, stderr=subprocess.STDOUT, env=env, cwd=REPO)
-        url = f"http://127.0.0.1:{port}"
-        deadline = time.monotonic() + 60
-        while True:
-            try:
-                with urllib.request.urlopen(f"{url}/api/health", timeout=2) as r:
-                    if json.load(r)["episodes"] == entries:
-                        break
-            except OSError:
-                pass
-            if proc.poll() is not None or time.monotonic() > deadline:
-                proc.kill()
-                pytest.fail(f"expected kb serve to answer on {url}, got: {log_path.read_text()}")
-            time.sleep(0.2)
-        try:
+    started = False
+    try:
+        with _chromium.serving(data, entries, settings) as url:
+            started = True
             yield url
-        finally:
-            proc.terminate()
-            try:
-                proc.wait(10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
+    except RuntimeError as e:
+        if started:
+            raise
+        pytest.fail(str(e))
 
 
 @contextlib.contextmanager
 def chromium(profile: Path, size: tuple[int, int] = (1600, 1000)) -> Iterator[Any]:
-    """A headless Chromium with no network besides the service and a software WebGL."""
-    options = webdriver.ChromeOptions()
-    options.binary_location = str(CHROMIUM)
-    for arg in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-quic",
-                "--no-first-run", "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage",
-                "--use-angle=swiftshader", "--enable-unsafe-swiftshader", f"--window-size={size[0]},{size[1]}",
-                f"--user-data-dir={profile}"):
-        options.add_argument(arg)
-    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    d = webdriver.Chrome(options=options, service=webdriver.ChromeService(str(CHROMEDRIVER)))
-    try:
+    """A headless Chromium with no network besides the service and a software WebGL (scrollbars shown)."""
+    with _chromium.chromium(profile, size[0], size[1], hide_scrollbars=False) as d:
         yield d
-    finally:
-        d.quit()
 
 
 @pytest.fixture(scope="module")
