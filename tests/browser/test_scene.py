@@ -209,7 +209,9 @@ def test_a_solution_row_is_drawn_and_moves_the_scene(page: Any) -> None:
     run_query(page, "occurs('RvYS', E, S, T), S > 0, type(E, 'TouchingSituation'), property(E, inContact, O)", 0)
     row = page.find_element(By.CSS_SELECTOR, "#results tbody tr")
     heads = [th.text for th in page.find_elements(By.CSS_SELECTOR, "#results thead th")]
-    start = float(row.find_elements(By.TAG_NAME, "td")[heads.index("S")].text)
+    start_cell = row.find_elements(By.TAG_NAME, "td")[heads.index("S")]
+    full = start_cell.find_elements(By.CSS_SELECTOR, "[data-full]")  # a float shown rounded keeps its value there
+    start = float(full[0].get_attribute("data-full") if full else start_cell.text)
     obj = row.find_elements(By.TAG_NAME, "td")[heads.index("O")].find_element(By.CSS_SELECTOR, "button.iri")
     iri = obj.get_attribute("title")
     row.find_element(By.CSS_SELECTOR, "td.row-number").click()
