@@ -199,14 +199,21 @@ def insert_deep(data: bytes, rng: random.Random) -> bytes:
     return data[:i] + b"<a>" * n + b"</a>" * n + data[i:]
 
 
-def insert_deep_json(data: bytes, rng: random.Random) -> bytes:
-    """Arrays nested up to 100,000 deep in place of a value."""
-    n = rng.choice([500, 5000, 100_000])
-    m = list(re.finditer(rb": *(-?[0-9][0-9.eE+\-]*)", data))
+def nest_value(data: bytes, rng: random.Random, sizes: list[int], value: bytes,
+               pairs: list[tuple[bytes, bytes]], inner: bytes = b"") -> bytes:
+    """One match of group 1 of ``value`` replaced by brackets nested ``rng.choice(sizes)`` deep."""
+    n = rng.choice(sizes)
+    m = list(re.finditer(value, data))
     if not m:
         return data
     hit = rng.choice(m)
-    return data[:hit.start(1)] + b"[" * n + b"]" * n + data[hit.end(1):]
+    open_, close = pairs[0] if len(pairs) == 1 else rng.choice(pairs)
+    return data[:hit.start(1)] + open_ * n + inner + close * n + data[hit.end(1):]
+
+
+def insert_deep_json(data: bytes, rng: random.Random) -> bytes:
+    """Arrays nested up to 100,000 deep in place of a value."""
+    return nest_value(data, rng, [500, 5000, 100_000], rb": *(-?[0-9][0-9.eE+\-]*)", [(b"[", b"]")])
 
 
 _NUMBER = rb"(?<![A-Za-z_0-9.])(-?[0-9]+(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?)"

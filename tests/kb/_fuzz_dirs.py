@@ -25,7 +25,7 @@ from bson.codec_options import CodecOptions, DatetimeConversion
 from kb.memory import Memory, summarise
 from kb.readers import discover, read_episode, read_neem
 from kb.settings import Settings
-from tests.kb._fuzz import (COMMON, MUTATORS, NASTY_IRIS, NASTY_NUMBERS, NASTY_TEXT, Target, finite_table,
+from tests.kb._fuzz import (COMMON, MUTATORS, NASTY_IRIS, NASTY_NUMBERS, NASTY_TEXT, Target, finite_table, nest_value,
                             replace_match, storable)
 
 __all__ = ["DIR_TARGETS", "BSON_MUTATORS", "NEEMS"]
@@ -236,13 +236,8 @@ def swap_columns(data: bytes, rng: random.Random) -> bytes:
 
 def insert_deep_trig(data: bytes, rng: random.Random) -> bytes:
     """Collections or blank-node lists nested thousands deep in place of an object."""
-    n = rng.choice([50, 3000, 100_000])
-    m = list(re.finditer(rb" (\"[^\"\n]*\"(?:\^\^<[^>]*>)?|<[^>\n]*>) *[.;]", data))
-    if not m:
-        return data
-    hit = rng.choice(m)
-    open_, close = rng.choice([(b"(", b")"), (b"[ <http://x/p> ", b"]")])
-    return data[:hit.start(1)] + open_ * n + b"1" + close * n + data[hit.end(1):]
+    return nest_value(data, rng, [50, 3000, 100_000], rb" (\"[^\"\n]*\"(?:\^\^<[^>]*>)?|<[^>\n]*>) *[.;]",
+                      [(b"(", b")"), (b"[ <http://x/p> ", b"]")], inner=b"1")
 
 
 TRIG_MUTATORS: list[Mutator] = [
