@@ -1,7 +1,9 @@
 """Exports of a stored episode: its graph in RDF formats, its poses as CSV or Parquet, a directory of both.
 
 An exported directory ``<out>/<id>/`` holds ``graph.trig`` (the episode's named graph),
-``poses.csv`` (or ``poses.parquet``) and ``episode.json`` (id, IRI, generation, convention);
+``poses.csv`` (or ``poses.parquet``), ``episode.json`` (id, IRI, generation, convention) and,
+when the episode has them, its objects' clouds and views as a demonstration holds them
+(``PointClouds/<Object>.ply``, ``Images/<Object>_<k>.png``);
 :func:`kb.readers.exported.read_exported` reads it back, and ``kb ingest`` finds it.
 Parquet goes through pyarrow, an optional dependency (``pip install 'episodic-kb[parquet]'``).
 """
@@ -16,6 +18,7 @@ import numpy as np
 
 from kb.memory import Memory, graph_iri
 from kb.model import PoseTable
+from kb.readers.ply import ply_bytes
 from kb.sparql import serialize_ntriples
 
 __all__ = ["GRAPH_EXPORTS", "POSE_COLUMNS", "POSE_EXPORTS", "export_episode_dir", "export_graph",
@@ -84,7 +87,7 @@ def export_poses(memory: Memory, episode: str, fmt: str = "csv") -> bytes:
 
 
 def export_episode_dir(memory: Memory, episode: str, out: Path, poses_format: str = "csv") -> Path:
-    """Write ``<out>/<id>/`` (``graph.trig``, ``poses.<fmt>``, ``episode.json``); returns that directory."""
+    """Write ``<out>/<id>/`` (``graph.trig``, ``poses.<fmt>``, ``episode.json``, clouds, images); returns it."""
     info = memory.info(episode)
     d = Path(out) / info.id
     d.mkdir(parents=True, exist_ok=True)
@@ -92,4 +95,16 @@ def export_episode_dir(memory: Memory, episode: str, out: Path, poses_format: st
     (d / f"poses.{poses_format}").write_bytes(export_poses(memory, info.id, poses_format))
     meta = {"id": info.id, "iri": info.iri, "generation": info.generation, "convention": info.convention}
     (d / "episode.json").write_text(json.dumps(meta, indent=1) + "\n")
+    _export_perception(memory, info.id, d)
     return d
+
+
+def _export_perception(memory: Memory, episode: str, d: Path) -> None:
+    """The episode's clouds as binary PLY under ``PointClouds/`` and its views under ``Images/``."""
+    for folder, files in (("PointClouds", {f"{name}.ply": ply_bytes(points)
+                                            for name, points in memory.point_clouds(episode).items()}),
+                          ("Images", {f"{name}.png": data for name, data in memory.images(episode).items()})):
+        if files:
+            (d / folder).mkdir(exist_ok=True)
+        for name, data in files.items():
+            (d / folder / name).write_bytes(data)

@@ -2,7 +2,8 @@
 
 ``<dir>/graph.trig`` holds the episode's named graph, ``poses.csv`` or ``poses.parquet`` its
 pose samples (track, t, x, y, z, qx, qy, qz, qw), ``episode.json`` its id, IRI, generation and
-convention. Each file is checked as the memory needs it: a malformed one raises one
+convention, and ``PointClouds/`` / ``Images/`` the objects' clouds and views when the episode
+has them (read as a demonstration's, :mod:`kb.readers.perception`). Each file is checked as the memory needs it: a malformed one raises one
 :class:`InvalidLog` naming the file and the line or field.
 """
 from __future__ import annotations
@@ -24,6 +25,7 @@ from kb.model import CONVENTIONS, EPISODE_ID, MAX_POSE_VALUE, Episode, PoseTable
 from kb.readers._jsonstream import decode_text, position
 from kb.readers._rdfxml import bad_iri, check_iris
 from kb.readers.eventdata import time_from_timepoint
+from kb.readers.perception import read_perception
 
 __all__ = ["EXPORTED_GRAPH", "is_exported_graph", "read_exported"]
 
@@ -184,5 +186,7 @@ def read_exported(graph_file: Path) -> Episode:
         graph = _graph(graph_file)
     except OSError as e:
         raise InvalidLog(str(d), "", f"expected an exported episode (episode.json, graph.trig), got: {e}") from None
+    seen = read_perception(graph_file, graph, meta["id"])
     return Episode(id=meta["id"], iri=meta["iri"], generation=meta["generation"], graph=graph,
-                   poses=_poses(d), convention=meta["convention"], sources=[str(graph_file)])
+                   poses=_poses(d), convention=meta["convention"], sources=[str(graph_file)],
+                   warnings=seen.warnings, clouds=seen.clouds, images=seen.images)

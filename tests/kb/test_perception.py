@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from kb.errors import InvalidLog
+from kb.export import export_episode_dir
 from kb.memory import Memory
 from kb.readers import discover, read_episode
 from kb.readers.ply import MAX_POINTS, parse_ply, ply_bytes
@@ -95,3 +96,20 @@ def test_unknown_object_is_left_out_with_a_warning(tmp_path: Path) -> None:
     ep = read_episode(discover([d])[0])
     assert list(ep.clouds) == ["Hammer_D0"]
     assert ep.warnings == [f"{d / 'PointClouds' / 'Ghost_1.ply'} names no object of episode 'D0'; left out"]
+
+
+def test_export_keeps_clouds_and_views(tmp_path: Path, memory: Memory) -> None:
+    d = _demo(tmp_path)
+    written = parse_ply(str(d), (d / "PointClouds" / "Hammer_D0.ply").read_bytes())
+    views = {f.stem: f.read_bytes() for f in (d / "Images").iterdir()}
+    [src] = discover([d])
+    memory.ingest(read_episode(src))
+    out = export_episode_dir(memory, "D0", tmp_path / "out")
+    assert sorted(p.name for p in (out / "PointClouds").iterdir()) == ["Hammer_D0.ply"]
+    assert sorted(p.name for p in (out / "Images").iterdir()) == ["Hammer_D0_0.png", "Hammer_D0_1.png", "Hammer_D0_2.png"]
+    memory.delete("D0")
+    [back] = discover([out])
+    ep = read_episode(back)
+    assert ep.warnings == [] and np.array_equal(ep.clouds["Hammer_D0"], written) and ep.images == views
+    memory.ingest(ep)
+    assert np.array_equal(Memory(memory.settings).point_cloud("D0", "Hammer_D0"), written)
