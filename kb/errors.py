@@ -19,6 +19,7 @@ __all__ = [
     "PrologUnavailable",
     "StoreError",
     "CorruptStore",
+    "EpisodeBusy",
 ]
 
 
@@ -123,3 +124,17 @@ class CorruptStore(StoreError):
         self.path = str(path)
         self.detail = detail
         super().__init__(f"{self.path}: {detail}")
+
+
+class EpisodeBusy(StoreError):
+    """Another ingest or delete of the same episode is under way (in this or another process).
+
+    Attributes
+    ----------
+    episode : str
+        The episode id.
+    """
+
+    def __init__(self, episode: str) -> None:
+        self.episode = episode
+        super().__init__(f"expected no other write of episode {episode!r} under way, got one; retry when it ends")

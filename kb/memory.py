@@ -43,7 +43,7 @@ from kb.readers.eventdata import episode_event_nodes, time_from_timepoint
 from kb.settings import Settings
 from ontology import local_name
 
-__all__ = ["Memory", "EpisodeInfo", "graph_iri", "read_catalog"]
+__all__ = ["Memory", "EpisodeInfo", "graph_iri", "new_info", "read_catalog"]
 
 _KR = "http://knowrob.org/kb/knowrob.owl#"
 _ID = re.compile(r"^[A-Za-z0-9_.\-]{1,128}$")
@@ -120,6 +120,21 @@ def summarise(graph: rdflib.Graph, iri: str) -> tuple[float, float, int, dict[st
     return start, end, len(events), dict(sorted(types.items()))
 
 
+def new_info(episode: Episode) -> EpisodeInfo:
+    """The catalog entry of ``episode`` under a fresh version; ValueError for a bad id or times."""
+    if not _ID.match(episode.id):
+        raise ValueError(f"expected an episode id of letters, digits, '_', '.', '-', got {episode.id!r}")
+    start, end, n_events, types = summarise(episode.graph, episode.iri)
+    if not (math.isfinite(start) and math.isfinite(end)):  # the catalog is JSON: no Infinity or NaN
+        raise ValueError(f"expected finite episode times, got start {start!r} and end {end!r}")
+    return EpisodeInfo(
+        id=episode.id, iri=episode.iri, generation=episode.generation, version=uuid.uuid4().hex[:12],
+        convention=episode.convention, start=start, end=end, triples=len(episode.graph),
+        events=n_events, event_types=types, samples=len(episode.poses), tracks=len(episode.poses.tracks),
+        sources=list(episode.sources), ingested_at=time.time(),
+    )
+
+
 def read_catalog(path: Path) -> dict[str, EpisodeInfo]:
     """The entries of the catalog at ``path``; :class:`CorruptStore` if it is torn or tampered with."""
     try:
@@ -141,6 +156,14 @@ class Memory:
     Graphs are parsed lazily on first use, so reopening a large memory costs
     only reading the catalog; pose columns are memory-mapped.
     """
+
+    def __new__(cls, settings: Settings, pose_store: Optional[PoseStore] = None) -> "Memory":
+        # With KB_MONGO_URI, MongoDB is the system of record: Memory(settings) is a MongoMemory.
+        if cls is Memory and settings.mongo_uri:
+            from kb.mongo import MongoMemory
+
+            return super().__new__(MongoMemory)
+        return super().__new__(cls)
 
     def __init__(self, settings: Settings, pose_store: Optional[PoseStore] = None) -> None:
         self.settings = settings
@@ -214,6 +237,13 @@ class Memory:
             self._catalog = new
             self.generation += 1
         return changed
+
+    def change_token(self) -> Any:
+        """A value that changes whenever any process commits to the memory (cheap; safe from any thread).
+
+        Here the catalog file's inode, time and size: every commit replaces it by rename.
+        """
+        return self._catalog_stamp()
 
     @contextlib.contextmanager
     def _write_lock(self) -> Iterator[None]:
@@ -352,18 +382,8 @@ class Memory:
 
         Returns the committed catalog entry (with counts).
         """
-        if not _ID.match(episode.id):
-            raise ValueError(f"expected an episode id of letters, digits, '_', '.', '-', got {episode.id!r}")
-        version = uuid.uuid4().hex[:12]
-        start, end, n_events, types = summarise(episode.graph, episode.iri)
-        if not (math.isfinite(start) and math.isfinite(end)):  # the catalog is JSON: no Infinity or NaN
-            raise ValueError(f"expected finite episode times, got start {start!r} and end {end!r}")
-        info = EpisodeInfo(
-            id=episode.id, iri=episode.iri, generation=episode.generation, version=version,
-            convention=episode.convention, start=start, end=end, triples=len(episode.graph),
-            events=n_events, event_types=types, samples=len(episode.poses), tracks=len(episode.poses.tracks),
-            sources=list(episode.sources), ingested_at=time.time(),
-        )
+        info = new_info(episode)
+        version = info.version
         staging = self.root / "episodes" / f".tmp-{info.dirname}"
         final = self.root / "episodes" / info.dirname
         with self._write_lock():

@@ -6,7 +6,8 @@ Two backends share one interface:
   ``.npy`` columns inside its directory under the data dir; reads memory-map them.
 * :class:`MongoPoseStore` keeps them in a MongoDB collection (``KB_MONGO_URI``),
   one document per bucket of up to :data:`BUCKET` consecutive samples of one
-  track, with a compound index on ``(episode, actor, t0)``.
+  track, with a compound index on ``(episode, actor, t0)``; with ``KB_MONGO_URI`` the memory
+  reads them bucket by bucket through a bounded cache (:mod:`kb._mongo_poses`).
 
 Both are versioned: samples are written under a fresh version first and only
 become visible when the memory's catalog commits that version, so a kill
@@ -184,9 +185,12 @@ class MongoPoseStore:
                 e = min(s + BUCKET, b)
                 t = np.ascontiguousarray(table.times[s:e], dtype="<f8")
                 p = np.ascontiguousarray(table.poses[s:e], dtype="<f4")
+                # k: the bucket's number in its track; tn: the next bucket's first time (None
+                # for the last), so a cached bucket tells which times it answers (kb._mongo_poses).
+                tn = float(table.times[e]) if e < b else None
                 docs.append({
                     "episode": episode, "version": version, "actor": track,
-                    "t0": float(t[0]), "t1": float(t[-1]), "n": int(e - s),
+                    "t0": float(t[0]), "t1": float(t[-1]), "n": int(e - s), "k": (s - a) // BUCKET, "tn": tn,
                     "times": t.tobytes(), "poses": p.tobytes(),
                 })
                 if len(docs) >= 500:
@@ -224,12 +228,35 @@ class MongoPoseStore:
             self.client = None
 
     def collect_garbage(self, committed: Mapping[str, str]) -> int:
+        # Versions are unique across episodes, so the distinct versions name every stored one
+        # (distinct, not an $group aggregation, which some wire-compatible servers do not evaluate).
+        keep = set(committed.values())
         removed = 0
-        for key in self.collection.aggregate([{"$group": {"_id": {"e": "$episode", "v": "$version"}}}]):
-            ep, ver = key["_id"]["e"], key["_id"]["v"]
-            if committed.get(ep) != ver:
-                removed += self.collection.delete_many({"episode": ep, "version": ver}).deleted_count
+        for ver in self.collection.distinct("version"):
+            if ver not in keep:
+                removed += self.collection.delete_many({"version": ver}).deleted_count
         return removed
+
+    def bucket(self, episode: str, version: str, actor: str, k: int) -> dict[str, Any] | None:
+        """Bucket number ``k`` of one track, or None."""
+        doc: dict[str, Any] | None = self.collection.find_one(
+            {"episode": episode, "actor": actor, "version": version, "k": int(k)})
+        return doc
+
+    def bucket_at(self, episode: str, version: str, actor: str, t: float, strict: bool) -> dict[str, Any] | None:
+        """The track's last bucket whose first time is at or before ``t`` (before it, if ``strict``), or None.
+
+        An index range query on ``(episode, actor, t0)``: it reads one document.
+        """
+        op = "$lt" if strict else "$lte"
+        doc: dict[str, Any] | None = self.collection.find_one(
+            {"episode": episode, "actor": actor, "t0": {op: float(t)}, "version": version}, sort=[("t0", -1), ("k", -1)])
+        return doc
+
+    def buckets(self, episode: str, version: str, actor: str, k0: int, k1: int) -> list[dict[str, Any]]:
+        """Buckets ``k0`` to ``k1`` (inclusive) of one track, in order."""
+        return list(self.collection.find({"episode": episode, "actor": actor, "version": version,
+                                          "k": {"$gte": int(k0), "$lte": int(k1)}}).sort([("k", 1)]))
 
 
 def open_pose_store(mongo_uri: str | None, mongo_db: str) -> PoseStore:

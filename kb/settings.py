@@ -8,7 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Optional
 
-from pydantic import Field
+from pydantic import Field, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 __all__ = ["Settings"]
@@ -22,6 +22,10 @@ class Settings(BaseSettings):
     data_dir: Path = Field(Path("./kb-data"), description="Where the memory persists (episodes, poses, Prolog cache).")
     mongo_uri: Optional[str] = Field(None, description="MongoDB URI for the pose store; unset = embedded store in data_dir.")
     mongo_db: str = Field("episodic_kb", description="MongoDB database name when mongo_uri is set.")
+    mongo_pose_cache_mb: int = Field(256, gt=0, description="Megabytes of pose buckets one process keeps from "
+                                                            "MongoDB (least recently used dropped first).")
+    watch_interval: float = Field(1.0, gt=0, description="Seconds between a service's checks for commits of "
+                                                         "other processes (its Prolog mirror follows them).")
     api_token: Optional[str] = Field(None, description="Bearer token for write endpoints; generated on first start if unset.")
     query_time_limit: float = Field(5.0, gt=0, description="Seconds a user query may run.")
     query_inference_limit: int = Field(100_000_000, gt=0, description="Inferences a user query may use.")
@@ -44,10 +48,18 @@ class Settings(BaseSettings):
     host: str = Field("127.0.0.1", description="Address `kb serve` binds to.")
     port: int = Field(8000, description="Port `kb serve` listens on.")
     contact_lookback: float = Field(0.1, ge=0, description="Seconds a contact may end before a grasp starts and still count.")
-    native_poses: bool = Field(True, description="Answer actor_pose/4 in C when queries/native is built (make native).")
+    native_poses: bool = Field(True, description="Answer actor_pose/4 in C when queries/native is built (make native); "
+                                                 "off with mongo_uri (the lookups read buckets through the bounded cache).")
     progress: bool = Field(True, description="Show progress bars on large files.")
     models_dir: Optional[Path] = Field(None, description="Where `kb learn` stores the learned models and the learned "
                                                          "source reads them; unset = <data_dir>/models.")
+
+    @model_validator(mode="after")
+    def _poses_from_buckets(self) -> "Settings":
+        # The C lookups need every sample in RAM; over MongoDB the bounded bucket cache answers.
+        if self.mongo_uri:
+            self.native_poses = False
+        return self
 
     @property
     def models_path(self) -> Path:

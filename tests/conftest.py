@@ -1,6 +1,7 @@
 """Shared fixtures: settings in a temporary data dir, memories, a session-scoped engine."""
 from __future__ import annotations
 
+import uuid
 from pathlib import Path
 from typing import Iterator
 
@@ -54,3 +55,31 @@ def engine(real_memory: Memory) -> Iterator["object"]:
     e = Engine(real_memory)
     yield e
     e.close()
+
+
+@pytest.fixture(scope="session")
+def mongo_uri(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
+    """The URI of the session's MongoDB wire-protocol server (nx-27017, started here)."""
+    from tests.mongo_server import NxServer
+
+    server = NxServer(tmp_path_factory.mktemp("nx")).wait()
+    yield server.uri
+    server.stop()
+
+
+@pytest.fixture
+def mongo_settings(tmp_path: Path, mongo_uri: str) -> Settings:
+    """Settings of an empty memory on the session's server, with an empty cache dir.
+
+    nx-27017 keeps one set of collections whatever the database name, so the memory's
+    collections are emptied here (a real MongoDB would keep the databases apart).
+    """
+    import pymongo
+
+    s = Settings(data_dir=tmp_path / "kb-cache", mongo_uri=mongo_uri, mongo_db=f"t{uuid.uuid4().hex[:12]}",
+                 _env_file=None)
+    client: pymongo.MongoClient = pymongo.MongoClient(mongo_uri)
+    for name in ("catalog", "triples", "poses", "files", "locks", "meta", "models"):
+        client[s.mongo_db][name].delete_many({})
+    client.close()
+    return s

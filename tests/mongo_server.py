@@ -1,0 +1,61 @@
+"""A MongoDB wire-protocol server for the tests: ``nx-27017`` (from the package index) in a process of its own.
+
+It speaks the protocol pymongo talks (insert, find, sort, limit, update, delete, distinct,
+unique ``_id``s) but ignores secondary indexes, so no timing is measured against it, and it
+keeps one set of collections whatever the database name.
+"""
+from __future__ import annotations
+
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+__all__ = ["NxServer"]
+
+
+class NxServer:
+    """``nx-27017`` on a free port of 127.0.0.1 with its files under ``workdir``; ``uri`` once started."""
+
+    def __init__(self, workdir: Path) -> None:
+        self.workdir = workdir
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            self.port = s.getsockname()[1]
+        self.uri = f"mongodb://127.0.0.1:{self.port}"
+        exe = Path(sys.executable).with_name("nx-27017")
+        workdir.mkdir(parents=True, exist_ok=True)
+        self.proc = subprocess.Popen(
+            [str(exe), "--host", "127.0.0.1", "-p", str(self.port), "--db", str(workdir / "nx.db"),
+             "--log-file", str(workdir / "nx.log"), "--pid-file", str(workdir / "nx.pid")],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+    def wait(self, timeout: float = 60.0) -> "NxServer":
+        """Return once the server answers a ping (it takes a few seconds on a loaded machine)."""
+        import pymongo
+
+        client: pymongo.MongoClient = pymongo.MongoClient(self.uri, serverSelectionTimeoutMS=2000)
+        deadline = time.monotonic() + timeout
+        try:
+            while True:
+                try:
+                    client.admin.command("ping")
+                    return self
+                except pymongo.errors.PyMongoError:
+                    if self.proc.poll() is not None:
+                        raise RuntimeError(f"nx-27017 exited: {(self.workdir / 'nx.log').read_text()[-2000:]}")
+                    if time.monotonic() > deadline:
+                        raise RuntimeError(f"expected nx-27017 to answer within {timeout} s, it did not")
+                    time.sleep(0.2)
+        finally:
+            client.close()
+
+    def stop(self) -> None:
+        """End the server process."""
+        self.proc.terminate()
+        try:
+            self.proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
