@@ -15,6 +15,7 @@ from fastapi import FastAPI
 from fastapi.staticfiles import StaticFiles
 
 from kb.settings import Settings
+from kb.watch import Watcher
 from server.dependencies import close_idle, start_service, stop_service
 from server.errors import install_error_handlers
 from server.routers import docs, episodes, grasps, motions, params, plots, query, scene, sparql
@@ -45,9 +46,13 @@ def create_app(settings: Settings, *, engine: Any = None, announce: Callable[[st
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         app.state.kb = start_service(settings, engine, announce)
         sweeper = asyncio.create_task(sweep())
+        # Commits of other processes (other workers, other replicas on MongoDB) reach this mirror.
+        watcher = Watcher(app.state.kb["memory"], app.state.kb["engine"].sync, settings.watch_interval,
+                          announce).start()
         try:
             yield
         finally:
+            watcher.stop()
             sweeper.cancel()
             await stop_service(app.state.kb, close_engine=engine is None)
 
