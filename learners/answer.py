@@ -104,7 +104,8 @@ class LearnedAnswers:
         return newest, count
 
     def refresh(self) -> None:
-        """Reload the models if a file changed since the last load."""
+        """Reload the models if a file changed since the last load (with MongoDB, after bringing the files up to date)."""
+        self.store.pull()
         stamp = self._files_stamp()
         if stamp == self._stamp:
             return

@@ -14,6 +14,12 @@ safe to load::
      "episodes": ["ep-1", ...], "counts": {"top": 40, ...}, "n_records": 57,
      "model": {...the model's parameters...}, "records": [{...one attempt...}, ...]}
 
+With ``KB_MONGO_URI`` (:func:`use_mongo`, called by the service and the CLI) the collection
+``models`` of the MongoDB memory is the system of record: one document per model, ``_id``
+``<kind>/<key>``, with its version and the file's text. Saving writes the document, then the
+file; every read first brings the directory up to date with the collection (at most once a
+second), so the directory is a cache that a process started without it rebuilds.
+
 ``counts`` are the training attempts per class the model predicts: successful attempts per grasp
 for the grasp model, ``success``/``failure`` for a base-location classifier. Keeping the records
 lets :meth:`ModelStore.update` retrain a model on its old data plus the new. Files are written
@@ -26,6 +32,8 @@ import builtins
 import json
 import os
 import tempfile
+import threading
+import time
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from datetime import UTC, datetime
@@ -41,7 +49,7 @@ from learners.grasp_model import GraspModel
 from learners.records import Attempt, ComboKey, unique_records
 from learners.taxonomy import Taxonomy
 
-__all__ = ["FORMAT", "FORMAT_VERSION", "MOTION_KIND", "ModelInfo", "ModelStore"]
+__all__ = ["FORMAT", "FORMAT_VERSION", "MOTION_KIND", "ModelInfo", "ModelStore", "release_mongo", "use_mongo"]
 
 FORMAT = "episodic-kb/learned-model"
 FORMAT_VERSION = 1
@@ -50,6 +58,36 @@ GRASP_KEY = "all"
 MOTION_KIND = "motion"
 
 Model = GraspModel | SuccessClassifier
+#: Seconds between two reads of the models collection by one store.
+PULL_S = 1.0
+# Models directory (resolved) -> the client and the MongoDB collection that is its system of record.
+_MONGO: dict[Path, tuple[Any, Any]] = {}
+_MONGO_LOCK = threading.Lock()
+
+
+def use_mongo(settings: Any) -> None:
+    """Make the ``models`` collection of ``settings``' MongoDB memory the record of ``settings.models_path``.
+
+    Does nothing without ``settings.mongo_uri``. Stores opened on that directory afterwards
+    write to the collection and read through it.
+    """
+    if not settings.mongo_uri:
+        return
+    from kb.mongo import connect
+
+    key = Path(settings.models_path).resolve()
+    with _MONGO_LOCK:
+        if key not in _MONGO:
+            client = connect(settings.mongo_uri)
+            _MONGO[key] = (client, client[settings.mongo_db]["models"])
+
+
+def release_mongo() -> None:
+    """Close the connections :func:`use_mongo` opened; stores opened afterwards use files only."""
+    with _MONGO_LOCK:
+        for client, _ in _MONGO.values():
+            client.close()
+        _MONGO.clear()
 
 
 @dataclass(frozen=True)
@@ -105,6 +143,39 @@ class ModelStore:
         self.directory = Path(directory)
         self.grasp_params = dict(grasp_params or {})
         self.base_params = dict(base_params or {})
+        self.mongo = _MONGO.get(self.directory.resolve(), (None, None))[1]
+        self._pulled = -PULL_S
+
+    def write(self, target: Path, kind: str, key: str, version: int, text: str) -> None:
+        """Store one model file's ``text``: its document first (with MongoDB), then the file."""
+        if self.mongo is not None:
+            rel = target.relative_to(self.directory).as_posix()
+            self.mongo.update_one({"_id": f"{kind}/{key}"}, {"$set": {"kind": kind, "key": key, "version": version,
+                                                                     "file": rel, "text": text}}, upsert=True)
+        _write_atomic(target, text)
+
+    def pull(self) -> int:
+        """Bring the directory up to date with the models collection; returns the files written.
+
+        Without MongoDB, or within :data:`PULL_S` of the last pull, does nothing.
+        """
+        now = time.monotonic()
+        if self.mongo is None or now - self._pulled < PULL_S:
+            return 0
+        self._pulled = now
+        written = 0
+        for doc in self.mongo.find({}, {"file": 1, "version": 1, "kind": 1, "key": 1}):
+            target = self.directory / str(doc["file"])
+            try:
+                local = json.loads(target.read_text(encoding="utf-8")).get("version")
+            except (OSError, ValueError, AttributeError):
+                local = None
+            if local != doc.get("version"):
+                full = self.mongo.find_one({"_id": doc["_id"]})
+                if full is not None:
+                    _write_atomic(target, str(full["text"]))
+                    written += 1
+        return written
 
     def path(self, kind: str, key: str = GRASP_KEY) -> Path:
         """The file of a model."""
@@ -121,6 +192,7 @@ class ModelStore:
         """Write a model with its metadata; the version defaults to the stored one plus 1 (or 1)."""
         key = GRASP_KEY if isinstance(model, GraspModel) else str(model.key)
         target = self.path(model.kind, key)
+        self.pull()
         if version is None:
             version = self.info(model.kind, key).version + 1 if target.exists() else 1
         doc = {
@@ -131,10 +203,11 @@ class ModelStore:
             "counts": _counts(model), "n_records": len(model.records),
             "model": model.to_dict(), "records": [r.to_dict() for r in model.records],
         }
-        _write_atomic(target, json.dumps(doc, indent=1, ensure_ascii=False, allow_nan=False))
+        self.write(target, model.kind, key, version, json.dumps(doc, indent=1, ensure_ascii=False, allow_nan=False))
         return _info(doc, target)
 
     def _read(self, path: Path, kind: str, key: str) -> dict[str, Any]:
+        self.pull()
         try:
             doc = json.loads(path.read_text(encoding="utf-8"))
         except FileNotFoundError:
@@ -169,6 +242,7 @@ class ModelStore:
 
     def list(self, kind: str | None = None) -> list[ModelInfo]:
         """The metadata of every stored model (or of one kind), sorted by kind and key."""
+        self.pull()
         out = []
         for k in (GRASP_KIND, BASE_KIND, MOTION_KIND) if kind is None else (kind,):
             for path in sorted((self.directory / k).glob("[!.]*.json")):
@@ -225,6 +299,7 @@ class ModelStore:
         return changed
 
     def _stored(self, kind: str, key: str) -> Any:
+        self.pull()
         return self.load(kind, key) if self.path(kind, key).exists() else None
 
     def __repr__(self) -> str:

@@ -39,6 +39,9 @@ def _fail(message: str, code: int = 1) -> NoReturn:
 
 def _memory() -> Any:
     from kb.memory import Memory
+    from learners.store import use_mongo
+
+    use_mongo(_settings())  # with KB_MONGO_URI the learned models live in the database too
     return Memory(_settings())
 
 

@@ -44,6 +44,9 @@ def create_app(settings: Settings, *, engine: Any = None, announce: Callable[[st
 
     @contextlib.asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        from learners.store import release_mongo, use_mongo
+
+        use_mongo(settings)  # with KB_MONGO_URI the learned models live in the database too
         app.state.kb = start_service(settings, engine, announce)
         sweeper = asyncio.create_task(sweep())
         # Commits of other processes (other workers, other replicas on MongoDB) reach this mirror.
@@ -54,6 +57,7 @@ def create_app(settings: Settings, *, engine: Any = None, announce: Callable[[st
         finally:
             watcher.stop()
             sweeper.cancel()
+            release_mongo()
             await stop_service(app.state.kb, close_engine=engine is None)
 
     app = FastAPI(title="episodic-kb", version="0.1.0", lifespan=lifespan, docs_url=None, redoc_url=None,

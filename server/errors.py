@@ -8,7 +8,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from kb.errors import (AmbiguousName, EpisodeNotFound, InvalidLog, KBError, QueryCancelled, QueryError,
+from kb.errors import (AmbiguousName, EpisodeBusy, EpisodeNotFound, InvalidLog, KBError, QueryCancelled, QueryError,
                        QueryLimitExceeded, QueryRejected)
 
 __all__ = ["ApiError", "install_error_handlers", "status_of"]
@@ -32,6 +32,8 @@ def status_of(e: KBError) -> tuple[int, str]:
         return 409, "cancelled"
     if isinstance(e, EpisodeNotFound):
         return 404, "not_found"
+    if isinstance(e, EpisodeBusy):  # another process writes the same episode right now
+        return 409, "episode_busy"
     if isinstance(e, InvalidLog):
         return 422, "invalid_log"
     if isinstance(e, AmbiguousName):

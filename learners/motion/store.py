@@ -16,7 +16,7 @@ from typing import Any, Sequence
 from learners.errors import InvalidModel
 from learners.motion.dataset import Demonstration
 from learners.motion.model import MotionModel
-from learners.store import FORMAT, FORMAT_VERSION, MOTION_KIND, ModelInfo, ModelStore, _info, _write_atomic
+from learners.store import FORMAT, FORMAT_VERSION, MOTION_KIND, ModelInfo, ModelStore, _info
 
 __all__ = ["DEFAULT_KEY", "load_motion_model", "save_motion_model"]
 
@@ -27,6 +27,7 @@ def save_motion_model(store: ModelStore, model: MotionModel, demos: Sequence[Dem
                       extra: dict[str, Any] | None = None) -> ModelInfo:
     """Write ``model`` (trained on ``demos``) with its metadata; the version is the stored one plus 1 (or 1)."""
     target = store.path(MOTION_KIND, key)
+    store.pull()
     version = store.info(MOTION_KIND, key).version + 1 if target.exists() else 1
     counts: dict[str, int] = {}
     for d in demos:
@@ -36,7 +37,7 @@ def save_motion_model(store: ModelStore, model: MotionModel, demos: Sequence[Dem
            "counts": dict(sorted(counts.items())), "n_records": len(demos), "model": model.to_dict(),
            "records": [{"tag": d.tag, "approach": d.approach, "position": d.position, "frames": len(d.times)}
                        for d in sorted(demos, key=lambda d: d.tag)], **(extra or {})}
-    _write_atomic(target, json.dumps(doc, allow_nan=False))
+    store.write(target, MOTION_KIND, key, version, json.dumps(doc, allow_nan=False))
     return _info(doc, target)
 
 

@@ -13,6 +13,7 @@ from learners.base_model import BaseLocationModel, SuccessClassifier, ring_grid
 from learners.errors import InvalidModel, NoModel
 from learners.grasp_model import GraspModel
 from learners.records import Attempt, ComboKey
+from kb.settings import Settings
 from learners.store import ModelStore
 
 CUP = ComboKey("cup", "front", "front", "bottom", "left")
@@ -134,3 +135,27 @@ def test_missing_and_malformed_files(tmp_path: Path) -> None:
         store.grasp_model()
     with pytest.raises(ValueError, match="expected a model kind"):
         store.path("arm")
+
+
+@pytest.mark.mongo
+def test_models_live_in_mongodb(tmp_path: Path, mongo_settings: Settings) -> None:
+    """With KB_MONGO_URI a store on a fresh directory reads what another process saved."""
+    from learners.store import release_mongo, use_mongo
+
+    s1 = mongo_settings.model_copy(update={"models_dir": tmp_path / "one"})
+    s2 = mongo_settings.model_copy(update={"models_dir": tmp_path / "two"})
+    use_mongo(s1)
+    use_mongo(s2)
+    try:
+        model = GraspModel.fit(RECORDS)
+        info = ModelStore(s1.models_path).save(model)
+        other = ModelStore(s2.models_path)  # an empty directory: a process without the files
+        assert [i.key for i in other.list()] == ["all"]
+        loaded = other.grasp_model()
+        assert [loaded.predict(*q) for q in QUERIES] == [model.predict(*q) for q in QUERIES]
+        assert other.info("grasp").version == info.version == 1
+        assert ModelStore(s2.models_path).save(model).version == 2  # the version follows the database
+        again = ModelStore(s1.models_path)
+        assert again.info("grasp").version == 2
+    finally:
+        release_mongo()
