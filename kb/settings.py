@@ -20,7 +20,8 @@ class Settings(BaseSettings):
     model_config = SettingsConfigDict(env_prefix="KB_", env_file=".env", extra="ignore")
 
     data_dir: Path = Field(Path("./kb-data"), description="Where the memory persists (episodes, poses, Prolog cache).")
-    mongo_uri: Optional[str] = Field(None, description="MongoDB URI for the pose store; unset = embedded store in data_dir.")
+    mongo_uri: Optional[str] = Field(None, description="MongoDB URI: the database is the system of record (catalog, "
+                                      "triples, poses, files, models) and data_dir a cache; unset = all in data_dir.")
     mongo_db: str = Field("episodic_kb", description="MongoDB database name when mongo_uri is set.")
     mongo_pose_cache_mb: int = Field(256, gt=0, description="Megabytes of pose buckets one process keeps from "
                                                             "MongoDB (least recently used dropped first).")
