@@ -15,7 +15,7 @@ from typing import Sequence
 
 from learners.errors import InvalidModel, NoModel
 from learners.shape_grasp.recognise import ViewClassifier
-from learners.store import FORMAT, FORMAT_VERSION, ModelInfo, _info, _write_atomic
+from learners.store import FORMAT, FORMAT_VERSION, ModelInfo, ModelStore, _info
 
 __all__ = ["KIND", "KEY", "classifier_path", "save_classifier", "load_classifier"]
 
@@ -32,6 +32,8 @@ def save_classifier(directory: str | Path, model: ViewClassifier, episodes: Sequ
                     trained_at: str | None = None) -> ModelInfo:
     """Store ``model`` trained on the views ``labels`` of ``episodes``; the version is one more than the stored one."""
     target = classifier_path(directory)
+    store = ModelStore(directory)
+    store.pull()  # with MongoDB, the stored version is the database's
     version = 1
     if target.exists():
         try:
@@ -45,13 +47,14 @@ def save_classifier(directory: str | Path, model: ViewClassifier, episodes: Sequ
            "trained_at": trained_at or datetime.now(UTC).isoformat(timespec="seconds"),
            "episodes": sorted(set(episodes)), "counts": dict(sorted(counts.items())), "n_records": len(labels),
            "model": model.to_dict()}
-    _write_atomic(target, json.dumps(doc, allow_nan=False))
+    store.write(target, KIND, KEY, version, json.dumps(doc, allow_nan=False))
     return _info(doc, target)
 
 
 def load_classifier(directory: str | Path) -> tuple[ViewClassifier, ModelInfo]:
     """The stored classifier and its metadata; :class:`NoModel` if none, :class:`InvalidModel` if damaged."""
     path = classifier_path(directory)
+    ModelStore(directory).pull()
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
