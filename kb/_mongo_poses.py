@@ -261,6 +261,14 @@ class LazyPoseTable(PoseTable):
             raise IndexError(f"expected samples of one track, got {lo}:{hi} across track {self.tracks[k]!r}")
         return self._tracks[k], lo - a, max(hi, lo) - a
 
+    def read_all(self) -> PoseTable:
+        """Every sample in RAM as a plain :class:`PoseTable` (for exports: unbounded)."""
+        if not self.tracks:
+            return PoseTable.empty()
+        parts = [(tr.rows(0, tr.count, "times"), tr.rows(0, tr.count, "poses")) for tr in self._tracks]
+        return PoseTable(list(self.tracks), self.offsets, np.concatenate([t for t, _ in parts]),
+                         np.concatenate([p for _, p in parts]))
+
     def samples(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """Times (n,) and poses (n, 7) of one track (read whole); empty arrays if unknown."""
         k = self._index.get(name)

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from kb._mongo_poses import LazyPoseTable
 from kb.memory import Memory, graph_iri
 from kb.model import PoseTable
 from kb.sparql import serialize_ntriples
@@ -69,6 +70,8 @@ def require_pyarrow() -> Any:
 def export_poses(memory: Memory, episode: str, fmt: str = "csv") -> bytes:
     """The episode's pose samples as ``csv`` or ``parquet`` (columns :data:`POSE_COLUMNS`)."""
     poses = memory.poses(episode)
+    if isinstance(poses, LazyPoseTable):  # MongoDB: an export reads every sample
+        poses = poses.read_all()
     if fmt == "csv":
         return poses_csv(poses)
     if fmt != "parquet":

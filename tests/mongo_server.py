@@ -11,8 +11,25 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Callable
 
-__all__ = ["NxServer"]
+__all__ = ["NxServer", "stop_process", "wait_for"]
+
+
+def wait_for(probe: Callable[[], bool], proc: "subprocess.Popen[bytes]", what: str, timeout: float) -> None:
+    """Return once ``probe()`` holds (exceptions count as not yet); fail if ``proc`` exits or ``timeout`` passes."""
+    deadline = time.monotonic() + timeout
+    while True:
+        try:
+            if probe():
+                return
+        except Exception:  # not answering yet: any client error means the same
+            pass
+        if proc.poll() is not None:
+            raise RuntimeError(f"expected {what} to start, it exited with {proc.returncode}")
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"expected {what} to answer within {timeout} s, it did not")
+        time.sleep(0.2)
 
 
 class NxServer:
@@ -36,26 +53,22 @@ class NxServer:
         import pymongo
 
         client: pymongo.MongoClient = pymongo.MongoClient(self.uri, serverSelectionTimeoutMS=2000)
-        deadline = time.monotonic() + timeout
         try:
-            while True:
-                try:
-                    client.admin.command("ping")
-                    return self
-                except pymongo.errors.PyMongoError:
-                    if self.proc.poll() is not None:
-                        raise RuntimeError(f"nx-27017 exited: {(self.workdir / 'nx.log').read_text()[-2000:]}")
-                    if time.monotonic() > deadline:
-                        raise RuntimeError(f"expected nx-27017 to answer within {timeout} s, it did not")
-                    time.sleep(0.2)
+            wait_for(lambda: bool(client.admin.command("ping")), self.proc, "nx-27017", timeout)
         finally:
             client.close()
+        return self
 
     def stop(self) -> None:
         """End the server process."""
-        self.proc.terminate()
-        try:
-            self.proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            self.proc.wait()
+        stop_process(self.proc)
+
+
+def stop_process(proc: "subprocess.Popen[bytes]", timeout: float = 20.0) -> None:
+    """Terminate ``proc`` and wait; kill it if it is still there after ``timeout`` s."""
+    proc.terminate()
+    try:
+        proc.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()

@@ -179,3 +179,14 @@ def test_real_episode_graph_matches_the_embedded_one(mongo_settings: Settings, m
         assert fresh.poses(ep.id).pose_at(track, t) == memory.poses(ep.id).pose_at(track, t)
     m.close()
     fresh.close()
+
+
+def test_export_reads_every_sample(mongo_settings: Settings, memory: Memory) -> None:
+    from kb.export import export_poses
+
+    ep = _episode()
+    m = Memory(mongo_settings)
+    m.ingest(ep)
+    memory.ingest(ep)
+    assert export_poses(m, "T1") == export_poses(memory, "T1")
+    m.close()

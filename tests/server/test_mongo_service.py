@@ -20,6 +20,7 @@ import pytest
 
 from kb.settings import Settings
 from tests.conftest import ROBCOG_RVYS
+from tests.mongo_server import stop_process, wait_for
 
 pytestmark = [pytest.mark.mongo, pytest.mark.prolog]
 
@@ -51,16 +52,9 @@ class _Service:
                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
     def wait(self) -> "_Service":
-        deadline = time.monotonic() + 120
-        while True:
-            try:
-                if httpx.get(f"{self.url}/api/episodes", timeout=2).status_code == 200:
-                    return self
-            except httpx.HTTPError:
-                pass
-            assert self.proc.poll() is None, "kb serve exited while starting"
-            assert time.monotonic() < deadline, "kb serve did not answer within 120 s"
-            time.sleep(0.2)
+        wait_for(lambda: httpx.get(f"{self.url}/api/episodes", timeout=2).status_code == 200, self.proc,
+                 "kb serve", 120)
+        return self
 
     def query(self, goal: str) -> list[dict[str, Any]]:
         r = httpx.post(f"{self.url}/api/query", json={"query": goal, "limit": 10}, timeout=30)
@@ -68,12 +62,7 @@ class _Service:
         return list(r.json()["solutions"])
 
     def stop(self) -> None:
-        self.proc.terminate()
-        try:
-            self.proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            self.proc.wait()
+        stop_process(self.proc)
 
 
 def _within(seconds: float, check: Callable[[], bool]) -> float:
