@@ -50,8 +50,8 @@ def create_app(settings: Settings, *, engine: Any = None, announce: Callable[[st
         app.state.kb = start_service(settings, engine, announce)
         sweeper = asyncio.create_task(sweep())
         # Commits of other processes (other workers, other replicas on MongoDB) reach this mirror.
-        watcher = Watcher(app.state.kb["memory"], app.state.kb["engine"].sync, settings.watch_interval,
-                          announce).start()
+        watcher = app.state.watcher = Watcher(app.state.kb["memory"], app.state.kb["engine"].sync,
+                                              settings.watch_interval, announce).start()
         try:
             yield
         finally:

@@ -16,6 +16,7 @@ from kb.mongo import MongoMemory
 from kb.readers import discover, read_episode
 from kb.settings import Settings
 from kb.watch import Watcher
+from server.errors import status_of
 from tests.conftest import ROBCOG_RVYS
 
 pytestmark = pytest.mark.mongo
@@ -125,8 +126,9 @@ def test_two_concurrent_ingests_one_wins(mongo_settings: Settings) -> None:
     t = threading.Thread(target=lambda: results.append(a.ingest(_episode())))
     t.start()
     assert inside.wait(30)
-    with pytest.raises(EpisodeBusy, match="expected no other write of episode 'T1' under way"):
+    with pytest.raises(EpisodeBusy, match="expected no other write of episode 'T1' under way") as busy:
         b.ingest(_episode())
+    assert status_of(busy.value) == (409, "episode_busy")  # what the HTTP edge answers
     with pytest.raises(EpisodeNotFound):
         b.delete("T1")  # not committed yet: invisible
     release.set()
