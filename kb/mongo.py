@@ -171,17 +171,22 @@ class MongoMemory(Memory):
         shutil.rmtree(self.root / "episodes" / info.dirname, ignore_errors=True)
 
     def _collect_garbage(self) -> None:
-        """Remove documents of versions that no catalog entry names and no live writer holds."""
+        """Remove documents of versions that no catalog entry names and no live writer holds.
+
+        The stored versions are listed first, the locks and the catalog read after: a writer
+        inserts its lock before its first document and removes it after its commit, so a
+        version being written or just committed is always in one of the two.
+        """
         locks = self._coll["locks"]
         locks.delete_many({"at": {"$lt": time.time() - LEASE_S}})
-        keep = {i.version for i in self._catalog.values()} | {str(d.get("version")) for d in locks.find({})}
-        for name in ("triples", "files"):
-            for ver in self._coll[name].distinct("version"):
+        colls = [self._coll["triples"], self._coll["files"], self.pose_store.collection]
+        stored = [(c, c.distinct("version")) for c in colls]
+        keep = {str(d.get("version")) for d in locks.find({})}
+        keep |= {str(d.get("version")) for d in self._coll["catalog"].find({}, {"version": 1})}
+        for coll, versions in stored:
+            for ver in versions:
                 if ver not in keep:
-                    self._coll[name].delete_many({"version": ver})
-        for ver in self.pose_store.collection.distinct("version"):
-            if ver not in keep:
-                self.pose_store.collection.delete_many({"version": ver})
+                    coll.delete_many({"version": ver})
         wanted = {i.dirname for i in self._catalog.values()}
         for d in (self.root / "episodes").iterdir():
             if d.name not in wanted and not d.name.startswith(".tmp-"):
@@ -277,8 +282,8 @@ class MongoMemory(Memory):
             for doc in file_docs(d, info.id, info.version):
                 self._coll["files"].insert_one(doc)
                 self._renew(info.id, owner)
-        self.pose_store.write(info.id, info.version, episode.poses, self.root)
-        self._renew(info.id, owner)
+        self.pose_store.write(info.id, info.version, episode.poses, self.root,
+                              progress=lambda: self._renew(info.id, owner))
         return sums
 
     def ingest(self, episode: Episode) -> EpisodeInfo:

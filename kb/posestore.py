@@ -24,7 +24,7 @@ import json
 import os
 import threading
 from pathlib import Path
-from typing import Any, Literal, Mapping, Protocol
+from typing import Any, Callable, Literal, Mapping, Protocol
 
 import numpy as np
 
@@ -177,7 +177,9 @@ class MongoPoseStore:
         except Exception as e:  # pymongo raises many types; the message says which
             raise StoreError(f"expected a reachable MongoDB collection, got: {e}") from None
 
-    def write(self, episode: str, version: str, table: PoseTable, version_dir: Path) -> dict[str, str]:
+    def write(self, episode: str, version: str, table: PoseTable, version_dir: Path,
+              progress: Callable[[], None] | None = None) -> dict[str, str]:
+        """Insert the buckets of ``table``; ``progress()`` runs after each batch (the writer renews its lock)."""
         docs = []
         for k, track in enumerate(table.tracks):
             a, b = int(table.offsets[k]), int(table.offsets[k + 1])
@@ -196,8 +198,12 @@ class MongoPoseStore:
                 if len(docs) >= 500:
                     self.collection.insert_many(docs, ordered=False)
                     docs = []
+                    if progress is not None:
+                        progress()
         if docs:
             self.collection.insert_many(docs, ordered=False)
+        if progress is not None:
+            progress()
         return {}
 
     def read(self, episode: str, version: str, version_dir: Path) -> PoseTable:

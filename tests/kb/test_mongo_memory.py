@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import shutil
 import threading
+from typing import Any
 
 import numpy as np
 import pytest
@@ -116,10 +117,10 @@ def test_two_concurrent_ingests_one_wins(mongo_settings: Settings) -> None:
     release = threading.Event()
     real = a.pose_store.write
 
-    def slow_write(*args: object) -> dict[str, str]:
+    def slow_write(*args: Any, **kwargs: Any) -> dict[str, str]:
         inside.set()
         release.wait(30)
-        return real(*args)  # type: ignore[arg-type]
+        return real(*args, **kwargs)
 
     a.pose_store.write = slow_write  # type: ignore[method-assign]
     results: list[object] = []
@@ -131,6 +132,8 @@ def test_two_concurrent_ingests_one_wins(mongo_settings: Settings) -> None:
     assert status_of(busy.value) == (409, "episode_busy")  # what the HTTP edge answers
     with pytest.raises(EpisodeNotFound):
         b.delete("T1")  # not committed yet: invisible
+    Memory(mongo_settings).close()  # an open collects garbage, but not the version being written
+    assert b.db["triples"].count_documents({}) == 5
     release.set()
     t.join(30)
     assert len(results) == 1
@@ -154,7 +157,7 @@ def test_a_crashed_ingest_is_collected(mongo_settings: Settings) -> None:
 def test_watcher_sees_another_process_commit(mongo_settings: Settings) -> None:
     a, b = Memory(mongo_settings), Memory(mongo_settings)
     seen: list[list[str]] = []
-    w = Watcher(b, lambda: (b.refresh(), seen.append([i.id for i in b.episodes()])), interval=0.05)
+    w = Watcher(b, lambda: (b.refresh(), seen.append([i.id for i in b.episodes()])), interval=60)  # polled by hand
     w.start()
     try:
         assert not w.poll()
