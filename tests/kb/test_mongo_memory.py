@@ -195,3 +195,22 @@ def test_export_reads_every_sample(mongo_settings: Settings, memory: Memory) -> 
     memory.ingest(ep)
     assert export_poses(m, "T1") == export_poses(memory, "T1")
     m.close()
+
+
+@pytest.mark.prolog
+def test_prolog_answers_poses_and_trajectories_from_buckets(mongo_settings: Settings) -> None:
+    from queries.engine import Engine
+
+    m = Memory(mongo_settings)
+    m.ingest(_episode())
+    engine = Engine(m, mongo_settings)
+    try:
+        r = engine.query("actor_pose('T1', 'Cup_1', 12.345, P)")
+        assert list(r) == [{"P": [1234.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]}]
+        # 9.98 s to 10.02 s: samples 998 to 1002, across the first two buckets.
+        r = engine.query("actor_trajectory('T1', 'Cup_1', 9.98, 10.02, Tr), findall(X, member(_-[X|_], Tr), Xs)")
+        assert r[0]["Xs"] == [998.0, 999.0, 1000.0, 1001.0, 1002.0]
+        assert list(engine.query("actor_pose('T1', 'Cup_1', -1.0, P)")) == []
+    finally:
+        engine.close()
+        m.close()
