@@ -1,7 +1,8 @@
 """Two `kb serve` processes over one MongoDB memory (nx-27017 over the wire protocol).
 
 One ingests, the other answers within 5 s; a delete likewise; a process restarted without its
-data dir answers from the database. The poses come from the real RvYS excerpt: IslandArea_nhwy's
+data dir answers from the database; while the test's own process is mid-way through an ingest
+of an episode, a service's ingest of the same episode is a 409 and the test's ingest wins. The poses come from the real RvYS excerpt: IslandArea_nhwy's
 first sample (t = 0) is x -1.85, y -2.31, z 0.48, quaternion (-0, 0, -0.99999988, -1.19e-07)
 in RawData_RvYS.head.json, in metres (the legacy convention, read as it is).
 """
@@ -11,6 +12,7 @@ import os
 import shutil
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any, Callable
@@ -102,6 +104,39 @@ def test_two_services_share_one_memory(tmp_path: Path, mongo_settings: Settings)
         assert r.status_code == 200 and r.json() == {"deleted": "RvYS"}
         _within(5.0, lambda: a.query("episode_tag(E, 'RvYS')") == [])
         assert httpx.get(f"{a.url}/api/episodes", timeout=10).json() == []
+        _concurrent_ingests(mongo_settings, b, files)
     finally:
         a.stop()
         b.stop()
+
+
+def _concurrent_ingests(s: Settings, service: _Service, files: list[Any]) -> None:
+    """This process ingests RvYS and holds it mid-write; the service's ingest of it is a 409; ours wins."""
+    from kb.memory import Memory
+    from kb.readers import discover, read_episode
+
+    mine = Memory(s.model_copy(update={"data_dir": Path(s.data_dir) / "writer"}))
+    inside, release = threading.Event(), threading.Event()
+    real = mine.pose_store.write
+
+    def held(*args: Any, **kwargs: Any) -> dict[str, str]:
+        inside.set()
+        release.wait(60)
+        return real(*args, **kwargs)
+
+    mine.pose_store.write = held  # type: ignore[method-assign]
+    done: list[Any] = []
+    writer = threading.Thread(target=lambda: done.append(mine.ingest(read_episode(discover([ROBCOG_RVYS])[0]))))
+    writer.start()
+    try:
+        assert inside.wait(60)
+        r = httpx.post(f"{service.url}/api/episodes", headers=AUTH, files=files, timeout=120)
+        assert r.status_code == 409 and r.json()["error"]["kind"] == "episode_busy", r.text
+    finally:
+        release.set()
+        writer.join(60)
+    assert len(done) == 1
+    _within(5.0, lambda: bool(service.query(f"episode_tag(E, 'RvYS'), {POSE_QUERY}")))
+    listed = httpx.get(f"{service.url}/api/episodes", timeout=10).json()
+    assert [(e["id"], e["ingested_at"]) for e in listed] == [("RvYS", done[0].ingested_at)]  # ours, not its
+    mine.close()
