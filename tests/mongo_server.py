@@ -9,11 +9,29 @@ from __future__ import annotations
 import socket
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable
 
-__all__ = ["NxServer", "stop_process", "wait_for"]
+__all__ = ["NxServer", "hold_pose_writes", "stop_process", "wait_for"]
+
+
+def hold_pose_writes(memory: Any) -> tuple[threading.Event, threading.Event]:
+    """Make ``memory``'s next pose write wait mid-ingest: ``inside`` is set when it waits, ``release`` lets it go on.
+
+    The ingest then holds the episode's lock, as a slow writer in another process would.
+    """
+    inside, release = threading.Event(), threading.Event()
+    real = memory.pose_store.write
+
+    def held(*args: Any, **kwargs: Any) -> Any:
+        inside.set()
+        release.wait(60)
+        return real(*args, **kwargs)
+
+    memory.pose_store.write = held
+    return inside, release
 
 
 def wait_for(probe: Callable[[], bool], proc: "subprocess.Popen[bytes]", what: str, timeout: float) -> None:

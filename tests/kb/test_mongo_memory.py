@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import shutil
 import threading
-from typing import Any
 
 import numpy as np
 import pytest
@@ -19,6 +18,7 @@ from kb.settings import Settings
 from kb.watch import Watcher
 from server.errors import status_of
 from tests.conftest import ROBCOG_RVYS
+from tests.mongo_server import hold_pose_writes
 
 pytestmark = pytest.mark.mongo
 
@@ -113,16 +113,7 @@ def test_cache_stays_within_its_budget() -> None:
 
 def test_two_concurrent_ingests_one_wins(mongo_settings: Settings) -> None:
     a, b = Memory(mongo_settings), Memory(mongo_settings)
-    inside = threading.Event()
-    release = threading.Event()
-    real = a.pose_store.write
-
-    def slow_write(*args: Any, **kwargs: Any) -> dict[str, str]:
-        inside.set()
-        release.wait(30)
-        return real(*args, **kwargs)
-
-    a.pose_store.write = slow_write  # type: ignore[method-assign]
+    inside, release = hold_pose_writes(a)
     results: list[object] = []
     t = threading.Thread(target=lambda: results.append(a.ingest(_episode())))
     t.start()

@@ -22,7 +22,7 @@ import pytest
 
 from kb.settings import Settings
 from tests.conftest import ROBCOG_RVYS
-from tests.mongo_server import stop_process, wait_for
+from tests.mongo_server import hold_pose_writes, stop_process, wait_for
 
 pytestmark = [pytest.mark.mongo, pytest.mark.prolog]
 
@@ -116,15 +116,7 @@ def _concurrent_ingests(s: Settings, service: _Service, files: list[Any]) -> Non
     from kb.readers import discover, read_episode
 
     mine = Memory(s.model_copy(update={"data_dir": Path(s.data_dir) / "writer"}))
-    inside, release = threading.Event(), threading.Event()
-    real = mine.pose_store.write
-
-    def held(*args: Any, **kwargs: Any) -> dict[str, str]:
-        inside.set()
-        release.wait(60)
-        return real(*args, **kwargs)
-
-    mine.pose_store.write = held  # type: ignore[method-assign]
+    inside, release = hold_pose_writes(mine)
     done: list[Any] = []
     writer = threading.Thread(target=lambda: done.append(mine.ingest(read_episode(discover([ROBCOG_RVYS])[0]))))
     writer.start()
