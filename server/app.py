@@ -15,6 +15,7 @@ from fastapi import FastAPI
 from fastapi.staticfiles import StaticFiles
 
 from kb.settings import Settings
+from kb.watch import Watcher
 from server.dependencies import close_idle, start_service, stop_service
 from server.errors import install_error_handlers
 from server.routers import docs, episodes, grasps, motions, params, plots, query, scene, sparql
@@ -43,12 +44,20 @@ def create_app(settings: Settings, *, engine: Any = None, announce: Callable[[st
 
     @contextlib.asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        from learners.store import release_mongo, use_mongo
+
+        use_mongo(settings)  # with KB_MONGO_URI the learned models live in the database too
         app.state.kb = start_service(settings, engine, announce)
         sweeper = asyncio.create_task(sweep())
+        # Commits of other processes (other workers, other replicas on MongoDB) reach this mirror.
+        watcher = app.state.watcher = Watcher(app.state.kb["memory"], app.state.kb["engine"].sync,
+                                              settings.watch_interval, announce).start()
         try:
             yield
         finally:
+            watcher.stop()
             sweeper.cancel()
+            release_mongo()
             await stop_service(app.state.kb, close_engine=engine is None)
 
     app = FastAPI(title="episodic-kb", version="0.1.0", lifespan=lifespan, docs_url=None, redoc_url=None,
