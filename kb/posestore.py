@@ -20,10 +20,12 @@ from __future__ import annotations
 import hashlib
 import io
 import json
+import mmap
 import os
+import re
 import threading
 from pathlib import Path
-from typing import Any, Literal, Mapping, Protocol
+from typing import Any, Mapping, Protocol
 
 import numpy as np
 
@@ -103,6 +105,41 @@ def _save_npy(path: Path, arr: np.ndarray) -> str:
     return _write_hashed(path, header.getvalue(), arr.reshape(-1).view(np.uint8).data)
 
 
+#: The header numpy writes for the columns (``np.lib.format.write_array_header_1_0``).
+_NPY_HEADER = re.compile(r"\{'descr': '([<>|][a-z][0-9]+)', 'fortran_order': False, 'shape': \((\d+),?((?: \d+)?)\), \} *\n")
+
+
+def _read_npy(path: Path, mapped: bool) -> np.ndarray:
+    """A ``.npy`` column: memory-mapped (read-only) or read into RAM.
+
+    The header is matched against the form this module writes, which spares numpy's
+    general parser (``ast.literal_eval``, about 1 ms a file; a memory of 900 episodes opens
+    1,800 columns); any other header goes through :func:`numpy.load`. A mapped column is
+    read ahead by the kernel (``posix_fadvise`` WILLNEED), so that lookups soon after the
+    open find its pages in the page cache rather than on disk.
+    """
+    with open(path, "rb") as f:
+        head = f.read(10)
+        m = None
+        if len(head) == 10 and head[:8] == b"\x93NUMPY\x01\x00":
+            size = 10 + int.from_bytes(head[8:10], "little")
+            m = _NPY_HEADER.fullmatch(f.read(size - 10).decode("latin1"))
+        if m is None:
+            return np.load(path, mmap_mode="r" if mapped else None)
+        shape = (int(m.group(2)),) + ((int(m.group(3)),) if m.group(3) else ())
+        dtype = np.dtype(m.group(1))
+        count = shape[0] * (shape[1] if len(shape) > 1 else 1)
+        if os.fstat(f.fileno()).st_size != size + count * dtype.itemsize:
+            raise ValueError(f"expected {size + count * dtype.itemsize} bytes for shape {shape}, "
+                             f"got {os.fstat(f.fileno()).st_size}")
+        if not mapped or count == 0:
+            return np.frombuffer(f.read(), dtype, count).reshape(shape).copy()
+        if hasattr(os, "posix_fadvise"):
+            os.posix_fadvise(f.fileno(), 0, 0, os.POSIX_FADV_WILLNEED)
+        buf = mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ)
+    return np.frombuffer(buf, dtype, count, size).reshape(shape)
+
+
 def _check_columns(d: Path, table: PoseTable) -> PoseTable:
     """``table`` if its offsets cover exactly its samples, else :class:`CorruptStore`."""
     if int(table.offsets[-1]) != len(table.times) or int(table.offsets[0]) != 0:
@@ -129,10 +166,9 @@ class EmbeddedPoseStore:
         if not d.exists():
             return PoseTable.empty()
         columns: dict[str, Any] = {}
-        modes: tuple[tuple[str, Literal["r"] | None], ...] = (("offsets", None), ("times", "r"), ("poses", "r"))
-        for name, mmap in modes:
+        for name, mapped in (("offsets", False), ("times", True), ("poses", True)):
             try:
-                columns[name] = np.load(d / f"{name}.npy", mmap_mode=mmap)
+                columns[name] = _read_npy(d / f"{name}.npy", mapped)
             except (OSError, ValueError, EOFError) as e:
                 raise CorruptStore(str(d / f"{name}.npy"), f"expected a readable pose column, got: {e}") from None
         try:

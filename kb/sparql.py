@@ -31,7 +31,7 @@ from kb.memory import Memory, graph_iri
 from ontology import PREFIXES, TBOX_PATH
 
 __all__ = ["GRAPH_FORMATS", "RDF_EXPORT_FORMATS", "RESULT_FORMATS", "Snapshot", "SparqlAnswer", "SparqlOptions", "SparqlStore",
-           "SparqlWorkers", "serialize_ntriples", "snapshot"]
+           "SparqlWorkers", "ntriples_terms", "serialize_ntriples", "snapshot"]
 
 #: Formats of SELECT and ASK results: name -> media type.
 RESULT_FORMATS: dict[str, str] = {"json": "application/sparql-results+json", "csv": "text/csv",
@@ -54,6 +54,29 @@ _OPAQUE = re.compile(r'"""[\s\S]*?"""|\'\'\'[\s\S]*?\'\'\'|"(?:[^"\\\n]|\\.)*"|\
 _SERVICE = re.compile(r"(?<![\w?$:])SERVICE(?![\w:-])", re.IGNORECASE)
 _FIRST_WORD = re.compile(r"^\s*(?:(?:PREFIX\s+[\w.-]*:|BASE)\s*)*([A-Za-z]+)", re.IGNORECASE)
 _UPDATE_WORDS = {"insert", "delete", "load", "clear", "create", "drop", "copy", "move", "add", "with"}
+
+
+def ntriples_terms(data: bytes) -> list[tuple[Any, str, Any]]:
+    """The triples of an N-Triples document as plain tuples, in document order, duplicates dropped.
+
+    IRIs are ``str``, literals ``(lexical form, datatype IRI)`` (``""`` for ``xsd:string``
+    and language-tagged strings), blank nodes ``(id,)``. Raises ValueError for a document
+    pyoxigraph cannot parse.
+    """
+    def node(t: Any) -> Any:
+        if isinstance(t, ox.NamedNode):
+            return t.value
+        if isinstance(t, ox.Literal):
+            dt = t.datatype.value
+            return (t.value, "" if dt in (_XSD_STRING, _LANG_STRING) else dt)
+        return (t.value,)
+
+    try:
+        rows = {(node(t.subject), t.predicate.value, node(t.object)): None
+                for t in ox.parse(data, format=ox.RdfFormat.N_TRIPLES)}
+    except SyntaxError as e:
+        raise ValueError(f"expected N-Triples, got: {e}") from None
+    return list(rows)
 
 
 def snapshot(memory: Memory) -> Snapshot:

@@ -20,7 +20,7 @@ from kb.errors import PrologUnavailable, QueryError
 from kb.memory import Memory
 from queries import _plterm as pt
 from queries._qthreads import Replies
-from queries.mirror import qlf_matches, record_qlf
+from queries.mirror import compile_facts, qlf_matches
 
 __all__ = ["PROLOG_DIR", "SWIPL_VERSION", "check_swipl", "compile_qlf", "qlf_is_fresh"]
 
@@ -212,33 +212,5 @@ def qlf_is_fresh(source: Path) -> bool:
 
 
 def compile_qlf(sources: list[Path]) -> None:
-    """Compile fact files to ``.qlf`` in a separate ``swipl`` process.
-
-    Compiling in the engine's own Prolog would unload each file afterwards,
-    which costs time in proportion to all the facts already loaded for the
-    same (multifile) predicates. Each file is compiled from a private copy
-    whose ``.qlf`` is renamed into place, so a kill never leaves a
-    half-written ``.qlf`` under the real name.
-    """
-    if not sources:
-        return
-    copies = []
-    for src in sources:
-        tmp = src.with_name(f".{src.stem}.{os.getpid()}.pl")
-        shutil.copyfile(src, tmp)
-        copies.append((src, tmp))
-    files = "[" + ", ".join(pt.atom(str(tmp)) for _, tmp in copies) + "]"
-    goal = (f"use_module({pt.atom(str(PROLOG_DIR / 'kb.pl'))}), "
-            f"forall(member(F, {files}), (qcompile(F), unload_file(F)))")
-    try:
-        proc = subprocess.run(["swipl", "-q", "--nosignals", "-g", goal, "-t", "halt"],
-                              capture_output=True, text=True, check=False)
-        if proc.returncode != 0:
-            raise QueryError(goal[:200], f"expected the fact files to compile, swipl said: {proc.stderr.strip()[:2000]}")
-        for src, tmp in copies:
-            record_qlf(src, tmp.with_suffix(".qlf"))
-            os.replace(tmp.with_suffix(".qlf"), src.with_suffix(".qlf"))
-    finally:
-        for _, tmp in copies:
-            tmp.unlink(missing_ok=True)
-            tmp.with_suffix(".qlf").unlink(missing_ok=True)
+    """Compile fact files to ``.qlf`` in separate ``swipl`` processes (:func:`queries.mirror.compile_facts`)."""
+    compile_facts(sources)

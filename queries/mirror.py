@@ -2,11 +2,15 @@
 
 Each committed episode version gets one fact file (``ep-<id>.<version>-f<format>.pl``)
 in ``<data_dir>/facts/v<format>/``; the TBox plus the schema of all episodes gets
-``tbox-<hash>.pl``. The engine compiles them to ``.qlf`` in a separate ``swipl``
-(``kb ingest`` does so right away) and loads the ``.qlf``. Files are written
-atomically, with their triples sorted so that the order of solutions is
-reproducible, and end with :data:`TRAILER`; they are derived data: a missing or
-torn file is regenerated.
+``tbox-<hash>.pl``. The fact text is computed from the episode's stored N-Triples without
+rdflib (:mod:`queries._facts`; rdflib only for semantic-map poses), by worker processes when
+many files are missing at once (a first open). :func:`compile_facts` compiles them to
+``.qlf`` in separate ``swipl`` processes (``kb ingest`` does so right away), one per core,
+without running the facts through term expansion (``fact_compile.pl``); the engine loads the
+``.qlf``. Files are written atomically, with their triples sorted so that the order of
+solutions is reproducible, and end with :data:`TRAILER`; they are derived data, checked
+rather than fsynced: a missing or torn file (no trailer, unreadable schema, a ``.qlf``
+without its recorded checksum) is regenerated.
 
 Code of another fact format on the same data dir keeps to its own ``v<format>``
 directory. Each :class:`Mirror` holds a shared lock on ``facts/v<format>.lock``;
@@ -32,27 +36,29 @@ import fcntl
 import hashlib
 import json
 import os
-import re
 import shutil
+import subprocess
+import sys
 import time
-from collections import Counter, defaultdict
-from dataclasses import dataclass, field
+from collections import defaultdict
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Iterable, Optional
 
 import rdflib
-from rdflib import OWL, RDF, RDFS, Literal, URIRef
+from rdflib import OWL, RDF, RDFS, URIRef
 
+from kb.errors import QueryError
 from kb.memory import EpisodeInfo, Memory
-from kb.model import BONE_SEPARATOR
 from kb.posestore import file_sha256
-from kb.readers.eventdata import episode_event_nodes, time_from_timepoint
 from kb.readers.semantic_map import map_object_poses
-from ontology import canonical_iri, class_closure, load_tbox, property_closure
+from kb.sparql import ntriples_terms
+from ontology import class_closure, load_tbox, property_closure
 from queries import _plterm as pt
+from queries._facts import episode_facts_text, local_name, needs_map_graph, schema_of_triples, triples_from_graph
 
-__all__ = ["Mirror", "episode_facts", "tbox_facts", "record_qlf", "qlf_matches", "FACTS_FORMAT", "TRAILER",
-           "STALE_FORMAT_S"]
+__all__ = ["Mirror", "episode_facts", "schema_of", "tbox_facts", "record_qlf", "qlf_matches", "compile_facts",
+           "FACTS_FORMAT", "TRAILER", "STALE_FORMAT_S", "PARALLEL_FROM"]
 
 #: Bump when the fact layout changes; each format has its own directory ``facts/v<format>/``.
 FACTS_FORMAT = 6
@@ -60,212 +66,20 @@ FACTS_FORMAT = 6
 TRAILER = "% end of generated facts\n"
 #: Age (seconds since the last change) after which an unlocked directory of another format is removed.
 STALE_FORMAT_S = 7 * 24 * 3600.0
-
-_KR = "http://knowrob.org/kb/knowrob.owl#"
-_LOG = "http://knowrob.org/kb/unreal_log.owl#"
-_META_TYPES = {str(x) for x in (
-    OWL.NamedIndividual, OWL.Class, OWL.ObjectProperty, OWL.DatatypeProperty, OWL.AnnotationProperty,
-    OWL.Ontology, OWL.TransitiveProperty, OWL.SymmetricProperty, OWL.FunctionalProperty, RDFS.Class,
-    RDF.Property, OWL.Restriction,
-)}
-_PROPERTY_TYPES = {str(x) for x in (OWL.ObjectProperty, OWL.DatatypeProperty, OWL.AnnotationProperty, RDF.Property)}
-_DIMS = ("depthOfObject", "widthOfObject", "heightOfObject")
-_NUMERIC = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
-
-
-def local_name(iri: str) -> str:
-    """Text after the last ``#`` or ``/``."""
-    return re.split(r"[#/]", iri)[-1]
-
-
-def _literal(lit: Literal) -> str:
-    dt = str(lit.datatype) if lit.datatype else ""
-    text = str(lit)
-    if dt.endswith(("#double", "#float", "#decimal")) and _NUMERIC.match(text.strip()):
-        return pt.number(float(text))
-    if dt.endswith(("#integer", "#int", "#long", "#short", "#nonNegativeInteger", "#positiveInteger")):
-        try:
-            return pt.number(int(text))
-        except ValueError:
-            pass
-    if dt.endswith("#boolean") and text.strip() in ("true", "false", "1", "0"):
-        return "true" if text.strip() in ("true", "1") else "false"
-    return pt.string(text)
-
-
-def _term(node: rdflib.term.Node) -> Optional[str]:
-    if isinstance(node, URIRef):
-        return pt.atom(canonical_iri(str(node)))
-    if isinstance(node, Literal):
-        return _literal(node)
-    return None  # blank nodes are not mirrored
-
-
-def schema_of(graph: rdflib.Graph) -> dict[str, list]:
-    """Classes, properties and subclass/subproperty axioms an episode graph declares or uses."""
-    classes: set[str] = set()
-    props: set[str] = set()
-    subclass: set[tuple[str, str]] = set()
-    subprop: set[tuple[str, str]] = set()
-    for s, p, o in graph:
-        if not isinstance(p, URIRef):
-            continue
-        props.add(canonical_iri(str(p)))
-        if p == RDF.type and isinstance(o, URIRef):
-            if str(o) in _PROPERTY_TYPES and isinstance(s, URIRef):
-                props.add(canonical_iri(str(s)))
-            elif str(o) == str(OWL.Class) and isinstance(s, URIRef):
-                classes.add(canonical_iri(str(s)))
-            elif str(o) not in _META_TYPES:
-                classes.add(canonical_iri(str(o)))
-        elif p == RDFS.subClassOf and isinstance(s, URIRef) and isinstance(o, URIRef):
-            subclass.add((canonical_iri(str(s)), canonical_iri(str(o))))
-        elif p == RDFS.subPropertyOf and isinstance(s, URIRef) and isinstance(o, URIRef):
-            subprop.add((canonical_iri(str(s)), canonical_iri(str(o))))
-    return {"classes": sorted(classes), "properties": sorted(props),
-            "subclass": sorted(map(list, subclass)), "subprop": sorted(map(list, subprop))}
+#: Fact files to write (or compile) at once from which on the work is spread over one process per core.
+PARALLEL_FROM = 16
+_PROLOG_DIR = Path(__file__).resolve().parent
 
 
 def episode_facts(info: EpisodeInfo, graph: rdflib.Graph, tracks: Iterable[str]) -> str:
-    """Prolog source of one episode's facts."""
-    ep_iri = canonical_iri(info.iri)
-    ep = pt.atom(ep_iri)
-    # An environment (a semantic map ingested on its own) is no episode: episode/1 skips it.
-    head = "environment" if info.generation == "map" else "episode"
-    out: list[str] = [f"kb_facts:{head}({ep}, {pt.atom(info.id)}).\n"]
-    names: dict[str, set[str]] = defaultdict(set)
-    names[info.id.lower()].add(ep_iri)
-    scan = _scan_triples(graph, names)
-    out += scan.lines
-    events = _event_facts(ep, graph, info.iri)
-    out += events
-    out += _timepoint_and_dims_facts(scan)
-    out += _map_object_facts(ep, graph, info.id)
-    out += _track_facts(ep, graph, tracks, names)
-    out += _name_facts(graph, names)
-    out += _stat_facts(ep, scan, len(events))
-    return "".join(out)
+    """Prolog source of one episode's facts, from its rdflib graph."""
+    return episode_facts_text(info.id, info.iri, info.generation, triples_from_graph(graph), tracks,
+                              map_object_poses(graph, info.id))
 
 
-@dataclass
-class _TripleScan:
-    """What one pass over an episode's triples collects: the triple and inst facts, and counts."""
-
-    lines: list[str] = field(default_factory=list)
-    inst_count: Counter[str] = field(default_factory=Counter)
-    # Per property: [triples, subjects, objects].
-    prop_stats: defaultdict[str, list[Any]] = field(default_factory=lambda: defaultdict(lambda: [0, set(), set()]))
-    dims: defaultdict[str, dict[str, float]] = field(default_factory=lambda: defaultdict(dict))
-    timepoints: dict[str, float] = field(default_factory=dict)
-
-
-def _scan_triples(graph: rdflib.Graph, names: dict[str, set[str]]) -> _TripleScan:
-    """The ``triple/3`` and ``inst/2`` facts, and the names, stats, dims and timepoints seen."""
-    scan = _TripleScan()
-    out = scan.lines
-    prop_stats = scan.prop_stats
-    # Sorted, so that the facts (and so the order of solutions) do not depend on hashing.
-    for s, p, o in sorted(graph, key=lambda t: (str(t[0]), str(t[1]), str(t[2]))):
-        if not isinstance(s, URIRef) or not isinstance(p, URIRef):
-            continue
-        st, ot = _term(s), _term(o)
-        if ot is None:
-            continue
-        s_c, p_c = canonical_iri(str(s)), canonical_iri(str(p))
-        out.append(f"kb_facts:triple({st}, {pt.atom(p_c)}, {ot}).\n")
-        stat = prop_stats[p_c]
-        stat[0] += 1
-        stat[1].add(s_c)
-        stat[2].add(ot)
-        names[local_name(s_c).lower()].add(s_c)
-        if isinstance(o, URIRef):
-            o_c = canonical_iri(str(o))
-            names[local_name(o_c).lower()].add(o_c)
-            t = time_from_timepoint(o)
-            if t is not None and local_name(o_c).startswith("timepoint_"):
-                scan.timepoints[o_c] = t
-            if p == RDF.type and str(o) not in _META_TYPES:
-                out.append(f"kb_facts:inst({st}, {pt.atom(o_c)}).\n")
-                scan.inst_count[o_c] += 1
-        elif isinstance(o, Literal) and local_name(p_c) in _DIMS:
-            try:
-                scan.dims[s_c][local_name(p_c)] = float(o)
-            except ValueError:
-                pass
-        names[local_name(p_c).lower()].add(p_c)
-    return scan
-
-
-def _event_facts(ep: str, graph: rdflib.Graph, episode_iri: str) -> list[str]:
-    """``event/4`` facts: subAction of the episode or inEpisode links, with numeric times."""
-    out = []
-    events = episode_event_nodes(graph, episode_iri)
-    for ev in sorted(e for e in events if isinstance(e, URIRef)):
-        start = next((time_from_timepoint(x) for x in graph.objects(ev, URIRef(_KR + "startTime"))), None)
-        if start is None:
-            continue
-        end = next((time_from_timepoint(x) for x in graph.objects(ev, URIRef(_KR + "endTime"))), None)
-        end = float("inf") if end is None else end
-        out.append(f"kb_facts:event({ep}, {pt.atom(canonical_iri(str(ev)))}, {pt.number(start)}, {pt.number(end)}).\n")
-    return out
-
-
-def _timepoint_and_dims_facts(scan: _TripleScan) -> list[str]:
-    """``timepoint/2`` facts, then ``dims/4`` for objects with all three dimensions."""
-    out = [f"kb_facts:timepoint({pt.atom(tp)}, {pt.number(t)}).\n" for tp, t in sorted(scan.timepoints.items())]
-    for obj, d in sorted(scan.dims.items()):
-        if len(d) == 3:
-            out.append(f"kb_facts:dims({pt.atom(obj)}, {pt.number(d['depthOfObject'])}, "
-                       f"{pt.number(d['widthOfObject'])}, {pt.number(d['heightOfObject'])}).\n")
-    return out
-
-
-def _map_object_facts(ep: str, graph: rdflib.Graph, episode_id: str) -> list[str]:
-    """Objects a semantic map places, with their pose at the map's perception (t = 0)."""
-    return [
-        f"kb_facts:map_object({ep}, {pt.atom(canonical_iri(in_map))}, {pt.atom(canonical_iri(obj))}, "
-        f"[{', '.join(pt.number(v) for v in pose)}]).\n"
-        for obj, (in_map, pose) in map_object_poses(graph, episode_id).items()
-        if in_map is not None
-    ]
-
-
-def _track_facts(ep: str, graph: rdflib.Graph, tracks: Iterable[str], names: dict[str, set[str]]) -> list[str]:
-    """``track/3`` and ``bone/4`` facts; an actor's track is keyed by the individual's local name."""
-    by_local: dict[str, str] = {}
-    for s in sorted(set(graph.subjects(RDF.type, None)), key=str):
-        if isinstance(s, URIRef):
-            by_local.setdefault(local_name(str(s)), canonical_iri(str(s)))
-    out = []
-    for track in tracks:
-        actor, _, bone = track.partition(BONE_SEPARATOR)
-        iri = by_local.get(actor) or _LOG + actor
-        names[actor.lower()].add(iri)
-        if bone:
-            out.append(f"kb_facts:bone({ep}, {pt.atom(iri)}, {pt.atom(bone)}, {pt.atom(track)}).\n")
-        else:
-            out.append(f"kb_facts:track({ep}, {pt.atom(iri)}, {pt.atom(track)}).\n")
-    return out
-
-
-def _name_facts(graph: rdflib.Graph, names: dict[str, set[str]]) -> list[str]:
-    """``name/2`` facts for the episode's individuals (classes and properties are named in the TBox file)."""
-    schema = schema_of(graph)
-    terms = set(schema["classes"]) | set(schema["properties"])
-    return [
-        f"kb_facts:name({pt.atom(lc)}, {pt.atom(iri)}).\n"
-        for lc, iris in sorted(names.items())
-        for iri in sorted(iris - terms)
-    ]
-
-
-def _stat_facts(ep: str, scan: _TripleScan, n_events: int) -> list[str]:
-    """``stat_inst/3``, ``stat_prop/5`` and ``stat_events/2`` facts."""
-    out = [f"kb_facts:stat_inst({ep}, {pt.atom(cls)}, {n}).\n" for cls, n in sorted(scan.inst_count.items())]
-    for prop, (n, subj, obj) in sorted(scan.prop_stats.items()):
-        out.append(f"kb_facts:stat_prop({ep}, {pt.atom(prop)}, {n}, {len(subj)}, {len(obj)}).\n")
-    out.append(f"kb_facts:stat_events({ep}, {n_events}).\n")
-    return out
+def schema_of(graph: rdflib.Graph) -> dict[str, list[Any]]:
+    """Classes, properties and subclass/subproperty axioms an episode graph declares or uses."""
+    return schema_of_triples(triples_from_graph(graph))
 
 
 def tbox_facts(schemas: Iterable[dict[str, list]]) -> str:
@@ -311,13 +125,15 @@ def tbox_facts(schemas: Iterable[dict[str, list]]) -> str:
 
 
 def _atomic_write(path: Path, text: str) -> None:
+    """Write ``text`` (and, for a ``.pl``, the trailer) to a temporary file renamed to ``path``.
+
+    No fsync: every reader checks what it reads (the trailer, the JSON, the ``.qlf``'s checksum).
+    """
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     with open(tmp, "w", encoding="utf-8") as f:
         f.write(text)
         if path.suffix == ".pl":
             f.write(TRAILER)
-        f.flush()
-        os.fsync(f.fileno())
     os.replace(tmp, path)
 
 
@@ -353,6 +169,130 @@ def qlf_matches(source: Path) -> bool:
         return source.with_suffix(".qlfsum").read_text() == file_sha256(source.with_suffix(".qlf"))
     except (FileNotFoundError, UnicodeDecodeError):
         return False
+
+
+def _cores() -> int:
+    """Cores this process may run on."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+def _workers(n: int) -> int:
+    """Processes to spread ``n`` files over: one per core (at most 4), 1 below :data:`PARALLEL_FROM`."""
+    return 1 if n < PARALLEL_FROM else max(1, min(_cores(), 4))
+
+
+@dataclass(frozen=True)
+class _Job:
+    """One episode's fact file to write from its stored N-Triples (picklable, for worker processes)."""
+
+    episode_id: str
+    iri: str
+    generation: str
+    triples: int
+    tracks: tuple[str, ...]
+    nt: str
+    pl: str
+    schema: str
+
+
+def _write_job(job: _Job) -> Optional[str]:
+    """Write the schema and fact file of ``job``; None, or why the caller must go through rdflib instead."""
+    try:
+        triples = ntriples_terms(Path(job.nt).read_bytes())
+    except (OSError, ValueError) as e:
+        return str(e)
+    if len(triples) != job.triples:
+        return f"expected {job.triples} triples as ingested, parsed {len(triples)}"
+    map_poses = {}
+    if needs_map_graph(triples):
+        graph = rdflib.Graph()
+        graph.parse(job.nt, format="nt")
+        map_poses = map_object_poses(graph, job.episode_id)
+    schema = schema_of_triples(triples)
+    _atomic_write(Path(job.schema), json.dumps(schema))
+    _atomic_write(Path(job.pl), episode_facts_text(job.episode_id, job.iri, job.generation, triples, job.tracks,
+                                                   map_poses, schema))
+    return None
+
+
+def _run_jobs(jobs: list[_Job], scratch: Path) -> list[Optional[str]]:
+    """Run ``jobs`` (:func:`_write_job`), spread over one ``python`` process per core if there are many.
+
+    Worker processes are started as commands (not ``multiprocessing``), so they never import the
+    caller's main module, and this process's threads (the Prolog thread) are never forked.
+    A worker that fails leaves its jobs to this process.
+    """
+    k = _workers(len(jobs))
+    if k == 1:
+        return [_write_job(job) for job in jobs]
+    chunks = [jobs[i::k] for i in range(k)]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in (str(_PROLOG_DIR.parent), os.environ.get("PYTHONPATH"))
+                                                      if p))
+    runs = []
+    for i, chunk in enumerate(chunks):
+        path = scratch / f".jobs-{os.getpid()}-{i}.json"
+        path.write_text(json.dumps([asdict(job) for job in chunk]))
+        runs.append((path, subprocess.Popen([sys.executable, "-c", "import queries.mirror as m; m._job_worker()", str(path)],
+                                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=env)))
+    results: list[list[Optional[str]]] = []
+    for (path, proc), chunk in zip(runs, chunks):
+        out, _ = proc.communicate()
+        path.unlink(missing_ok=True)
+        try:
+            got = json.loads(out.splitlines()[-1]) if proc.returncode == 0 else None
+        except (ValueError, IndexError):
+            got = None
+        results.append(got if isinstance(got, list) and len(got) == len(chunk) else [_write_job(j) for j in chunk])
+    failed: list[Optional[str]] = [None] * len(jobs)
+    for i, got in enumerate(results):
+        failed[i::k] = got
+    return failed
+
+
+def _job_worker() -> None:
+    """Entry point of a worker process: run the jobs in the JSON file ``sys.argv[1]``; print their outcomes."""
+    jobs = [_Job(**{**d, "tracks": tuple(d["tracks"])}) for d in json.loads(Path(sys.argv[1]).read_text())]
+    print(json.dumps([_write_job(job) for job in jobs]))
+
+
+def compile_facts(sources: list[Path]) -> None:
+    """Compile fact files to ``.qlf`` in separate ``swipl`` processes (one per core for many files).
+
+    Compiling in the engine's own Prolog would unload each file afterwards, which costs
+    time in proportion to all the facts already loaded for the same (multifile)
+    predicates. Each file is compiled through a private stub (``.<stem>.<pid>.pl``,
+    fact_compile.pl) whose ``.qlf`` is renamed into place after its checksum is recorded,
+    so a kill never leaves a half-written ``.qlf`` under the real name.
+    """
+    if not sources:
+        return
+    pairs = [(src, src.with_name(f".{src.stem}.{os.getpid()}.pl")) for src in sources]
+    k = _workers(len(pairs))
+    chunks = [pairs[i::k] for i in range(k)]
+    procs = []
+    try:
+        for chunk in chunks:
+            terms = ", ".join(f"{pt.atom(str(src))}-{pt.atom(str(stub))}" for src, stub in chunk)
+            goal = (f"use_module({pt.atom(str(_PROLOG_DIR / 'kb.pl'))}), "
+                    f"use_module({pt.atom(str(_PROLOG_DIR / 'fact_compile.pl'))}), "
+                    f"fact_compile:compile_fact_files([{terms}])")
+            procs.append((goal, subprocess.Popen(["swipl", "-q", "--nosignals", "-g", goal, "-t", "halt"],
+                                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
+        for goal, proc in procs:
+            _, err = proc.communicate()
+            if proc.returncode != 0:
+                raise QueryError(goal[:200], f"expected the fact files to compile, swipl said: {err.strip()[:2000]}")
+        for src, stub in pairs:
+            record_qlf(src, stub.with_suffix(".qlf"))
+            os.replace(stub.with_suffix(".qlf"), src.with_suffix(".qlf"))
+    finally:
+        for _, proc in procs:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+        for _, stub in pairs:
+            stub.unlink(missing_ok=True)
+            stub.with_suffix(".qlf").unlink(missing_ok=True)
 
 
 def _collect_other_formats(facts: Path, fmt: int, now: float) -> None:
@@ -402,16 +342,34 @@ class Mirror:
     def _stem(self, info: EpisodeInfo) -> str:
         return f"ep-{info.dirname}-f{self.format}"
 
+    def _missing(self, info: EpisodeInfo) -> bool:
+        pl = self.dir / f"{self._stem(info)}.pl"
+        return not _is_whole(pl) or not pl.with_suffix(".schema.json").exists()
+
     def episode_file(self, info: EpisodeInfo) -> Path:
         """The fact file of one episode version, generated if missing or torn."""
+        if self._missing(info):
+            self._generate([info])
+        return self.dir / f"{self._stem(info)}.pl"
+
+    def _generate(self, infos: list[EpisodeInfo]) -> None:
+        """Write the fact files of ``infos``: from their N-Triples, in worker processes if there are many."""
+        jobs = []
+        for info in infos:
+            pl = self.dir / f"{self._stem(info)}.pl"
+            jobs.append(_Job(info.id, info.iri, info.generation, info.triples, tuple(self.memory.poses(info.id).tracks),
+                             str(self.memory.episode_dir(info.id) / "graph.nt"), str(pl),
+                             str(pl.with_suffix(".schema.json"))))
+        failed = _run_jobs(jobs, self.dir)
+        for info, why in zip(infos, failed):
+            if why is not None:  # pyoxigraph refused the file or it is gone: rdflib reads it (or says why not)
+                self._generate_from_graph(info)
+
+    def _generate_from_graph(self, info: EpisodeInfo) -> None:
+        graph = self.memory.graph(info.id)
         pl = self.dir / f"{self._stem(info)}.pl"
-        schema = self.dir / f"{self._stem(info)}.schema.json"
-        if not _is_whole(pl) or not schema.exists():
-            graph = self.memory.graph(info.id)
-            tracks = self.memory.poses(info.id).tracks
-            _atomic_write(schema, json.dumps(schema_of(graph)))
-            _atomic_write(pl, episode_facts(info, graph, tracks))
-        return pl
+        _atomic_write(pl.with_suffix(".schema.json"), json.dumps(schema_of(graph)))
+        _atomic_write(pl, episode_facts(info, graph, self.memory.poses(info.id).tracks))
 
     def _schema(self, info: EpisodeInfo) -> dict[str, list]:
         path = self.dir / f"{self._stem(info)}.schema.json"
@@ -437,6 +395,7 @@ class Mirror:
     def files(self) -> list[Path]:
         """Fact files of the current catalog (TBox first); removes files of gone versions."""
         infos = self.memory.episodes()
+        self._generate([i for i in infos if self._missing(i)])
         wanted = [self.tbox_file(infos)] + [self.episode_file(i) for i in infos]
         keep = {p.stem for p in wanted} | {f"{self._stem(i)}.schema" for i in infos}
         for f in self.dir.iterdir():
