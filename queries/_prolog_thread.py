@@ -20,7 +20,7 @@ from kb.errors import PrologUnavailable, QueryError
 from kb.memory import Memory
 from queries import _plterm as pt
 from queries._qthreads import Replies
-from queries.mirror import compile_facts, qlf_matches
+from queries.mirror import compile_facts, load_threads, qlf_matches
 
 __all__ = ["PROLOG_DIR", "SWIPL_VERSION", "check_swipl", "compile_qlf", "qlf_is_fresh"]
 
@@ -197,9 +197,8 @@ class _PrologThread:
                           f"(B == {pt.atom(f.name)} ; sub_atom(B, 0, _, _, {pt.atom('.' + f.stem + '.')}))), "
                           f"unload_file(S))")
         compile_qlf([f for f in wanted if f not in self.loaded and not qlf_is_fresh(f)])
-        for f in wanted:
-            if f not in self.loaded:
-                self.once(f"load_files({pt.atom(str(f.with_suffix('.qlf')))}, [silent(true), if(true)])")
+        new = [pt.atom(str(f.with_suffix(".qlf"))) for f in wanted if f not in self.loaded]
+        self.once(f"kb:kb_load_fact_files([{', '.join(new)}], {load_threads(len(new))})")
         self.loaded = list(wanted)
         if self.native is not None:
             self.native.register(tags)

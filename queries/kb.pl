@@ -39,6 +39,7 @@ Times are seconds since the episode's start. Poses are
 :- use_module(library(lists)).
 :- use_module(library(apply)).
 :- use_module(library(solution_sequences)).
+:- use_module(library(thread), [concurrent_forall/3]).
 
 :- multifile
     kb_facts:episode/2, kb_facts:environment/2, kb_facts:map_object/4, kb_facts:event/4, kb_facts:inst/2, kb_facts:triple/3,
@@ -48,6 +49,20 @@ Times are seconds since the episode's start. Poses are
 
 %   user:kb_pose_at/4 and user:kb_pose_range/5 are foreign predicates
 %   registered by queries/engine.py before this file loads.
+
+%!  kb_load_fact_files(+Files, +Threads) is det.
+%
+%   Load the compiled fact files Files (`.qlf`, queries/mirror.py) into
+%   kb_facts, Threads of them at a time (concurrent_forall/3): loading
+%   costs about a microsecond a clause, most of a reopen of a large
+%   memory, and the files load independently.
+kb_load_fact_files(Files, Threads) :-
+    must_be(list, Files),
+    must_be(positive_integer, Threads),
+    (   Threads > 1
+    ->  concurrent_forall(member(F, Files), load_files(F, [silent(true), if(true)]), [threads(Threads)])
+    ;   forall(member(F, Files), load_files(F, [silent(true), if(true)]))
+    ).
 
 %!  kb_prefix(?Prefix, ?Namespace) is nondet.
 %

@@ -366,3 +366,29 @@ test(trajectory_unknown_episode, error(existence_error(episode, nope))) :-
     actor_trajectory(nope, 'Bowl_a1', 0.0, 9.0, _).
 
 :- end_tests(kb_poses).
+
+		 /*******************************
+		 *          FACT FILES          *
+		 *******************************/
+
+:- begin_tests(kb_load_fact_files).
+:- use_module(kb).
+
+%   Three compiled fact files of one fact each, loaded two at a time.
+test(two_threads, Ts == [t(lf_a, 1), t(lf_b, 2), t(lf_c, 3)]) :-
+    findall(F-Q, ( member(N-X, [lf_a-1, lf_b-2, lf_c-3]),
+                 tmp_file(lf, B), atom_concat(B, '.pl', F),
+                 setup_call_cleanup(open(F, write, O), format(O, "kb_facts:stat_events(~q, ~q).~n", [N, X]), close(O)),
+                 qcompile(F), unload_file(F),
+                 file_name_extension(B, qlf, Q) ), Pairs),
+    pairs_values(Pairs, Qs),
+    kb:kb_load_fact_files(Qs, 2),
+    findall(t(N, X), (kb_facts:stat_events(N, X), sub_atom(N, 0, _, _, lf_)), Ts0),
+    msort(Ts0, Ts),
+    forall(member(F-Q, Pairs), (unload_file(F), delete_file(F), delete_file(Q))).
+
+test(threads_checked, error(type_error(positive_integer, 0))) :-
+    kb:kb_load_fact_files([], 0).
+
+:- end_tests(kb_load_fact_files).
+

@@ -57,7 +57,7 @@ from ontology import class_closure, load_tbox, property_closure
 from queries import _plterm as pt
 from queries._facts import episode_facts_text, local_name, needs_map_graph, schema_of_triples, triples_from_graph
 
-__all__ = ["Mirror", "episode_facts", "schema_of", "tbox_facts", "record_qlf", "qlf_matches", "compile_facts",
+__all__ = ["Mirror", "episode_facts", "schema_of", "tbox_facts", "record_qlf", "qlf_matches", "compile_facts", "load_threads",
            "FACTS_FORMAT", "TRAILER", "STALE_FORMAT_S", "PARALLEL_FROM"]
 
 #: Bump when the fact layout changes; each format has its own directory ``facts/v<format>/``.
@@ -152,21 +152,30 @@ def _is_whole(pl: Path) -> bool:
 
 
 def record_qlf(source: Path, qlf: Path) -> None:
-    """Record the sha256 of ``qlf``, compiled from ``source``, beside it (``<stem>.qlfsum``).
+    """Record the sha256, size and modification time of ``qlf``, compiled from ``source``, beside it (``<stem>.qlfsum``).
 
     Call before renaming ``qlf`` into place, so a kill leaves a mismatch (a recompile), never a match.
     """
-    _atomic_write(source.with_suffix(".qlfsum"), file_sha256(qlf))
+    st = qlf.stat()
+    _atomic_write(source.with_suffix(".qlfsum"), f"{file_sha256(qlf)} {st.st_size} {st.st_mtime_ns}")
 
 
 def qlf_matches(source: Path) -> bool:
-    """True if ``source``'s ``.qlf`` has the sha256 recorded when it was compiled.
+    """True if ``source``'s ``.qlf`` is the file compiled from it: recorded size and time, else recorded sha256.
 
     SWI-Prolog aborts the whole process on a torn ``.qlf`` and loads an empty one as
-    nothing, so the engine loads only a ``.qlf`` that passes this check.
+    nothing, so the engine loads only a ``.qlf`` that passes this check. A file still of
+    the size and modification time recorded when it was compiled (rename keeps both) is
+    not hashed again: hashing every ``.qlf`` took a second of each reopen of 900 episodes.
     """
     try:
-        return source.with_suffix(".qlfsum").read_text() == file_sha256(source.with_suffix(".qlf"))
+        recorded = source.with_suffix(".qlfsum").read_text().split()
+        qlf = source.with_suffix(".qlf")
+        if len(recorded) == 3:
+            st = qlf.stat()
+            if [str(st.st_size), str(st.st_mtime_ns)] == recorded[1:]:
+                return True
+        return bool(recorded) and recorded[0] == file_sha256(qlf)
     except (FileNotFoundError, UnicodeDecodeError):
         return False
 
@@ -179,6 +188,11 @@ def _cores() -> int:
 def _workers(n: int) -> int:
     """Processes to spread ``n`` files over: one per core (at most 4), 1 below :data:`PARALLEL_FROM`."""
     return 1 if n < PARALLEL_FROM else max(1, min(_cores(), 4))
+
+
+def load_threads(n: int) -> int:
+    """Prolog threads to load ``n`` compiled fact files with (``kb:kb_load_fact_files/2``)."""
+    return _workers(n)
 
 
 @dataclass(frozen=True)
