@@ -83,15 +83,15 @@ from kb.memory import Memory
 from queries.engine import Engine
 from queries import _plterm as pt
 from bench.bench_query import VERBATIM
-t_import = time.perf_counter()
+t_import, c_import = time.perf_counter(), time.process_time()
 mem = Memory(Settings(data_dir={dir!r}, _env_file=None))
 eng = Engine(mem)
-t_open = time.perf_counter()
+t_open, c_open = time.perf_counter(), time.process_time()
 try:
     first = dict(solutions=len(eng.query(VERBATIM)), error=None)
 except QueryLimitExceeded as e:
-    first = dict(solutions=0, error=str(e))
-t_first = time.perf_counter()
+    first = dict(solutions=0, error=str(e).split(" (in goal")[0])
+t_first, c_first = time.perf_counter(), time.process_time()
 eng.raw(f"use_module({{pt.atom({root!r} + '/bench/bench_kb.pl')}})")
 rj = eng.raw(f"term_string(G, {{pt.string(VERBATIM)}}), kb_plan:kb_plan(G, P), "
              f"bench_kb:bench_goal(user:P, {repeat}, Count, Times, Inf)")[0]
@@ -99,6 +99,7 @@ join = [float(x) for x in rj["Times"]]
 dur = min(i.end for i in mem.episodes())
 r = eng.raw(f"bench_kb:bench_actor_pose({calls}, {{pt.number(dur)}}, 1, Times, Fails)")[0]
 pose = [float(x) for x in r["Times"]]
+rss_service = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # before the Python baseline's own page touches
 # The same kind of lookups in plain Python: numpy searchsorted over the same memory-mapped columns.
 rng = np.random.default_rng(1)
 tracks = [(i.id, k) for i in mem.episodes() for k in range(len(mem.poses(i.id).tracks))]
@@ -116,6 +117,7 @@ status = open("/proc/self/status").read()
 rss_now = int(status.split("VmRSS:")[1].split()[0]) * 1024
 print("RESULT " + json.dumps(dict(
     imports_s=t_import - t_start, reopen_s=t_open - t_import, first_query_s=t_first - t_open, first_query=first,
+    reopen_cpu_s=c_open - c_import, first_query_cpu_s=c_first - c_open, service_peak_rss_bytes=rss_service,
     time_limit_s=float(mem.settings.query_time_limit),
     join_median_ms=statistics.median(join), join_solutions=int(rj["Count"]),
     pose_median_us=statistics.median(pose), pose_p90_us=float(np.percentile(pose, 90)), pose_failures=int(r["Fails"]),
@@ -182,11 +184,14 @@ def report(big: dict[str, Any], base: dict[str, Any]) -> None:
                   f" ({ob['cpu_s']:.0f} CPU-s) the previous way (rdflib, plain qcompile)"
                   f"  [target <= {TARGET_COLD_BASE_S:g} s: {ok(b['first_open_s'] + base['reopen']['reopen_s'] <= TARGET_COLD_BASE_S)}]")
     r, q = big["reopen"], base["reopen"]
-    print(f"reopen (Memory + Engine): {r['reopen_s']:.2f} s beside {q['reopen_s']:.2f} s  "
+    print(f"reopen (Memory + Engine): {r['reopen_s']:.2f} s ({r['reopen_cpu_s']:.1f} CPU-s) beside {q['reopen_s']:.2f} s "
+          f"({q['reopen_cpu_s']:.1f} CPU-s)  "
           f"[target <= {TARGET_REOPEN_S:g} s: {ok(r['reopen_s'] <= TARGET_REOPEN_S)}]")
     f = r["first_query"]
-    print(f"first verbatim query after opening: {r['first_query_s']:.2f} s, {f['solutions']} solutions"
+    print(f"first verbatim query after opening: {r['first_query_s']:.2f} s ({r['first_query_cpu_s']:.1f} CPU-s), "
+          f"{f['solutions']} solutions"
           f"{'' if f['error'] is None else ' FAILED: ' + f['error']} beside {q['first_query_s']:.2f} s "
+          f"({q['first_query_cpu_s']:.1f} CPU-s) "
           f"[target: within the {r['time_limit_s']:g} s time limit: {ok(f['error'] is None)}]")
     ratio = r["join_median_ms"] / q["join_median_ms"]
     print(f"verbatim join in-engine, median: {r['join_median_ms']:.1f} ms ({r['join_solutions']} solutions) beside "
@@ -196,8 +201,9 @@ def report(big: dict[str, Any], base: dict[str, Any]) -> None:
           f"numpy searchsorted in Python, same memory: {r['py_median_us']:.1f} / {r['py_p90_us']:.1f} us  "
           f"[targets <= {TARGET_POSE_MEDIAN_US:g} / {TARGET_POSE_P90_US:g} us: "
           f"{ok(r['pose_median_us'] <= TARGET_POSE_MEDIAN_US and r['pose_p90_us'] <= TARGET_POSE_P90_US)}]")
-    gb, gq = r["peak_rss_bytes"] / 1e9, q["peak_rss_bytes"] / 1e9
-    print(f"peak resident memory: {gb:.2f} GB beside {gq:.2f} GB  [target <= {TARGET_RSS_GB:g} GB: {ok(gb <= TARGET_RSS_GB)}]")
+    gb, gq = r["service_peak_rss_bytes"] / 1e9, q["service_peak_rss_bytes"] / 1e9
+    print(f"peak resident memory (open, queries, actor_pose): {gb:.2f} GB beside {gq:.2f} GB (with the Python baseline's "
+          f"page touches: {r['peak_rss_bytes'] / 1e9:.2f} GB)  [target <= {TARGET_RSS_GB:g} GB: {ok(gb <= TARGET_RSS_GB)}]")
 
 
 def main() -> None:
