@@ -9,15 +9,25 @@ robot's pelvis. With ``inputs="relative"`` (the default) the network sees per st
   is, so what is learnt at five positions carries over to the positions between them;
 * every part's and the box's orientation, standardised by the training frames' mean and
   standard deviation (:class:`Normaliser`);
-* the approach (one-hot: above, above-right, above-left).
+* the approach (one-hot: above, above-right, above-left);
+* a clock: the seconds since the motion started over ``clock`` (the phase: when to descend,
+  close the hand and lift is decided by time as well as by where the hand is).
 
 With ``inputs="absolute"`` it sees the whole standardised frame (the literature's input), the
-box relative to the left hand's parts and the approach. Either way it predicts the change to the next frame (divided by the changes' root mean square).
-Generation runs closed loop: the prediction, added to the frame, is the next input.
-Training is teacher-forced with Gaussian noise on the inputs (so that closed-loop errors are
-inputs it has seen) and a fixed seed; every sequence is padded to one length by repeating its
-last frame (the operator holds the box). The LSTM is equinox's ``nn.LSTMCell``; optax's Adam
-fits it. Parameters are stored as plain lists of numbers (no pickle).
+box relative to the left hand's parts, the approach and the clock. Either way it predicts the
+change to the next frame (divided by the changes' root mean square). Generation runs closed
+loop: the prediction, added to the frame, is the next input.
+
+Training is teacher-forced on the model's own kind of errors (DART-style): the left hand
+(wrist and fingers) is moved off the demonstrated path by a drift (an AR(1) process per
+sequence, decay 0.8 a step, ``drift`` m standard deviation) and the target is the change that
+brings it back to the demonstration's next frame, so in closed loop the hand is pulled back
+onto the path instead of carrying its error into the last drop and the grasp; every input
+also gets Gaussian noise (``noise`` standard deviations, target unchanged). The loss weighs the
+values the executor plays (the left wrist's pose, the thumb's and index finger's
+orientations) ``focus`` times the rest. Every sequence is padded to one length by repeating
+its last frame (the operator holds the box); the seed is fixed. The LSTM is equinox's
+``nn.LSTMCell``; optax's Adam fits it. Parameters are stored as plain lists of numbers (no pickle).
 """
 from __future__ import annotations
 
@@ -27,7 +37,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from learners.errors import MissingDependency
-from learners.motion.dataset import BONES, Demonstration
+from learners.motion.dataset import BONES, FRAME_HZ, Demonstration
 
 __all__ = ["APPROACHES", "MotionModel", "Normaliser", "TrainConfig"]
 
@@ -39,14 +49,36 @@ _LEFT_ARM = tuple(BONES.index(b) for b in ("shoulder_l", "upperarm_l", "elbow_l"
                                            "middle_l", "ring_l", "pinky_l"))
 _QUAT = np.array([k * 7 + i for k in range(len(BONES) + 1) for i in range(3, 7)])
 _BOX = len(BONES) * 7
+_WRIST = BONES.index("wrist_l") * 7
+_HAND = tuple(BONES.index(b) for b in ("wrist_l", "thumb_l", "index_l", "middle_l", "ring_l", "pinky_l"))
+_TRIGGER = tuple(BONES.index(b) for b in ("thumb_l", "index_l"))
+#: Per-step decay of the training drift (an AR(1) process of the left arm's offset).
+_DRIFT_DECAY = 0.8
 
 
-def _n_inputs(inputs: str) -> int:
+def _n_inputs(inputs: str, clock: float) -> int:
+    extra = len(APPROACHES) + (1 if clock > 0 else 0)
     if inputs == "relative":
-        return 3 * len(_LEFT_ARM) + len(_QUAT) + len(APPROACHES)
+        return 3 * len(_LEFT_ARM) + len(_QUAT) + extra
     if inputs == "absolute":
-        return _N + 3 * len(_RELATIVE) + len(APPROACHES)
+        return _N + 3 * len(_RELATIVE) + extra
     raise ValueError(f"expected inputs 'relative' or 'absolute', got {inputs!r}")
+
+
+def _weights(focus: float) -> np.ndarray:
+    """The loss weight of each of the 147 values: ``focus`` for what the executor plays (the left
+    wrist's pose, the left thumb's and index finger's orientations), 1 for the rest."""
+    w = np.ones(_N)
+    w[_WRIST:_WRIST + 7] = focus
+    for k in _TRIGGER:
+        w[k * 7 + 3:k * 7 + 7] = focus
+    return w
+
+
+def _drift_matrix(n: int) -> np.ndarray:
+    """(n, n) lower-triangular: row t sums the shocks 0..t decayed by :data:`_DRIFT_DECAY` per step."""
+    i = np.arange(n)
+    return np.tril(_DRIFT_DECAY ** np.maximum(i[:, None] - i[None, :], 0).astype(float))
 
 
 def _jax() -> Any:
@@ -66,7 +98,10 @@ class TrainConfig:
     the stride over the demonstrations' frames (2: the model steps at 10 Hz), and what the network
     sees: ``"relative"`` (the left arm's positions relative to the box, every orientation, the
     approach) or ``"absolute"`` (the whole standardised frame as the literature's model, plus the
-    box relative to the left hand and the approach)."""
+    box relative to the left hand and the approach); ``drift`` the standard deviation (m) of the
+    left hand's training drift that the model learns to return from (0: none), ``clock`` the
+    seconds the clock input is divided by (0: no clock input), ``focus`` the loss weight of the
+    values the executor plays."""
 
     hidden: int = 64
     steps: int = 600
@@ -75,6 +110,9 @@ class TrainConfig:
     seed: int = 0
     stride: int = 2
     inputs: str = "relative"
+    drift: float = 0.01
+    clock: float = 5.0
+    focus: float = 4.0
 
 
 @dataclass
@@ -108,15 +146,17 @@ def _local(frames: np.ndarray, origin: np.ndarray) -> np.ndarray:
     return out
 
 
-def _features(jnp: Any, local: Any, norm: dict[str, Any], approach: Any, inputs: str) -> Any:
-    """The network's input for frames ``local`` (..., 147) in the pelvis frame."""
+def _features(jnp: Any, local: Any, norm: dict[str, Any], approach: Any, inputs: str, progress: Any) -> Any:
+    """The network's input for frames ``local`` (..., 147) in the pelvis frame; ``progress`` (..., 1)
+    the time since the start over the clock, or None."""
     box = local[..., _BOX:_BOX + 3]
+    tail = [approach] if progress is None else [approach, progress]
     if inputs == "relative":
         rel = [(local[..., k * 7:k * 7 + 3] - box) * 10.0 for k in _LEFT_ARM]
         quats = (local[..., _QUAT] - norm["mean"][_QUAT]) / norm["std"][_QUAT]
-        return jnp.concatenate([*rel, quats, approach], axis=-1)
+        return jnp.concatenate([*rel, quats, *tail], axis=-1)
     rel = [(box - local[..., k * 7:k * 7 + 3]) * 10.0 for k in _RELATIVE]
-    return jnp.concatenate([(local - norm["mean"]) / norm["std"], *rel, approach], axis=-1)
+    return jnp.concatenate([(local - norm["mean"]) / norm["std"], *rel, *tail], axis=-1)
 
 
 @dataclass
@@ -149,25 +189,30 @@ class MotionModel:
                  for a in APPROACHES if any(d.approach == a for d in demos)}
         key = jax.random.PRNGKey(config.seed)
         k_cell, k_head, k_noise = jax.random.split(key, 3)
-        n_in = _n_inputs(config.inputs)
-        params = {"cell": eqx.nn.LSTMCell(n_in, config.hidden, key=k_cell),
-                  "head": eqx.nn.Linear(config.hidden, _N, key=k_head)}
+        params = _skeleton(eqx, config, k_cell, k_head)
         nd = {k: jnp.asarray(v) for k, v in norm.to_dict().items()}
         x = jnp.asarray(local)
-        target = (x[:, 1:] - x[:, :-1]) / nd["delta_std"]
+        n_seq, n_in = x.shape[0], x.shape[1] - 1
         a = jnp.asarray(onehot)
+        prog = _progress(jnp, jnp.arange(n_in), config)
+        weights = jnp.asarray(_weights(config.focus))
+        drift = jnp.asarray(_drift_matrix(n_in) * config.drift * np.sqrt(1 - _DRIFT_DECAY**2))
+        arm = np.array([k * 7 + i for k in _HAND for i in range(3)])
         opt = optax.adam(optax.cosine_decay_schedule(config.learning_rate, config.steps, 0.05))
 
-        def loss_fn(p: Any, noise: Any) -> Any:
-            inputs = x[:, :-1] + noise * nd["std"]
+        def loss_fn(p: Any, white: Any, offset: Any) -> Any:
+            moved = x[:, :-1].at[:, :, arm].add(offset)
             pred = jax.vmap(lambda seq, ap: _run(jax, jnp, p, _features(
-                jnp, seq, nd, ap[None].repeat(len(seq), 0), config.inputs), config.hidden))(inputs, a)
-            return jnp.mean((pred - target) ** 2)
+                jnp, seq, nd, ap[None].repeat(len(seq), 0), config.inputs, prog), config.hidden))(moved + white, a)
+            target = (x[:, 1:] - moved) / nd["delta_std"]  # the arm back to the demonstration from where it drifted
+            return jnp.sum(jnp.mean((pred - target) ** 2, axis=(0, 1)) * weights) / jnp.sum(weights)
 
         @eqx.filter_jit  # type: ignore[untyped-decorator]
         def step(p: Any, state: Any, k: Any) -> Any:
-            noise = config.noise * jax.random.normal(k, x[:, :-1].shape)
-            loss, grads = eqx.filter_value_and_grad(loss_fn)(p, noise)
+            k_white, k_drift = jax.random.split(k)
+            white = config.noise * jax.random.normal(k_white, x[:, :-1].shape) * nd["std"]
+            offset = jnp.einsum("ts,bsd->btd", drift, jax.random.normal(k_drift, (n_seq, n_in, 3)))
+            loss, grads = eqx.filter_value_and_grad(loss_fn)(p, white, jnp.tile(offset, (1, 1, len(_HAND))))
             updates, state = opt.update(grads, state, p)
             return eqx.apply_updates(p, updates), state, loss
 
@@ -182,9 +227,10 @@ class MotionModel:
     # --- generation ------------------------------------------------------------------------
 
     def generate(self, box_pose: Sequence[float], approach: str, start: Sequence[float] | None = None,
-                 steps: int | None = None) -> np.ndarray:
+                 steps: int | None = None, time: float = 0.0) -> np.ndarray:
         """Frames (steps + 1, 147) from the start posture (default: the training mean for ``approach``)
-        with the box at ``box_pose``, closed loop."""
+        with the box at ``box_pose``, closed loop; ``time`` (s) is how far into the motion ``start`` is
+        (the clock input starts there)."""
         jax, jnp, eqx, _ = _jax()
         if approach not in self.start:
             raise ValueError(f"expected an approach of {sorted(self.start)}, got {approach!r}")
@@ -192,8 +238,8 @@ class MotionModel:
         first[_BOX:] = np.asarray(box_pose, dtype=float)
         n = self.length - 1 if steps is None else int(steps)
         out = _generate_jit()(self.params, {k: jnp.asarray(v) for k, v in self.norm.to_dict().items()},
-                        jnp.asarray(_local(first[None], self.norm.origin)[0]), jnp.asarray(_onehot(approach)), n,
-                        self.config.hidden, self.config.inputs)
+                              jnp.asarray(_local(first[None], self.norm.origin)[0]), jnp.asarray(_onehot(approach)),
+                              jnp.asarray(float(time) * FRAME_HZ / self.config.stride), n, self.config)
         frames = np.asarray(out, dtype=float)
         frames[:, _POS] += np.tile(self.norm.origin, len(_POS) // 3)
         return np.vstack([np.asarray(first)[None], frames])
@@ -212,10 +258,9 @@ class MotionModel:
     def from_dict(cls, d: dict[str, Any], episodes: Sequence[str] = ()) -> MotionModel:
         """A model from :meth:`to_dict`'s output; answers exactly as the saved one."""
         jax, jnp, eqx, _ = _jax()
-        config = TrainConfig(**d["config"])
-        n_in = _n_inputs(config.inputs)
+        config = TrainConfig(**{"drift": 0.0, "clock": 0.0, "focus": 1.0, **d["config"]})
         k = jax.random.PRNGKey(0)
-        skeleton = {"cell": eqx.nn.LSTMCell(n_in, config.hidden, key=k), "head": eqx.nn.Linear(config.hidden, _N, key=k)}
+        skeleton = _skeleton(eqx, config, k, k)
         arrays, treedef = jax.tree_util.tree_flatten(eqx.filter(skeleton, eqx.is_array))
         if len(arrays) != len(d["leaves"]):
             raise ValueError(f"expected {len(arrays)} parameter arrays, got {len(d['leaves'])}")
@@ -244,26 +289,38 @@ def _run(jax: Any, jnp: Any, p: Any, feats: Any, hidden: int) -> Any:
     return jax.lax.scan(body, zero, feats)[1]
 
 
+def _skeleton(eqx: Any, config: TrainConfig, k_cell: Any, k_head: Any) -> dict[str, Any]:
+    return {"cell": eqx.nn.LSTMCell(_n_inputs(config.inputs, config.clock), config.hidden, key=k_cell),
+            "head": eqx.nn.Linear(config.hidden, _N, key=k_head)}
+
+
+def _progress(jnp: Any, step: Any, config: TrainConfig) -> Any:
+    """The clock input at frame index ``step`` (..., 1): seconds since the start over ``config.clock``."""
+    if config.clock <= 0:
+        return None
+    return (jnp.asarray(step, dtype=float) * (config.stride / FRAME_HZ) / config.clock)[..., None]
+
+
 _GENERATE: Any = None
 
 
 def _generate_jit() -> Any:
-    """:func:`_generate` compiled once per (steps, units, inputs) (equinox's filter_jit: the ints and
-    the string are static)."""
+    """:func:`_generate` compiled once per (steps, config) (equinox's filter_jit: the int and the frozen
+    config are static)."""
     global _GENERATE
     if _GENERATE is None:
         jax, jnp, eqx, _ = _jax()
-        _GENERATE = eqx.filter_jit(lambda p, nd, first, approach, n, hidden, inputs: _generate(
-            jax, jnp, p, nd, first, approach, n, hidden, inputs))
+        _GENERATE = eqx.filter_jit(lambda p, nd, first, approach, step0, n, config: _generate(
+            jax, jnp, p, nd, first, approach, step0, n, config))
     return _GENERATE
 
 
-def _generate(jax: Any, jnp: Any, p: Any, nd: Any, first: Any, approach: Any, n: int, hidden: int,
-              inputs: str) -> Any:
-    def body(carry: Any, _: Any) -> Any:
+def _generate(jax: Any, jnp: Any, p: Any, nd: Any, first: Any, approach: Any, step0: Any, n: int,
+              config: TrainConfig) -> Any:
+    def body(carry: Any, i: Any) -> Any:
         (h, c), frame = carry
-        h, c = p["cell"](_features(jnp, frame, nd, approach, inputs), (h, c))
+        h, c = p["cell"](_features(jnp, frame, nd, approach, config.inputs, _progress(jnp, i, config)), (h, c))
         nxt = frame + p["head"](h) * nd["delta_std"]
         return ((h, c), nxt), nxt
-    zero = (jnp.zeros(hidden), jnp.zeros(hidden))
-    return jax.lax.scan(body, (zero, first), None, length=n)[1]
+    zero = (jnp.zeros(config.hidden), jnp.zeros(config.hidden))
+    return jax.lax.scan(body, (zero, first), step0 + jnp.arange(n))[1]

@@ -56,6 +56,7 @@ class NextRequest(BaseModel):
     frame: list[float] = Field(..., min_length=_FRAME, max_length=_FRAME, description="The current 147-value frame.")
     approach: Literal["above", "above-right", "above-left"]
     steps: int = Field(1, ge=1, le=400, description="How many frames to predict.")
+    time: float = Field(0.0, ge=0.0, le=60.0, description="Seconds since the motion started (the model's clock).")
 
     @field_validator("frame")
     @classmethod
@@ -133,7 +134,7 @@ async def next_postures(body: NextRequest, request: Request) -> dict[str, Any]:
 
         model = _model(service.settings.models_path)
         box = body.frame[_FRAME - 7:]
-        out = model.generate(box, body.approach, start=body.frame, steps=body.steps)
+        out = model.generate(box, body.approach, start=body.frame, steps=body.steps, time=body.time)
         return FRAME_HZ // model.config.stride, [[float(v) for v in row] for row in out[1:]]
 
     hz, frames = await asyncio.to_thread(_errors, run)

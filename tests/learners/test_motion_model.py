@@ -12,7 +12,8 @@ from learners.motion.store import load_motion_model, save_motion_model
 from learners.store import ModelStore
 from tests.motion_data import LEFT_HAND, tiny_demo
 
-CONFIG = TrainConfig(hidden=16, steps=200, learning_rate=1e-2, noise=0.0, seed=0, stride=1)
+CONFIG = TrainConfig(hidden=16, steps=200, learning_rate=1e-2, noise=0.0, seed=0, stride=1, drift=0.0, clock=1.0,
+                     focus=4.0)
 
 
 @pytest.fixture(scope="module")
@@ -21,11 +22,13 @@ def trained() -> MotionModel:
 
 
 def test_the_model_learns_the_sequence(trained: MotionModel) -> None:
-    # The loss is the mean squared error of the scaled frame changes over all 147 values: 18 of
-    # them (the left hand's six positions) change by exactly 1 after scaling, so predicting no
-    # change scores 18/147 = 0.122; the bound is 5 % of that.
+    # The loss is the weighted mean squared error of the scaled frame changes over all 147 values:
+    # 18 of them (the left hand's six positions) change by exactly 1 after scaling; the weights are
+    # 4 on the 15 values the executor plays (the left wrist's 7, the left thumb's and index
+    # finger's orientations 4 + 4) and 1 elsewhere, so predicting no change scores
+    # (3 * 4 + 15) / (132 + 15 * 4) = 27/192 = 0.141; the bound is 5 % of that.
     assert trained.losses[0] > 0.1
-    assert trained.losses[-1] < 0.006
+    assert trained.losses[-1] < 0.007
     demo = tiny_demo()
     out = trained.generate(demo.box[0], "above")
     assert out.shape == (12, 147)

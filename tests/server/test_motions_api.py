@@ -48,10 +48,12 @@ def test_generate_answers_the_stored_models_motion(model_and_client: tuple[objec
 def test_next_continues_from_the_given_frame(model_and_client: tuple[object, TestClient]) -> None:
     model, client = model_and_client
     start = tiny_demo().frames[3].tolist()
-    r = client.post("/api/motions/next", json={"frame": start, "approach": "above", "steps": 2})
+    r = client.post("/api/motions/next", json={"frame": start, "approach": "above", "steps": 2, "time": 0.15})
     assert r.status_code == 200, r.text
-    want = model.generate(start[140:], "above", start=start, steps=2)[1:]  # type: ignore[attr-defined]
+    want = model.generate(start[140:], "above", start=start, steps=2, time=0.15)[1:]  # type: ignore[attr-defined]
     np.testing.assert_array_equal(np.array(r.json()["frames"]), want)
+    # the clock is an input: the same frame 0.15 s into the motion or at its start gives other frames
+    assert not np.array_equal(want, model.generate(start[140:], "above", start=start, steps=2)[1:])  # type: ignore[attr-defined]
 
 
 def test_models_lists_the_stored_one(model_and_client: tuple[object, TestClient]) -> None:
