@@ -51,3 +51,15 @@ def test_a_saved_model_generates_the_same_motion(trained: MotionModel, tmp_path:
 def test_an_unknown_approach_is_refused(trained: MotionModel) -> None:
     with pytest.raises(ValueError, match="expected an approach of \\['above'\\], got 'below'"):
         trained.generate([0.3, 0.1, 0.76, 0, 0, 0, 1], "below")
+
+
+def test_the_training_drift_and_the_loss_weights() -> None:
+    from learners.motion.model import _drift_matrix, _weights
+
+    # row t sums the shocks 0..t, each decayed by 0.8 per step since it happened
+    np.testing.assert_allclose(_drift_matrix(3), [[1.0, 0.0, 0.0], [0.8, 1.0, 0.0], [0.64, 0.8, 1.0]])
+    w = _weights(4.0)
+    # the left wrist's 7 values (bone 8: 56..62) and the thumb's and index finger's orientations
+    # (bones 10 and 11: 73..76, 80..83) weigh 4, the other 132 weigh 1
+    assert w.sum() == 132 + 15 * 4
+    assert list(np.flatnonzero(w == 4.0)) == [*range(56, 63), *range(73, 77), *range(80, 84)]
