@@ -29,6 +29,21 @@ __all__ = ["Replies", "await_page", "next_threaded", "next_waiting", "open_threa
 
 _term_t = ctypes.c_size_t
 _CVT_ATOM, _CVT_STRING, _BUF_MALLOC, _REP_UTF8 = 0x1, 0x2, 0x20000, 0x100000
+_CBOR_ROWS = b"\n\xd9\x01\x00"  # after the header line: tag 256, the rows of a CBOR page (answer_json.pl)
+
+
+def reply_value(latin1: Optional[bytes], utf8: Optional[bytes]) -> "str | bytes":
+    """A reply as Python has it: the bytes of a CBOR page, else the text.
+
+    A text whose characters all fit ISO Latin-1 comes as one byte a character (``latin1``);
+    a CBOR page is such a text, one character a byte. Other texts come as UTF-8 (``utf8``).
+    """
+    if latin1 is None:
+        return (utf8 or b"").decode("utf-8")
+    nl = latin1.find(b"\n")
+    if nl >= 0 and latin1[nl:nl + 4] == _CBOR_ROWS:
+        return latin1
+    return latin1.decode("latin-1")
 
 
 class Replies:
@@ -44,7 +59,7 @@ class Replies:
         lib.PL_get_nchars.restype = ctypes.c_int
         lib.PL_free.argtypes = [ctypes.c_void_p]
         self._lock = threading.Lock()
-        self._waiting: dict[int, concurrent.futures.Future[str]] = {}
+        self._waiting: dict[int, concurrent.futures.Future[Any]] = {}
         self._ids = itertools.count(1 << 40)  # apart from run.pl's kb_open/5 ids
         self._fn = ctypes.CFUNCTYPE(ctypes.c_size_t, _term_t, _term_t)(self._call)
         ok = lib.PL_register_foreign_in_module(b"user", b"kb_query_reply", ctypes.c_int(2),
@@ -56,9 +71,9 @@ class Replies:
         """A fresh query-thread id."""
         return next(self._ids)
 
-    def expect(self, qid: int) -> "concurrent.futures.Future[str]":
-        """The future that query ``qid``'s next reply completes."""
-        fut: concurrent.futures.Future[str] = concurrent.futures.Future()
+    def expect(self, qid: int) -> "concurrent.futures.Future[Any]":
+        """The future that query ``qid``'s next reply completes (its text, or a CBOR page's bytes)."""
+        fut: concurrent.futures.Future[Any] = concurrent.futures.Future()
         with self._lock:
             self._waiting[qid] = fut
         return fut
@@ -75,20 +90,23 @@ class Replies:
         if fut is not None and not fut.done():
             fut.set_exception(error)
 
+    def _chars(self, t: int, rep: int) -> Optional[bytes]:
+        """The text of term ``t`` as bytes, one a character (ISO Latin-1, ``rep`` 0) or UTF-8; None if it does not fit."""
+        size, buf = ctypes.c_size_t(), ctypes.c_void_p()
+        if not self.lib.PL_get_nchars(t, ctypes.byref(size), ctypes.byref(buf), _CVT_ATOM | _CVT_STRING | _BUF_MALLOC | rep):
+            return None
+        try:
+            return b"" if buf.value is None else ctypes.string_at(buf.value, size.value)
+        finally:
+            self.lib.PL_free(buf)
+
     def _call(self, id_t: int, json_t: int) -> int:
         try:
             qid = ctypes.c_int64()
-            size = ctypes.c_size_t()
-            buf = ctypes.c_void_p()
             if not self.lib.PL_get_int64(id_t, ctypes.byref(qid)):
                 return 0
-            flags = _CVT_ATOM | _CVT_STRING | _BUF_MALLOC | _REP_UTF8
-            if not self.lib.PL_get_nchars(json_t, ctypes.byref(size), ctypes.byref(buf), flags):
-                return 0
-            try:
-                text = "" if buf.value is None else ctypes.string_at(buf.value, size.value).decode("utf-8")
-            finally:
-                self.lib.PL_free(buf)
+            latin1 = self._chars(json_t, 0)
+            text = reply_value(latin1, None if latin1 is not None else self._chars(json_t, _REP_UTF8))
             with self._lock:
                 fut = self._waiting.pop(int(qid.value), None)
             if fut is not None and not fut.done():

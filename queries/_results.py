@@ -5,29 +5,77 @@ A limit that stops an answer says so: :class:`QueryResult` names it (``KB_QUERY_
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+import json
 from typing import Any, Optional
 
 from kb.errors import QueryLimitExceeded
 
-__all__ = ["LIMIT_SETTINGS", "QueryPage", "QueryResult"]
+__all__ = ["LIMIT_SETTINGS", "QueryPage", "QueryResult", "decode_cbor_rows"]
 
 
-@dataclass
+def _embedded_json(decoder: Any, tag: Any) -> Any:
+    if tag.tag == 262:  # an answer answer_json.pl wrote: its JSON text
+        return json.loads(tag.value)
+    return tag
+
+
+def decode_cbor_rows(data: bytes) -> list[dict[str, Any]]:
+    """The solutions of a CBOR page's rows (queries/answer_json.pl), as JSON would decode them."""
+    import cbor2
+
+    rows = cbor2.loads(data, tag_hook=_embedded_json)
+    return list(rows)
+
+
 class QueryPage:
     """One page of solutions of an open query.
 
     ``count`` is the number of solutions the query delivered so far (this page's included);
     ``cut_values`` the number of this page's bindings replaced by a truncation marker
     (``{"truncated": true, ...}``: their JSON was longer than ``KB_QUERY_MAX_ANSWER_BYTES``).
+    ``rows`` is the page's solutions as Prolog wrote them (queries/answer_json.pl): a JSON array
+    (text) or a CBOR array (bytes: tag 256, string references, answers written in Prolog as
+    embedded JSON under tag 262), decoded into ``solutions`` on first use, so that the HTTP
+    service passes them on as they are; ``iris`` the page's distinct IRIs, or None when they
+    are not known without decoding.
     """
 
-    id: int
-    vars: list[str]
-    solutions: list[dict[str, Any]]
-    more: bool
-    count: int = 0
-    cut_values: int = 0
+    __slots__ = ("id", "vars", "more", "count", "cut_values", "rows", "iris", "_solutions")
+
+    def __init__(self, id: int, vars: list[str], solutions: Optional[list[dict[str, Any]]], more: bool,
+                 count: int = 0, cut_values: int = 0, rows: "str | bytes | None" = None,
+                 iris: Optional[list[str]] = None) -> None:
+        self.id, self.vars, self.more, self.count, self.cut_values = id, vars, more, count, cut_values
+        self.rows, self.iris, self._solutions = rows, iris, solutions
+
+    @property
+    def solutions(self) -> list[dict[str, Any]]:
+        """The page's solutions (binding dicts)."""
+        if self._solutions is None:
+            if isinstance(self.rows, bytes):
+                self._solutions = decode_cbor_rows(self.rows)
+            else:
+                self._solutions = json.loads(self.rows) if self.rows else []
+        return self._solutions
+
+    @property
+    def rows_json(self) -> str:
+        """The solutions as a JSON array (the text Prolog wrote when it wrote JSON)."""
+        if isinstance(self.rows, str):
+            return self.rows
+        return json.dumps(self.solutions, separators=(",", ":"), ensure_ascii=False)
+
+    @property
+    def rows_cbor(self) -> bytes:
+        """The solutions as a CBOR array (the bytes Prolog wrote when it wrote CBOR)."""
+        if isinstance(self.rows, bytes):
+            return self.rows
+        import cbor2
+
+        return bytes(cbor2.dumps(self.solutions, string_referencing=True))
+
+    def __repr__(self) -> str:
+        return f"QueryPage(id={self.id}, vars={self.vars!r}, solutions={len(self.solutions)}, more={self.more})"
 
 
 #: The settings behind the limits that can cut an answer, by the name :class:`QueryResult` gives them.

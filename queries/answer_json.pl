@@ -1,5 +1,11 @@
 :- module(answer_json,
           [ write_row/2,                % +Bindings, +MaxBytes
+            page_open/3,                % +Names, +MaxBytes, -Page
+            page_open/4,                % +Names, +MaxBytes, +Format, -Page
+            page_add/3,                 % +Page, +Bindings, +MaxBytes
+            page_size/3,                % +Page, -Rows, -Bytes
+            page_text/3,                % +Page, +More, -Text
+            native_pages/0,
             cut_values/1,               % -Count
             kb_json_value/2,            % +Term, -JsonValue
             to_json/2,                  % +Dict, -Json
@@ -7,10 +13,16 @@
           ]).
 /** <module> Answers and errors of user queries as JSON text
 
-One solution is written as one JSON object (write_row/2) straight to the
-current output, so that a page of answers is one string built in Prolog:
-one round trip per page. A binding longer than the size limit is written
-as a truncation marker, and counted (cut_values/1). Errors become `{"error": {"kind": K, "message": M}}`.
+A page of answers is built with page_open/3, page_add/3 and page_text/3:
+by the C writer of answer_native/kb_answer.c when it is built (`make
+native`), a few hundred ns an answer, else here in Prolog. The page text is
+a header line `{"more": B, "cut": K, "n": Rows, "iris": [IRI, ...] | null}`,
+a newline, and the rows as one JSON array, so that a reader takes the
+header without parsing the rows and can pass the rows on as they are
+(`iris`: the page's distinct IRIs, null when a row was written here).
+One solution is one JSON object (write_row/2). A binding longer than the
+size limit is written as a truncation marker, and counted (cut_values/1).
+Errors become `{"error": {"kind": K, "message": M}}`.
 */
 
 :- use_module(library(http/json)).
@@ -18,6 +30,77 @@ as a truncation marker, and counted (cut_values/1). Errors become `{"error": {"k
 :- use_module(library(apply)).
 
 
+%   load_native: load the C page writer if it is built; native_pages/0 says whether it is.
+load_native :-
+    prolog_load_context(directory, Dir),
+    atomic_list_concat([Dir, '/answer_native/_build/kb_answer.so'], So),
+    (   exists_file(So)
+    ->  catch(load_foreign_library(So, install_kb_answer), E,
+              print_message(warning, E))
+    ;   true
+    ).
+
+:- initialization(load_native, now).
+
+%!  native_pages is semidet.
+%
+%   True if pages are written by the C writer (answer_native/kb_answer.c).
+native_pages :-
+    current_predicate(answer_json:kb_answer_row/2),
+    \+ nb_current(kb_prolog_pages, true).
+
+%!  page_open(+Names, +MaxBytes, -Page) is det.
+%!  page_open(+Names, +MaxBytes, +Format, -Page) is det.
+%
+%   A new page of answers whose bindings are named Names (atoms, in
+%   order); a binding's JSON longer than MaxBytes becomes a truncation
+%   marker. Format is `json` (the default) or `cbor`: the rows as CBOR
+%   (answer_native/kb_answer.c), when the C writer is built; without it
+%   the rows are JSON whatever the format (a reader tells them apart by
+%   their first byte: `[` or CBOR's tag 256). The cut count
+%   (cut_values/1) starts again from 0.
+page_open(Names, MaxBytes, Page) :-
+    page_open(Names, MaxBytes, json, Page).
+page_open(Names, MaxBytes, Format, Page) :-
+    must_be(oneof([json, cbor]), Format),
+    cut_values(_),
+    (   native_pages
+    ->  kb_answer_open(Names, MaxBytes, Format, Page)
+    ;   Page = prolog_page([], 0, 0)
+    ).
+
+%!  page_add(+Page, +Bindings, +MaxBytes) is det.
+%
+%   Append one answer (a list of Name=Value in the page's order).
+page_add(P, Bindings, MaxBytes) :-
+    P = prolog_page(Rows, N, Bytes), !,
+    with_output_to(string(Row), write_row(Bindings, MaxBytes)),
+    string_length(Row, L),
+    N1 is N + 1, B1 is Bytes + L + 1,
+    nb_setarg(1, P, [Row|Rows]), nb_setarg(2, P, N1), nb_setarg(3, P, B1).
+page_add(Page, Bindings, MaxBytes) :-
+    (   kb_answer_row(Page, Bindings)
+    ->  true
+    ;   with_output_to(string(Row), write_row(Bindings, MaxBytes)),
+        kb_answer_raw(Page, Row)
+    ).
+
+%!  page_size(+Page, -Rows, -Bytes) is det.
+page_size(prolog_page(_, N, B), N, B) :- !.
+page_size(Page, N, B) :-
+    kb_answer_size(Page, N, B).
+
+%!  page_text(+Page, +More, -Text) is det.
+%
+%   The page's text (header line, newline, rows array); closes the page.
+page_text(prolog_page(Rows0, N, _), More, Text) :- !,
+    cut_values(Cut),
+    reverse(Rows0, Rows),
+    atomic_list_concat(Rows, ',', Body),
+    format(string(Text), '{"more":~w,"cut":~d,"n":~d,"iris":null}\n[~w]', [More, Cut, N, Body]).
+page_text(Page, More, Text) :-
+    cut_values(Cut),
+    kb_answer_text(Page, More, Cut, Text).
 
 %!  write_row(+Bindings, +MaxBytes) is det.
 %

@@ -38,4 +38,45 @@ test(error_of_a_sandbox_rejection, true(K == "rejected")) :-
     atom_json_dict(T, D, [value_string_as(string)]),
     K = D.error.kind.
 
+
+%   Pages: the C writer (when built) and the Prolog writer give the same rows.
+tricky_row(['A'=1, 'B'=2.5, 'C'=x, 'D'="s", 'E'=[1, a], 'F'=f(1, "t"), 'G'=_, 'H'=I, 'J'=[],
+            'K'='http://x.org/a#b', 'L'=1.0e-5, 'M'=100000000000000000000000, 'N'="a\"b\\c\nd\u0001",
+            'O'=1.0, 'P'=0.1, 'Q'=a-b, 'R'='\u00fcn\u00ef', 'T'=(-0.0), 'U'=1.0e22, 'V'=[[1.5], -3]]) :-
+    I is inf.
+
+page_of(Writer, Format, Rows, MaxBytes, Text) :-
+    (   Writer == prolog -> nb_setval(kb_prolog_pages, true) ; nb_setval(kb_prolog_pages, false) ),
+    Rows = [R0|_], maplist(arg(1), R0, Names),
+    call_cleanup(( page_open(Names, MaxBytes, Format, P),
+                   forall(member(R, Rows), page_add(P, R, MaxBytes)),
+                   page_text(P, true, Text) ),
+                 nb_setval(kb_prolog_pages, false)).
+
+split_page(Text, Head, Rows) :-
+    sub_string(Text, Before, 1, After, "\n"), !,
+    sub_string(Text, 0, Before, _, H), atom_json_dict(H, Head, [value_string_as(string)]),
+    sub_string(Text, _, After, 0, R), atom_json_dict(R, Rows, [value_string_as(string)]).
+
+test(pages_of_both_writers_decode_alike, true(C =@= P)) :-
+    tricky_row(R),
+    page_of(native, json, [R, R], 1000, T1), split_page(T1, _, C),
+    page_of(prolog, json, [R, R], 1000, T2), split_page(T2, _, P).
+test(page_header, true(H =@= _{more: true, cut: 0, n: 2, iris: I})) :-
+    R = ['K'='http://x.org/a#b', 'X'=1, 'Y'=y],
+    page_of(native, json, [R, R], 1000, T),
+    split_page(T, H, _),
+    (   native_pages -> I = ["http://x.org/a#b"] ; I = null ).
+test(page_marks_long_values_as_the_prolog_writer_does, true(C-K1 =@= P-K2)) :-
+    tricky_row(R),
+    page_of(native, json, [R], 12, T1), split_page(T1, H1, C), K1 = H1.cut,
+    page_of(prolog, json, [R], 12, T2), split_page(T2, H2, P), K2 = H2.cut.
+test(a_row_of_the_prolog_writer_leaves_the_iris_unknown, true(I == null)) :-
+    tricky_row(R),                              % its big integer is written in Prolog
+    page_of(native, json, [R], 1000, T),
+    split_page(T, H, _), I = H.iris.
+test(empty_page, true(T == "{\"more\":true,\"cut\":0,\"n\":0,\"iris\":null}\n[]")) :-
+    nb_setval(kb_prolog_pages, true),
+    call_cleanup(( page_open(['X'], 100, P), page_text(P, true, T) ), nb_setval(kb_prolog_pages, false)).
+
 :- end_tests(answer_json).

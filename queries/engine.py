@@ -70,6 +70,7 @@ class Engine:
         self._tids: dict[int, int] = {}  # thread query id -> its thread's OS id
         self._reserved: set[int] = set()  # ids handed out by new_query_id(), not started yet
         self._doomed: set[int] = set()  # reserved ids cancelled before they started
+        self._fmt: dict[int, str] = {}  # thread query id -> the format its next page is asked in
         #: The CPU each owner's query threads took recently (queries/_fairshare.py).
         self.fair = FairShare(float(self.settings.query_fair_share))
         self._pt = _PrologThread.get(native=self.settings.native_poses)
@@ -159,26 +160,36 @@ class Engine:
         self._count[data["id"]] = 0
         return int(data["id"]), list(data["vars"])
 
-    def _next(self, qid: int, n: int, goal: str = "", time_limit: Optional[float] = None) -> QueryPage:
+    def _next(self, qid: int, n: int, goal: str = "", time_limit: Optional[float] = None,
+              fmt: str = "cbor") -> QueryPage:
         tl = float(self.settings.query_time_limit if time_limit is None else time_limit)
         cap = int(self.settings.query_max_answer_bytes)
-        r = self._once(f"kb_run:kb_next({int(qid)}, {int(n)}, {pt.number(tl)}, {cap}, Json)")
-        return self._page_of(qid, _text(r["Json"]), goal)
+        fut = self._pt.replies.expect(qid)  # answered before the goal returns: the page comes as bytes, not via pyswip
+        try:
+            self._once(f"kb_run:kb_next_reply({int(qid)}, {int(n)}, {pt.number(tl)}, {cap}, {_format(fmt)})")
+        finally:
+            self._pt.replies.forget(qid)
+        return self._page_of(qid, fut.result(0), goal)
 
-    def _page_of(self, qid: int, text: str, goal: str) -> QueryPage:
-        """The page of query ``qid`` from its JSON; a last page or an error forgets the query."""
-        data = json.loads(text)
+    def _page_of(self, qid: int, text: "str | bytes", goal: str) -> QueryPage:
+        """The page of query ``qid`` from its text (queries/answer_json.pl); a last page or an error forgets the query.
+
+        The header line is read here; the rows (JSON text, or the bytes of a CBOR page) are
+        decoded when a caller asks for them.
+        """
+        head, _, rows = text.partition("\n" if isinstance(text, str) else b"\n")  # type: ignore[arg-type]
+        data = json.loads(head)
         names = self._vars.get(qid, [])
         count = self._count.get(qid, 0)
         if "error" in data:
             self._forget(qid)
             raise _error(goal, data["error"])
-        count += len(data["solutions"])
+        count += int(data["n"])
         if data["more"]:
             self._count[qid] = count
         else:
             self._forget(qid)
-        return QueryPage(qid, names, data["solutions"], bool(data["more"]), count, int(data.get("cut", 0)))
+        return QueryPage(qid, names, None, bool(data["more"]), count, int(data.get("cut", 0)), rows, data.get("iris"))
 
     def _forget(self, qid: int) -> None:
         self._vars.pop(qid, None)
@@ -186,6 +197,7 @@ class Engine:
         self._threads.discard(qid)
         self._tids.pop(qid, None)
         self._throttled.discard(qid)
+        self._fmt.pop(qid, None)
 
     def _close(self, qid: int) -> None:
         threaded = qid in self._threads
@@ -210,22 +222,24 @@ class Engine:
         self._refresh()
         s = self.settings
         r = self._once(f"kb_run:kb_spawn({int(qid)}, {pt.string(text)}, {int(s.query_inference_limit)}, "
-                       f"{int(s.query_stack_limit)}, {self._page_term(limit, time_limit, throttled)}, Json)")
+                       f"{int(s.query_stack_limit)}, {self._page_term(limit, time_limit, throttled, qid)}, Json)")
         data = json.loads(_text(r["Json"]))
         if "error" in data:
             raise _error(text, data["error"])
         return list(data["vars"]), data.get("tid")
 
-    def _page_term(self, limit: int, time_limit: Optional[float] = None, throttled: bool = False) -> str:
+    def _page_term(self, limit: int, time_limit: Optional[float] = None, throttled: bool = False,
+                   qid: Optional[int] = None) -> str:
         s = self.settings
         tl = float(s.query_time_limit if time_limit is None else time_limit)
         mode = "throttled" if throttled else "normal"
-        return f"page({int(limit)}, {pt.number(tl)}, {int(s.query_max_answer_bytes)}, {mode})"
+        fmt = _format(self._fmt.get(qid, "cbor") if qid is not None else "cbor")
+        return f"page({int(limit)}, {pt.number(tl)}, {int(s.query_max_answer_bytes)}, {mode}, {fmt})"
 
     def _w_post(self, qid: int, limit: int, time_limit: Optional[float] = None, throttled: bool = False) -> bool:
         if qid not in self._threads:
             return False
-        goal = f"kb_run:kb_post({int(qid)}, {self._page_term(limit, time_limit, throttled)})"
+        goal = f"kb_run:kb_post({int(qid)}, {self._page_term(limit, time_limit, throttled, qid)})"
         return bool(list(self._prolog.query(goal, maxresult=1)))
 
     def _w_throttle(self, qid: int) -> None:
@@ -304,12 +318,12 @@ class Engine:
         """How many query threads are running (or being stopped)."""
         return int(self.call(lambda: self._once("kb_run:kb_thread_count(N)")["N"]))
 
-    def _w_open(self, text: str, limit: int, sandboxed: bool) -> QueryPage:
+    def _w_open(self, text: str, limit: int, sandboxed: bool, fmt: str = "cbor") -> QueryPage:
         qid, _ = self._open(text, sandboxed)
-        return self._next(qid, limit, text)
+        return self._next(qid, limit, text, fmt=fmt)
 
-    def _w_next(self, qid: int, limit: int) -> QueryPage:
-        return self._next(qid, limit)
+    def _w_next(self, qid: int, limit: int, fmt: str = "cbor") -> QueryPage:
+        return self._next(qid, limit, fmt=fmt)
 
     def _w_all(self, text: str, limit: Optional[int], sandboxed: bool) -> QueryResult:
         """Every solution up to ``limit``: pages until the query ends or ``limit`` is reached.
@@ -352,7 +366,7 @@ class Engine:
         return self.call(self._w_open, text, limit, sandboxed)
 
     async def aopen_query(self, text: str, limit: int, sandboxed: bool = False, owner: Optional[str] = None,
-                          qid: Optional[int] = None) -> QueryPage:
+                          qid: Optional[int] = None, fmt: str = "cbor") -> QueryPage:
         """Awaitable :meth:`open_query`; a sandboxed query runs in a Prolog thread of its own.
 
         Its pages are awaited, not waited for on the Prolog thread; one that runs past
@@ -360,11 +374,15 @@ class Engine:
         The CPU its thread takes is charged to ``owner`` (the server passes the client), and an
         owner above ``KB_QUERY_FAIR_SHARE`` has its pages start throttled (queries/query_throttle.pl).
         ``qid`` (from :meth:`new_query_id`) lets another task :meth:`cancel` it before its
-        first page; cancelling the await stops the query too.
+        first page; cancelling the await stops the query too. ``fmt`` is the form Prolog writes
+        the page's rows in (``QueryPage.rows``): ``"cbor"`` (the cheaper one to write and to
+        decode) or ``"json"`` (for passing on as JSON text).
         """
         if sandboxed:
-            return await open_threaded(self, text, limit, owner, self.new_query_id() if qid is None else qid)
-        return await self.acall(self._w_open, text, limit, sandboxed)
+            qid = self.new_query_id() if qid is None else qid
+            self._fmt[qid] = _format(fmt)
+            return await open_threaded(self, text, limit, owner, qid)
+        return await self.acall(self._w_open, text, limit, sandboxed, _format(fmt))
 
     def next_solutions(self, qid: int, limit: int, owner: Optional[str] = None) -> QueryPage:
         """Fetch the next ``limit`` solutions of an open query."""
@@ -372,11 +390,13 @@ class Engine:
             return next_waiting(self, qid, limit, owner)
         return self.call(self._w_next, qid, limit)
 
-    async def anext_solutions(self, qid: int, limit: int, owner: Optional[str] = None) -> QueryPage:
-        """Awaitable :meth:`next_solutions`."""
+    async def anext_solutions(self, qid: int, limit: int, owner: Optional[str] = None,
+                              fmt: str = "cbor") -> QueryPage:
+        """Awaitable :meth:`next_solutions` (``fmt`` as for :meth:`aopen_query`)."""
         if qid in self._threads:
+            self._fmt[qid] = _format(fmt)
             return await next_threaded(self, qid, limit, owner)
-        return await self.acall(self._w_next, qid, limit)
+        return await self.acall(self._w_next, qid, limit, _format(fmt))
 
     def close_query(self, qid: int) -> None:
         """Close an open query (no-op if it is already closed)."""
@@ -434,6 +454,12 @@ class Engine:
 def _thread_exists(tid: Optional[int]) -> bool:
     """True while thread ``tid`` of this process exists (its ``ended`` reply comes just before it exits)."""
     return tid is not None and os.path.exists(f"/proc/self/task/{int(tid)}")
+
+
+def _format(fmt: str) -> str:
+    if fmt not in ("json", "cbor"):
+        raise ValueError(f"expected a page format 'json' or 'cbor', got {fmt!r}")
+    return fmt
 
 
 def _text(v: Any) -> str:

@@ -3,6 +3,8 @@
             kb_open/5,                  % +Text, +InferenceLimit, +Mode, -Id, -Json
             kb_next/4,                  % +Id, +N, +TimeLimit, -Json
             kb_next/5,                  % +Id, +N, +TimeLimit, +MaxValueBytes, -Json
+            kb_next/6,                  % +Id, +N, +TimeLimit, +MaxValueBytes, +Format, -Json
+            kb_next_reply/5,            % +Id, +N, +TimeLimit, +MaxValueBytes, +Format
             kb_close/1,                 % +Id
             kb_open_count/1,            % -Count
             kb_spawn/6,                 % +Id, +Text, +InferenceLimit, +StackLimit, +Page, -Json
@@ -28,7 +30,7 @@ queries are proven safe first (query_sandbox.pl).
 :- use_module(library(apply)).
 :- use_module(plan, [kb_plan/2]).
 :- use_module(query_sandbox, [kb_safe_goal/1]).
-:- use_module(answer_json, [write_row/2, cut_values/1, to_json/2, error_json/2]).
+:- use_module(answer_json, [page_open/3, page_open/4, page_add/3, page_size/3, page_text/3, to_json/2, error_json/2]).
 :- use_module(query_throttle, [page_started/1, page_ended/0]).
 
 :- dynamic open_query/4.                % Id, Engine, VarNames, Pending
@@ -54,8 +56,7 @@ kb_open(Text, IL, Mode, Id, Json) :-
     ->  Id = -1, error_json(E, Json)
     ;   kb_plan(Goal, Planned),
         public_vars(VN, Pub),
-        Templ = answer(Pub, R),
-        engine_create(Templ, guarded(call_with_inference_limit(kb_query:Planned, IL, R)), Engine),
+        engine_create(Page, engine_pages(kb_query:Planned, Pub, IL, Page), Engine),
         retract(query_counter(N0)), Id is N0 + 1, assertz(query_counter(Id)),
         assertz(open_query(Id, Engine, Pub, [])),
         maplist(arg(1), Pub, Names0),
@@ -123,9 +124,10 @@ public_vars(VN, Pub) :-
 %!  kb_next(+Id, +N, +TimeLimit, -Json) is det.
 %
 %   Fetch up to N more solutions of query Id within TimeLimit seconds.
-%   Json is `{"solutions": [...], "more": Bool, "cut": Count}`; the query is closed
-%   when it has no more solutions or raised an error (then Json is
-%   `{"error": {...}}`).
+%   Json is the page text of answer_json.pl (a header line
+%   `{"more": Bool, "cut": Count, "n": Rows, "iris": [...] | null}`, a
+%   newline, the solutions as a JSON array); the query is closed when it has
+%   no more solutions or raised an error (then Json is `{"error": {...}}`).
 kb_next(Id, N, TL, Json) :-
     kb_next(Id, N, TL, 1000000, Json).
 
@@ -135,89 +137,100 @@ kb_next(Id, N, TL, Json) :-
 %   replaced by `{"truncated": true, "bytes": Length, "preview": Prefix}`,
 %   and the page's `"cut"` counts those bindings.
 kb_next(Id, N, TL, MaxBytes, Json) :-
+    kb_next(Id, N, TL, MaxBytes, json, Json).
+
+%!  kb_next(+Id, +N, +TimeLimit, +MaxValueBytes, +Format, -Json) is det.
+%
+%   As kb_next/5; Format `cbor` asks for the rows as CBOR (answer_json.pl).
+kb_next(Id, N, TL, MaxBytes, Format, Json) :-
     must_be(nonneg, N),
-    (   open_query(Id, Engine, Pub, Pending)
-    ->  get_time(Now),
-        Deadline is Now + TL,
-        catch(with_output_to(string(Json0),
-                             write_page(Engine, Pending, N, Deadline, MaxBytes, Engine1, Pending1)),
-              E, true),
+    must_be(oneof([json, cbor]), Format),
+    (   open_query(Id, Engine, _, _)
+    ->  catch(( engine_post(Engine, page(N, TL, MaxBytes, Format), page(More, Json0))
+              ->  true
+              ;   More = false, empty_page(Json0)
+              ), E, true),
         (   nonvar(E)
         ->  kb_close(Id),
             error_json(E, Json)
         ;   Json = Json0,
-            (   Pending1 == []
-            ->  kb_close(Id)
-            ;   retract(open_query(Id, Engine, Pub, _)),
-                assertz(open_query(Id, Engine1, Pub, Pending1))
-            )
+            ( More == false -> kb_close(Id) ; true )
         )
     ;   error_json(error(existence_error(query, Id), _), Json)
     ).
 
-%   write_page(+Engine, +Pending, +N, +Deadline, +MaxBytes, -Engine1, -Pending1)
-%   Write up to N answers as the JSON page `{"solutions": [...], "more": B,
-%   "cut": K}` (K bindings replaced by a truncation marker),
-%   fetching them as they are written: the answer held back from the last
-%   page (Pending, [] or [A]) first. The page stops early once it is longer
-%   than page_budget/2 (at least one answer is written). One more answer is
-%   fetched to know whether more remain; it is held back as Pending1 (or
-%   Pending1 = [] when there are no more). The engine's last ask of a page
-%   tells it to disarm its alarm after answering, so the alarm is armed
-%   once a page. Engine1 is `done` once the engine has run out (it is
-%   destroyed then).
-write_page(Engine, Pending, N, Deadline, MaxBytes, Engine1, Pending1) :-
-    page_budget(MaxBytes, Budget),
-    cut_values(_),
-    write('{"solutions":['),
-    page_rows(N, first, Engine, Pending, Deadline, MaxBytes, Budget, Engine1, Pending1),
-    (   Pending1 == [] -> More = false ; More = true ),
-    cut_values(Cut),
-    format('],"more":~w,"cut":~d}', [More, Cut]).
+%!  kb_next_reply(+Id, +N, +TimeLimit, +MaxValueBytes, +Format) is det.
+%
+%   As kb_next/6, the page handed to user:kb_query_reply(Id, Json) (a CBOR
+%   page is binary: Python takes it from there as bytes).
+kb_next_reply(Id, N, TL, MaxBytes, Format) :-
+    kb_next(Id, N, TL, MaxBytes, Format, Json),
+    reply(Id, Json).
+
+empty_page(Json) :-
+    page_open([], 0, P),
+    page_text(P, false, Json).
 
 page_budget(MaxBytes, Budget) :- Budget is max(4 * MaxBytes, 1048576).
 
-page_rows(K, Sep, E0, P0, Deadline, MaxBytes, Budget, E, P) :-
-    ( K =:= 0 -> Last = true ; Last = false ),
-    next_of(E0, P0, Deadline, Last, A, E1),
-    (   A == none
-    ->  E = E1, P = []
-    ;   K =:= 0
-    ->  E = E1, P = [A]
-    ;   ( Sep == first -> true ; put_char(',') ),
-        write_row(A, MaxBytes),
-        K1 is K - 1,
-        (   K1 > 0, character_count(current_output, C), C > Budget
-        ->  page_rows(0, more, E1, [], Deadline, MaxBytes, Budget, E, P)
-        ;   page_rows(K1, more, E1, [], Deadline, MaxBytes, Budget, E, P)
-        )
-    ).
+%   engine_pages(:Goal, +Pub, +IL, -Page): the goal of a query's engine.
+%   Each engine_post/3 of `page(N, TimeLimit, MaxBytes)` gets the next page
+%   `page(More, Json)`: the answers are added to a page (answer_json.pl) as
+%   the search finds them, inside the engine, so that a page costs one
+%   engine switch. A full page (N rows, or past its byte budget) is yielded
+%   when the next answer arrives; that answer opens the next page, so
+%   More is true only if another answer exists. The page's alarm is armed
+%   inside the engine, where it can interrupt the search.
+engine_pages(Goal, Pub, IL, Page) :-
+    State = state(none),
+    engine_fetch(Request),
+    epage_open(State, Request, Pub),
+    catch(engine_search(State, Goal, Pub, IL, Page), E,
+          ( epage_disarm(State), throw(E) )).
 
-%   next_of(+Engine, +Pending, +Deadline, +Last, -Answer, -Engine1)
-next_of(E, [A], _, _, A, E) :- !.
-next_of(done, [], _, _, none, done) :- !.
-next_of(E, [], Deadline, Last, A, E1) :-
-    next_answer(E, Deadline, Last, A),
-    (   A == none
-    ->  catch(engine_destroy(E), _, true),
-        E1 = done
-    ;   E1 = E
-    ).
-
-next_answer(Engine, Deadline, Last, Answer) :-
-    get_time(Now),
-    Left is Deadline - Now,
-    (   Left =< 0
-    ->  throw(time_limit_exceeded)
-    ;   true
-    ),
-    (   engine_post(Engine, limits(Left, Last), A)
-    ->  A = answer(Bindings, R),
+engine_search(State, Goal, Pub, IL, Page) :-
+    (   call_with_inference_limit(Goal, IL, R),
         (   R == inference_limit_exceeded
         ->  throw(inference_limit_exceeded)
-        ;   Answer = Bindings
+        ;   true
+        ),
+        engine_answer(State, Pub, Page)
+    ;   epage_close(State, false, Page)
+    ).
+
+engine_answer(State, Pub, Page) :-
+    arg(1, State, epage(N, Budget, MaxBytes, P, _)),
+    page_size(P, Rows, Bytes),
+    (   ( Rows >= N ; Rows > 0, Bytes > Budget )
+    ->  epage_close(State, true, Page0),
+        (   Page = Page0
+        ;   engine_fetch(Request),
+            epage_open(State, Request, Pub),
+            arg(1, State, epage(_, _, MaxBytes1, P1, _)),
+            page_add(P1, Pub, MaxBytes1),
+            fail
         )
-    ;   Answer = none
+    ;   page_add(P, Pub, MaxBytes),
+        fail
+    ).
+
+epage_open(State, page(N, TL, MaxBytes, Format), Pub) :-
+    must_be(nonneg, N),
+    maplist(arg(1), Pub, Names),
+    page_open(Names, MaxBytes, Format, P),
+    page_budget(MaxBytes, Budget),
+    alarm(TL, throw(time_limit_exceeded), Alarm, [remove(false)]),
+    nb_setarg(1, State, epage(N, Budget, MaxBytes, P, Alarm)).
+
+epage_close(State, More, page(More, Json)) :-
+    arg(1, State, epage(_, _, _, P, _)),
+    epage_disarm(State),
+    page_text(P, More, Json).
+
+epage_disarm(State) :-
+    (   arg(1, State, epage(_, _, _, _, Alarm))
+    ->  catch(remove_alarm(Alarm), _, true)
+    ;   true
     ).
 
 %!  kb_close(+Id) is det.
@@ -247,8 +260,9 @@ kb_open_count(Count) :-
 %!  kb_spawn(+Id, +Text, +InferenceLimit, +StackLimit, +Page, -Json) is det.
 %
 %   Prove the goal in Text safe, start its thread and post its first Page
-%   (`page(N, TimeLimit, MaxBytes, Mode)`, Mode `normal` or `throttled`:
-%   query_throttle.pl; `page(N, TimeLimit, MaxBytes)` is a normal page). Json is `{"vars": [...], "tid": TID}`
+%   (`page(N, TimeLimit, MaxBytes, Mode, Format)`, Mode `normal` or `throttled`:
+%   query_throttle.pl, Format `json` or `cbor`: answer_json.pl; without
+%   Format a page is JSON, without Mode normal). Json is `{"vars": [...], "tid": TID}`
 %   (TID the thread's operating-system id, or null while it is not known yet)
 %   or `{"error": {...}}` (then no thread is started and no reply follows).
 kb_spawn(Id, Text, IL, Stack, Page, Json) :-
@@ -377,15 +391,19 @@ query_thread(Id, Goal, Pub, IL, Ok) :-
     ->  throw(E)
     ;   Ok = false,
         page_ended,
+        (   nb_current(kb_page, page(_, _, _, _, Alarm))
+        ->  catch(remove_alarm(Alarm), _, true)
+        ;   true
+        ),
         error_json(E, Json),
         reply(Id, Json)
     ).
 
 %   The page under construction is the global variable kb_page:
-%   page(Left, Budget, MaxBytes, Rows, Bytes, Alarm), Rows reversed.
+%   page(N, Budget, MaxBytes, Page, Alarm), Page of answer_json.pl.
 query_pages(Id, Goal, Pub, IL) :-
-    thread_get_message(Page),
-    start_page(Page),
+    thread_get_message(Request),
+    start_page(Request, Pub),
     (   call_with_inference_limit(kb_query:Goal, IL, R),
         (   R == inference_limit_exceeded
         ->  throw(inference_limit_exceeded)
@@ -396,94 +414,39 @@ query_pages(Id, Goal, Pub, IL) :-
     ;   send_page(Id, false)
     ).
 
-start_page(page(N, TL, MaxBytes)) :-
+start_page(page(N, TL, MaxBytes), Pub) :-
     !,
-    start_page(page(N, TL, MaxBytes, normal)).
-start_page(page(N, TL, MaxBytes, Mode)) :-
+    start_page(page(N, TL, MaxBytes, normal, json), Pub).
+start_page(page(N, TL, MaxBytes, Mode), Pub) :-
+    !,
+    start_page(page(N, TL, MaxBytes, Mode, json), Pub).
+start_page(page(N, TL, MaxBytes, Mode, Format), Pub) :-
     page_started(Mode),
     alarm(TL, throw(time_limit_exceeded), Alarm, [remove(false)]),
     page_budget(MaxBytes, Budget),
-    cut_values(_),
-    nb_setval(kb_page, page(N, Budget, MaxBytes, [], 0, Alarm)).
+    maplist(arg(1), Pub, Names),
+    page_open(Names, MaxBytes, Format, Page),
+    nb_setval(kb_page, page(N, Budget, MaxBytes, Page, Alarm)).
 
 %   add_row(+Id, +Bindings): a full page (N rows, or past its byte budget)
 %   is sent with more=true when the next answer arrives; that answer opens
 %   the next page once its request came.
 add_row(Id, Pub) :-
-    nb_getval(kb_page, page(Left, Budget, _, _, Bytes, _)),
-    (   Left =:= 0
-    ;   Bytes > Budget
-    ),
-    !,
-    send_page(Id, true),
-    thread_get_message(Page),
-    start_page(Page),
-    add_row(Id, Pub).
-add_row(_, Pub) :-
-    nb_getval(kb_page, page(Left, Budget, MaxBytes, Rows, Bytes, Alarm)),
-    with_output_to(string(Row), write_row(Pub, MaxBytes)),
-    string_length(Row, L),
-    Left1 is Left - 1,
-    Bytes1 is Bytes + L + 1,
-    nb_setval(kb_page, page(Left1, Budget, MaxBytes, [Row|Rows], Bytes1, Alarm)).
+    nb_getval(kb_page, page(N, Budget, MaxBytes, Page, _)),
+    page_size(Page, Rows, Bytes),
+    (   ( Rows >= N ; Rows > 0, Bytes > Budget )
+    ->  send_page(Id, true),
+        thread_get_message(Request),
+        start_page(Request, Pub),
+        add_row(Id, Pub)
+    ;   page_add(Page, Pub, MaxBytes)
+    ).
 
 send_page(Id, More) :-
     page_ended,
-    nb_getval(kb_page, page(_, _, _, Rows0, _, Alarm)),
+    nb_getval(kb_page, page(_, _, _, Page, Alarm)),
     catch(remove_alarm(Alarm), _, true),
-    reverse(Rows0, Rows),
-    atomic_list_concat(Rows, ',', Text),
-    cut_values(Cut),
-    format(string(Json), '{"solutions":[~w],"more":~w,"cut":~d}', [Text, More, Cut]),
+    page_text(Page, More, Json),
     reply(Id, Json).
 
 reply(Id, Json) :- user:kb_query_reply(Id, Json).
-
-		 /*******************************
-		 *     LIMITS INSIDE ENGINES    *
-		 *******************************/
-
-%   guarded(:Goal): run Goal with an alarm armed while it searches. The
-%   time left and whether this is the last answer of the page are posted
-%   with each engine_post/3 and fetched on every entry (the first call and
-%   each redo); the alarm is armed on the first entry of a page and
-%   removed after its last answer, when Goal fails, or when it raises.
-:- meta_predicate guarded(0).
-guarded(Goal) :-
-    arm,
-    (   catch(Goal, E, (disarm, throw(E)))
-    *-> disarm_if_last,
-        rearm_on_redo
-    ;   disarm,
-        fail
-    ).
-guarded(_) :-
-    disarm,
-    fail.
-
-rearm_on_redo.
-rearm_on_redo :- arm, fail.
-
-arm :-
-    (   catch(engine_fetch(limits(Left, Last)), _, fail)
-    ->  nb_setval(kb_last, Last),
-        (   nb_current(kb_alarm, Id), Id \== none
-        ->  true
-        ;   alarm(Left, throw(time_limit_exceeded), Id, [remove(false)]),
-            nb_setval(kb_alarm, Id)
-        )
-    ;   nb_setval(kb_last, true)
-    ).
-
-disarm_if_last :-
-    (   nb_current(kb_last, false)
-    ->  true
-    ;   disarm
-    ).
-
-disarm :-
-    (   nb_current(kb_alarm, Id), Id \== none
-    ->  catch(remove_alarm(Id), _, true),
-        nb_setval(kb_alarm, none)
-    ;   true
-    ).

@@ -25,7 +25,19 @@ open_(Text, Id) :-
 %   next_(+Id, +N, +TimeLimit, -Dict): one page, parsed.
 next_(Id, N, TL, Dict) :-
     kb_run:kb_next(Id, N, TL, Json),
-    atom_json_dict(Json, Dict, [value_string_as(string)]).
+    page_dict(Json, Dict).
+
+%   page_dict(+Json, -Dict): a page (header line, newline, rows array: answer_json.pl)
+%   as one dict with the rows as `solutions`; an error as its dict.
+page_dict(Json, Dict) :-
+    (   sub_string(Json, Before, 1, After, "\n")
+    ->  sub_string(Json, 0, Before, _, Head),
+        sub_string(Json, _, After, 0, Rows),
+        atom_json_dict(Head, H, [value_string_as(string)]),
+        atom_json_dict(Rows, Sols, [value_string_as(string)]),
+        Dict = H.put(solutions, Sols)
+    ;   atom_json_dict(Json, Dict, [value_string_as(string)])
+    ).
 
 page(Dict, Sols, More) :-
     Sols = Dict.solutions, More = Dict.more.
@@ -143,7 +155,7 @@ test(sandboxed_accepts_memory_query, true(Xs == [1])) :-
 test(tiny_value_cap_marks_short_values, true(T-B == true-6)) :-
     open_("X = abcd", Id),
     kb_run:kb_next(Id, 5, 5.0, 3, Json),
-    atom_json_dict(Json, D, [value_string_as(string)]),
+    page_dict(Json, D),
     [Row] = D.solutions,
     T = Row.'X'.truncated, B = Row.'X'.bytes.
 test(negative_page_size, error(type_error(nonneg, -1))) :-
@@ -153,7 +165,7 @@ test(rows_after_the_budget_wait, true(Ns == [2, 2])) :-
     open_("member(X, [1,2,3,4]), atom_length(abcdefghij, _)", Id),
     findall(N, ( between(1, 2, _),
                  kb_run:kb_next(Id, 2, 5.0, 1000000, J),
-                 atom_json_dict(J, D, [value_string_as(string)]),
+                 page_dict(J, D),
                  length(D.solutions, N) ), Ns).
 
 
@@ -179,12 +191,12 @@ test(full_stop_and_comments_are_accepted, true(Xs == [[1], [1], [1], ["a. b"]]))
 test(page_counts_cut_values, true(Cut-More == 2-false)) :-
     open_("member(A, [abcdefgh, ab, abcdefghij])", Id),
     kb_run:kb_next(Id, 5, 5.0, 8, Json),
-    atom_json_dict(Json, D, [value_string_as(string)]),
+    page_dict(Json, D),
     Cut = D.cut, More = D.more.
 test(page_without_cuts_says_0, true(Cut == 0)) :-
     open_("member(A, [a, b])", Id),
     kb_run:kb_next(Id, 5, 5.0, 1000, Json),
-    atom_json_dict(Json, D, [value_string_as(string)]),
+    page_dict(Json, D),
     Cut = D.cut.
 
 test(kill_of_an_ended_query_signals_nothing, [true(S == false)]) :-

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import asyncio
+import json
 import time
 from typing import Any, Optional
 
@@ -11,7 +12,7 @@ from pydantic import BaseModel, Field
 
 from kb.errors import KBError
 from ontology import short_name
-from server.dependencies import OpenQuery, QueryRegistry, service_of
+from server.dependencies import OpenQuery, QueryRegistry, negotiate, service_of
 from server.errors import ApiError
 
 __all__ = ["router", "QueryBody", "NextBody"]
@@ -47,14 +48,58 @@ def _labels(values: Any, out: dict[str, str]) -> None:
             _labels(v, out)
 
 
-def _page_json(page: Any) -> dict[str, Any]:
-    """The page as JSON: ``count`` solutions delivered so far, ``truncated`` null or the limit that cut bindings."""
+#: The media types of a page, by the format name the engine writes its rows in.
+PAGE_MEDIA_TYPES = {"json": "application/json", "cbor": "application/cbor"}
+_PAGE_ALIASES = {m: f for f, m in PAGE_MEDIA_TYPES.items()}
+
+
+def page_format(request: Request) -> str:
+    """The page format the request's ``Accept`` asks for: ``json`` (default) or ``cbor``; 406 for neither."""
+    fmt = negotiate(request.headers.get("accept"), PAGE_MEDIA_TYPES, _PAGE_ALIASES)
+    if fmt is None:
+        raise ApiError(406, "not_acceptable", f"expected an Accept of {' or '.join(PAGE_MEDIA_TYPES.values())}, "
+                                              f"got {request.headers.get('accept')!r}")
+    return fmt
+
+
+def _page_fields(page: Any) -> tuple[Optional[dict[str, Any]], dict[str, str]]:
+    """The page's ``truncated`` (null or the limit that cut bindings) and ``labels``."""
     labels: dict[str, str] = {}
-    _labels(page.solutions, labels)
+    if page.iris is not None:  # the writer listed them: no need to decode the rows
+        labels = {iri: short_name(iri) for iri in page.iris}
+    else:
+        _labels(page.solutions, labels)
     truncated = ({"limit": "max_answer_bytes", "solutions": page.count, "values": page.cut_values}
                  if page.cut_values else None)
+    return truncated, labels
+
+
+def _page_json(page: Any) -> dict[str, Any]:
+    """The page as JSON: ``count`` solutions delivered so far, ``truncated`` null or the limit that cut bindings."""
+    truncated, labels = _page_fields(page)
     return {"id": page.id, "vars": page.vars, "solutions": page.solutions, "more": page.more,
             "count": page.count, "truncated": truncated, "labels": labels}
+
+
+def page_response(page: Any, fmt: str, extra: Optional[dict[str, Any]] = None) -> Response:
+    """The page as ``fmt`` with the rows passed on as Prolog wrote them (no decoding, no re-encoding).
+
+    The fields are those of :func:`_page_json`, in its order, then ``extra`` (the cursor).
+    """
+    truncated, labels = _page_fields(page)
+    tail = {"more": page.more, "count": page.count, "truncated": truncated, "labels": labels, **(extra or {})}
+    if fmt == "cbor":
+        import cbor2
+
+        parts = [bytes([0xA0 + 3 + len(tail)]),  # a map of fewer than 24 fields cbor2.dumps("id"), cbor2.dumps(page.id), cbor2.dumps("vars"), cbor2.dumps(page.vars),
+                 cbor2.dumps("solutions"), page.rows_cbor]
+        for k, v in tail.items():
+            parts += [cbor2.dumps(k), cbor2.dumps(v)]
+        return Response(b"".join(parts), media_type=PAGE_MEDIA_TYPES["cbor"])
+    dumps = json.JSONEncoder(separators=(",", ":"), ensure_ascii=False).encode
+    body = (f'{{"id":{int(page.id)},"vars":{dumps(page.vars)},"solutions":{page.rows_json},'
+            + dumps(tail)[1:])
+    return Response(body.encode("utf-8"), media_type=PAGE_MEDIA_TYPES["json"])
 
 
 def _owned(queries: QueryRegistry, qid: int, client: str) -> OpenQuery:
@@ -92,7 +137,7 @@ async def _unless_gone(request: Request, queries: QueryRegistry, client: str, wo
 
 
 @router.post("")
-async def open_query(body: QueryBody, request: Request) -> dict[str, Any]:
+async def open_query(body: QueryBody, request: Request) -> Response:
     """Open a query: returns its id, the first `limit` solutions and whether more remain.
 
     Goals are checked by the sandbox first (403 when rejected) and run under the
@@ -105,6 +150,7 @@ async def open_query(body: QueryBody, request: Request) -> dict[str, Any]:
     """
     service = service_of(request)
     service.check_read()
+    fmt = page_format(request)
     engine, queries, client = service.engine, service.queries, service.client
     if queries.count(client) >= queries.cap:
         raise ApiError(429, "too_many_queries",
@@ -116,32 +162,35 @@ async def open_query(body: QueryBody, request: Request) -> dict[str, Any]:
     queries.open[qid] = OpenQuery(client, time.monotonic(), body.ticket)  # the client's place while Prolog works
     try:
         page = await _unless_gone(request, queries, client,
-                                  engine.aopen_query(body.query, body.limit, sandboxed=True, owner=client, qid=qid))
+                                  engine.aopen_query(body.query, body.limit, sandboxed=True, owner=client, qid=qid,
+                                                     fmt=fmt))
     except BaseException:
         queries.open.pop(qid, None)
         raise
     if not page.more:
         queries.open.pop(qid, None)
-    return _page_json(page)
+    return page_response(page, fmt)
 
 
 @router.post("/{qid}/next")
-async def next_solutions(qid: int, request: Request, body: Optional[NextBody] = None) -> dict[str, Any]:
+async def next_solutions(qid: int, request: Request, body: Optional[NextBody] = None) -> Response:
     """The next page of solutions of an open query."""
     service = service_of(request)
     service.check_read()
+    fmt = page_format(request)
     engine, queries = service.engine, service.queries
     entry = _owned(queries, qid, service.client)
     entry.last_used = time.monotonic()
     try:
         page = await _unless_gone(request, queries, service.client,
-                                  engine.anext_solutions(qid, (body or NextBody()).limit, owner=service.client))
+                                  engine.anext_solutions(qid, (body or NextBody()).limit, owner=service.client,
+                                                         fmt=fmt))
     except KBError:
         queries.open.pop(qid, None)
         raise
     if not page.more:
         queries.open.pop(qid, None)
-    return _page_json(page)
+    return page_response(page, fmt)
 
 
 async def _stop(request: Request, qid: int) -> Response:
