@@ -42,7 +42,13 @@ $(NATIVE_SO): queries/native/kb_pose.c
 	@mkdir -p $(dir $@)
 	gcc -O2 -Wall -shared -fPIC -I/usr/lib/swi-prolog/include -o $@ $<
 
-native: $(NATIVE_SO)
+# The C page writer of query answers (queries/answer_native); without it answer_json.pl writes them.
+ANSWER_SO := queries/answer_native/_build/kb_answer.so
+$(ANSWER_SO): queries/answer_native/kb_answer.c
+	@mkdir -p $(dir $@)
+	gcc -O2 -Wall -shared -fPIC -I/usr/lib/swi-prolog/include -o $@ $<
+
+native: $(NATIVE_SO) $(ANSWER_SO)
 
 demo: setup
 	$(BIN)/kb --data-dir $(DEMO_DIR) ingest tests/data/robcog-2016 tests/data/robcog-rvys
