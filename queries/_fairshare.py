@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 import threading
 import time
-from typing import Callable, Optional
+from typing import Callable, Optional, Protocol
 
 __all__ = ["FairShare", "HALF_LIFE", "thread_cpu"]
 
@@ -40,6 +40,16 @@ def thread_cpu(tid: Optional[int]) -> Optional[float]:
         return None
 
 
+class UseStore(Protocol):
+    """Where recorded use lives when processes share it (server/shared.py): decayed seconds per owner."""
+
+    def charge(self, owner: str, seconds: float, now: float, k: float) -> None:
+        """Add ``seconds`` to ``owner``'s use, decayed at rate ``k`` (1/s) up to ``now``."""
+
+    def used(self, owner: str, now: float, k: float) -> float:
+        """``owner``'s decayed use at ``now`` (CPU seconds), over every process."""
+
+
 class FairShare:
     """Recent CPU use per owner, decaying with :data:`HALF_LIFE`; owners above ``share`` cores are heavy.
 
@@ -50,11 +60,16 @@ class FairShare:
         few half-lives.
     clock : callable
         Monotonic seconds (tests pass their own).
+    store : UseStore or None
+        Where the use is kept when several processes share the limits (``kb serve --workers``);
+        None: in this process only.
     """
 
-    def __init__(self, share: float, clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(self, share: float, clock: Callable[[], float] = time.monotonic,
+                 store: Optional[UseStore] = None) -> None:
         self.share = float(share)
         self._clock = clock
+        self.store = store
         self._lock = threading.Lock()
         self._used: dict[str, tuple[float, float]] = {}  # owner -> (decayed CPU seconds, when)
         self._k = math.log(2) / HALF_LIFE
@@ -67,6 +82,9 @@ class FairShare:
         if owner is None or seconds <= 0:
             return
         now = self._now()
+        if self.store is not None:
+            self.store.charge(owner, seconds, now, self._k)
+            return
         with self._lock:
             used, when = self._used.get(owner, (0.0, now))
             self._used[owner] = (used * math.exp(-self._k * (now - when)) + seconds, now)
@@ -77,6 +95,8 @@ class FairShare:
         """``owner``'s recent CPU use in cores: decayed seconds × ln 2 / half-life."""
         if owner is None:
             return 0.0
+        if self.store is not None:
+            return self.store.used(owner, self._now(), self._k) * self._k
         with self._lock:
             used, when = self._used.get(owner, (0.0, 0.0))
         return used * math.exp(-self._k * (self._now() - when)) * self._k

@@ -18,6 +18,7 @@ from __future__ import annotations
 import concurrent.futures
 import ctypes
 import itertools
+import os
 import threading
 import time
 from typing import Any, Optional
@@ -60,7 +61,9 @@ class Replies:
         lib.PL_free.argtypes = [ctypes.c_void_p]
         self._lock = threading.Lock()
         self._waiting: dict[int, concurrent.futures.Future[Any]] = {}
-        self._ids = itertools.count(1 << 40)  # apart from run.pl's kb_open/5 ids
+        # Ids carry the process's pid (id >> 30), so that a process of the service that is asked about an id it
+        # does not hold knows which one does (server/shared.py); they stay apart from run.pl's kb_open/5 ids.
+        self._ids = itertools.count((os.getpid() << 30) + 1)
         self._fn = ctypes.CFUNCTYPE(ctypes.c_size_t, _term_t, _term_t)(self._call)
         ok = lib.PL_register_foreign_in_module(b"user", b"kb_query_reply", ctypes.c_int(2),
                                                ctypes.cast(self._fn, ctypes.c_void_p), ctypes.c_int(0))
@@ -117,7 +120,7 @@ class Replies:
 
 
 def spawn(engine: Any, qid: int, text: str, limit: int, time_limit: Optional[float] = None,
-          throttled: bool = False) -> None:
+          throttled: bool = False, skip: int = 0) -> None:
     """On the Prolog thread: start query ``qid``'s thread with its first page of ``limit`` requested.
 
     A query cancelled before it started (:meth:`Engine.cancel` of a reserved id) raises
@@ -129,19 +132,22 @@ def spawn(engine: Any, qid: int, text: str, limit: int, time_limit: Optional[flo
     if qid in engine._doomed:
         engine._doomed.discard(qid)
         raise QueryCancelled(text, qid)
-    names, tid = engine._w_spawn(qid, text, limit, time_limit, throttled)
-    engine._vars[qid], engine._count[qid] = names, 0
+    names, tid = engine._w_spawn(qid, text, limit, time_limit, throttled, skip)
+    engine._vars[qid], engine._count[qid] = names, int(skip)
     engine._threads.add(qid)
     if tid is not None:
         engine._tids[qid] = tid
 
 
-async def open_threaded(engine: Any, text: str, limit: int, owner: Optional[str], qid: int) -> Any:
-    """Open sandboxed query ``text`` as ``qid`` in a thread of its own and await its first page of ``limit``."""
+async def open_threaded(engine: Any, text: str, limit: int, owner: Optional[str], qid: int, skip: int = 0) -> Any:
+    """Open sandboxed query ``text`` as ``qid`` in a thread of its own and await its first page of ``limit``.
+
+    ``skip``: the thread leaves out the first solutions (run.pl ``kb_spawn/7``).
+    """
     fut = engine._pt.replies.expect(qid)
     heavy = engine.fair.heavy(owner)
     try:
-        await engine.acall(spawn, engine, qid, text, limit, None, heavy)
+        await engine.acall(spawn, engine, qid, text, limit, None, heavy, skip)
     except BaseException:
         engine._pt.replies.forget(qid)
         engine.kill_query_nowait(qid)  # queued after the spawn: stops a thread started meanwhile

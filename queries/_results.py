@@ -13,7 +13,11 @@ from kb.errors import QueryLimitExceeded
 __all__ = ["LIMIT_SETTINGS", "QueryPage", "QueryResult", "decode_cbor_rows"]
 
 
-def _embedded_json(decoder: Any, tag: Any) -> Any:
+def _embedded_json(*args: Any) -> Any:
+    """cbor2's tag hook (its arguments are ``(decoder, tag)`` in cbor2 5, ``(tag, immutable)`` in 6)."""
+    import cbor2
+
+    tag = next(a for a in args if isinstance(a, cbor2.CBORTag))
     if tag.tag == 262:  # an answer answer_json.pl wrote: its JSON text
         return json.loads(tag.value)
     return tag

@@ -214,7 +214,7 @@ class Engine:
             self._sync()
 
     def _w_spawn(self, qid: int, text: str, limit: int, time_limit: Optional[float] = None,
-                 throttled: bool = False) -> tuple[list[str], Any]:
+                 throttled: bool = False, skip: int = 0) -> tuple[list[str], Any]:
         """Start query ``qid``'s thread and post its first page; the variable names and the thread's OS id."""
         if "\x00" in text:
             raise QueryError(text, f"expected a goal without NUL characters, got one at offset {text.index(chr(0))}",
@@ -222,7 +222,8 @@ class Engine:
         self._refresh()
         s = self.settings
         r = self._once(f"kb_run:kb_spawn({int(qid)}, {pt.string(text)}, {int(s.query_inference_limit)}, "
-                       f"{int(s.query_stack_limit)}, {self._page_term(limit, time_limit, throttled, qid)}, Json)")
+                       f"{int(s.query_stack_limit)}, {int(skip)}, {self._page_term(limit, time_limit, throttled, qid)}, "
+                       "Json)")
         data = json.loads(_text(r["Json"]))
         if "error" in data:
             raise _error(text, data["error"])
@@ -366,7 +367,7 @@ class Engine:
         return self.call(self._w_open, text, limit, sandboxed)
 
     async def aopen_query(self, text: str, limit: int, sandboxed: bool = False, owner: Optional[str] = None,
-                          qid: Optional[int] = None, fmt: str = "cbor") -> QueryPage:
+                          qid: Optional[int] = None, fmt: str = "cbor", skip: int = 0) -> QueryPage:
         """Awaitable :meth:`open_query`; a sandboxed query runs in a Prolog thread of its own.
 
         Its pages are awaited, not waited for on the Prolog thread; one that runs past
@@ -376,12 +377,13 @@ class Engine:
         ``qid`` (from :meth:`new_query_id`) lets another task :meth:`cancel` it before its
         first page; cancelling the await stops the query too. ``fmt`` is the form Prolog writes
         the page's rows in (``QueryPage.rows``): ``"cbor"`` (the cheaper one to write and to
-        decode) or ``"json"`` (for passing on as JSON text).
+        decode) or ``"json"`` (for passing on as JSON text). ``skip`` leaves out the first solutions
+        (a sandboxed query resumed where another process left it; ``count`` goes on from there).
         """
         if sandboxed:
             qid = self.new_query_id() if qid is None else qid
             self._fmt[qid] = _format(fmt)
-            return await open_threaded(self, text, limit, owner, qid)
+            return await open_threaded(self, text, limit, owner, qid, skip)
         return await self.acall(self._w_open, text, limit, sandboxed, _format(fmt))
 
     def next_solutions(self, qid: int, limit: int, owner: Optional[str] = None) -> QueryPage:

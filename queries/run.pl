@@ -8,6 +8,7 @@
             kb_close/1,                 % +Id
             kb_open_count/1,            % -Count
             kb_spawn/6,                 % +Id, +Text, +InferenceLimit, +StackLimit, +Page, -Json
+            kb_spawn/7,                 % +Id, +Text, +InferenceLimit, +StackLimit, +Skip, +Page, -Json
             kb_post/2,                  % +Id, +Page
             kb_kill/1,                  % +Id
             kb_kill/2,                  % +Id, -Signalled
@@ -266,6 +267,14 @@ kb_open_count(Count) :-
 %   (TID the thread's operating-system id, or null while it is not known yet)
 %   or `{"error": {...}}` (then no thread is started and no reply follows).
 kb_spawn(Id, Text, IL, Stack, Page, Json) :-
+    kb_spawn(Id, Text, IL, Stack, 0, Page, Json).
+
+%!  kb_spawn(+Id, +Text, +InferenceLimit, +StackLimit, +Skip, +Page, -Json) is det.
+%
+%   As kb_spawn/6, leaving out the first Skip solutions: a query resumed
+%   where another process left it (answers come in the same order).
+kb_spawn(Id, Text, IL, Stack, Skip, Page, Json) :-
+    must_be(nonneg, Skip),
     catch(( parse_goal(Text, Goal, VN), kb_safe_goal(Goal) ), E, true),
     (   nonvar(E)
     ->  error_json(E, Json)
@@ -273,7 +282,7 @@ kb_spawn(Id, Text, IL, Stack, Page, Json) :-
         public_vars(VN, Pub),
         worker(Stack, T),
         assertz(query_in(Id, T)),
-        thread_send_message(T, run(Id, Planned, Pub, IL)),
+        thread_send_message(T, run(Id, Planned, Pub, IL, Skip)),
         thread_send_message(T, Page),
         maplist(arg(1), Pub, Names0),
         maplist([A, S]>>atom_string(A, S), Names0, Names),
@@ -332,8 +341,9 @@ worker_loop :-
     ).
 
 worker_query(Again) :-
-    thread_get_message(run(Id, Goal, Pub, IL)),
+    thread_get_message(run(Id, Goal, Pub, IL, Skip)),
     nb_setval(kb_query_id, Id),
+    nb_setval(kb_skip, Skip),
     query_thread(Id, Goal, Pub, IL, Ok),
     thread_self(Me),
     (   with_mutex(kb_query_threads, retract(query_in(Id, Me)))
@@ -409,10 +419,20 @@ query_pages(Id, Goal, Pub, IL) :-
         ->  throw(inference_limit_exceeded)
         ;   true
         ),
-        add_row(Id, Pub),
+        (   skipped
+        ->  true
+        ;   add_row(Id, Pub)
+        ),
         fail
     ;   send_page(Id, false)
     ).
+
+%   skipped: this solution is one of those kb_spawn/7 leaves out.
+skipped :-
+    nb_getval(kb_skip, K),
+    K > 0,
+    K1 is K - 1,
+    nb_setval(kb_skip, K1).
 
 start_page(page(N, TL, MaxBytes), Pub) :-
     !,

@@ -15,6 +15,7 @@ from fastapi import FastAPI
 from fastapi.staticfiles import StaticFiles
 
 from kb.settings import Settings
+from server.control import start_control, stop_control
 from server.dependencies import close_idle, start_service, stop_service
 from server.errors import install_error_handlers
 from server.routers import docs, episodes, grasps, motions, params, plots, query, scene, sparql
@@ -45,10 +46,12 @@ def create_app(settings: Settings, *, engine: Any = None, announce: Callable[[st
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         app.state.kb = start_service(settings, engine, announce)
         sweeper = asyncio.create_task(sweep())
+        control = await start_control(app.state.kb)  # other processes of the service ask it to stop its queries
         try:
             yield
         finally:
             sweeper.cancel()
+            await stop_control(control, app.state.kb)
             await stop_service(app.state.kb, close_engine=engine is None)
 
     app = FastAPI(title="episodic-kb", version="0.1.0", lifespan=lifespan, docs_url=None, redoc_url=None,

@@ -26,6 +26,7 @@ from kb.memory import Memory
 from kb.settings import Settings
 from kb.sparql import SparqlWorkers
 from server.auth import TokenGuard, load_or_create_token
+from server.shared import SharedTable, SharedUse, key_of, shared_table
 
 __all__ = ["OpenQuery", "QueryRegistry", "ServiceState", "Service", "service_of", "start_service", "stop_service",
            "close_idle", "client_key", "negotiate", "SPARQL_MEDIA_TYPES"]
@@ -38,37 +39,103 @@ SPARQL_MEDIA_TYPES = {"application/json": "json", "application/sparql-results+js
 
 @dataclass
 class OpenQuery:
-    """An open query's owner (the client), when it was last used (monotonic seconds), its ticket if it has one."""
+    """An open query's owner (the client), when it was last used (monotonic seconds), its ticket if it has one,
+    and its text (for its pages' cursors)."""
 
     client: str
     last_used: float
     ticket: Optional[str] = None
+    query: str = ""
+
+
+class _OpenQueries(dict[int, OpenQuery]):
+    """This process's open queries; each change is written to the shared table (server/shared.py)."""
+
+    def __init__(self, table: Optional[SharedTable]) -> None:
+        super().__init__()
+        self.table = table
+
+    def _publish(self, q: OpenQuery, qid: int, added: bool) -> None:
+        if self.table is None:
+            return
+        self.table.set(key_of("open", q.client), float(sum(1 for o in self.values() if o.client == q.client)))
+        if q.ticket is not None:
+            self.table.set(key_of("ticket", q.client, q.ticket), float(qid) if added else 0.0)
+
+    def __setitem__(self, qid: int, q: OpenQuery) -> None:
+        super().__setitem__(qid, q)
+        self._publish(q, qid, True)
+
+    def pop(self, qid: int, default: Any = None) -> Any:
+        q = super().pop(qid, default)
+        if isinstance(q, OpenQuery):
+            self._publish(q, qid, False)
+        return q
+
+
+class _Turn:
+    """One of ``client``'s turns: the process's FIFO semaphore, then a place below the cap over every process."""
+
+    def __init__(self, sem: asyncio.Semaphore, table: Optional[SharedTable], key: int, cap: int) -> None:
+        self.sem, self.table, self.key, self.cap = sem, table, key, cap
+
+    async def __aenter__(self) -> None:
+        await self.sem.acquire()
+        try:
+            delay = 0.001
+            while self.table is not None and not self.table.take(self.key, self.cap):
+                await asyncio.sleep(delay)  # another process computes the client's pages: wait for one to end
+                delay = min(delay * 2, 0.02)
+        except BaseException:
+            self.sem.release()
+            raise
+
+    async def __aexit__(self, *exc: Any) -> None:
+        if self.table is not None:
+            self.table.give(self.key)
+        self.sem.release()
+
+    def locked(self) -> bool:
+        return self.sem.locked()
 
 
 class QueryRegistry:
-    """Open queries by id, with their client and last use (for the per-client cap and idle closing)."""
+    """Open queries by id, with their client and last use (for the per-client cap and idle closing).
 
-    def __init__(self, cap: int, idle: float, running: int = 2) -> None:
-        self.cap, self.idle, self.running = cap, idle, running
-        self.open: dict[int, OpenQuery] = {}
+    With a shared ``table`` (server/shared.py) the caps count the client's queries and pages in
+    every process of the service, and tickets are found whichever process holds their query.
+    """
+
+    def __init__(self, cap: int, idle: float, running: int = 2, table: Optional[SharedTable] = None) -> None:
+        self.cap, self.idle, self.running, self.table = cap, idle, running, table
+        self.open: dict[int, OpenQuery] = _OpenQueries(table)
         self._turns: dict[str, asyncio.Semaphore] = {}
 
-    def turn(self, client: str) -> asyncio.Semaphore:
-        """The semaphore that lets ``running`` pages of ``client`` be computed at once (FIFO)."""
+    def turn(self, client: str) -> _Turn:
+        """A turn of ``client``: at most ``running`` of its pages are computed at once (FIFO in a process)."""
         sem = self._turns.get(client)
         if sem is None:
             if len(self._turns) > 10_000:  # forget clients that hold no turn
                 self._turns = {c: t for c, t in self._turns.items() if t.locked()}
             sem = self._turns[client] = asyncio.Semaphore(self.running)
-        return sem
+        return _Turn(sem, self.table, key_of("run", client), self.running)
 
     def count(self, client: str) -> int:
-        """How many queries ``client`` holds open."""
+        """How many queries ``client`` holds open (in every process of the service)."""
+        if self.table is not None:
+            return int(self.table.total(key_of("open", client)))
         return sum(1 for q in self.open.values() if q.client == client)
 
     def by_ticket(self, client: str, ticket: str) -> Optional[int]:
-        """The id of ``client``'s open (or opening) query with ``ticket``, None if there is none."""
-        return next((qid for qid, q in self.open.items() if q.client == client and q.ticket == ticket), None)
+        """The id of ``client``'s open (or opening) query with ``ticket``, None if there is none.
+
+        The query may be held by another process of the service (its id says which).
+        """
+        local = next((qid for qid, q in self.open.items() if q.client == client and q.ticket == ticket), None)
+        if local is not None or self.table is None:
+            return local
+        rows = self.table.entries(key_of("ticket", client, ticket))
+        return int(rows[0][1]) if rows else None
 
     def expired(self, now: float) -> list[int]:
         """Ids of the queries unused for longer than ``idle`` seconds at monotonic time ``now``."""
@@ -84,6 +151,7 @@ class ServiceState(TypedDict):
     guard: TokenGuard
     queries: QueryRegistry
     sparql: SparqlWorkers  # the SPARQL store's worker processes, started on first use
+    secret: str  # signs the cursors of paged queries (the API token: every process of the service reads it)
 
 
 def _is_loopback(host: str) -> bool:
@@ -116,11 +184,13 @@ def start_service(settings: Settings, engine: Any, announce: Callable[[str], Any
     token, created = load_or_create_token(Path(settings.data_dir), settings.api_token)
     if created:
         announce(f"Generated API token (stored in {Path(settings.data_dir) / 'api_token'}): {token}")
+    table = shared_table(Path(settings.data_dir))  # the limits every process of the service shares
+    eng.fair.store = SharedUse(table)
     return ServiceState(settings=settings, memory=memory, engine=eng,
                         guard=TokenGuard(token, not _is_loopback(settings.host)),
                         queries=QueryRegistry(settings.max_open_queries_per_client, settings.query_idle_timeout,
-                                              settings.max_running_queries_per_client),
-                        sparql=SparqlWorkers(settings.sparql_workers))
+                                              settings.max_running_queries_per_client, table),
+                        sparql=SparqlWorkers(settings.sparql_workers), secret=token)
 
 
 async def close_idle(state: ServiceState) -> None:
@@ -186,12 +256,12 @@ class Service:
     ``client`` is who the caller is (:func:`client_key`); the caps of open and running queries are per client.
     """
 
-    __slots__ = ("request", "guard", "settings", "memory", "engine", "queries", "sparql", "client")
+    __slots__ = ("request", "guard", "settings", "memory", "engine", "queries", "sparql", "client", "secret")
 
     def __init__(self, request: Request, state: ServiceState) -> None:
         self.request, self.guard = request, state["guard"]
         self.settings, self.memory, self.engine = state["settings"], state["memory"], state["engine"]
-        self.queries, self.sparql = state["queries"], state["sparql"]
+        self.queries, self.sparql, self.secret = state["queries"], state["sparql"], state["secret"]
         self.client = client_key(request)
 
     def check_read(self) -> None:

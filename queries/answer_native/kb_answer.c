@@ -188,11 +188,15 @@ static int numbered(int64_t nrefs, size_t len) {
   return len >= 11;
 }
 
-/* A text string written out; returns its number (or -1 when the decoder does not number it). */
-static int64_t cbor_literal(page *p, buf *b, const char *s, size_t len, int *ok) {
-  *ok = cbor_head(b, 3, len) && buf_put(b, s, len);
+/* A text (major 3) or byte (major 2) string written out; its number (or -1 when the decoder does not number it). */
+static int64_t cbor_string(page *p, buf *b, int major, const char *s, size_t len, int *ok) {
+  *ok = cbor_head(b, major, len) && buf_put(b, s, len);
   if (!numbered(p->nrefs, len)) return -1;
   return p->nrefs++;
+}
+
+static int64_t cbor_literal(page *p, buf *b, const char *s, size_t len, int *ok) {
+  return cbor_string(p, b, 3, s, len, ok);
 }
 
 static int cbor_atom(page *p, buf *b, atom_t a) {
@@ -311,6 +315,8 @@ static int put_float(page *p, buf *b, double d) {
 static int put_value(page *p, buf *b, term_t v, int depth);
 
 static int put_items(page *p, buf *b, term_t list, int depth) {
+  size_t n;
+  if (PL_skip_list(list, 0, &n) != PL_LIST) return 0;      /* partial or cyclic: answer_json.pl */
   term_t head = PL_new_term_ref(), tail = PL_copy_term_ref(list);
   int first = 1;
   if (!buf_putc(b, '[')) return 0;
@@ -479,10 +485,10 @@ static foreign_t pl_raw(term_t pt, term_t text) {
   page *p; size_t len; char *s;
   if (!get_page(pt, &p)) return FALSE;
   if (!PL_get_nchars(text, &len, &s, CVT_ATOM | CVT_STRING | REP_UTF8 | BUF_STACK | CVT_EXCEPTION)) return FALSE;
-  if (p->cbor) {                              /* tag 262: embedded JSON */
+  if (p->cbor) {                              /* tag 262: embedded JSON, in a byte string */
     int ok;
     if (!cbor_head(&p->out, 6, 262)) return PL_resource_error("memory");
-    cbor_literal(p, &p->out, s, len, &ok);
+    cbor_string(p, &p->out, 2, s, len, &ok);
     if (!ok) return PL_resource_error("memory");
   } else if ((p->rows && !buf_putc(&p->out, ',')) || !buf_put(&p->out, s, len)) return PL_resource_error("memory");
   p->rows++;

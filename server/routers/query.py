@@ -12,8 +12,10 @@ from pydantic import BaseModel, Field
 
 from kb.errors import KBError
 from ontology import short_name
-from server.dependencies import OpenQuery, QueryRegistry, negotiate, service_of
+from server.control import ask_holder
+from server.dependencies import OpenQuery, QueryRegistry, Service, negotiate, service_of
 from server.errors import ApiError
+from server.shared import make_cursor, owner_pid, read_cursor
 
 __all__ = ["router", "QueryBody", "NextBody"]
 
@@ -34,6 +36,9 @@ class NextBody(BaseModel):
     """A request for the next page of an open query."""
 
     limit: int = Field(default=10, ge=1, le=1000, description="Solutions in this page.")
+    cursor: Optional[str] = Field(default=None, max_length=40_000,
+                                  description="The `cursor` of the last page: lets any process of the service "
+                                              "(`kb serve --workers N`) go on with the query.")
 
 
 def _labels(values: Any, out: dict[str, str]) -> None:
@@ -102,6 +107,12 @@ def page_response(page: Any, fmt: str, extra: Optional[dict[str, Any]] = None) -
     return Response(body.encode("utf-8"), media_type=PAGE_MEDIA_TYPES["json"])
 
 
+def _reply(service: Service, page: Any, fmt: str, text: str) -> Response:
+    """The page with its ``cursor`` (null on the last page)."""
+    cursor = make_cursor(service.secret, page.id, text, service.client, page.count) if page.more else None
+    return page_response(page, fmt, {"cursor": cursor})
+
+
 def _owned(queries: QueryRegistry, qid: int, client: str) -> OpenQuery:
     """The open query ``qid`` of ``client``; a 404 for any other id (closed, unknown or another client's)."""
     entry = queries.open.get(qid)
@@ -159,7 +170,7 @@ async def open_query(body: QueryBody, request: Request) -> Response:
     if body.ticket is not None and queries.by_ticket(client, body.ticket) is not None:
         raise ApiError(409, "ticket_in_use", f"expected a ticket no open query of this client has, got {body.ticket!r}")
     qid = engine.new_query_id()
-    queries.open[qid] = OpenQuery(client, time.monotonic(), body.ticket)  # the client's place while Prolog works
+    queries.open[qid] = OpenQuery(client, time.monotonic(), body.ticket, body.query)  # its place while Prolog works
     try:
         page = await _unless_gone(request, queries, client,
                                   engine.aopen_query(body.query, body.limit, sandboxed=True, owner=client, qid=qid,
@@ -169,32 +180,69 @@ async def open_query(body: QueryBody, request: Request) -> Response:
         raise
     if not page.more:
         queries.open.pop(qid, None)
-    return page_response(page, fmt)
+    return _reply(service, page, fmt, body.query)
 
 
 @router.post("/{qid}/next")
 async def next_solutions(qid: int, request: Request, body: Optional[NextBody] = None) -> Response:
-    """The next page of solutions of an open query."""
+    """The next page of solutions of an open query.
+
+    With the last page's ``cursor`` any process of the service answers it: one that does not
+    hold the query reruns it, leaving out the solutions delivered so far, under a new ``id``.
+    """
     service = service_of(request)
     service.check_read()
     fmt = page_format(request)
     engine, queries = service.engine, service.queries
+    body = body or NextBody()
+    if qid not in queries.open and body.cursor is not None:
+        return await _resume(service, request, qid, body, fmt)
     entry = _owned(queries, qid, service.client)
     entry.last_used = time.monotonic()
     try:
         page = await _unless_gone(request, queries, service.client,
-                                  engine.anext_solutions(qid, (body or NextBody()).limit, owner=service.client,
-                                                         fmt=fmt))
+                                  engine.anext_solutions(qid, body.limit, owner=service.client, fmt=fmt))
     except KBError:
         queries.open.pop(qid, None)
         raise
     if not page.more:
         queries.open.pop(qid, None)
-    return page_response(page, fmt)
+    return _reply(service, page, fmt, entry.query)
+
+
+async def _resume(service: Service, request: Request, qid: int, body: NextBody, fmt: str) -> Response:
+    """The next page of a query another process holds, from its cursor (see :func:`next_solutions`)."""
+    engine, queries, client = service.engine, service.queries, service.client
+    data = read_cursor(service.secret, body.cursor or "")
+    if data is None or data["id"] != qid or data["c"] != client:
+        raise ApiError(404, "unknown_query", f"expected an open query id and its page's cursor, got {qid!r} and a "
+                                             "cursor this service did not give for it")
+    if queries.count(client) >= queries.cap:
+        raise ApiError(429, "too_many_queries",
+                       f"expected at most {queries.cap} open queries per client, got {queries.count(client) + 1}; "
+                       "close one with DELETE /api/query/{id}")
+    new = engine.new_query_id()
+    queries.open[new] = OpenQuery(client, time.monotonic(), None, data["q"])
+    try:
+        page = await _unless_gone(request, queries, client,
+                                  engine.aopen_query(data["q"], body.limit, sandboxed=True, owner=client, qid=new,
+                                                     fmt=fmt, skip=data["n"]))
+    except BaseException:
+        queries.open.pop(new, None)
+        raise
+    if not page.more:
+        queries.open.pop(new, None)
+    # the process that held it closes it (it would idle until KB_QUERY_IDLE_TIMEOUT otherwise)
+    asyncio.ensure_future(ask_holder(service.settings.data_dir, owner_pid(qid), "close", qid, client))
+    return _reply(service, page, fmt, data["q"])
 
 
 async def _stop(request: Request, qid: int) -> Response:
     service = service_of(request)
+    if qid not in service.queries.open:  # another process of the service holds it
+        if await ask_holder(service.settings.data_dir, owner_pid(qid), "cancel", qid, service.client):
+            return Response(status_code=204)
+        raise ApiError(404, "unknown_query", f"expected an open query id, got {qid!r}")
     service.queries.open.pop(qid, None)
     await service.engine.acancel(qid)
     return Response(status_code=204)
@@ -210,7 +258,8 @@ async def finish_query(qid: int, request: Request) -> Response:
     """
     service = service_of(request)
     service.check_read()
-    _owned(service.queries, qid, service.client)
+    if qid in service.queries.open:
+        _owned(service.queries, qid, service.client)
     return await _stop(request, qid)
 
 

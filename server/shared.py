@@ -1,0 +1,245 @@
+"""What the service processes over one data directory share: per-client limits, tickets, cursors.
+
+``kb serve --workers N`` runs N processes behind one port; a request lands on any of them.
+The per-client limits must hold across them, so their state lives in one small file,
+``<data dir>/run/limits.bin``, mapped into every process (:class:`SharedTable`): a fixed table
+of rows ``(key, pid, value, when)``. Each process writes only its own rows (under an
+``fcntl`` lock on the file, microseconds); a total is the sum over the rows of the key of live
+processes, so a process that dies takes its share with it (rows of dead pids are cleared).
+
+* open queries of a client: each process's count (``QueryRegistry``);
+* pages of a client being computed: each process's count, taken under the lock only when the
+  total is below the cap (a cross-process semaphore, polled while full);
+* CPU a client's queries took (``queries._fairshare.FairShare``): each process's decayed use;
+* tickets: which query id a client's ticket names (and so which process holds it).
+
+A paged query belongs to the process that opened it; the page carries a *cursor* (query text,
+the client, the id, the number of solutions delivered, signed with HMAC-SHA256 under the
+service's API token, which every process reads from the same file), so any other process can
+resume it: answers come in a reproducible order (the same compiled facts, the same planner),
+so it reruns the query skipping that many solutions (:func:`make_cursor`, :func:`read_cursor`).
+"""
+from __future__ import annotations
+
+import base64
+import fcntl
+import hashlib
+import hmac
+import json
+import math
+import mmap
+import os
+import struct
+import time
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+
+__all__ = ["SharedTable", "SharedUse", "key_of", "make_cursor", "read_cursor", "owner_pid", "shared_table"]
+
+_ROW = np.dtype([("key", "<u8"), ("pid", "<i8"), ("value", "<f8"), ("when", "<f8")])
+_ROWS = 8192
+_HEADER = 64
+_MAGIC = b"kb-limits-1\0"
+#: Query ids carry the pid of the process that holds the query (queries/_qthreads.py).
+PID_SHIFT = 30
+
+
+def owner_pid(qid: int) -> int:
+    """The pid of the process that opened query ``qid``."""
+    return int(qid) >> PID_SHIFT
+
+
+def key_of(*parts: str) -> int:
+    """The 64-bit key of a name made of ``parts`` (never 0: 0 marks a free row)."""
+    h = hashlib.blake2b("\x1f".join(parts).encode(), digest_size=8).digest()
+    return struct.unpack("<Q", h)[0] or 1
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+class SharedTable:
+    """Rows ``(key, pid, value, when)`` in a file mapped by every process of the service.
+
+    Parameters
+    ----------
+    path : Path
+        The table's file (created with its directory when missing).
+    """
+
+    def __init__(self, path: Path) -> None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        size = _HEADER + _ROWS * _ROW.itemsize
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o600)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+            if os.fstat(fd).st_size != size or os.pread(fd, len(_MAGIC), 0) != _MAGIC:
+                os.ftruncate(fd, 0)
+                os.ftruncate(fd, size)
+                os.pwrite(fd, _MAGIC, 0)
+            fcntl.flock(fd, fcntl.LOCK_UN)
+            self._map = mmap.mmap(fd, size)
+        except BaseException:
+            os.close(fd)
+            raise
+        self._fd, self.path, self.pid = fd, path, os.getpid()
+        self.rows = np.ndarray((_ROWS,), dtype=_ROW, buffer=self._map, offset=_HEADER)
+        self._swept = 0.0
+
+    def close(self) -> None:
+        """Clear this process's rows and unmap the file."""
+        if self._fd < 0:
+            return
+        with self._locked():
+            self.rows[self.rows["pid"] == self.pid] = (0, 0, 0.0, 0.0)
+        del self.rows
+        self._map.close()
+        os.close(self._fd)
+        self._fd = -1
+
+    # -- rows ----------------------------------------------------------------------------------
+    def _locked(self) -> Any:
+        table = self
+
+        class _Lock:
+            def __enter__(self) -> None:
+                fcntl.flock(table._fd, fcntl.LOCK_EX)
+                if time.monotonic() - table._swept > 1.0:
+                    table._sweep()
+
+            def __exit__(self, *exc: Any) -> None:
+                fcntl.flock(table._fd, fcntl.LOCK_UN)
+
+        return _Lock()
+
+    def _sweep(self) -> None:
+        """Clear the rows of processes that are gone (under the lock)."""
+        self._swept = time.monotonic()
+        for pid in set(int(p) for p in np.unique(self.rows["pid"])) - {0, self.pid}:
+            if not _alive(pid):
+                self.rows[self.rows["pid"] == pid] = (0, 0, 0.0, 0.0)
+
+    def _own(self, key: int, create: bool = True) -> Optional[int]:
+        """The index of this process's row of ``key`` (a free row taken if ``create``); under the lock."""
+        mine = np.flatnonzero((self.rows["key"] == key) & (self.rows["pid"] == self.pid))
+        if len(mine):
+            return int(mine[0])
+        if not create:
+            return None
+        free = np.flatnonzero(self.rows["key"] == 0)
+        if not len(free):
+            raise MemoryError(f"expected a free row in {self.path} ({_ROWS} rows), all are taken")
+        i = int(free[0])
+        self.rows[i] = (key, self.pid, 0.0, 0.0)
+        return i
+
+    def set(self, key: int, value: float, when: float = 0.0) -> None:
+        """Set this process's row of ``key`` (a zero value frees it)."""
+        with self._locked():
+            i = self._own(key, create=value != 0.0)
+            if i is None:
+                return
+            if value == 0.0 and when == 0.0:
+                self.rows[i] = (0, 0, 0.0, 0.0)
+            else:
+                self.rows[i] = (key, self.pid, value, when)
+
+    def total(self, key: int) -> float:
+        """The sum of every process's value of ``key``."""
+        return float(self.rows["value"][self.rows["key"] == key].sum())
+
+    def entries(self, key: int) -> list[tuple[int, float, float]]:
+        """``(pid, value, when)`` of every process's row of ``key``."""
+        rows = self.rows[self.rows["key"] == key]
+        return [(int(r["pid"]), float(r["value"]), float(r["when"])) for r in rows]
+
+    def take(self, key: int, cap: float) -> bool:
+        """Add 1 to this process's value of ``key`` if the total is below ``cap``; whether it did."""
+        with self._locked():
+            if self.total(key) >= cap:
+                return False
+            i = self._own(key)
+            assert i is not None
+            self.rows[i]["value"] += 1.0
+            return True
+
+    def give(self, key: int) -> None:
+        """Take 1 back from this process's value of ``key``."""
+        with self._locked():
+            i = self._own(key, create=False)
+            if i is not None:
+                v = float(self.rows[i]["value"]) - 1.0
+                self.rows[i] = (key, self.pid, v, 0.0) if v > 0 else (0, 0, 0.0, 0.0)
+
+    def update(self, key: int, fn: Any) -> None:
+        """Replace this process's ``(value, when)`` of ``key`` by ``fn(value, when)``, under the lock."""
+        with self._locked():
+            i = self._own(key)
+            assert i is not None
+            v, w = fn(float(self.rows[i]["value"]), float(self.rows[i]["when"]))
+            self.rows[i] = (key, self.pid, v, w)
+
+
+class SharedUse:
+    """The CPU use of each client's queries over every process (``queries._fairshare.UseStore``)."""
+
+    def __init__(self, table: SharedTable) -> None:
+        self.table = table
+
+    def charge(self, owner: str, seconds: float, now: float, k: float) -> None:
+        """Add ``seconds`` to this process's decayed use of ``owner``."""
+        self.table.update(key_of("cpu", owner),
+                          lambda v, w: (v * math.exp(-k * (now - w)) + seconds if w else seconds, now))
+
+    def used(self, owner: str, now: float, k: float) -> float:
+        """``owner``'s decayed use over every process."""
+        return sum(v * math.exp(-k * max(0.0, now - w)) for _, v, w in self.table.entries(key_of("cpu", owner)))
+
+
+_tables: dict[Path, SharedTable] = {}
+
+
+def shared_table(data_dir: Path) -> SharedTable:
+    """The process's table for the service over ``data_dir`` (one per directory and process)."""
+    path = (Path(data_dir) / "run" / "limits.bin").resolve()
+    table = _tables.get(path)
+    if table is None or table.pid != os.getpid():
+        table = _tables[path] = SharedTable(path)
+    return table
+
+
+# -- cursors -----------------------------------------------------------------------------------
+def _b64(data: bytes) -> str:
+    return base64.urlsafe_b64encode(data).rstrip(b"=").decode()
+
+
+def make_cursor(secret: str, qid: int, query: str, client: str, count: int) -> str:
+    """A cursor for the page after the first ``count`` solutions of ``query`` (opened as ``qid`` by ``client``)."""
+    body = _b64(json.dumps({"id": int(qid), "q": query, "c": client, "n": int(count)},
+                           separators=(",", ":")).encode())
+    sig = _b64(hmac.new(secret.encode(), body.encode(), hashlib.sha256).digest())
+    return f"{body}.{sig}"
+
+
+def read_cursor(secret: str, cursor: str) -> Optional[dict[str, Any]]:
+    """The fields ``id``, ``q``, ``c``, ``n`` of a cursor this service signed, None for any other text."""
+    body, _, sig = cursor.partition(".")
+    want = _b64(hmac.new(secret.encode(), body.encode(), hashlib.sha256).digest())
+    if not sig or not hmac.compare_digest(sig, want):
+        return None
+    try:
+        data = json.loads(base64.urlsafe_b64decode(body + "=" * (-len(body) % 4)))
+    except ValueError:
+        return None
+    ok = isinstance(data, dict) and isinstance(data.get("q"), str) and isinstance(data.get("n"), int) \
+        and isinstance(data.get("id"), int) and isinstance(data.get("c"), str) and data["n"] >= 0
+    return data if ok else None
