@@ -213,6 +213,8 @@ def repl() -> None:
 def serve(
     host: Optional[str] = typer.Option(None, help="Address to bind (default $KB_HOST or 127.0.0.1)."),
     port: Optional[int] = typer.Option(None, help="Port (default $KB_PORT or 8000)."),
+    workers: int = typer.Option(1, "--workers", min=1, max=64,
+                                help="Service processes behind the port, over the one data directory."),
 ) -> None:
     """Run the HTTP service and browser console."""
     import uvicorn
@@ -226,12 +228,38 @@ def serve(
     if port is not None:
         updates["port"] = port
     settings = settings.model_copy(update=updates)
+    if workers > 1:
+        _serve_workers(settings, workers)
+        return
     try:
         app_ = create_app(settings, announce=lambda msg: err.print(msg, markup=False, highlight=False))
     except KBError as e:
         _fail(str(e))
     out.print(f"episodic-kb console on http://{settings.host}:{settings.port}/ (API docs at /docs)")
     uvicorn.run(app_, host=settings.host, port=settings.port, log_level="warning")
+
+
+def _serve_workers(settings: Settings, workers: int) -> None:
+    """``kb serve --workers N``: the facts compiled and the token made once, then N processes (server/workers.py)."""
+    import os
+
+    import uvicorn
+
+    from server.auth import load_or_create_token
+
+    try:
+        _precompile(_memory())  # once here, not raced by N processes at start-up
+        token, created = load_or_create_token(Path(settings.data_dir), settings.api_token)
+    except KBError as e:
+        _fail(str(e))
+    if created:
+        err.print(f"Generated API token (stored in {Path(settings.data_dir) / 'api_token'}): {token}",
+                  markup=False, highlight=False)
+    os.environ.update({"KB_DATA_DIR": str(Path(settings.data_dir).resolve()), "KB_HOST": settings.host,
+                       "KB_PORT": str(settings.port)})
+    out.print(f"episodic-kb console on http://{settings.host}:{settings.port}/ (API docs at /docs), {workers} processes")
+    uvicorn.run("server.workers:worker_app", factory=True, workers=workers, host=settings.host, port=settings.port,
+                log_level="warning")
 
 
 demo_data = typer.Typer(no_args_is_help=True, help="The simulated VR demonstrator: kitchens, batches, plots.")

@@ -96,7 +96,8 @@ def page_response(page: Any, fmt: str, extra: Optional[dict[str, Any]] = None) -
     if fmt == "cbor":
         import cbor2
 
-        parts = [bytes([0xA0 + 3 + len(tail)]),  # a map of fewer than 24 fields cbor2.dumps("id"), cbor2.dumps(page.id), cbor2.dumps("vars"), cbor2.dumps(page.vars),
+        parts = [bytes([0xA0 + 3 + len(tail)]),  # a map of fewer than 24 fields
+                 cbor2.dumps("id"), cbor2.dumps(page.id), cbor2.dumps("vars"), cbor2.dumps(page.vars),
                  cbor2.dumps("solutions"), page.rows_cbor]
         for k, v in tail.items():
             parts += [cbor2.dumps(k), cbor2.dumps(v)]
