@@ -7,8 +7,15 @@ in tests/data), measures the verbatim object-likely-location query alone, then r
 simple queries and the verbatim join query, closing every query that has more solutions.
 Prints requests, errors, throughput and p50/p99 latency per kind against the targets.
 
+The verbatim query alone is timed in rounds, side by side in the same run: in the engine
+(a Prolog loop over the planned goal, in an Engine this script opens over the same data
+dir), through ``Engine.query()`` there, and through HTTP as JSON and as CBOR
+(``Accept: application/cbor``); HTTP / in-engine and Engine.query() / in-engine are the
+way-out ratios (targets <= 1.5 and <= 1.3). With ``--workers 2`` the mixed load runs against
+one process and then against ``kb serve --workers 2`` (target: >= 1.5 x the throughput, 0 errors).
+
 Usage: python bench/bench_http.py [--dir /tmp/episodic-kb-bench] [--small] [--seconds 30]
-                                  [--clients 8] [--join-every 10] [--json out.json]
+                                  [--clients 8] [--join-every 10] [--rounds 15] [--workers 2] [--json out.json]
 """
 from __future__ import annotations
 
@@ -38,7 +45,9 @@ SIMPLE = {
     "type_bowl": ("type(X, 'Bowl')", 10),
 }
 TARGET_SIMPLE_QPS = 500.0
-TARGET_VERBATIM_P50_MS = 50.0
+TARGET_HTTP_RATIO = 1.5
+TARGET_ENGINE_RATIO = 1.3
+TARGET_WORKERS_GAIN = 1.5
 
 
 def verbatim_query() -> str:
@@ -66,11 +75,12 @@ def small_memory() -> Path:
     return data
 
 
-def start_service(data_dir: Path, port: int, log: Path) -> subprocess.Popen:
+def start_service(data_dir: Path, port: int, log: Path, workers: int = 1) -> subprocess.Popen:
     env = {**os.environ, "KB_DATA_DIR": str(data_dir), "PYTHONPATH": str(ROOT)}
     cmd = [sys.executable, "-c", "import sys; from server.cli import main; sys.argv[0] = 'kb'; main()",
-           "serve", "--host", "127.0.0.1", "--port", str(port)]
-    return subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=log.open("w"), stderr=subprocess.STDOUT)
+           "serve", "--host", "127.0.0.1", "--port", str(port), "--workers", str(workers)]
+    with log.open("w") as out:
+        return subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=out, stderr=subprocess.STDOUT)
 
 
 def wait_ready(base: str, proc: subprocess.Popen, timeout: float = 180.0) -> float:
@@ -87,14 +97,20 @@ def wait_ready(base: str, proc: subprocess.Popen, timeout: float = 180.0) -> flo
     raise SystemExit(f"the service did not answer within {timeout:.0f} s")
 
 
-def one_query(c: httpx.Client, text: str, limit: int) -> tuple[bool, float, int, float | None]:
+def one_query(c: httpx.Client, text: str, limit: int, cbor: bool = False) -> tuple[bool, float, int, float | None]:
     """POST the query (and DELETE it if it stays open): ok, query seconds, solutions, close seconds."""
     t0 = time.perf_counter()
-    r = c.post("/api/query", json={"query": text, "limit": limit})
+    r = c.post("/api/query", json={"query": text, "limit": limit},
+               headers={"Accept": "application/cbor"} if cbor else None)
     dt = time.perf_counter() - t0
     if r.status_code != 200:
         return False, dt, 0, None
-    body = r.json()
+    if cbor:
+        import cbor2
+
+        body = cbor2.loads(r.content)
+    else:
+        body = r.json()
     close = None
     if body["more"]:
         t1 = time.perf_counter()
@@ -165,7 +181,8 @@ def _arguments() -> argparse.Namespace:
     ap.add_argument("--seconds", type=float, default=30.0)
     ap.add_argument("--clients", type=int, default=8)
     ap.add_argument("--join-every", type=int, default=10, help="one verbatim join per N requests of a client (0: none)")
-    ap.add_argument("--verbatim-runs", type=int, default=20, help="sequential verbatim runs before the load")
+    ap.add_argument("--rounds", type=int, default=15, help="rounds of the verbatim query alone, each way once a round")
+    ap.add_argument("--workers", type=int, default=1, help="also run the load against kb serve --workers N")
     ap.add_argument("--json", type=Path)
     return ap.parse_args()
 
@@ -181,75 +198,155 @@ def _memory(a: argparse.Namespace) -> tuple[Path, str]:
     return Path(a.dir), f"synthetic, {len(mem.episodes())} episodes ({'reused' if st.get('reused') else 'built'})"
 
 
-def _alone(c: httpx.Client, verbatim: str, runs: int) -> tuple[int, list[float], dict[str, list[float]]]:
-    """Sequential runs before the load: verbatim solutions, verbatim seconds, simple seconds per kind."""
-    ok, _dt, n_sol, _ = one_query(c, verbatim, 1000)  # warm-up
-    if not ok:
-        raise SystemExit(f"the verbatim query failed: {c.post('/api/query', json={'query': verbatim}).text}")
-    alone = []
-    for _ in range(runs):
-        ok, dt, _n, _ = one_query(c, verbatim, 1000)
-        alone.append(dt)
+def _ways(data_dir: Path, verbatim: str) -> dict:
+    """The ways the verbatim query is timed alone: in-engine and Engine.query() in an Engine of this process."""
+    from kb.memory import Memory
+    from kb.settings import Settings
+    from queries import _plterm as pt
+    from queries.engine import Engine
+
+    engine = Engine(Memory(Settings(data_dir=data_dir, _env_file=None)))
+    engine.raw(f"use_module({pt.atom(str(ROOT / 'bench' / 'bench_kb.pl'))})")
+    goal = (f"term_string(G, {pt.string(verbatim)}), kb_plan:kb_plan(G, P), "
+            f"bench_kb:bench_goal(user:P, 1, Count, Times, _)")
+
+    def in_engine() -> tuple[float, int]:
+        r = engine.raw(goal)[0]
+        return float(r["Times"][0]) / 1000.0, int(r["Count"])
+
+    def engine_query() -> tuple[float, int]:
+        t0 = time.perf_counter()
+        n = len(engine.query(verbatim, limit=1000))
+        return time.perf_counter() - t0, n
+
+    return {"engine": engine, "in-engine": in_engine, "Engine.query()": engine_query}
+
+
+def _alone(c: httpx.Client, verbatim: str, rounds: int, ways: dict) -> dict:
+    """Rounds of the verbatim query alone, each way once a round (so that the machine's load hits all alike)."""
+    times: dict[str, list[float]] = defaultdict(list)
+    sols: dict[str, int] = {}
+
+    def http(cbor: bool):
+        def run() -> tuple[float, int]:
+            ok, dt, n, _ = one_query(c, verbatim, 1000, cbor)
+            if not ok:
+                raise SystemExit(f"the verbatim query failed: {c.post('/api/query', json={'query': verbatim}).text}")
+            return dt, n
+        return run
+
+    order = {"in-engine": ways["in-engine"], "Engine.query()": ways["Engine.query()"],
+             "HTTP, JSON": http(False), "HTTP, CBOR": http(True)}
+    for fn in order.values():  # warm-up
+        fn()
+    for _ in range(rounds):
+        for name, fn in order.items():
+            dt, n = fn()
+            times[name].append(dt)
+            sols[name] = n
     simple_alone = {k: [one_query(c, t, lim)[1] for _ in range(50)] for k, (t, lim) in SIMPLE.items()}
-    return n_sol, alone, simple_alone
+    return {"times": dict(times), "solutions": sols, "simple_alone": simple_alone}
 
 
-def _measure(a: argparse.Namespace, data_dir: Path) -> dict:
-    """Start the service on a free port, time the queries alone, then under load; stop it."""
+def _service(data_dir: Path, workers: int) -> tuple[subprocess.Popen, str, float]:
     port = free_port()
     base = f"http://127.0.0.1:{port}"
     log = Path(tempfile.mkdtemp(prefix="kb-bench-http-log-")) / "serve.log"
-    proc = start_service(data_dir, port, log)
+    proc = start_service(data_dir, port, log, workers)
+    ready = wait_ready(base, proc)
+    return proc, base, ready
+
+
+def _stop(proc: subprocess.Popen) -> None:
+    proc.terminate()
     try:
-        ready = wait_ready(base, proc)
-        verbatim = verbatim_query()
+        proc.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+
+
+def _measure(a: argparse.Namespace, data_dir: Path) -> dict:
+    """Start the service on a free port, time the queries alone, then under load; stop it. Then --workers."""
+    verbatim = verbatim_query()
+    ways = _ways(data_dir, verbatim)
+    proc, base, ready = _service(data_dir, 1)
+    try:
         with httpx.Client(base_url=base, timeout=60.0) as c:
-            n_sol, alone, simple_alone = _alone(c, verbatim, a.verbatim_runs)
+            alone = _alone(c, verbatim, a.rounds, ways)
+        ways["engine"].close()
         res = run_load(base, verbatim, a.seconds, a.clients, a.join_every)
     finally:
-        proc.terminate()
+        _stop(proc)
+    out = {"ready": ready, **alone, **res}
+    if a.workers > 1:
+        proc, base, out["ready_workers"] = _service(data_dir, a.workers)
         try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-    return {"port": port, "ready": ready, "n_sol": n_sol, "alone": alone, "simple_alone": simple_alone, **res}
+            out["workers_load"] = run_load(base, verbatim, a.seconds, a.clients, a.join_every)
+        finally:
+            _stop(proc)
+    return out
+
+
+def _throughput(res: dict) -> tuple[int, int, float]:
+    """Requests (queries and closes), errors, requests per second of one load run."""
+    lat, wall = res["latency"], res["wall_s"]
+    n_total = sum(len(v) for v in lat.values())
+    return n_total, sum(res["errors"].values()), n_total / wall
+
+
+def _report_alone(m: dict) -> dict:
+    """Print the verbatim query's ways side by side; the medians (ms) and ratios."""
+    med = {k: pct_ms(v, 50) for k, v in m["times"].items()}
+    base = med["in-engine"]
+    print(f"verbatim query alone ({m['solutions']['in-engine']} solutions; medians of {len(m['times']['in-engine'])}"
+          f" rounds, each way once a round; load average {os.getloadavg()[0]:.1f}):")
+    targets = {"Engine.query()": TARGET_ENGINE_RATIO, "HTTP, JSON": TARGET_HTTP_RATIO, "HTTP, CBOR": TARGET_HTTP_RATIO}
+    for name, ms in med.items():
+        ratio = ms / base
+        t = targets.get(name)
+        verdict = f"  [target <= {t:g}x: {'ok' if ratio <= t else 'MISSED'}]" if t else ""
+        n = m["solutions"][name]
+        print(f"  {name:<16}{ms:>9.1f} ms  {ratio:>5.2f}x in-engine  ({n} solutions){verdict}")
+    return {"medians_ms": med, "ratios": {k: v / base for k, v in med.items()}}
 
 
 def _report(a: argparse.Namespace, what: str, m: dict) -> int:
     """Print the numbers against the targets (and write ``--json``); the number of errors."""
-    lat, errors, wall, alone, n_sol = m["latency"], m["errors"], m["wall_s"], m["alone"], m["n_sol"]
-    n_queries = sum(len(v) for k, v in lat.items() if k != "close")
+    lat, errors, wall = m["latency"], m["errors"], m["wall_s"]
+    n_total, n_err, rps = _throughput(m)
+    n_queries = n_total - len(lat.get("close", []))
     n_simple = sum(len(lat.get(k, [])) for k in SIMPLE)
-    n_total = n_queries + len(lat.get("close", []))
-    n_err = sum(errors.values())
     simple_qps = n_simple / wall
-    v_load = lat.get("verbatim", [])
-    v_p50 = pct_ms(alone, 50)
-
-    print(f"memory: {what}; service ready in {m['ready']:.1f} s; port {m['port']} (loopback)")
+    print(f"memory: {what}; service ready in {m['ready']:.1f} s (loopback)")
+    alone = _report_alone(m)
     print(f"load: {a.clients} clients, {wall:.1f} s, one verbatim join per {a.join_every} requests per client")
     print(f"requests {n_total:,} (queries {n_queries:,} + closes {len(lat.get('close', [])):,}); errors {n_err}"
           f"  [must be 0: {'ok' if n_err == 0 else 'FAILED ' + json.dumps(errors)}]")
-    print(f"throughput: {n_total / wall:,.1f} req/s overall, {n_queries / wall:,.1f} queries/s, "
+    print(f"throughput: {rps:,.1f} req/s overall, {n_queries / wall:,.1f} queries/s, "
           f"simple queries {simple_qps:,.1f}/s  [target >= {TARGET_SIMPLE_QPS:.0f}/s: "
           f"{'ok' if simple_qps >= TARGET_SIMPLE_QPS else 'MISSED'}]")
     print(f"{'kind':<12}{'n':>8}{'p50 ms':>10}{'p99 ms':>10}{'alone p50':>11}")
     for kind in [*SIMPLE, "verbatim", "close"]:
         xs = lat.get(kind, [])
-        solo = m["simple_alone"].get(kind) if kind in SIMPLE else (alone if kind == "verbatim" else None)
+        solo = m["simple_alone"].get(kind) if kind in SIMPLE else (m["times"]["HTTP, JSON"] if kind == "verbatim" else None)
         solo_s = f"{pct_ms(solo, 50):>11.2f}" if solo else f"{'':>11}"
         print(f"{kind:<12}{len(xs):>8}{pct_ms(xs, 50):>10.2f}{pct_ms(xs, 99):>10.2f}{solo_s}")
-    print(f"verbatim query through HTTP ({n_sol} solutions): p50 {v_p50:.1f} ms alone ({a.verbatim_runs} runs), "
-          f"p50 {pct_ms(v_load, 50):.1f} ms under load  [target <= {TARGET_VERBATIM_P50_MS:.0f} ms: "
-          f"{'ok' if v_p50 <= TARGET_VERBATIM_P50_MS else 'MISSED'}]")
+    out = {"memory": what, "clients": a.clients, "seconds": wall, "requests": n_total, "queries": n_queries,
+           "errors": errors, "req_per_s": rps, "simple_per_s": simple_qps, "alone": alone,
+           "kinds": {k: {"n": len(v), "p50_ms": pct_ms(v, 50), "p99_ms": pct_ms(v, 99)} for k, v in lat.items()}}
+    if "workers_load" in m:
+        w_total, w_err, w_rps = _throughput(m["workers_load"])
+        gain = w_rps / rps
+        n_err += w_err
+        print(f"kb serve --workers {a.workers} (ready in {m['ready_workers']:.1f} s), the same load: {w_total:,} requests, "
+              f"errors {w_err}, {w_rps:,.1f} req/s = {gain:.2f}x one process's {rps:,.1f} req/s  "
+              f"[target >= {TARGET_WORKERS_GAIN:g}x: {'ok' if gain >= TARGET_WORKERS_GAIN else 'MISSED'}; "
+              f"load average {os.getloadavg()[0]:.1f}]")
+        out["workers"] = {"n": a.workers, "requests": w_total, "errors": m["workers_load"]["errors"],
+                          "req_per_s": w_rps, "gain": gain}
     if a.json:
-        a.json.write_text(json.dumps({
-            "memory": what, "clients": a.clients, "seconds": wall, "requests": n_total, "queries": n_queries,
-            "errors": errors, "req_per_s": n_total / wall, "simple_per_s": simple_qps,
-            "verbatim_alone_p50_ms": v_p50, "verbatim_solutions": n_sol,
-            "kinds": {k: {"n": len(v), "p50_ms": pct_ms(v, 50), "p99_ms": pct_ms(v, 99)} for k, v in lat.items()},
-        }, indent=1))
+        a.json.write_text(json.dumps(out, indent=1))
     return n_err
 
 

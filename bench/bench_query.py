@@ -5,7 +5,9 @@ prints:
 
 * the verbatim literature query: in-engine time (Prolog loop over the planned
   goal, wall ms per full enumeration, bench/bench_kb.pl) and end-to-end
-  ``Engine.query()`` time (parse, plan, run, JSON of every solution);
+  ``Engine.query()`` time (parse, plan, run, every solution as Python dicts), in
+  alternating rounds so that the machine's load falls on both alike; their ratio is
+  the answer's way out (target <= 1.3);
 * the same join without the two actor_pose/4 goals (what rdf_db is compared with);
 * the join over SWI's semweb/rdf_db (KnowRob 1.x) in a separate ``swipl``
   process (bench/rdfdb_join.pl) over the N-Triples of every episode + the TBox;
@@ -17,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import statistics
 import subprocess
@@ -45,6 +48,7 @@ JOIN_ONLY = VERBATIM.rsplit(", actor_pose(Episode, Object", 1)[0]
 
 TARGET_QUERY_MS = 25.0
 TARGET_POSE_US = 50.0
+TARGET_WAY_OUT = 1.3
 
 
 def pct(xs, q: float) -> float:
@@ -64,6 +68,25 @@ def in_engine(engine, text: str, repeat: int, plan: bool = True) -> dict:
     ts = [_num(x) for x in r["Times"]]
     return {"count": int(r["Count"]), "median_ms": statistics.median(ts), "p90_ms": pct(ts, 90),
             "min_ms": min(ts), "inferences": int(r["Inf"])}
+
+
+def side_by_side(engine, text: str, rounds: int) -> tuple[dict, dict]:
+    """In-engine and Engine.query() of ``text``, one run of each a round: (in-engine, end-to-end) stats."""
+    goal = (f"term_string(G, {pt.string(text)}), kb_plan:kb_plan(G, P), "
+            f"bench_kb:bench_goal(user:P, 1, Count, Times, _)")
+    inside, outside, n_in, n_out = [], [], 0, 0
+    engine.query(text)  # warm-up
+    for _ in range(rounds):
+        r = engine.raw(goal)[0]
+        inside.append(_num(r["Times"][0]))
+        n_in = int(r["Count"])
+        t0 = time.perf_counter()
+        n_out = len(engine.query(text))
+        outside.append((time.perf_counter() - t0) * 1000)
+
+    def stats(ts, n):
+        return {"count": n, "median_ms": statistics.median(ts), "p90_ms": pct(ts, 90), "min_ms": min(ts)}
+    return stats(inside, n_in), stats(outside, n_out)
 
 
 def end_to_end(engine, text: str, repeat: int) -> dict:
@@ -137,9 +160,13 @@ def main() -> None:
         print(f"verbatim query, in-engine (planned):  median {v['median_ms']:.2f} ms  p90 {v['p90_ms']:.2f} ms  "
               f"solutions {v['count']}  inferences/run {v['inferences']:,}  "
               f"[target <= {TARGET_QUERY_MS:g} ms: {ok(v['median_ms'] <= TARGET_QUERY_MS)}]")
-        res["verbatim_engine_query"] = e = end_to_end(engine, VERBATIM, max(5, a.repeat // 5))
-        print(f"verbatim query, Engine.query():       median {e['median_ms']:.2f} ms  p90 {e['p90_ms']:.2f} ms  "
-              f"solutions {e['count']}")
+        vi, e = side_by_side(engine, VERBATIM, max(5, a.repeat // 2))
+        res["verbatim_side_by_side"] = {"in_engine": vi, "engine_query": e}
+        ratio = e["median_ms"] / vi["median_ms"]
+        print(f"verbatim query, side by side ({max(5, a.repeat // 2)} rounds, load average {os.getloadavg()[0]:.1f}): "
+              f"in-engine {vi['median_ms']:.2f} ms, Engine.query() {e['median_ms']:.2f} ms (p90 {e['p90_ms']:.2f}), "
+              f"solutions {e['count']}; Engine.query() / in-engine = {ratio:.2f}  "
+              f"[target <= {TARGET_WAY_OUT:g}: {ok(ratio <= TARGET_WAY_OUT)}]")
         res["join_in_engine"] = j = in_engine(engine, JOIN_ONLY, a.repeat)
         print(f"join without actor_pose, in-engine:   median {j['median_ms']:.2f} ms  p90 {j['p90_ms']:.2f} ms  "
               f"solutions {j['count']}  inferences/run {j['inferences']:,}")

@@ -4,6 +4,7 @@
             page_open/4,                % +Names, +MaxBytes, +Format, -Page
             page_add/3,                 % +Page, +Bindings, +MaxBytes
             page_size/3,                % +Page, -Rows, -Bytes
+            page_put/6,                 % +Page, +Bindings, +MaxBytes, +N, +Budget, -Full
             page_text/3,                % +Page, +More, -Text
             native_pages/0,
             cut_values/1,               % -Count
@@ -83,6 +84,30 @@ page_add(Page, Bindings, MaxBytes) :-
     ->  true
     ;   with_output_to(string(Row), write_row(Bindings, MaxBytes)),
         kb_answer_raw(Page, Row)
+    ).
+
+%!  page_put(+Page, +Bindings, +MaxBytes, +N, +Budget, -Full) is det.
+%
+%   As the page loops ask (run.pl): Full is `true`, and nothing is added,
+%   when the page holds N rows, or at least one and more than Budget
+%   bytes; else Bindings are added (page_add/3) and Full is `false`.
+page_put(P, Bindings, MaxBytes, N, Budget, Full) :-
+    P = prolog_page(_, Rows, Bytes), !,
+    (   ( Rows >= N ; Rows > 0, Bytes > Budget )
+    ->  Full = true
+    ;   Full = false,
+        page_add(P, Bindings, MaxBytes)
+    ).
+page_put(P, Bindings, MaxBytes, N, Budget, Full) :-
+    kb_answer_put(P, Bindings, N, Budget, R),
+    (   R == full
+    ->  Full = true
+    ;   Full = false,
+        (   R == prolog
+        ->  with_output_to(string(Row), write_row(Bindings, MaxBytes)),
+            kb_answer_raw(P, Row)
+        ;   true
+        )
     ).
 
 %!  page_size(+Page, -Rows, -Bytes) is det.

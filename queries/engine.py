@@ -90,6 +90,7 @@ class Engine:
         self.memory.refresh()
         infos = self.memory.episodes()
         self._pt.load(self.mirror.files(), [i.id for i in infos if i.samples])
+        self._once("kb_run:kb_forget_plans")  # plans follow the facts' statistics
         # The tabled parameter caches depend on the VR episodes and the maps only: a robot
         # episode (one per executed run) keeps them.
         key = (id(self.memory), tuple(sorted((i.id, i.ingested_at) for i in infos if i.generation != "robot")))

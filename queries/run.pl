@@ -13,7 +13,8 @@
             kb_kill/1,                  % +Id
             kb_kill/2,                  % +Id, -Signalled
             kb_thread_count/1,          % -Count
-            kb_throttle/1               % +Id
+            kb_throttle/1,              % +Id
+            kb_forget_plans/0
           ]).
 /** <module> Running user queries: parse, plan, page through solutions under limits
 
@@ -31,7 +32,7 @@ queries are proven safe first (query_sandbox.pl).
 :- use_module(library(apply)).
 :- use_module(plan, [kb_plan/2]).
 :- use_module(query_sandbox, [kb_safe_goal/1]).
-:- use_module(answer_json, [page_open/3, page_open/4, page_add/3, page_size/3, page_text/3, to_json/2, error_json/2]).
+:- use_module(answer_json, [page_open/3, page_open/4, page_add/3, page_put/6, page_text/3, to_json/2, error_json/2]).
 :- use_module(query_throttle, [page_started/1, page_ended/0]).
 
 :- dynamic open_query/4.                % Id, Engine, VarNames, Pending
@@ -50,20 +51,54 @@ kb_open(Text, IL, Id, Json) :-
 %   As kb_open/4; Mode `sandboxed` first proves the goal safe
 %   (kb_safe_goal/1) and rejects it with a `rejected` error otherwise.
 kb_open(Text, IL, Mode, Id, Json) :-
-    catch(( parse_goal(Text, Goal, VN),
-            ( Mode == sandboxed -> kb_safe_goal(Goal) ; true )
-          ), E, true),
+    catch(prepared(Text, Mode, Planned, Pub), E, true),
     (   nonvar(E)
     ->  Id = -1, error_json(E, Json)
-    ;   kb_plan(Goal, Planned),
-        public_vars(VN, Pub),
-        engine_create(Page, engine_pages(kb_query:Planned, Pub, IL, Page), Engine),
+    ;   engine_create(Page, engine_pages(kb_query:Planned, Pub, IL, Page), Engine),
         retract(query_counter(N0)), Id is N0 + 1, assertz(query_counter(Id)),
         assertz(open_query(Id, Engine, Pub, [])),
         maplist(arg(1), Pub, Names0),
         maplist([A, S]>>atom_string(A, S), Names0, Names),
         to_json(_{id: Id, vars: Names}, Json)
     ).
+
+%   prepared(+Text, +Mode, -Planned, -Pub): the goal in Text parsed, proven
+%   safe (Mode `sandboxed`), planned, and its public variables (Name=Var).
+%   Remembered per text and mode until kb_forget_plans/0 (the engine calls
+%   it whenever it loads other facts: plans follow the facts' statistics);
+%   a question asked again skips parsing, the sandbox and the planner.
+:- dynamic prepared_query/5.            % Hash, Text, Mode, Planned, Pub
+:- dynamic prepared_count/1.
+prepared_count(0).
+
+prepared(Text, Mode, Planned, Pub) :-
+    term_hash(Text-Mode, H),
+    (   prepared_query(H, Text, Mode, Planned0, Pub0)
+    ->  Planned = Planned0, Pub = Pub0
+    ;   parse_goal(Text, Goal, VN),
+        ( Mode == sandboxed -> kb_safe_goal(Goal) ; true ),
+        kb_plan(Goal, Planned),
+        public_vars(VN, Pub),
+        with_mutex(kb_prepared, remember(H, Text, Mode, Planned, Pub))
+    ).
+
+remember(H, Text, Mode, Planned, Pub) :-
+    retract(prepared_count(N)),
+    (   N >= 512
+    ->  retractall(prepared_query(_, _, _, _, _)), N1 = 1
+    ;   N1 is N + 1
+    ),
+    assertz(prepared_count(N1)),
+    assertz(prepared_query(H, Text, Mode, Planned, Pub)).
+
+%!  kb_forget_plans is det.
+%
+%   Forget the remembered plans (the facts changed).
+kb_forget_plans :-
+    with_mutex(kb_prepared,
+               ( retractall(prepared_query(_, _, _, _, _)),
+                 retractall(prepared_count(_)),
+                 assertz(prepared_count(0)) )).
 
 %   parse_goal(+Text, -Goal, -VarNames): Text holds exactly one goal, with
 %   or without its closing full stop. Text after the first clause (`true.
@@ -201,8 +236,8 @@ engine_search(State, Goal, Pub, IL, Page) :-
 
 engine_answer(State, Pub, Page) :-
     arg(1, State, epage(N, Budget, MaxBytes, P, _)),
-    page_size(P, Rows, Bytes),
-    (   ( Rows >= N ; Rows > 0, Bytes > Budget )
+    page_put(P, Pub, MaxBytes, N, Budget, Full),
+    (   Full == true
     ->  epage_close(State, true, Page0),
         (   Page = Page0
         ;   engine_fetch(Request),
@@ -211,8 +246,7 @@ engine_answer(State, Pub, Page) :-
             page_add(P1, Pub, MaxBytes1),
             fail
         )
-    ;   page_add(P, Pub, MaxBytes),
-        fail
+    ;   fail
     ).
 
 epage_open(State, page(N, TL, MaxBytes, Format), Pub) :-
@@ -275,12 +309,10 @@ kb_spawn(Id, Text, IL, Stack, Page, Json) :-
 %   where another process left it (answers come in the same order).
 kb_spawn(Id, Text, IL, Stack, Skip, Page, Json) :-
     must_be(nonneg, Skip),
-    catch(( parse_goal(Text, Goal, VN), kb_safe_goal(Goal) ), E, true),
+    catch(prepared(Text, sandboxed, Planned, Pub), E, true),
     (   nonvar(E)
     ->  error_json(E, Json)
-    ;   kb_plan(Goal, Planned),
-        public_vars(VN, Pub),
-        worker(Stack, T),
+    ;   worker(Stack, T),
         assertz(query_in(Id, T)),
         thread_send_message(T, run(Id, Planned, Pub, IL, Skip)),
         thread_send_message(T, Page),
@@ -453,13 +485,13 @@ start_page(page(N, TL, MaxBytes, Mode, Format), Pub) :-
 %   the next page once its request came.
 add_row(Id, Pub) :-
     nb_getval(kb_page, page(N, Budget, MaxBytes, Page, _)),
-    page_size(Page, Rows, Bytes),
-    (   ( Rows >= N ; Rows > 0, Bytes > Budget )
+    page_put(Page, Pub, MaxBytes, N, Budget, Full),
+    (   Full == true
     ->  send_page(Id, true),
         thread_get_message(Request),
         start_page(Request, Pub),
         add_row(Id, Pub)
-    ;   page_add(Page, Pub, MaxBytes)
+    ;   true
     ).
 
 send_page(Id, More) :-

@@ -480,6 +480,18 @@ fail:
   return FALSE;
 }
 
+/* kb_answer_put(+Page, +Bindings, +N, +Budget, -Result): as the page loop asks: Result is `full` (N rows, or
+   at least one and more than Budget bytes: nothing appended), `added`, or `prolog` (answer_json.pl must write it). */
+static atom_t a_full, a_added, a_prolog;
+
+static foreign_t pl_put(term_t pt, term_t bindings, term_t n, term_t budget, term_t result) {
+  page *p; int64_t max_rows, max_bytes;
+  if (!get_page(pt, &p) || !PL_get_int64_ex(n, &max_rows) || !PL_get_int64_ex(budget, &max_bytes)) return FALSE;
+  if ((int64_t)p->rows >= max_rows || (p->rows > 0 && (int64_t)p->out.len > max_bytes))
+    return PL_unify_atom(result, a_full);
+  return PL_unify_atom(result, pl_row(pt, bindings) ? a_added : a_prolog);
+}
+
 /* kb_answer_raw(+Page, +Text): append one answer written in Prolog (a JSON object). */
 static foreign_t pl_raw(term_t pt, term_t text) {
   page *p; size_t len; char *s;
@@ -549,6 +561,8 @@ static foreign_t pl_close(term_t pt) {
 
 install_t install_kb_answer(void) {
   a_functor = PL_new_atom("functor");
+  a_full = PL_new_atom("full"); a_added = PL_new_atom("added"); a_prolog = PL_new_atom("prolog");
+  PL_register_foreign_in_module("answer_json", "kb_answer_put", 5, pl_put, 0);
   a_args = PL_new_atom("args");
   PL_register_foreign_in_module("answer_json", "kb_answer_open", 4, pl_open, 0);
   PL_register_foreign_in_module("answer_json", "kb_answer_row", 2, pl_row, 0);
