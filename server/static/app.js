@@ -156,6 +156,7 @@ function renderResults() {
 
 function takePage(page) {
   query.id = page.more ? page.id : null;
+  query.cursor = page.more ? page.cursor : null; // lets any process of the service go on (kb serve --workers)
   query.more = page.more;
   query.vars = page.vars;
   query.rows.push(...page.solutions);
@@ -213,9 +214,9 @@ async function runQuery(text = ui.editor.value) {
 
 async function nextSolutions() {
   if (query.id === null || query.busy) return;
-  const id = query.id;
+  const { id, cursor } = query;
   const n = limit();
-  await awaitPage((signal) => api.next(id, n, signal));
+  await awaitPage((signal) => api.next(id, n, signal, cursor));
 }
 
 /** Stop: tell the service to stop the query (by its id, or by its ticket before the first page

@@ -47,7 +47,8 @@ export const api = {
   // The ticket names the query before its first page (and its id) came back, for cancel(ticket).
   openQuery: (query, limit, signal, ticket) => request("POST", "/api/query", { query, limit, ticket }, signal),
   cancel: (ticket) => request("DELETE", `/api/query?ticket=${encodeURIComponent(ticket)}`),
-  next: (id, limit, signal) => request("POST", `/api/query/${id}/next`, { limit }, signal),
+  // The cursor of the last page: whichever process of the service the request reaches goes on with the query.
+  next: (id, limit, signal, cursor) => request("POST", `/api/query/${id}/next`, { limit, cursor }, signal),
   plots: (episode) => request("GET", `/api/plots/episodes/${encodeURIComponent(episode)}`),
   results: () => request("GET", "/api/plots/results"),
   close: (id) => request("DELETE", `/api/query/${id}`),

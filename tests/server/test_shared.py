@@ -1,0 +1,75 @@
+"""The state the service's processes share (server/shared.py): rows of live processes, fair share, cursors."""
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+from queries._fairshare import FairShare
+from server.shared import SharedTable, SharedUse, key_of, make_cursor, read_cursor
+
+ROOT = Path(__file__).resolve().parents[2]
+
+CHILD = """
+import sys
+sys.path.insert(0, {root!r})
+from queries._fairshare import FairShare
+from server.shared import SharedTable, SharedUse, key_of
+t = SharedTable(__import__("pathlib").Path({path!r}))
+t.set(key_of("open", "c"), 2.0)
+assert t.take(key_of("run", "c"), 1)
+FairShare(0.25, clock=lambda: 100.0, store=SharedUse(t)).charge("X", 1.0)
+print("ready", flush=True)
+sys.stdin.readline()
+"""
+
+
+def _child(path: Path) -> subprocess.Popen:
+    p = subprocess.Popen([sys.executable, "-c", CHILD.format(root=str(ROOT), path=str(path))],
+                         stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    assert p.stdout is not None and p.stdout.readline().strip() == "ready"
+    return p
+
+
+def test_another_process_rows_count_while_it_lives(tmp_path: Path) -> None:
+    path = tmp_path / "run" / "limits.bin"
+    child = _child(path)
+    try:
+        t = SharedTable(path)
+        t.set(key_of("open", "c"), 1.0)
+        assert t.total(key_of("open", "c")) == 3.0  # 2 there, 1 here
+        assert not t.take(key_of("run", "c"), 1)  # the child holds the client's one turn
+        assert t.take(key_of("run", "c"), 2)
+        t.give(key_of("run", "c"))
+        fair = FairShare(0.25, clock=lambda: 100.0, store=SharedUse(t))
+        assert math.isclose(fair.rate("X"), 1.0 * math.log(2) / 2.0, rel_tol=1e-9)  # 1 CPU s, no time passed
+        assert fair.heavy("X") and not fair.heavy("Y")
+        t.close()
+    finally:
+        assert child.stdin is not None
+        child.communicate("\n", timeout=10)  # closes its pipes
+    fresh = SharedTable(path)  # its first locked change clears the rows of the process that is gone
+    fresh.set(key_of("open", "d"), 1.0)
+    assert fresh.total(key_of("open", "c")) == 0.0
+    assert fresh.take(key_of("run", "c"), 1)
+    assert fresh.entries(key_of("cpu", "X")) == []
+    fresh.close()
+
+
+def test_a_process_row_set_to_zero_is_freed(tmp_path: Path) -> None:
+    t = SharedTable(tmp_path / "limits.bin")
+    t.set(key_of("ticket", "c", "t1"), 12345.0)
+    assert t.entries(key_of("ticket", "c", "t1")) == [(t.pid, 12345.0, 0.0)]
+    t.set(key_of("ticket", "c", "t1"), 0.0)
+    assert t.entries(key_of("ticket", "c", "t1")) == []
+    t.close()
+
+
+def test_cursors_are_signed() -> None:
+    c = make_cursor("secret", 7 << 30, "member(X, [1,2])", "client:a", 1)
+    assert read_cursor("secret", c) == {"id": 7 << 30, "q": "member(X, [1,2])", "c": "client:a", "n": 1}
+    assert read_cursor("other secret", c) is None
+    body, _, sig = c.partition(".")
+    assert read_cursor("secret", body[:-2] + "xx." + sig) is None
+    assert read_cursor("secret", "no cursor") is None
