@@ -23,12 +23,16 @@ def _embedded_json(*args: Any) -> Any:
     return tag
 
 
-def decode_cbor_rows(data: bytes) -> list[dict[str, Any]]:
-    """The solutions of a CBOR page's rows (queries/answer_json.pl), as JSON would decode them."""
+def decode_cbor_rows(data: bytes, names: list[str]) -> list[dict[str, Any]]:
+    """The solutions of a CBOR page's rows (queries/answer_json.pl), as JSON would decode them.
+
+    A row is an array of the values in the order of ``names`` (the query's variables), or, when
+    Prolog wrote it, the JSON object under tag 262.
+    """
     import cbor2
 
     rows = cbor2.loads(data, tag_hook=_embedded_json)
-    return list(rows)
+    return [r if isinstance(r, dict) else dict(zip(names, r)) for r in rows]
 
 
 class QueryPage:
@@ -57,7 +61,7 @@ class QueryPage:
         """The page's solutions (binding dicts)."""
         if self._solutions is None:
             if isinstance(self.rows, bytes):
-                self._solutions = decode_cbor_rows(self.rows)
+                self._solutions = decode_cbor_rows(self.rows, self.vars)
             else:
                 self._solutions = json.loads(self.rows) if self.rows else []
         return self._solutions
@@ -71,12 +75,16 @@ class QueryPage:
 
     @property
     def rows_cbor(self) -> bytes:
-        """The solutions as a CBOR array (the bytes Prolog wrote when it wrote CBOR)."""
+        """The solutions as a CBOR array of rows (the bytes Prolog wrote when it wrote CBOR).
+
+        Each row is an array of the values in the order of ``vars`` (or a map, for a row Prolog
+        wrote as JSON: tag 262, decoded by :func:`decode_cbor_rows`).
+        """
         if isinstance(self.rows, bytes):
             return self.rows
         import cbor2
 
-        return bytes(cbor2.dumps(self.solutions, string_referencing=True))
+        return bytes(cbor2.dumps([[s.get(v) for v in self.vars] for s in self.solutions], string_referencing=True))
 
     def __repr__(self) -> str:
         return f"QueryPage(id={self.id}, vars={self.vars!r}, solutions={len(self.solutions)}, more={self.more})"

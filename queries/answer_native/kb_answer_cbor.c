@@ -1,6 +1,6 @@
 /*  kb_answer_cbor.c -- the CBOR form of a page's rows (included by kb_answer.c).
 
-    Each row is a map of the binding names to their values; floats are float64, text is
+    Each row is an array of its values in the order of the binding names; floats are float64, text is
     numbered as the stringref extension (tags 256 and 25) says, so that repeated IRIs cost
     a reference of 2-3 bytes; p->est keeps an upper bound of the JSON length of the value
     being written, for the page's MaxBytes (a row past it goes to answer_json.pl).
@@ -125,14 +125,16 @@ static void cbor_rollback(page *p, int64_t nrefs) {
   p->nrefs = nrefs;
 }
 
-/* One row as a CBOR map; 0 (nothing kept) when answer_json.pl must write it. */
+/* One row as a CBOR array of its values (a reader pairs them with the names, as dict(zip()) does: that
+   decodes ~3x faster than a map whose keys are string references); 0 (nothing kept) when answer_json.pl
+   must write it. */
 static int cbor_row(page *p, term_t bindings) {
   size_t mark = p->out.len, i = 0;
   int64_t nrefs = p->nrefs;
   term_t head = PL_new_term_ref(), tail = PL_copy_term_ref(bindings), val = PL_new_term_ref();
-  if (!cbor_head(&p->out, 5, p->nkeys)) goto fail;
+  if (!cbor_head(&p->out, 4, p->nkeys)) goto fail;   /* the values in the order of the names */
   for (; PL_get_list(tail, head, tail); i++) {
-    if (i >= p->nkeys || !PL_get_arg(2, head, val) || !cbor_atom(p, &p->out, p->key_atoms[i])) goto fail;
+    if (i >= p->nkeys || !PL_get_arg(2, head, val)) goto fail;
     p->est = 0;
     if (!cbor_value(p, &p->out, val, 0) || p->est > p->max_bytes) goto fail;
   }

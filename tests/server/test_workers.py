@@ -179,6 +179,8 @@ def test_cbor_pages_decode_to_the_json_pages(two: tuple[str, str]) -> None:
     assert cb.headers["content-type"] == "application/cbor"
     j, c = js.json(), cbor2.loads(cb.content)
     assert len(j["solutions"]) > 10
+    assert all(isinstance(r, list) for r in c["solutions"])  # a row: its values in the order of vars
+    c["solutions"] = [dict(zip(c["vars"], r)) for r in c["solutions"]]
     j.pop("id"), c.pop("id")
     assert c == j
     row = j["solutions"][0]
