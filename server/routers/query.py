@@ -79,17 +79,11 @@ def _page_fields(page: Any) -> tuple[Optional[dict[str, Any]], dict[str, str]]:
     return truncated, labels
 
 
-def _page_json(page: Any) -> dict[str, Any]:
-    """The page as JSON: ``count`` solutions delivered so far, ``truncated`` null or the limit that cut bindings."""
-    truncated, labels = _page_fields(page)
-    return {"id": page.id, "vars": page.vars, "solutions": page.solutions, "more": page.more,
-            "count": page.count, "truncated": truncated, "labels": labels}
-
-
 def page_response(page: Any, fmt: str, extra: Optional[dict[str, Any]] = None) -> Response:
     """The page as ``fmt`` with the rows passed on as Prolog wrote them (no decoding, no re-encoding).
 
-    The fields are those of :func:`_page_json`, in its order, then ``extra`` (the cursor).
+    The fields, in this order: ``id``, ``vars``, ``solutions``, ``more``, ``count`` (solutions delivered
+    so far), ``truncated`` (null or the limit that cut bindings), ``labels``, then ``extra`` (the cursor).
     """
     truncated, labels = _page_fields(page)
     tail = {"more": page.more, "count": page.count, "truncated": truncated, "labels": labels, **(extra or {})}
