@@ -18,6 +18,7 @@ from __future__ import annotations
 import concurrent.futures
 import ctypes
 import itertools
+import os
 import threading
 import time
 from typing import Any, Optional
@@ -29,6 +30,21 @@ __all__ = ["Replies", "await_page", "next_threaded", "next_waiting", "open_threa
 
 _term_t = ctypes.c_size_t
 _CVT_ATOM, _CVT_STRING, _BUF_MALLOC, _REP_UTF8 = 0x1, 0x2, 0x20000, 0x100000
+_CBOR_ROWS = b"\n\xd9\x01\x00"  # after the header line: tag 256, the rows of a CBOR page (answer_json.pl)
+
+
+def reply_value(latin1: Optional[bytes], utf8: Optional[bytes]) -> "str | bytes":
+    """A reply as Python has it: the bytes of a CBOR page, else the text.
+
+    A text whose characters all fit ISO Latin-1 comes as one byte a character (``latin1``);
+    a CBOR page is such a text, one character a byte. Other texts come as UTF-8 (``utf8``).
+    """
+    if latin1 is None:
+        return (utf8 or b"").decode("utf-8")
+    nl = latin1.find(b"\n")
+    if nl >= 0 and latin1[nl:nl + 4] == _CBOR_ROWS:
+        return latin1
+    return latin1.decode("latin-1")
 
 
 class Replies:
@@ -44,8 +60,10 @@ class Replies:
         lib.PL_get_nchars.restype = ctypes.c_int
         lib.PL_free.argtypes = [ctypes.c_void_p]
         self._lock = threading.Lock()
-        self._waiting: dict[int, concurrent.futures.Future[str]] = {}
-        self._ids = itertools.count(1 << 40)  # apart from run.pl's kb_open/5 ids
+        self._waiting: dict[int, concurrent.futures.Future[Any]] = {}
+        # Ids carry the process's pid (id >> 30), so that a process of the service that is asked about an id it
+        # does not hold knows which one does (server/shared.py); they stay apart from run.pl's kb_open/5 ids.
+        self._ids = itertools.count((os.getpid() << 30) + 1)
         self._fn = ctypes.CFUNCTYPE(ctypes.c_size_t, _term_t, _term_t)(self._call)
         ok = lib.PL_register_foreign_in_module(b"user", b"kb_query_reply", ctypes.c_int(2),
                                                ctypes.cast(self._fn, ctypes.c_void_p), ctypes.c_int(0))
@@ -56,9 +74,9 @@ class Replies:
         """A fresh query-thread id."""
         return next(self._ids)
 
-    def expect(self, qid: int) -> "concurrent.futures.Future[str]":
-        """The future that query ``qid``'s next reply completes."""
-        fut: concurrent.futures.Future[str] = concurrent.futures.Future()
+    def expect(self, qid: int) -> "concurrent.futures.Future[Any]":
+        """The future that query ``qid``'s next reply completes (its text, or a CBOR page's bytes)."""
+        fut: concurrent.futures.Future[Any] = concurrent.futures.Future()
         with self._lock:
             self._waiting[qid] = fut
         return fut
@@ -75,20 +93,23 @@ class Replies:
         if fut is not None and not fut.done():
             fut.set_exception(error)
 
+    def _chars(self, t: int, rep: int) -> Optional[bytes]:
+        """The text of term ``t`` as bytes, one a character (ISO Latin-1, ``rep`` 0) or UTF-8; None if it does not fit."""
+        size, buf = ctypes.c_size_t(), ctypes.c_void_p()
+        if not self.lib.PL_get_nchars(t, ctypes.byref(size), ctypes.byref(buf), _CVT_ATOM | _CVT_STRING | _BUF_MALLOC | rep):
+            return None
+        try:
+            return b"" if buf.value is None else ctypes.string_at(buf.value, size.value)
+        finally:
+            self.lib.PL_free(buf)
+
     def _call(self, id_t: int, json_t: int) -> int:
         try:
             qid = ctypes.c_int64()
-            size = ctypes.c_size_t()
-            buf = ctypes.c_void_p()
             if not self.lib.PL_get_int64(id_t, ctypes.byref(qid)):
                 return 0
-            flags = _CVT_ATOM | _CVT_STRING | _BUF_MALLOC | _REP_UTF8
-            if not self.lib.PL_get_nchars(json_t, ctypes.byref(size), ctypes.byref(buf), flags):
-                return 0
-            try:
-                text = "" if buf.value is None else ctypes.string_at(buf.value, size.value).decode("utf-8")
-            finally:
-                self.lib.PL_free(buf)
+            latin1 = self._chars(json_t, 0)
+            text = reply_value(latin1, None if latin1 is not None else self._chars(json_t, _REP_UTF8))
             with self._lock:
                 fut = self._waiting.pop(int(qid.value), None)
             if fut is not None and not fut.done():
@@ -99,7 +120,7 @@ class Replies:
 
 
 def spawn(engine: Any, qid: int, text: str, limit: int, time_limit: Optional[float] = None,
-          throttled: bool = False) -> None:
+          throttled: bool = False, skip: int = 0) -> None:
     """On the Prolog thread: start query ``qid``'s thread with its first page of ``limit`` requested.
 
     A query cancelled before it started (:meth:`Engine.cancel` of a reserved id) raises
@@ -111,19 +132,22 @@ def spawn(engine: Any, qid: int, text: str, limit: int, time_limit: Optional[flo
     if qid in engine._doomed:
         engine._doomed.discard(qid)
         raise QueryCancelled(text, qid)
-    names, tid = engine._w_spawn(qid, text, limit, time_limit, throttled)
-    engine._vars[qid], engine._count[qid] = names, 0
+    names, tid = engine._w_spawn(qid, text, limit, time_limit, throttled, skip)
+    engine._vars[qid], engine._count[qid] = names, int(skip)
     engine._threads.add(qid)
     if tid is not None:
         engine._tids[qid] = tid
 
 
-async def open_threaded(engine: Any, text: str, limit: int, owner: Optional[str], qid: int) -> Any:
-    """Open sandboxed query ``text`` as ``qid`` in a thread of its own and await its first page of ``limit``."""
+async def open_threaded(engine: Any, text: str, limit: int, owner: Optional[str], qid: int, skip: int = 0) -> Any:
+    """Open sandboxed query ``text`` as ``qid`` in a thread of its own and await its first page of ``limit``.
+
+    ``skip``: the thread leaves out the first solutions (run.pl ``kb_spawn/7``).
+    """
     fut = engine._pt.replies.expect(qid)
     heavy = engine.fair.heavy(owner)
     try:
-        await engine.acall(spawn, engine, qid, text, limit, None, heavy)
+        await engine.acall(spawn, engine, qid, text, limit, None, heavy, skip)
     except BaseException:
         engine._pt.replies.forget(qid)
         engine.kill_query_nowait(qid)  # queued after the spawn: stops a thread started meanwhile

@@ -16,6 +16,7 @@ from fastapi.staticfiles import StaticFiles
 
 from kb.settings import Settings
 from kb.watch import Watcher
+from server.control import start_control, stop_control
 from server.dependencies import close_idle, start_service, stop_service
 from server.errors import install_error_handlers
 from server.routers import docs, episodes, grasps, motions, params, plots, query, scene, sparql
@@ -52,12 +53,14 @@ def create_app(settings: Settings, *, engine: Any = None, announce: Callable[[st
         # Commits of other processes (other workers, other replicas on MongoDB) reach this mirror.
         watcher = app.state.watcher = Watcher(app.state.kb["memory"], app.state.kb["engine"].sync,
                                               settings.watch_interval, announce).start()
+        control = await start_control(app.state.kb)  # other processes of the service ask it to stop its queries
         try:
             yield
         finally:
             watcher.stop()
             sweeper.cancel()
             release_mongo()
+            await stop_control(control, app.state.kb)
             await stop_service(app.state.kb, close_engine=engine is None)
 
     app = FastAPI(title="episodic-kb", version="0.1.0", lifespan=lifespan, docs_url=None, redoc_url=None,

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import asyncio
+import json
 import time
 from typing import Any, Optional
 
@@ -11,8 +12,10 @@ from pydantic import BaseModel, Field
 
 from kb.errors import KBError
 from ontology import short_name
-from server.dependencies import OpenQuery, QueryRegistry, service_of
+from server.control import ask_holder
+from server.dependencies import OpenQuery, QueryRegistry, Service, negotiate, service_of
 from server.errors import ApiError
+from server.shared import make_cursor, owner_pid, read_cursor
 
 __all__ = ["router", "QueryBody", "NextBody"]
 
@@ -33,6 +36,9 @@ class NextBody(BaseModel):
     """A request for the next page of an open query."""
 
     limit: int = Field(default=10, ge=1, le=1000, description="Solutions in this page.")
+    cursor: Optional[str] = Field(default=None, max_length=40_000,
+                                  description="The `cursor` of the last page: lets any process of the service "
+                                              "(`kb serve --workers N`) go on with the query.")
 
 
 def _labels(values: Any, out: dict[str, str]) -> None:
@@ -47,14 +53,59 @@ def _labels(values: Any, out: dict[str, str]) -> None:
             _labels(v, out)
 
 
-def _page_json(page: Any) -> dict[str, Any]:
-    """The page as JSON: ``count`` solutions delivered so far, ``truncated`` null or the limit that cut bindings."""
+#: The media types of a page, by the format name the engine writes its rows in.
+PAGE_MEDIA_TYPES = {"json": "application/json", "cbor": "application/cbor"}
+_PAGE_ALIASES = {m: f for f, m in PAGE_MEDIA_TYPES.items()}
+
+
+def page_format(request: Request) -> str:
+    """The page format the request's ``Accept`` asks for: ``json`` (default) or ``cbor``; 406 for neither."""
+    fmt = negotiate(request.headers.get("accept"), PAGE_MEDIA_TYPES, _PAGE_ALIASES)
+    if fmt is None:
+        raise ApiError(406, "not_acceptable", f"expected an Accept of {' or '.join(PAGE_MEDIA_TYPES.values())}, "
+                                              f"got {request.headers.get('accept')!r}")
+    return fmt
+
+
+def _page_fields(page: Any) -> tuple[Optional[dict[str, Any]], dict[str, str]]:
+    """The page's ``truncated`` (null or the limit that cut bindings) and ``labels``."""
     labels: dict[str, str] = {}
-    _labels(page.solutions, labels)
+    if page.iris is not None:  # the writer listed them: no need to decode the rows
+        labels = {iri: short_name(iri) for iri in page.iris}
+    else:
+        _labels(page.solutions, labels)
     truncated = ({"limit": "max_answer_bytes", "solutions": page.count, "values": page.cut_values}
                  if page.cut_values else None)
-    return {"id": page.id, "vars": page.vars, "solutions": page.solutions, "more": page.more,
-            "count": page.count, "truncated": truncated, "labels": labels}
+    return truncated, labels
+
+
+def page_response(page: Any, fmt: str, extra: Optional[dict[str, Any]] = None) -> Response:
+    """The page as ``fmt`` with the rows passed on as Prolog wrote them (no decoding, no re-encoding).
+
+    The fields, in this order: ``id``, ``vars``, ``solutions``, ``more``, ``count`` (solutions delivered
+    so far), ``truncated`` (null or the limit that cut bindings), ``labels``, then ``extra`` (the cursor).
+    """
+    truncated, labels = _page_fields(page)
+    tail = {"more": page.more, "count": page.count, "truncated": truncated, "labels": labels, **(extra or {})}
+    if fmt == "cbor":
+        import cbor2
+
+        parts = [bytes([0xA0 + 3 + len(tail)]),  # a map of fewer than 24 fields
+                 cbor2.dumps("id"), cbor2.dumps(page.id), cbor2.dumps("vars"), cbor2.dumps(page.vars),
+                 cbor2.dumps("solutions"), page.rows_cbor]
+        for k, v in tail.items():
+            parts += [cbor2.dumps(k), cbor2.dumps(v)]
+        return Response(b"".join(parts), media_type=PAGE_MEDIA_TYPES["cbor"])
+    dumps = json.JSONEncoder(separators=(",", ":"), ensure_ascii=False).encode
+    body = (f'{{"id":{int(page.id)},"vars":{dumps(page.vars)},"solutions":{page.rows_json},'
+            + dumps(tail)[1:])
+    return Response(body.encode("utf-8"), media_type=PAGE_MEDIA_TYPES["json"])
+
+
+def _reply(service: Service, page: Any, fmt: str, text: str) -> Response:
+    """The page with its ``cursor`` (null on the last page)."""
+    cursor = make_cursor(service.secret, page.id, text, service.client, page.count) if page.more else None
+    return page_response(page, fmt, {"cursor": cursor})
 
 
 def _owned(queries: QueryRegistry, qid: int, client: str) -> OpenQuery:
@@ -92,7 +143,7 @@ async def _unless_gone(request: Request, queries: QueryRegistry, client: str, wo
 
 
 @router.post("")
-async def open_query(body: QueryBody, request: Request) -> dict[str, Any]:
+async def open_query(body: QueryBody, request: Request) -> Response:
     """Open a query: returns its id, the first `limit` solutions and whether more remain.
 
     Goals are checked by the sandbox first (403 when rejected) and run under the
@@ -105,6 +156,7 @@ async def open_query(body: QueryBody, request: Request) -> dict[str, Any]:
     """
     service = service_of(request)
     service.check_read()
+    fmt = page_format(request)
     engine, queries, client = service.engine, service.queries, service.client
     if queries.count(client) >= queries.cap:
         raise ApiError(429, "too_many_queries",
@@ -113,39 +165,79 @@ async def open_query(body: QueryBody, request: Request) -> dict[str, Any]:
     if body.ticket is not None and queries.by_ticket(client, body.ticket) is not None:
         raise ApiError(409, "ticket_in_use", f"expected a ticket no open query of this client has, got {body.ticket!r}")
     qid = engine.new_query_id()
-    queries.open[qid] = OpenQuery(client, time.monotonic(), body.ticket)  # the client's place while Prolog works
+    queries.open[qid] = OpenQuery(client, time.monotonic(), body.ticket, body.query)  # its place while Prolog works
     try:
         page = await _unless_gone(request, queries, client,
-                                  engine.aopen_query(body.query, body.limit, sandboxed=True, owner=client, qid=qid))
+                                  engine.aopen_query(body.query, body.limit, sandboxed=True, owner=client, qid=qid,
+                                                     fmt=fmt))
     except BaseException:
         queries.open.pop(qid, None)
         raise
     if not page.more:
         queries.open.pop(qid, None)
-    return _page_json(page)
+    return _reply(service, page, fmt, body.query)
 
 
 @router.post("/{qid}/next")
-async def next_solutions(qid: int, request: Request, body: Optional[NextBody] = None) -> dict[str, Any]:
-    """The next page of solutions of an open query."""
+async def next_solutions(qid: int, request: Request, body: Optional[NextBody] = None) -> Response:
+    """The next page of solutions of an open query.
+
+    With the last page's ``cursor`` any process of the service answers it: one that does not
+    hold the query reruns it, leaving out the solutions delivered so far, under a new ``id``.
+    """
     service = service_of(request)
     service.check_read()
+    fmt = page_format(request)
     engine, queries = service.engine, service.queries
+    body = body or NextBody()
+    if qid not in queries.open and body.cursor is not None:
+        return await _resume(service, request, qid, body, fmt)
     entry = _owned(queries, qid, service.client)
     entry.last_used = time.monotonic()
     try:
         page = await _unless_gone(request, queries, service.client,
-                                  engine.anext_solutions(qid, (body or NextBody()).limit, owner=service.client))
+                                  engine.anext_solutions(qid, body.limit, owner=service.client, fmt=fmt))
     except KBError:
         queries.open.pop(qid, None)
         raise
     if not page.more:
         queries.open.pop(qid, None)
-    return _page_json(page)
+    return _reply(service, page, fmt, entry.query)
+
+
+async def _resume(service: Service, request: Request, qid: int, body: NextBody, fmt: str) -> Response:
+    """The next page of a query another process holds, from its cursor (see :func:`next_solutions`)."""
+    engine, queries, client = service.engine, service.queries, service.client
+    data = read_cursor(service.secret, body.cursor or "")
+    if data is None or data["id"] != qid or data["c"] != client:
+        raise ApiError(404, "unknown_query", f"expected an open query id and its page's cursor, got {qid!r} and a "
+                                             "cursor this service did not give for it")
+    if queries.count(client) >= queries.cap:
+        raise ApiError(429, "too_many_queries",
+                       f"expected at most {queries.cap} open queries per client, got {queries.count(client) + 1}; "
+                       "close one with DELETE /api/query/{id}")
+    new = engine.new_query_id()
+    queries.open[new] = OpenQuery(client, time.monotonic(), None, data["q"])
+    try:
+        page = await _unless_gone(request, queries, client,
+                                  engine.aopen_query(data["q"], body.limit, sandboxed=True, owner=client, qid=new,
+                                                     fmt=fmt, skip=data["n"]))
+    except BaseException:
+        queries.open.pop(new, None)
+        raise
+    if not page.more:
+        queries.open.pop(new, None)
+    # the process that held it closes it (it would idle until KB_QUERY_IDLE_TIMEOUT otherwise)
+    asyncio.ensure_future(ask_holder(service.settings.data_dir, owner_pid(qid), "close", qid, client))
+    return _reply(service, page, fmt, data["q"])
 
 
 async def _stop(request: Request, qid: int) -> Response:
     service = service_of(request)
+    if qid not in service.queries.open:  # another process of the service holds it
+        if await ask_holder(service.settings.data_dir, owner_pid(qid), "cancel", qid, service.client):
+            return Response(status_code=204)
+        raise ApiError(404, "unknown_query", f"expected an open query id, got {qid!r}")
     service.queries.open.pop(qid, None)
     await service.engine.acancel(qid)
     return Response(status_code=204)
@@ -161,7 +253,8 @@ async def finish_query(qid: int, request: Request) -> Response:
     """
     service = service_of(request)
     service.check_read()
-    _owned(service.queries, qid, service.client)
+    if qid in service.queries.open:
+        _owned(service.queries, qid, service.client)
     return await _stop(request, qid)
 
 
