@@ -4,7 +4,7 @@ One demonstration: the object rests on the table at a given yaw; the three captu
 (t = 0); the operator's hand (:func:`operator_motion`, the free hand of :class:`GraspLab`
 following the controller) reaches from its "up" pose, pre-shaping on the way, closes its fingers
 to the operator's closure over 0.8 s, holds 0.4 s and lifts the object 0.15 m. Physics runs at
-240 Hz; the log is written at 30 Hz.
+120 Hz; the log is written at 30 Hz.
 
 Episode directory ``<out>/<tag>/`` (the legacy layout of ``sim/vr/batches.py`` plus two
 folders the contract adds):

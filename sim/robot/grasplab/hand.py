@@ -7,13 +7,13 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from kb.pose import pose_from_matrix
 
-__all__ = ["HAND_FILE", "MODELS", "HandSpec", "load_hand", "euler_matrix"]
+__all__ = ["HAND_FILE", "MODELS", "HandSpec", "Skin", "load_hand", "euler_matrix"]
 
 ROOT = Path(__file__).resolve().parents[3]
 #: The hand's data file.
@@ -33,6 +33,16 @@ def euler_matrix(xyz: list[float], rpy: list[float]) -> list[list[float]]:
 
 
 @dataclass(frozen=True)
+class Skin:
+    """The hand's contact model: spinning friction (m), contact stiffness (N/m) and damping (N s/m), anchors."""
+
+    spinning_friction: float = 0.002
+    contact_stiffness: float = 0.0
+    contact_damping: float = 0.0
+    friction_anchor: bool = False
+
+
+@dataclass(frozen=True)
 class HandSpec:
     """What the lab needs of the hand: joint and link names, limits, the palm→tool pose.
 
@@ -42,6 +52,8 @@ class HandSpec:
     limits : (lower, upper) per joint, rad. open, preshape : 16 angles, rad.
     palm : the palm link's name. tool2palm : the tool frame in the palm frame, a pose.
     effort : the finger motors' largest torque limit, N m; efforts : per joint, N m. friction : the skin's lateral friction.
+    skin : the skin's contact model (``hand16.json``'s ``skin``): spinning friction (m), contact
+    stiffness (N/m) and damping (N s/m), friction anchors on or off.
     """
 
     joints: tuple[str, ...]
@@ -56,6 +68,7 @@ class HandSpec:
     efforts: tuple[float, ...]
     friction: float
     urdf: str
+    skin: Skin = field(default_factory=lambda: Skin())
 
 
 def load_hand(path: Path = HAND_FILE) -> HandSpec:
@@ -72,4 +85,11 @@ def load_hand(path: Path = HAND_FILE) -> HandSpec:
         palm=str(data["palm"]), tool_link=str(tool["name"]),
         tool2palm=tuple(pose_from_matrix(euler_matrix(tool["xyz"], tool["rpy"]))),
         effort=float(data["effort"]),
-        efforts=tuple(float(v) for v in data.get("efforts", [data["effort"]] * 16)), friction=float(data["friction"]), urdf=str(data["urdf"]))
+        efforts=tuple(float(v) for v in data.get("efforts", [data["effort"]] * 16)), friction=float(data["friction"]), urdf=str(data["urdf"]),
+        skin=_skin(data.get("skin", {})))
+
+
+def _skin(data: dict[str, Any]) -> Skin:
+    """The ``skin`` block of the hand's file (defaults: PyBullet's rigid contact)."""
+    return Skin(float(data.get("spinning_friction", 0.002)), float(data.get("contact_stiffness", 0.0)),
+                float(data.get("contact_damping", 0.0)), bool(data.get("friction_anchor", False)))

@@ -5,8 +5,9 @@ each object's frame (``sim/models/grasp/README.md``; metres, rad): the tool-fram
 hand at the moment the fingers start closing, the pre-shape the hand has on the way and the
 closure the fingers are commanded to. The choices are the author's, made the way a person
 grasps these objects (power grasps across handles, necks, rims and arms with the palm on
-top, the thumb opposing the fingers; the cup and the carafe from above, the thumb down the
-near side) and checked in the lab's physics (each demonstration lifts its object).
+top, the thumb opposing the fingers and kept off the table; the cup and the carafe from above)
+and checked in the lab's physics with the robot at ground-truth poses (each demonstration lifts
+its object).
 
 :func:`operator_motion` turns a choice into a controller trajectory with human variability:
 movement time, a curved path from the "up" pose (the hand 0.25 m above the grasp) with a
@@ -33,6 +34,10 @@ _CLAW_PRE = (0.0, 0.9, 0.2, 0.1) * 3 + (0.0, 0.15, 0.0, 0.0)
 #: the pre-shaped thumb lies along the fingers' direction under the palm, its tip 0.135 m out;
 #: the handle's near side is placed 3 mm beyond the thumb's tip and the palm 5 mm above its top.
 _THUMB_CLEAR, _PALM_TO_TOOL, _PALM_GAP = 0.0285, 0.03, 0.005
+#: The pre-shaped thumb's underside is 0.5 mm below the tool frame; on a handle lower than the
+#: thumb (wrench, scissors, hammer) the palm stays higher, so that the thumb rests 2.5 mm above
+#: the table beside the handle instead of landing on the table and propping the hand up.
+_TOOL_FLOOR = 0.0
 
 
 def _tool2obj(x_axis: tuple[float, float, float], y_axis: tuple[float, float, float],
@@ -50,11 +55,14 @@ def palm_down(centre: tuple[float, float, float], along: tuple[float, float, flo
               half_height: float, normal: tuple[float, float, float] = (0.0, 0.0, -1.0)) -> tuple[float, ...]:
     """A power grasp with the palm on top of a handle: ``centre`` of the handle's cross-section,
     the handle ``along`` hand +y, the palm's normal (hand +x) ``normal``; the handle is
-    ``2 half_width`` across (along the fingers) and ``2 half_height`` high (along the normal)."""
+    ``2 half_width`` across (along the fingers) and ``2 half_height`` high (along the normal).
+    With the palm straight down the tool frame stays :data:`_TOOL_FLOOR` above the table."""
     n, a = np.asarray(normal, float), np.asarray(along, float)
     fingers = np.cross(n, a) / np.linalg.norm(np.cross(n, a))
     tool = np.asarray(centre, float) - (_THUMB_CLEAR + half_width) * fingers \
         + (_PALM_TO_TOOL - _PALM_GAP - half_height) * n
+    if n[2] < -0.99:  # palm straight down: the thumb beside the handle, above the table (z = 0)
+        tool[2] = max(float(tool[2]), _TOOL_FLOOR)
     return _tool2obj(normal, along, tuple(tool.tolist()))
 
 
@@ -104,8 +112,11 @@ _S12, _C12 = math.sin(math.radians(12)), math.cos(math.radians(12))
 GRASPS: dict[str, Grasp] = {
     "screwdriver": _power((-0.057, 0.0, 0.016), (1, 0, 0), 0.014, 0.016,
                           "power grasp across the middle of the handle, palm on top"),
-    "cup": _claw((1, 0, 0), (0.03, -0.0165, 0.07), (0.0, -0.0165, 0.0),
-                 "from above: palm on the rim, fingers down the far wall, thumb down the near wall, handle aside"),
+    "cup": Grasp(claw_down((1, 0, 0), (0.03, -0.0165, 0.07)), _CLAW_PRE[:12] + (0.0, 1.2, 0.0, 0.0),
+                 _CLAW[:12] + (0.0, 1.45, 0.4, 0.2),
+                 "from above: palm on the rim, fingers down the far wall, the thumb bent under the palm against "
+                 "the near wall (stretched down it, the thumb would reach the table before the palm the rim), "
+                 "handle aside", (0.0, -0.0165, 0.0), (0.0, 0.0, -1.0)),
     "carafe": _claw((1, 0, 0), (0.035, 0.0, 0.225), (0.0, 0.0, 0.0), "from above around the neck, palm on the lip"),
     "telephone": _power((0.0, 0.0, 0.032), (1, 0, 0), 0.0175, 0.013,
                         "power grasp across the handset's grip between ear and mouth pieces"),
@@ -118,9 +129,10 @@ GRASPS: dict[str, Grasp] = {
     "skillet": _power((0.173 - 0.0865, 0.0, 0.055), (_C12, 0, _S12), 0.014, 0.009,
                       "power grasp across the handle near the pan, palm on top, tilted with it", (_S12, 0, -_C12)),
     "scissors": dataclasses.replace(_power(
-        (-0.06, 0.0, 0.007), (0, -1, 0), 0.025, 0.007,
-        "fingers along the blades' axis, clamping the finger loops between fingertips and thumb; always from the "
-        "blades' side (from the other side the fingertips would curl onto the thin blades)"), flippable=False),
+        (-0.035, 0.0, 0.007), (0, 1, 0), 0.025, 0.007,
+        "fingers along the blades' axis over the finger loops, the thumb on the table beyond the loops' end, the "
+        "fingertips hooking the pivot and pulling the loops against the thumb; always from the loops' end (from "
+        "the blades' side the thumb would land on the pivot)"), flippable=False),
     "lamp": _power((0.05 - 0.07, 0.0, 0.24), (1, 0, 0), 0.011, 0.011, "power grasp around the arm next to the post"),
 }
 

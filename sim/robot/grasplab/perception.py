@@ -57,7 +57,7 @@ def capture_object(lab: GraspLab, body: int, with_arm: bool = True) -> Capture:
     for k, offset in enumerate(VIEWPOINTS):
         camera = look_at([c + o for c, o in zip(centre, offset)], target)
         if with_arm and lab.camera is not None:
-            lab.set_arm(lab.ik(camera, lab.camera), reset=True)
+            lab.set_arm(lab.ik(camera, lab.camera, refine=3), reset=True)
             camera = lab.link_pose(lab.camera)
         cameras.append(camera)
         rgb, depth, seg, view, proj = render(lab, camera)

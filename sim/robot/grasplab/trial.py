@@ -1,15 +1,15 @@
 """One grasp trial: perceive, ask the memory for a plan over HTTP, execute it, lift and hold.
 
-Steps (simulated time; physics at 240 Hz, see :mod:`sim.robot.grasplab.world`):
+Steps (simulated time; physics at 120 Hz, see :mod:`sim.robot.grasplab.world`):
 
 1. the object settles on the table at the trial's yaw; the wrist camera takes three captures
-   (:func:`capture_object`); the arm returns to ``HOME``;
+   (:func:`capture_object`); the arm returns to ``HOME`` and settles there under its motors (0.3 s);
 2. ``POST /api/grasps/plan`` with the merged cloud, the three 64 x 64 crops (base64 PNG) and the
    tool frame's current pose as ``start`` (:class:`PlanClient`);
 3. orientation and pre-shape first: at the start position the hand turns to the plan's grasp
    orientation and takes the plan's pre-shape (1.0 s);
-4. the tool frame follows the plan's trajectory positions (orientation held) with IK and
-   position-controlled joints, over the plan's duration clamped to 1.5-3 s, then settles 0.3 s
+4. the tool frame follows the plan's trajectory positions (at most :data:`WAYPOINTS` of them,
+   orientation held) with IK and position-controlled joints, over the plan's duration clamped to 1.5-3 s, then settles 0.3 s
    at the grasp pose;
 5. the fingers close to the plan's closure over 0.8 s, then squeeze (the flexion joints driven
    1.0 / 0.5 / 0.3 rad further, proximal to distal, 0.3 s);
@@ -42,6 +42,10 @@ OBJECT_POSITION = (0.50, 0.0)
 _SQUEEZE = {1: 1.0, 2: 0.5, 3: 0.3}
 #: How long the squeeze lasts before the lift, s.
 SQUEEZE_SECONDS = 0.3
+#: The most trajectory points the arm is steered through by IK (the motors interpolate between).
+WAYPOINTS = 25
+#: How long the arm stands at ``HOME`` under its motors after the captures before the plan's start is read, s.
+SETTLE_ARM_SECONDS = 0.3
 
 
 class PlanError(RuntimeError):
@@ -132,6 +136,13 @@ def _flexion_squeeze(lab: GraspLab, closure: Sequence[float]) -> list[float]:
     return out
 
 
+def _waypoints(traj: np.ndarray, most: int = WAYPOINTS) -> np.ndarray:
+    """At most ``most`` rows of ``traj`` evenly spaced by index, the first and the last kept."""
+    if len(traj) <= most:
+        return traj
+    return traj[np.unique(np.round(np.linspace(0, len(traj) - 1, most)).astype(int))]
+
+
 def _hold(lab: GraspLab, body: int, rest_z: float) -> float:
     """Seconds the object stays > 5 cm above ``rest_z`` during the hold (checked every 0.25 s)."""
     held = 0.0
@@ -152,7 +163,7 @@ def execute_plan(lab: GraspLab, body: int, plan: dict[str, Any], rest_z: float) 
     _turn(lab, [*start[:3], *orientation], 1.0)
     traj = np.asarray(plan["trajectory"], dtype=float)
     duration = float(np.clip(traj[-1, 0] - traj[0, 0], 1.5, 3.0)) if len(traj) > 1 else 1.5
-    _move(lab, [[*row[1:4], *orientation] for row in traj], duration)
+    _move(lab, [[*row[1:4], *orientation] for row in _waypoints(traj)], duration)
     _move(lab, [grasp], 0.3)
     error = float(np.linalg.norm(np.asarray(lab.tool_pose()[:3]) - grasp[:3]))
     closure = [float(v) for v in plan["closure"]]
@@ -176,6 +187,7 @@ def run_trial(name: str, yaw: float, client: PlanClient, registration: str = "cl
         body = lab.add_object(name, [*OBJECT_POSITION, 0.002, *quaternion_from_yaw(yaw).tolist()])
         rest = settle(lab, body)
         cap = capture_object(lab, body, with_arm=True)
+        lab.step(_steps(SETTLE_ARM_SECONDS))
         try:
             plan = client.plan(cap.points, cap.crops, lab.tool_pose(), registration=registration, motion=motion)
         except PlanError as e:

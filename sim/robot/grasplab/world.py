@@ -1,10 +1,11 @@
 """The grasp lab's PyBullet world: a table, the Panda with the 16-DoF hand (or the hand alone), objects.
 
 Poses are ``[x, y, z, qx, qy, qz, qw]`` (metres, map frame: the table top is z = 0, the Panda's
-base at the origin, +x away from the robot). Physics: 240 Hz steps, 60 solver iterations,
-Coulomb friction 1.0 on objects and the table, ``HandSpec.friction`` on the hand's skin,
-finger motors position-controlled with the hand's torque limit. Nothing but contacts holds an
-object in the hand.
+base at the origin, +x away from the robot). Physics: 120 Hz steps, 60 solver iterations,
+Coulomb friction 1.0 on objects and :data:`TABLE_FRICTION` on the table (PyBullet multiplies
+the two), ``HandSpec.friction`` and ``HandSpec.skin`` (soft rubber pads with friction anchors,
+``hand16.json``) on the hand, finger motors position-controlled with the hand's torque limit.
+Nothing but contacts holds an object in the hand.
 """
 from __future__ import annotations
 
@@ -21,14 +22,17 @@ from sim.robot.grasplab.hand import MODELS, HandSpec, load_hand
 
 __all__ = ["GraspLab", "OBJECTS", "object_names", "TIME_STEP", "HOME"]
 
-#: Physics step, seconds.
-TIME_STEP = 1.0 / 240.0
+#: Physics step, seconds: 120 Hz (with 60 solver iterations the grasps hold as at 240 Hz, for half the steps).
+TIME_STEP = 1.0 / 120.0
 #: The grasp objects' data (class, mass, size), written by ``sim/models/make_grasp_objects.py``.
 OBJECTS: dict[str, dict[str, Any]] = json.loads((MODELS / "grasp" / "objects.json").read_text(encoding="utf-8"))
 #: The Panda's joint angles before a trial (rad): the hand above the table, fingers down.
 HOME = (0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785)
 #: The most force (N) the VR hand's constraint uses to follow its controller (a light VR hand).
 FREE_HAND_FORCE = 60.0
+#: The table top's lateral friction: PyBullet multiplies it by the object's 1.0, so 0.4 is plastic or
+#: steel on a wooden table (0.3-0.5); the rubber skin (1.5) on the table is then 0.6.
+TABLE_FRICTION = 0.4
 _ARM_FORCES = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
 
 
@@ -68,7 +72,7 @@ class GraspLab:
         visual = p.createVisualShape(p.GEOM_BOX, halfExtents=[0.6, 0.6, 0.025], rgbaColor=[0.6, 0.6, 0.62, 1],
                                      physicsClientId=self.client)
         self.table = p.createMultiBody(0, shape, visual, basePosition=[0.45, 0, -0.025], physicsClientId=self.client)
-        p.changeDynamics(self.table, -1, lateralFriction=1.0, physicsClientId=self.client)
+        p.changeDynamics(self.table, -1, lateralFriction=TABLE_FRICTION, physicsClientId=self.client)
         self.objects: dict[int, str] = {}
         self.constraint: int | None = None
         self._ik: _KinematicCopy | None = None
@@ -87,9 +91,12 @@ class GraspLab:
         self.fingers = [self._index[link] for link in self.hand.links]
         self.tool = self._index[self.hand.tool_link]
         self.camera = self._index.get("wrist_camera")
+        skin = self.hand.skin
+        soft = {"contactStiffness": skin.contact_stiffness, "contactDamping": skin.contact_damping} \
+            if skin.contact_stiffness > 0 else {}
         for link in [-1, *self.fingers]:
-            p.changeDynamics(self.body, link, lateralFriction=self.hand.friction, spinningFriction=0.002,
-                             physicsClientId=self.client)
+            p.changeDynamics(self.body, link, lateralFriction=self.hand.friction, spinningFriction=skin.spinning_friction,
+                             frictionAnchor=int(skin.friction_anchor), physicsClientId=self.client, **soft)
         self._movable = [i for i in range(p.getNumJoints(self.body, physicsClientId=self.client))
                          if p.getJointInfo(self.body, i, physicsClientId=self.client)[2] != p.JOINT_FIXED]
         self.set_fingers(self.hand.open, reset=True)
