@@ -10,7 +10,7 @@
    is reported per trial); each trial asks ``POST /api/grasps/plan`` and executes the plan
    (:func:`sim.robot.grasplab.trial.run_trial`).
 3. Ablations: the same yaws (the first ``ablation_runs`` per object) with ``registration=whole``
-   and with ``motion=line``.
+   and with ``motion=line``, run beside the method's trial of each yaw (:func:`trial_tasks`).
 
 Each trial's row is appended to ``results/shape_grasps/trials.jsonl`` when it ends; a rerun skips
 the trials recorded there (delete it to start over). Results (:func:`write_results`):
@@ -182,16 +182,19 @@ def run_one(name: str, yaw: float, dist: float, registration: str, motion: str, 
 
 
 def trial_tasks(runs: int, seed: int, ablation_runs: int, log: Path) -> list[tuple[Any, ...]]:
-    """The tasks of the experiment: every object's ``runs`` trials, then the two ablations', less
-    those already recorded in ``log``."""
+    """The tasks of the experiment, less those already recorded in ``log``: the k-th yaw of every
+    object, k = 0, 1, ..., each with the method and then (for the first ``ablation_runs`` yaws)
+    the two ablations, so that an experiment cut short has compared them on the same yaws."""
     from sim.robot.grasplab.world import object_names
 
     tasks: list[tuple[Any, ...]] = []
-    for variant in (("clusters", "dmp"), ("whole", "dmp"), ("clusters", "line")):
+    yaws = {name: test_yaws(name, runs, seed) for name in object_names()}
+    for k in range(runs):
         for name in object_names():
-            for k, (yaw, dist) in enumerate(test_yaws(name, runs, seed)):
+            yaw, dist = yaws[name][k]
+            for variant in (("clusters", "dmp"), ("whole", "dmp"), ("clusters", "line")):
                 if variant != ("clusters", "dmp") and k >= ablation_runs:
-                    break
+                    continue
                 keep = variant == ("clusters", "dmp") and k == 0 and name == object_names()[0]
                 tasks.append((name, yaw, dist, *variant, keep, str(log)))
     done = {task_key(r.object, r.yaw, r.registration, r.motion) for r in done_rows(log)}

@@ -52,3 +52,63 @@ def test_the_operator_points_the_fingers_away_from_themself() -> None:
     scissors = GRASPS["scissors"]
     obj = [0.5, 0.0, 0.0, *quaternion_from_yaw(math.pi).tolist()]
     assert comfortable_tool2obj(scissors, obj) == list(scissors.tool2obj)
+
+
+def test_a_low_handle_keeps_the_palm_down_tool_frame_on_the_table() -> None:
+    from sim.robot.grasplab.operator import palm_down
+
+    # A 14 mm high handle along +y: fingers along n x a = (0, 0, -1) x (0, 1, 0) = (1, 0, 0), so the
+    # tool frame is 0.0285 + 0.025 = 0.0535 m behind the centre; its height 0.007 - (0.03 - 0.005 - 0.007)
+    # = -0.011 m would put the thumb into the table, so it is raised to z = 0.
+    low = matrix_from_pose(list(palm_down((0.0, 0.0, 0.007), (0.0, 1.0, 0.0), 0.025, 0.007)))
+    np.testing.assert_allclose(low[:3, 3], [-0.0535, 0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(low[:3, 0], [0.0, 0.0, -1.0], atol=1e-12)  # the palm's normal points down
+    # A handle 0.05 m up: 0.05 - (0.03 - 0.005 - 0.01) = 0.035 m, above the table, unchanged.
+    high = matrix_from_pose(list(palm_down((0.0, 0.0, 0.05), (0.0, 1.0, 0.0), 0.025, 0.01)))
+    np.testing.assert_allclose(high[:3, 3], [-0.0535, 0.0, 0.035], atol=1e-12)
+
+
+def test_the_trajectory_is_thinned_to_evenly_spaced_waypoints_with_both_ends() -> None:
+    from sim.robot.grasplab.trial import _waypoints
+
+    traj = np.arange(5.0)[:, None] * np.ones((1, 4))
+    # linspace(0, 4, 3) = 0, 2, 4
+    np.testing.assert_array_equal(_waypoints(traj, 3)[:, 0], [0.0, 2.0, 4.0])
+    np.testing.assert_array_equal(_waypoints(traj, 9)[:, 0], [0.0, 1.0, 2.0, 3.0, 4.0])
+
+
+def test_the_hand_has_the_rubber_skin_of_hand16_json_and_the_table_its_friction() -> None:
+    from sim.robot.grasplab.world import TABLE_FRICTION, GraspLab
+
+    with GraspLab(robot=False) as lab:
+        p = lab.p
+        for link in (-1, lab.fingers[0], lab.fingers[15]):
+            info = p.getDynamicsInfo(lab.body, link, physicsClientId=lab.client)
+            assert info[1] == pytest.approx(1.5)  # lateral friction
+            assert info[7] == pytest.approx(0.005)  # spinning friction
+            assert (info[9], info[8]) == (pytest.approx(10000.0), pytest.approx(100.0))  # stiffness, damping
+        assert p.getDynamicsInfo(lab.table, -1, physicsClientId=lab.client)[1] == pytest.approx(TABLE_FRICTION) == 0.4
+        assert p.getPhysicsEngineParameters(physicsClientId=lab.client)["fixedTimeStep"] == pytest.approx(1.0 / 120.0)
+
+
+def test_the_squeeze_drives_each_flexion_joint_further_within_its_limit() -> None:
+    from sim.robot.grasplab.hand import load_hand, squeezed
+
+    hand = load_hand()
+    # Joints 0-3 of each finger: spread, then flexion 1, 2, 3 driven 1.0, 0.5 and 0.3 rad further.
+    assert squeezed(hand, [0.0] * 16) == [0.0, 1.0, 0.5, 0.3] * 4
+    # 1.3 + 1.0 = 2.3 is beyond joint 1's upper limit 1.6; 1.3 + 0.5 = 1.8 beyond joint 2's 1.7.
+    assert squeezed(hand, [0.2, 1.3, 1.3, 1.0] * 4) == [0.2, 1.6, 1.7, 1.3] * 4
+
+
+def test_the_ablations_run_beside_the_method_on_the_same_yaws(tmp_path) -> None:
+    from sim.experiments.shape_grasps import trial_tasks
+
+    tasks = trial_tasks(runs=2, seed=0, ablation_runs=1, log=tmp_path / "trials.jsonl")
+    # Yaw 0 of the ten objects with the three variants, then yaw 1 with the method alone.
+    assert len(tasks) == 10 * 3 + 10
+    assert [(t[0], t[3], t[4]) for t in tasks[:3]] == [("screwdriver", "clusters", "dmp"), ("screwdriver", "whole", "dmp"),
+                                                      ("screwdriver", "clusters", "line")]
+    assert tasks[0][1] == tasks[1][1] == tasks[2][1] == yaws_of_trials("screwdriver", 2, 0)[0][0]
+    assert [(t[0], t[3]) for t in tasks[30:32]] == [("screwdriver", "clusters"), ("cup", "clusters")]
+    assert tasks[30][1] == yaws_of_trials("screwdriver", 2, 0)[1][0]

@@ -3,7 +3,7 @@
 One demonstration: the object rests on the table at a given yaw; the three captures are taken
 (t = 0); the operator's hand (:func:`operator_motion`, the free hand of :class:`GraspLab`
 following the controller) reaches from its "up" pose, pre-shaping on the way, closes its fingers
-to the operator's closure over 0.8 s, holds 0.4 s and lifts the object 0.15 m. Physics runs at
+to the operator's closure over 0.8 s, squeezes (:func:`squeezed`) for 0.4 s and lifts the object 0.15 m. Physics runs at
 120 Hz; the log is written at 30 Hz.
 
 Episode directory ``<out>/<tag>/`` (the legacy layout of ``sim/vr/batches.py`` plus two
@@ -26,6 +26,7 @@ import numpy as np
 
 from kb.pose import pose_compose, quaternion_from_yaw
 from sim.robot.grasplab.camera import png_bytes, write_ply
+from sim.robot.grasplab.hand import squeezed
 from sim.robot.grasplab.operator import comfortable_tool2obj, grasp_of, operator_motion
 from sim.robot.grasplab.perception import capture_object
 from sim.robot.grasplab.world import OBJECTS, TIME_STEP, GraspLab, settle
@@ -60,10 +61,12 @@ class Demonstration:
 
 
 def _finger_targets(grasp_pre: np.ndarray, closure: np.ndarray, open_: np.ndarray, t: float,
-                    reach: float, closing: float) -> np.ndarray:
-    """Open → pre-shape over the first 60 % of the reach, then pre-shape → closure while closing."""
+                    reach: float, closing: float, squeeze: np.ndarray) -> np.ndarray:
+    """Open → pre-shape over the first 60 % of the reach, pre-shape → closure while closing, then the squeeze."""
     if t <= reach:
         return open_ + min(1.0, t / (0.6 * reach)) * (grasp_pre - open_)
+    if t > reach + closing:
+        return squeeze
     return grasp_pre + min(1.0, (t - reach) / closing) * (closure - grasp_pre)
 
 
@@ -80,13 +83,14 @@ def demonstrate(name: str, yaw: float, seed: int, tag: str) -> Demonstration:
         lab.place_free_hand(motion.tool[0])
         lab.set_fingers(lab.hand.open, reset=True)
         pre, clo, opn = (np.asarray(v, float) for v in (grasp.preshape, grasp.closure, lab.hand.open))
+        squeeze = np.asarray(squeezed(lab.hand, grasp.closure), float)
         per_tick = int(round((motion.times[1] - motion.times[0]) / TIME_STEP))
         palms, bones, objs, angles = [], [], [], []
         for i, t in enumerate(motion.times):
             if i:
                 lab.move_free_hand(motion.tool[i])
                 lab.set_fingers(_finger_targets(pre, clo, opn, float(t), motion.close_start,
-                                                motion.close_end - motion.close_start).tolist())
+                                                motion.close_end - motion.close_start, squeeze).tolist())
                 lab.step(per_tick)
             bp = lab.bone_poses()
             palms.append(bp[0][1])

@@ -9,13 +9,16 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 from kb.pose import pose_from_matrix
 
-__all__ = ["HAND_FILE", "MODELS", "HandSpec", "Skin", "load_hand", "euler_matrix"]
+__all__ = ["HAND_FILE", "MODELS", "HandSpec", "Skin", "SQUEEZE", "squeezed", "load_hand", "euler_matrix"]
 
 ROOT = Path(__file__).resolve().parents[3]
+#: The squeeze: how much further each flexion joint (1, 2, 3: proximal to distal) is driven than
+#: the closure, rad; the motors' torque limit sets the force. The operator and the robot both squeeze.
+SQUEEZE = {1: 1.0, 2: 0.5, 3: 0.3}
 #: The hand's data file.
 HAND_FILE = ROOT / "ontology" / "robots" / "hand16.json"
 #: The generated URDFs and meshes.
@@ -93,3 +96,13 @@ def _skin(data: dict[str, Any]) -> Skin:
     """The ``skin`` block of the hand's file (defaults: PyBullet's rigid contact)."""
     return Skin(float(data.get("spinning_friction", 0.002)), float(data.get("contact_stiffness", 0.0)),
                 float(data.get("contact_damping", 0.0)), bool(data.get("friction_anchor", False)))
+
+
+def squeezed(hand: HandSpec, closure: Sequence[float]) -> list[float]:
+    """The squeeze's finger targets: ``closure`` (16, rad) with each flexion joint :data:`SQUEEZE` further, within its limit."""
+    out = [float(v) for v in closure]
+    for k, name in enumerate(hand.joints):
+        joint = int(name.rsplit("_", 1)[1])
+        if joint in SQUEEZE:
+            out[k] = min(hand.limits[k][1], out[k] + SQUEEZE[joint])
+    return out

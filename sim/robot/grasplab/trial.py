@@ -29,6 +29,7 @@ import numpy as np
 
 from kb.pose import quaternion_from_yaw
 from sim.robot.grasplab.camera import png_bytes
+from sim.robot.grasplab.hand import squeezed
 from sim.robot.grasplab.perception import capture_object
 from sim.robot.grasplab.world import TIME_STEP, GraspLab, settle
 
@@ -37,9 +38,6 @@ __all__ = ["PlanClient", "PlanError", "TrialResult", "run_trial", "execute_plan"
 HOLD_SECONDS = 10.0
 LIFT = 0.15
 OBJECT_POSITION = (0.50, 0.0)
-#: The squeeze: how much further each flexion joint (1, 2, 3: proximal to distal) is driven
-#: than the demonstrated closure, rad; the motors' torque limit sets the force.
-_SQUEEZE = {1: 1.0, 2: 0.5, 3: 0.3}
 #: How long the squeeze lasts before the lift, s.
 SQUEEZE_SECONDS = 0.3
 #: The most trajectory points the arm is steered through by IK (the motors interpolate between).
@@ -127,15 +125,6 @@ def _turn(lab: GraspLab, pose: Sequence[float], seconds: float) -> None:
         lab.step(_steps(seconds / n))
 
 
-def _flexion_squeeze(lab: GraspLab, closure: Sequence[float]) -> list[float]:
-    out = list(closure)
-    for k, name in enumerate(lab.hand.joints):
-        joint = int(name.rsplit("_", 1)[1])
-        if joint in _SQUEEZE:
-            out[k] = min(lab.hand.limits[k][1], out[k] + _SQUEEZE[joint])
-    return out
-
-
 def _waypoints(traj: np.ndarray, most: int = WAYPOINTS) -> np.ndarray:
     """At most ``most`` rows of ``traj`` evenly spaced by index, the first and the last kept."""
     if len(traj) <= most:
@@ -171,7 +160,7 @@ def execute_plan(lab: GraspLab, body: int, plan: dict[str, Any], rest_z: float) 
     for s in np.linspace(0.1, 1.0, 10):
         lab.set_fingers((now + s * (np.asarray(closure) - now)).tolist())
         lab.step(_steps(0.08))
-    lab.set_fingers(_flexion_squeeze(lab, closure))
+    lab.set_fingers(squeezed(lab.hand, closure))
     lab.step(_steps(SQUEEZE_SECONDS))
     lift = [[grasp[0], grasp[1], grasp[2] + LIFT * (3 * s * s - 2 * s ** 3), *orientation] for s in np.linspace(0, 1, 30)[1:]]
     _move(lab, lift, 1.5)

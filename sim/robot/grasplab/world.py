@@ -28,8 +28,10 @@ TIME_STEP = 1.0 / 120.0
 OBJECTS: dict[str, dict[str, Any]] = json.loads((MODELS / "grasp" / "objects.json").read_text(encoding="utf-8"))
 #: The Panda's joint angles before a trial (rad): the hand above the table, fingers down.
 HOME = (0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785)
-#: The most force (N) the VR hand's constraint uses to follow its controller (a light VR hand).
-FREE_HAND_FORCE = 60.0
+#: The most force (N) the VR hand's constraint uses to follow its controller: a person's arm holds the hand
+#: where they move it (at 60 N the fingers' own squeeze pushed the hand off the handle), yet the
+#: hand cannot be driven through the table.
+FREE_HAND_FORCE = 300.0
 #: The table top's lateral friction: PyBullet multiplies it by the object's 1.0, so 0.4 is plastic or
 #: steel on a wooden table (0.3-0.5); the rubber skin (1.5) on the table is then 0.6.
 TABLE_FRICTION = 0.4
