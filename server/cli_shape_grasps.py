@@ -52,6 +52,7 @@ def run_shape_grasps(*, runs: int, ablation_runs: int, jobs: int, seed: int, out
     from sim.experiments.shape_grasps import done_rows, generate_demonstrations, run_one, trial_tasks, write_results
 
     settings = _settings()
+    commit = _commit()  # the code the trials run (files written while they run do not change it)
     demo_dir = demo_dir or Path(settings.data_dir) / "shape_grasp_demos"
     t0 = time.perf_counter()
     records = generate_demonstrations(demo_dir, seed=seed, jobs=jobs)
@@ -78,7 +79,7 @@ def run_shape_grasps(*, runs: int, ablation_runs: int, jobs: int, seed: int, out
     captured = json.loads(plan_file.read_text(encoding="utf-8")) if plan_file.exists() else {}
     command = "kb experiment run ShapeGrasps " + " ".join(sys.argv[sys.argv.index("ShapeGrasps") + 1:]) \
         if "ShapeGrasps" in sys.argv else "kb experiment run ShapeGrasps"
-    meta = {"experiment": "ShapeGrasps", "commit": _commit(), "command": command, "seed": seed,
+    meta = {"experiment": "ShapeGrasps", "commit": commit, "command": command, "seed": seed,
             "runs_per_object": runs, "ablation_runs_per_object": ablation_runs, "jobs": jobs,
             "trials_wall_seconds": round(time.perf_counter() - t1, 1),
             "simulated": "the VR operator (grasp choices, motion, variability) and the whole world are simulated"}
