@@ -48,6 +48,16 @@ Options (all optional):
     `heuristics` (hand-written rules over the environment), or `learned`
     (answered by a model registered through learned:learned_answer/4,
     params/learned.pl).
+  * fit(F): `robot` (default) or `none`: whether the robot fit
+    (params/robot_fit.pl) applies the robot's body to the candidates:
+    bases for grasping and placing moved into the arm's measured reach
+    window, stood aside for the arm, shifted off furniture; placements
+    moved to where the arm reaches from the table edge. It applies alike
+    to the heuristics and the VR answers; `none` gives the literature's
+    plain heuristics and the VR transfer unfitted (`vr_raw`). The
+    learned models' bases are only checked for collisions with either
+    fit: they are learned from fitted runs (fitting them again would
+    stand them aside twice).
   * batch(B): only VR episodes whose tag starts with `B_` (LikeReal, 3Var, ...).
   * object_pose(P): the object's actual pose (fetching), for base
     locations relative to it.
@@ -87,7 +97,8 @@ The rules (from VR, following the literature):
 
 The predicates live in params/, one concern per module: robot_knowledge
 (robot bodies, object models, handle faces), environments (maps,
-surfaces), footprints (free base poses), demonstrations (VR grasps and
+surfaces), footprints (free base poses), robot_fit (the robot's body
+applied to any source's candidates), demonstrations (VR grasps and
 their contact surfaces), vr_transfer (the rules above), placements
 (table sides and frames), ranking, heuristics and learned; parameters
 reads the list of the seven from params/parameters.json. This module is
@@ -107,6 +118,7 @@ the facade the rest of the code calls.
 :- use_module(params/vr_transfer, [vr_answer/6, with_reference/6]).
 :- use_module(params/heuristics, [heuristic_answer/6]).
 :- use_module(params/learned, [learned_answer/4]).
+:- use_module(params/robot_fit, [query_fit/2]).
 
 		 /*******************************
 		 *      THE SEVEN PARAMETERS    *
@@ -139,6 +151,7 @@ motion_parameter(Param, Type, Opts, Candidates) :-
     robot_property(Robot, vr_base_offset(_)),
     option(source(Source), Opts, vr),
     must_be(oneof([vr, heuristics, learned, auto]), Source),
+    query_fit(Opts, _),
     with_side(Source, Param, Map, Opts, Opts1),
     with_reference(Source, Param, TypeIRI, Map, Opts1, Opts2),
     answer(Source, Param, TypeIRI, Map, Robot, Opts2, Candidates).
@@ -201,7 +214,7 @@ term_expansion(parameter_predicates, Clauses) :-
 %!  kb_parameter(?PI, ?Modes, ?Summary) is nondet.
 %
 %   The motion-parameter predicates with their modes and a one-line summary.
-kb_parameter(motion_parameter/4, "motion_parameter(+Parameter, +ObjectType, +Options, -Candidates)", "Ranked candidates of one of the seven parameters (Options: environment, robot, source, batch, ...).").
+kb_parameter(motion_parameter/4, "motion_parameter(+Parameter, +ObjectType, +Options, -Candidates)", "Ranked candidates of one of the seven parameters (Options: environment, robot, source, fit, batch, ...).").
 parameter_predicates.
 kb_parameter(environment/1, "environment(?Environment)", "A semantic map in the memory (robot kitchens, VR kitchens).").
 kb_parameter(environment_object/4, "environment_object(?Environment, ?Object, ?Class, ?Pose)", "An object of a map with its class and pose.").

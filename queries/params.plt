@@ -63,4 +63,10 @@ test(default_lookback_through_the_facade, [cleanup(( retractall(kb_params:defaul
     assertz(kb_params:default_lookback(0.25)),
     demonstrations:default_lookback(L).
 
+test(fit_checked, [error(type_error(oneof([robot, none]), tight))]) :-
+    best(grasp, [fit(tight)], _).
+%   Unfitted: the head's base 1.0 m from the bowl (params/vr_transfer.plt).
+test(base_for_grasping_unfitted, true(near([X, Y], [1.65, 1.3]))) :-
+    best(base_location_for_grasping, [fit(none)], [X, Y|_]).
+
 :- end_tests(kb_params).

@@ -20,7 +20,7 @@ from queries import _plterm as pt
 if TYPE_CHECKING:  # the CLI imports this module for its help text: no engine (pyswip, numpy) then
     from queries.engine import Engine
 
-__all__ = ["GRASPS", "PARAMETERS", "PARAMETER_INFO", "SOURCES", "Candidate", "ParameterInfo",
+__all__ = ["FITS", "GRASPS", "PARAMETERS", "PARAMETER_INFO", "SOURCES", "Candidate", "ParameterInfo",
            "motion_parameter", "amotion_parameter", "parameter_goal"]
 
 #: The file that lists the parameters for Prolog, Python and the CLI.
@@ -63,6 +63,9 @@ PARAMETER_INFO = _read_parameters(PARAMETERS_FILE)
 PARAMETERS = tuple(p.name for p in PARAMETER_INFO)
 #: Where answers come from.
 SOURCES = ("vr", "heuristics", "learned", "auto")
+#: Whether the robot's body is applied to the candidates (``queries/params/robot_fit.pl``):
+#: ``robot`` (the default) or ``none``.
+FITS = ("robot", "none")
 #: Grasp names (the object's sides; ``handle`` is the cup's right side).
 GRASPS = ("top", "bottom", "front", "back", "left-side", "right-side", "handle")
 
@@ -107,7 +110,7 @@ def _pose(name: str, pose: Optional[Sequence[float]]) -> str:
 
 
 def parameter_goal(parameter: str, object_type: str, environment: str, *, robot: str = "pr2",
-                   source: str = "vr", batch: Optional[str] = None, object_pose: Optional[Sequence[float]] = None,
+                   source: str = "vr", fit: str = "robot", batch: Optional[str] = None, object_pose: Optional[Sequence[float]] = None,
                    target_pose: Optional[Sequence[float]] = None, reference_pose: Optional[Sequence[float]] = None,
                    side: Optional[str] = None, lookback: Optional[float] = None, seed: int = 0,
                    samples: int = 10, base_pose: Optional[Sequence[float]] = None, arm: Optional[str] = None,
@@ -117,17 +120,20 @@ def parameter_goal(parameter: str, object_type: str, environment: str, *, robot:
     Raises
     ------
     ValueError
-        An unknown parameter or source, a pose that is not 7 finite numbers, a bad side,
+        An unknown parameter, source or fit, a pose that is not 7 finite numbers, a bad side,
         arm or grasp name.
 
     ``base_pose`` is where the robot stands now, ``arm`` and ``grasp`` the ones it will use
     (or holds the object with); the learned models condition on them, the other sources
-    ignore them.
+    ignore them. ``fit`` is ``robot`` (the robot's reach window, arm shift, footprint and
+    reachable placements applied to the candidates) or ``none`` (the source's own).
     """
     if parameter not in PARAMETERS:
         raise ValueError(f"expected a parameter among {', '.join(PARAMETERS)}, got {parameter!r}")
     if source not in SOURCES:
         raise ValueError(f"expected a source among {', '.join(SOURCES)}, got {source!r}")
+    if fit not in FITS:
+        raise ValueError(f"expected fit among {', '.join(FITS)}, got {fit!r}")
     if side is not None and side not in ("+x", "-x", "+y", "-y"):
         raise ValueError(f"expected side among '+x', '-x', '+y', '-y', got {side!r}")
     if arm is not None and arm not in ("left", "right"):
@@ -138,7 +144,7 @@ def parameter_goal(parameter: str, object_type: str, environment: str, *, robot:
         raise ValueError(f"expected lookback as seconds >= 0, got {lookback!r}")
     if not 1 <= samples <= 1000:
         raise ValueError(f"expected 1 <= samples <= 1000, got {samples!r}")
-    opts = [f"environment({pt.atom(environment)})", f"robot({pt.atom(robot)})", f"source({source})",
+    opts = [f"environment({pt.atom(environment)})", f"robot({pt.atom(robot)})", f"source({source})", f"fit({fit})",
             f"seed({int(seed)})", f"samples({int(samples)})"]
     if batch:
         opts.append(f"batch({pt.atom(batch)})")

@@ -68,7 +68,7 @@ def _summaries_table(summaries: list[Any], title: str) -> Table:
     table = Table(title=title, caption="NR/R: non-recoverable/recoverable failures per run; "
                                        "time: mean ± sd s of the runs placing all three objects")
     for h in HEADERS:
-        table.add_column(h, justify="left" if h in ("experiment", "robot", "kitchen", "source") else "right")
+        table.add_column(h, justify="left" if h in ("experiment", "robot", "kitchen", "source", "fit") else "right")
     for row in summary_table(summaries):
         table.add_row(*row)
     return table
@@ -80,22 +80,24 @@ def experiment_list() -> None:
     from sim.experiments.table_setting import EXPERIMENTS
 
     table = Table(title="Table-setting experiments")
-    for col in ("name", "robot", "kitchen", "source", "batch", "description"):
+    for col in ("name", "robot", "kitchen", "source", "fit", "batch", "description"):
         table.add_column(col)
     for e in EXPERIMENTS.values():
-        table.add_row(e.name, e.robot, e.kitchen, e.source, e.batch or "", e.description)
-    table.add_row("specialisation", "pr2", "robot_similar", "heuristics vs learned", "",
+        table.add_row(e.name, e.robot, e.kitchen, e.source, e.fit, e.batch or "", e.description)
+    table.add_row("specialisation", "pr2", "robot_similar", "heuristics vs learned", "robot", "",
                   "general vs specialised plan, models trained on the robot's own runs "
                   "(--variant vr: on its VR-seeded runs)")
-    table.add_row("ShapeGrasps", "panda_hand16", "grasp lab", "vr (simulated operator)", "",
+    table.add_row("ShapeGrasps", "panda_hand16", "grasp lab", "vr (simulated operator)", "", "",
                   "10 objects x 10 unseen orientations from VR demonstrations; ablations whole / line")
     out.print(table)
 
 
 @experiment_app.command("run")
 def experiment_run(
-    names: list[str] = typer.Argument(..., help="Experiments (kb experiment list), e.g. Pr2HrSim Pr2VrSim; "
-                                                "or specialisation (alone)."),
+    names: Optional[List[str]] = typer.Argument(None, help="Experiments (kb experiment list), e.g. Pr2HrSim "
+                                                           "Pr2VrSim; or specialisation (alone)."),
+    all_rows: bool = typer.Option(False, "--all", help="Every table-setting experiment of `kb experiment list`, "
+                                                       "in its order."),
     runs: Optional[int] = typer.Option(None, min=1, help="Table-setting runs per experiment (run i uses seed + i; "
                                                          "default 100); specialisation: training runs (default 500)."),
     jobs: int = typer.Option(2, min=1, help="Worker processes running the simulation."),
@@ -129,6 +131,11 @@ def experiment_run(
 ) -> None:
     """Run table-setting experiments (or the specialisation experiment) against the service and write
     their rows and summaries."""
+    from sim.experiments.table_setting import EXPERIMENTS
+
+    if all_rows == bool(names):
+        _fail("expected experiment names or --all, got " + ("both" if names else "neither"), 2)
+    names = list(EXPERIMENTS) if all_rows else list(names or [])
     if "ShapeGrasps" in names:
         from server.cli_shape_grasps import run_shape_grasps
 
@@ -165,6 +172,7 @@ def _run_table_setting(names: list[str], *, runs: int, jobs: int, seed: int, out
     _check_names("experiments", names, EXPERIMENTS)
     settings = _settings()
     summaries = []
+    commit, command = provenance()
     with contextlib.ExitStack() as stack:
         if url is None:
             url, token = stack.enter_context(_local_service(settings))
@@ -178,7 +186,7 @@ def _run_table_setting(names: list[str], *, runs: int, jobs: int, seed: int, out
                 t0 = time.perf_counter()
                 rows = _experiment_rows(name, url, token, runs=runs, jobs=jobs, seed=seed, log=log, gui=gui,
                                         show=settings.progress)
-                summaries.append(write_results(rows, out_dir))
+                summaries.append(write_results(rows, out_dir, commit=commit, command=command))
                 err.print(f"{name}: {runs} runs in {time.perf_counter() - t0:.1f} s; wrote "
                           + ", ".join(str(p) for p in result_paths(out_dir, name).values()), highlight=False)
         except (ExperimentError, ValueError) as e:
@@ -186,6 +194,25 @@ def _run_table_setting(names: list[str], *, runs: int, jobs: int, seed: int, out
         finally:
             close_worlds()
     out.print(_summaries_table(summaries, f"Table setting, {runs} runs per experiment"))
+
+
+def provenance() -> tuple[str, str]:
+    """The git commit of the code (``+dirty`` with uncommitted changes; "" outside a checkout)
+    and this process's command line, as recorded in the summaries."""
+    import shlex
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parents[1]
+    try:
+        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, check=True)
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".", ":!results"], cwd=root,
+                               capture_output=True, text=True, check=True)
+    except (OSError, subprocess.CalledProcessError):
+        commit = ""
+    else:
+        commit = head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
+    return commit, shlex.join(["kb", *sys.argv[1:]])
 
 
 def _experiment_rows(name: str, url: str, token: Optional[str], *, runs: int, jobs: int, seed: int, log: bool,
@@ -265,6 +292,7 @@ class _Spec:
     log_prefix: Optional[str]
     timings: dict[str, float] = dataclasses.field(default_factory=dict)
     general: list[Any] = dataclasses.field(default_factory=list)
+    unfitted: list[Any] = dataclasses.field(default_factory=list)
     specialised: dict[str, list[Any]] = dataclasses.field(default_factory=dict)
     models_used: dict[str, str] = dataclasses.field(default_factory=dict)
 
@@ -273,13 +301,13 @@ class _Spec:
         """Evaluation runs per plan: per configuration and object."""
         return self.eval_runs * len(self.configs) * 3
 
-    def evaluate(self, plan: str, src: str, service: str, key: str, tok: Optional[str]) -> list[Any]:
-        """The evaluation rows of ``plan`` with source ``src`` at ``service``; times it as ``key``."""
+    def evaluate(self, plan: str, src: str, service: str, key: str, tok: Optional[str], fit: str = "robot") -> list[Any]:
+        """The evaluation rows of ``plan`` with source ``src`` (and ``fit``) at ``service``; times it as ``key``."""
         from sim.experiments.specialisation import run_evaluation
 
         rows, secs = _spec_runs(f"{plan} ({src})", lambda progress: run_evaluation(
             service, plans={plan: src}, configs=self.configs, runs=self.eval_runs, jobs=self.jobs, seed=self.seed,
-            token=tok, log_prefix=self.log_prefix, progress=progress), self.n_eval)
+            token=tok, log_prefix=self.log_prefix, progress=progress, fits={plan: fit}), self.n_eval)
         self.timings[f"{key}_s_per_run"] = secs / self.n_eval
         return rows
 
@@ -321,6 +349,7 @@ def _spec_remote(spec: _Spec, url: str, token: Optional[str]) -> None:
     with httpx.Client(base_url=url, timeout=60, headers={"Authorization": f"Bearer {token}"} if token else {}) as client:
         check_data(client, ["Pr2HrSim"])
     spec.general = spec.evaluate("general", "heuristics", url, "general", token)
+    spec.unfitted = spec.evaluate("general-unfitted", "heuristics", url, "general_unfitted", token, fit="none")
     spec.specialised[spec.variants[0]] = spec.evaluate("specialised", spec.source, url, "specialised", token)
     _spec_heatmap(url, token, "heuristics", spec.out_dir / "base-heuristic-cup-front.png",
                   _HEATMAP_TITLE.format("general plan (heuristics)"))
@@ -354,6 +383,7 @@ def _spec_general(spec: _Spec, skip_training: bool) -> None:
             err.print(f"training: {spec.runs} runs in {secs:.1f} s, logged as {SPEC_TRAIN_PREFIX}_000…",
                       highlight=False)
         spec.general = spec.evaluate("general", "heuristics", service, "general", tok)
+        spec.unfitted = spec.evaluate("general-unfitted", "heuristics", service, "general_unfitted", tok, fit="none")
         _spec_heatmap(service, tok, "heuristics", spec.out_dir / "base-heuristic-cup-front.png",
                       _HEATMAP_TITLE.format("general plan (heuristics)"))
 
@@ -377,6 +407,7 @@ def _spec_write(spec: _Spec) -> None:
     from sim.experiments.specialisation import write_results
 
     runs, eval_runs, seed, source, prefixes = spec.runs, spec.eval_runs, spec.seed, spec.source, spec.prefixes
+    commit, command = provenance()
     for v, rows in spec.specialised.items():
         name = "specialisation" if v == "heuristic" else "specialisation-vr"
         what = (f"{runs} heuristic training runs ({SPEC_TRAIN_PREFIX}_…)" if v == "heuristic"
@@ -388,10 +419,15 @@ def _spec_write(spec: _Spec) -> None:
                       if v == "heuristic" else
                       f"`kb experiment run specialisation --variant vr --skip-training --eval-runs {eval_runs} "
                       f"--seed {seed}` (after `kb experiment run {' '.join(p.rstrip('_') for p in prefixes[v])}`)")]
-        summaries = write_results([*spec.general, *rows], spec.out_dir, name,
+        summaries = write_results([*spec.general, *spec.unfitted, *rows], spec.out_dir, name,
                                   title="General vs specialised plan" + (" (VR-seeded models)" if v == "vr" else ""),
                                   notes=notes, extra={"variant": v, "source": source, "seed": seed,
-                                                      "training_runs": runs, "eval_runs": eval_runs,
+                                                      "fit": {"general": "robot", "general-unfitted": "none",
+                                                              "specialised": "robot"},
+                                                      "commit": commit, "command": command,
+                                                      "runs": {"training": runs,
+                                                               "evaluation": spec.n_eval},
+                                                      "eval_runs": eval_runs,
                                                       "prefixes": prefixes[v], "models": spec.models_used.get(v, ""),
                                                       "timings": spec.timings})
         out.print(_spec_table(summaries, f"General vs specialised plan ({v} models)"))

@@ -6,7 +6,12 @@
 The answers of source(heuristics): poses sampled on the tops of
 supporting surfaces, base poses on the robot's reach ring around a
 target (facing it, collision-free), and the known grasps and arms in a
-random order. The sampling is seeded by the seed(N) option (and by the
+random order. With fit(robot) (the default) the robot fit of
+robot_fit.pl applies to them as to the other sources: bases for
+grasping and placing are fitted into the arm's reach window (and kept
+if then free), placements are moved to where the arm reaches from the
+nearest free table side; fit(none) gives the literature's plain
+heuristics. The sampling is seeded by the seed(N) option (and by the
 arm(A) and grasp(G) options when given), so that answers repeat.
 */
 
@@ -18,6 +23,7 @@ arm(A) and grasp(G) options when given), so that answers repeat.
 :- use_module(robot_knowledge, [kr/2, type_iri/2, robot_property/2, type_model/4]).
 :- use_module(environments, [env_surface/5]).
 :- use_module(footprints, [base_pose_free/3]).
+:- use_module(robot_fit, [query_fit/2, fit_base/8, placement_reach/5, within_reach/3]).
 :- use_module(ranking, [first_n/3]).
 
 seed_random(Param, TypeIRI, Map, Opts) :-
@@ -39,10 +45,13 @@ seed_random(Param, TypeIRI, Map, Opts) :-
 heuristic_answer(object_likely_location, TypeIRI, Map, _, Opts, Cs) :-
     kr('HorizontalSupportingSurface', HSS),
     sample_on_surfaces(object_likely_location, TypeIRI, Map, HSS, 0.08, Opts, Cs).
-heuristic_answer(object_placement_location, TypeIRI, Map, _, Opts, Cs) :-
+heuristic_answer(object_placement_location, TypeIRI, Map, Robot, Opts, Cs) :-
     option(destination(DstName), Opts, 'DiningTable'),
     type_iri(DstName, DstClass),
-    sample_on_surfaces(object_placement_location, TypeIRI, Map, DstClass, 0.10, Opts, Cs).
+    sample_on_surfaces(object_placement_location, TypeIRI, Map, DstClass, 0.10, Opts, Cs0),
+    query_fit(Opts, Fit),
+    placement_reach(Fit, Robot, Map, Opts, Reach),
+    findall(candidate(P, S, E), ( member(candidate(P0, S, E), Cs0), within_reach(Reach, P0, P) ), Cs).
 heuristic_answer(Param, TypeIRI, Map, Robot, Opts, Cs) :-
     base_target(Param, TargetParam, TargetOpt), !,
     (   option(TargetOpt, Opts)
@@ -55,10 +64,15 @@ heuristic_answer(Param, TypeIRI, Map, Robot, Opts, Cs) :-
     robot_property(Robot, footprint(L, W)),
     option(samples(N), Opts, 10),
     Tries is 20 * N,
+    base_fit(Param, Opts, Fit),
     findall(B, ( between(1, Tries, _),
                  random_member(T, Targets),
-                 ring_pose(T, RMin, RMax, B),
-                 base_pose_free(Map, footprint(L, W), B) ), Bs0),
+                 ring_pose(T, RMin, RMax, B0),
+                 (   Fit == robot
+                 ->  fit_base(robot, Robot, Map, Opts, T, B0, B, true)
+                 ;   B = B0,
+                     base_pose_free(Map, footprint(L, W), B)
+                 ) ), Bs0),
     first_n(N, Bs0, Bs),
     length(Bs, K),
     findall(candidate(B, Score, heuristic), ( member(B, Bs), Score is 1 / max(K, 1) ), Cs).
@@ -88,6 +102,12 @@ sample_on_surfaces(Param, TypeIRI, Map, Class, Margin, Opts, Cs) :-
               point_on_top(SP, SD, Margin, OH, Pose),
               Score is 1 / N
             ), Cs).
+
+%   base_fit(+Param, +Opts, -Fit): the fit of a base parameter's
+%   samples: the query's for grasping and placing, `none` for perceiving
+%   (the reach window is the arms').
+base_fit(base_location_for_perceiving, _, none) :- !.
+base_fit(_, Opts, Fit) :- query_fit(Opts, Fit).
 
 %   Which targets a base location is sampled around: the given pose, or
 %   the heuristic candidates of the parameter it serves.

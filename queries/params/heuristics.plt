@@ -7,6 +7,7 @@
 :- begin_tests(heuristics).
 :- use_module(heuristics).
 :- use_module(footprints, [base_pose_free/3]).
+:- use_module(library(aggregate)).
 
 rk('http://knowrob.org/kb/u_map.owl#SemanticMap_rk').
 bowl('http://knowrob.org/kb/knowrob.owl#Bowl').
@@ -44,5 +45,38 @@ test(bases_on_the_ring, true(Bad == [])) :-
     findall(B, ( member(candidate(B, _, heuristic), Cs), B = [X, Y|_],
                  D is sqrt((X - 0.65)**2 + (Y - 1.3)**2),
                  \+ ( D >= 0.45, D =< 0.85, base_pose_free(Map, footprint(0.66, 0.66), B) ) ), Bad).
+
+%   Fitted (the default) bases for grasping are in the PR2's window
+%   (0.64 .. 0.70 m) from the object, or up to sqrt(0.70^2 + 0.2^2) =
+%   0.728 m when shifted 0.2 m aside off furniture, and free; unfitted
+%   ones lie anywhere on the ring, some outside the window.
+test(fitted_bases_in_the_window, true(Bad == [])) :-
+    bowl(T), rk(Map),
+    heuristic_answer(base_location_for_grasping, T, Map, pr2,
+                     [object_pose([0.65, 1.3, 0.935, 0.0, 0.0, 0.0, 1.0]), samples(8)], Cs),
+    length(Cs, 8),
+    findall(B, ( member(candidate(B, _, heuristic), Cs), B = [X, Y|_],
+                 D is sqrt((X - 0.65)**2 + (Y - 1.3)**2),
+                 \+ ( D >= 0.64 - 1.0e-9, D =< 0.728, base_pose_free(Map, footprint(0.66, 0.66), B) ) ), Bad).
+test(unfitted_bases_leave_the_window, true(Out > 0)) :-
+    bowl(T), rk(Map),
+    heuristic_answer(base_location_for_grasping, T, Map, pr2,
+                     [fit(none), object_pose([0.65, 1.3, 0.935, 0.0, 0.0, 0.0, 1.0]), samples(8)], Cs),
+    aggregate_all(count, ( member(candidate([X, Y|_], _, _), Cs),
+                           D is sqrt((X - 0.65)**2 + (Y - 1.3)**2), ( D < 0.64 ; D > 0.728 ) ), Out).
+%   Fitted placements are at most 0.34 m in from a side the PR2 stands
+%   at (robot_fit.plt: -x, edge x 2.6, or +y, edge y 1.6); unfitted ones
+%   are 0.10 m in from the edges (x 2.7 .. 3.3, y 0.5 .. 1.5).
+test(fitted_placements_within_reach, [nondet, true(Bad == [])]) :-
+    bowl(T), rk(Map),
+    heuristic_answer(object_placement_location, T, Map, pr2, [samples(10)], Cs),
+    length(Cs, 10),
+    findall(X-Y, ( member(candidate([X, Y|_], _, _), Cs),
+                   \+ ( X =< 2.94 + 1.0e-9 ; Y >= 1.26 - 1.0e-9 ) ), Bad).
+test(unfitted_placements_on_the_whole_top, [nondet, true(Bad == [])]) :-
+    bowl(T), rk(Map),
+    heuristic_answer(object_placement_location, T, Map, pr2, [fit(none), samples(10)], Cs),
+    findall(X-Y, ( member(candidate([X, Y|_], _, _), Cs),
+                   \+ ( X >= 2.7 - 1.0e-9, X =< 3.3 + 1.0e-9, Y >= 0.5 - 1.0e-9, Y =< 1.5 + 1.0e-9 ) ), Bad).
 
 :- end_tests(heuristics).

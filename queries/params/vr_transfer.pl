@@ -2,10 +2,6 @@
           [ vr_answer/6,                        % +Param, +TypeIRI, +Map, +Robot, +Opts, -Candidates
             with_reference/6,                   % +Source, +Param, +TypeIRI, +Map, +Opts0, -Opts
             transfer_at_source/7,               % +Ep, +Obj, +T, +Src, +Map, +Actor, -Pose
-            fit_to_reach/7,                     % +Robot, +Map, +Opts, +Target, +Base0, -Base, -Free
-            arm_shift/3,                        % +Robot, +Opts, -Shift
-            side_reach/4,                       % +Robot, +Map, +Opts, -Reach
-            within_reach/3,                     % +Reach, +Pose0, -Pose
             grasp_name/3,                       % +Obj, +Face, -Grasp
             hand_arm/2                          % +Hand, -Arm
           ]).
@@ -16,9 +12,10 @@ surface (the other party of a contact at grasp start) and re-anchored on
 the robot environment's surface of the same class, scaled with the
 surfaces' bounding boxes (reanchor/6); a base location is the head
 (camera) pose projected to the floor, levelled and moved back by the
-robot's base offset (base_from_head/3), and for grasping and placing
-moved along the line to the target into the robot's arm reach
-(fit_to_reach/7); the grasp is the face of the object the wrist was at,
+robot's base offset (base_from_head/3); bases for grasping and placing
+and the placements then go through the robot fit (robot_fit.pl: into
+the arm's reach with fit(robot), the default; as transferred with
+fit(none), the `vr_raw` ablation); the grasp is the face of the object the wrist was at,
 in the object's frame, at grasp start (grasp_name/3); the arm is the
 hand that performed the grasp (hand_arm/2).
 */
@@ -30,7 +27,7 @@ hand that performed the grasp (hand_arm/2).
 :- use_module('../transform').
 :- use_module(robot_knowledge, [kr/2, type_iri/2, robot_property/2, handle_face/2]).
 :- use_module(environments, [env_surface/5, object_dims/2, direct_class/2, surface_below/5]).
-:- use_module(footprints, [base_pose_free/3]).
+:- use_module(robot_fit, [query_fit/2, fit_base/8, placement_reach/5, within_reach/3]).
 :- use_module(demonstrations, [vr_demo/3, head_actor/2, surface_pose/4]).
 :- use_module(placements, [placement/4, placement_frame/5, placement_in_frames/6, target_vr_frame/2,
                            with_robot_frames/4, reference_type/2, pose_option/1]).
@@ -61,12 +58,13 @@ vr_answer(base_location_for_grasping, TypeIRI, Map, Robot, Opts, Cs) :-
     robot_property(Robot, vr_base_offset(Off)),
     findall(D, vr_demo(TypeIRI, Opts, D), Demos),
     object_surface_turns(Demos, Map, Opts, Turns),
+    query_fit(Opts, Fit),
     findall((B-Tag)-Free,
             ( member(demo(Ep, Tag, Obj, _, S, _, Src, _), Demos),
               head_actor(Ep, Head),
               head_near_object(Ep, Obj, Head, S, Src, Map, Opts-Turns, H, Target),
               base_from_head(H, Off, B0),
-              fit_to_reach(Robot, Map, Opts, Target, B0, B, Free)
+              fit_base(Fit, Robot, Map, Opts, Target, B0, B, Free)
             ), Pairs),
     rank_checked_bases(Pairs, Cs).
 vr_answer(grasp, TypeIRI, _, _, Opts, Cs) :-
@@ -89,7 +87,8 @@ vr_answer(arm, TypeIRI, _, _, Opts, Cs) :-
 vr_answer(object_placement_location, TypeIRI, Map, Robot, Opts0, Cs) :-
     findall(Demo, vr_demo(TypeIRI, Opts0, Demo), Demos),
     with_robot_frames(Demos, Map, Opts0, Opts),
-    side_reach(Robot, Map, Opts, Reach),
+    query_fit(Opts, Fit),
+    placement_reach(Fit, Robot, Map, Opts, Reach),
     findall(P-Tag,
             ( member(Demo, Demos),
               Demo = demo(_, Tag, _, _, _, _, _, _),
@@ -101,7 +100,8 @@ vr_answer(base_location_for_placing, TypeIRI, Map, Robot, Opts0, Cs) :-
     robot_property(Robot, vr_base_offset(Off)),
     findall(Demo, vr_demo(TypeIRI, Opts0, Demo), Demos),
     with_robot_frames(Demos, Map, Opts0, Opts),
-    side_reach(Robot, Map, Opts, Reach),
+    query_fit(Opts, Fit),
+    placement_reach(Fit, Robot, Map, Opts, Reach),
     findall((B-Tag)-Free,
             ( member(Demo, Demos),
               Demo = demo(Ep, Tag, _, _, _, E, _, _),
@@ -116,7 +116,7 @@ vr_answer(base_location_for_placing, TypeIRI, Map, Robot, Opts0, Cs) :-
               head_in_frame(Ep, Head, E, VrFrame, HRel),
               pose_multiply(RobotFrame, HRel, H),
               base_from_head(H, Off, B0),
-              fit_to_reach(Robot, Map, Opts, Target, B0, B, Free)
+              fit_base(Fit, Robot, Map, Opts, Target, B0, B, Free)
             ), Pairs),
     rank_checked_bases(Pairs, Cs).
 
@@ -200,83 +200,6 @@ object_surface_turns(Demos, Map, Opts, Turns) :-
         sort(Cs0, Classes),
         findall(C-RSQ, ( member(C, Classes), surface_below(Map, RObj, C, [_,_,_|RSQ], _) ), Turns)
     ;   Turns = []
-    ).
-
-%!  side_reach(+Robot, +Map, +Opts, -Reach) is det.
-%
-%   What within_reach/3 needs,
-%   once per query: reach(SideFrame, MaxDepth), or none without a side.
-side_reach(Robot, Map, Opts, reach(SF, MaxDepth)) :-
-    option(side(Side), Opts),
-    option(destination(DstName), Opts, 'DiningTable'),
-    type_iri(DstName, DstClass),
-    env_surface(Map, DstClass, _, TP, Dims), !,
-    side_frame(TP, Dims, Side, SF),
-    robot_property(Robot, grasp_distance(_, RMax)),
-    robot_property(Robot, footprint(L, _)),
-    MaxDepth is RMax - L / 2 - 0.03.
-side_reach(_, _, _, none).
-
-%!  within_reach(+Reach, +Pose0, -Pose) is det.
-%
-%   Pose0 moved
-%   straight towards the query's table side (the side option) until it is
-%   at most MaxDepth = grasp_distance max - half the footprint's length - 0.03 m
-%   beyond that edge, where the robot standing at the edge still reaches
-%   it (people put a cup up to 0.4 m in; a PR2 reaches 0.34 m). Without a
-%   side option the pose is kept.
-within_reach(none, P, P).
-within_reach(reach(SF, MaxDepth), P0, P) :-
-    pose_relative(SF, P0, [X,Y,Z|Q]),
-    (   X =< MaxDepth
-    ->  P = P0
-    ;   pose_multiply(SF, [MaxDepth,Y,Z|Q], P)
-    ).
-
-%!  arm_shift(+Robot, +Opts, -Shift) is det.
-%
-%   With the arm given, the base stands
-%   the robot's arm_shift to the other side (along its y), so the target
-%   is in front of that arm's shoulder rather than between the arms
-%   (bench/bench_reach.py: a PR2 top grasp of the bowl from 0.65 m works
-%   7 times in 7 at 0.1 m aside, once in 4 straight ahead).
-arm_shift(Robot, Opts, S) :-
-    robot_property(Robot, arm_shift(M)),
-    (   option(arm(right), Opts) -> S = M
-    ;   option(arm(left), Opts) -> S is -M
-    ;   S = 0.0
-    ).
-
-%!  fit_to_reach(+Robot, +Map, +Opts, +Target, +Base0, -Base, -Free) is det.
-%
-%   Base0 moved along the line from Target through it so that its horizontal distance to
-%   Target lies in the robot's grasp_distance window, and turned to face Target.
-%   A person reaches across a counter from farther away than a robot's arm
-%   does; where they stood still gives the side and direction. If the
-%   robot's footprint there overlaps furniture or leaves the room, the
-%   first free pose shifted sideways (along the base's y) by 10 or 20 cm
-%   is taken instead (next to a wall, a person stands where a wider robot
-%   does not fit); if none is free, the blocked pose is kept (Free is
-%   false; such poses are ranked last).
-fit_to_reach(Robot, Map, Opts, [TX,TY|_], [X0,Y0|_], Base, Free) :-
-    robot_property(Robot, grasp_distance(RMin, RMax)),
-    DX is X0 - TX, DY is Y0 - TY,
-    D is sqrt(DX*DX + DY*DY),
-    (   D < 1.0e-9
-    ->  X = X0, Y = Y0
-    ;   R is min(RMax, max(RMin, D)),
-        X is TX + DX / D * R, Y is TY + DY / D * R
-    ),
-    Yaw is atan2(TY - Y, TX - X),
-    yaw_quaternion(Yaw, Q),
-    robot_property(Robot, footprint(L, W)),
-    arm_shift(Robot, Opts, S0),
-    (   member(S1, [0.0, 0.1, -0.1, 0.2, -0.2]),
-        S is S0 + S1,
-        SX is X - S * sin(Yaw), SY is Y + S * cos(Yaw),
-        base_pose_free(Map, footprint(L, W), [SX,SY,0.0|Q])
-    ->  Base = [SX,SY,0.0|Q], Free = true
-    ;   Base = [X,Y,0.0|Q], Free = false
     ).
 
 %!  grasp_name(+Obj, +Face, -Grasp) is det.

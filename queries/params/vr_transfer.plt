@@ -2,7 +2,8 @@
 
 The expected numbers are worked out by hand from the fixture (its header
 lists the maps, the demonstration and the pose samples). The PR2 has
-grasp_distance(0.64, 0.70), arm_shift(0.10), footprint(0.66, 0.66).
+grasp_distance(0.64, 0.70), arm_shift(0.10), footprint(0.66, 0.66); the
+robot fit itself is tested in robot_fit.plt.
 */
 
 :- prolog_load_context(directory, Dir),
@@ -38,63 +39,6 @@ test(reanchor_object_on_a_larger_counter, true(near(P, [0.65, 1.3, 0.935, 0.0, 0
 test(reanchor_head_keeps_distance_from_the_edge, true(near(P, [1.5, 1.3, 1.6, 0.0, 0.0, 1.0, 0.0]))) :-
     v('UnrealExperiment_b_1', Ep), v('Bowl_v', Bowl), v('Counter_v', Counter), v('Head_v', Head), rk(Map),
     transfer_at_source(Ep, Bowl, 2.0, Counter, Map, Head, P).
-
-%   Fitting to the reach. A base 0.9 m from the target [1.5, 2.0] along +x
-%   moves along that line to 0.70 m (the window's far end): [2.2, 2.0],
-%   turned to face the target (yaw pi). Its footprint x 1.87..2.53,
-%   y 1.67..2.33 is free.
-test(base_moved_into_the_window, true((near([X, Y, Z], [2.2, 2.0, 0.0]), Free == true))) :-
-    rk(Map),
-    fit_to_reach(pr2, Map, [], [1.5, 2.0, 0.9], [2.4, 2.0, 0.0, 0.0, 0.0, 0.0, 1.0], [X, Y, Z|Q], Free),
-    facing_minus_x(Q0), near(Q, Q0).
-%   0.2 m away is too near: out to 0.64 m, [2.14, 2.0].
-test(base_moved_out_to_the_window, true(near([X, Y], [2.14, 2.0]))) :-
-    rk(Map),
-    fit_to_reach(pr2, Map, [], [1.5, 2.0], [1.7, 2.0, 0.0, 0.0, 0.0, 0.0, 1.0], [X, Y|_], true).
-%   The arm shift: the base stands 0.1 m aside along its own y (which
-%   points to map -y when it faces -x): arm(right) y 2.0 + 0.1 cos(pi) =
-%   1.9, arm(left) 2.1; x stays 2.2.
-test(arm_shift_right, true(near([X, Y], [2.2, 1.9]))) :-
-    rk(Map),
-    fit_to_reach(pr2, Map, [arm(right)], [1.5, 2.0], [2.4, 2.0, 0.0, 0.0, 0.0, 0.0, 1.0], [X, Y|_], true).
-test(arm_shift_left, true(near([X, Y], [2.2, 2.1]))) :-
-    rk(Map),
-    fit_to_reach(pr2, Map, [arm(left)], [1.5, 2.0], [2.4, 2.0, 0.0, 0.0, 0.0, 0.0, 1.0], [X, Y|_], true).
-%   Target [2.3, 1.9], base 0.9 m along +x: [3.0, 1.9], footprint
-%   y 1.57..2.23 over the table (y up to 1.6) by 3 cm. Shifted +0.1 m
-%   (y 1.8) it is worse; shifted -0.1 m (y 2.0, footprint 1.67..2.33) it
-%   is free.
-test(blocked_base_shifted_aside, true((near([X, Y], [3.0, 2.0]), Free == true))) :-
-    rk(Map),
-    fit_to_reach(pr2, Map, [], [2.3, 1.9], [3.2, 1.9, 0.0, 0.0, 0.0, 0.0, 1.0], [X, Y|_], Free).
-%   A base over the middle of the table stays blocked at every shift: the
-%   pose in the window is kept, Free is false.
-test(blocked_base_kept, true((near([X, Y], [3.0, 1.0]), Free == false))) :-
-    rk(Map),
-    fit_to_reach(pr2, Map, [], [2.3, 1.0], [3.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0], [X, Y|_], Free).
-
-test(arm_shift_pr2, true(Ss == [0.1, -0.1, 0.0])) :-
-    findall(S, ( member(O, [[arm(right)], [arm(left)], []]), arm_shift(pr2, O, S) ), Ss).
-test(arm_shift_boxy_none, true(S == 0.0)) :-
-    arm_shift(boxy, [arm(right)], S).
-
-%   Reach into the table: from the robot table's -x edge (x 2.6) the PR2
-%   reaches 0.70 - 0.33 - 0.03 = 0.34 m in, so a pose 0.5 m in moves to
-%   x 2.94; one 0.2 m in stays.
-test(side_reach_depth, true((near(SF, [2.6, 1.0, 0.75, 0.0, 0.0, 0.0, 1.0]), abs(D - 0.34) < 1.0e-9))) :-
-    rk(Map),
-    side_reach(pr2, Map, [side('-x')], reach(SF, D)).
-test(side_reach_without_side, true(R == none)) :-
-    rk(Map),
-    side_reach(pr2, Map, [], R).
-test(within_reach_moves_deep_pose, true(near(P, [2.94, 1.2, 0.785, 0.0, 0.0, 0.0, 1.0]))) :-
-    rk(Map),
-    side_reach(pr2, Map, [side('-x')], R),
-    within_reach(R, [3.1, 1.2, 0.785, 0.0, 0.0, 0.0, 1.0], P).
-test(within_reach_keeps_near_pose, true(near(P, [2.8, 1.06, 0.785, 0.0, 0.0, 0.0, 1.0]))) :-
-    rk(Map),
-    side_reach(pr2, Map, [side('-x')], R),
-    within_reach(R, [2.8, 1.06, 0.785, 0.0, 0.0, 0.0, 1.0], P).
 
 %   Grasp names: the cup's handle is its right side; other faces keep
 %   their names.
@@ -139,5 +83,13 @@ test(vr_base_for_grasping_at_object_pose, true(near([X, Y], [1.2, 1.0]))) :-
     k('Bowl', T), rk(Map),
     vr_answer(base_location_for_grasping, T, Map, pr2, [object_pose([0.5, 1.0, 0.935, 0.0, 0.0, 0.0, 1.0])],
               [candidate([X, Y|_], 1, b_1)]).
+
+%   Unfitted (fit(none), the vr_raw ablation): the base stays where the
+%   head puts it, [1.5, 1.0] 1.0 m from the object (footprint x
+%   1.17..1.83, y 0.67..1.33: free).
+test(vr_base_for_grasping_unfitted, true(near([X, Y], [1.5, 1.0]))) :-
+    k('Bowl', T), rk(Map),
+    vr_answer(base_location_for_grasping, T, Map, pr2,
+              [fit(none), object_pose([0.5, 1.0, 0.935, 0.0, 0.0, 0.0, 1.0])], [candidate([X, Y|_], 1, b_1)]).
 
 :- end_tests(vr_transfer).

@@ -6,7 +6,7 @@ from typing import Any, Optional
 from fastapi import APIRouter, Query, Request
 
 from kb.errors import KBError
-from queries.params import PARAMETERS, SOURCES, amotion_parameter
+from queries.params import FITS, PARAMETERS, SOURCES, amotion_parameter
 from server.dependencies import service_of
 from server.errors import ApiError
 
@@ -27,10 +27,10 @@ def _pose_arg(name: str, text: Optional[str]) -> Optional[list[float]]:
 
 @router.get("")
 async def list_parameters(request: Request) -> dict[str, Any]:
-    """The seven motion parameters and the sources they can be answered from."""
+    """The seven motion parameters, the sources they can be answered from and the fits."""
     service = service_of(request)
     service.check_read()
-    return {"parameters": list(PARAMETERS), "sources": list(SOURCES)}
+    return {"parameters": list(PARAMETERS), "sources": list(SOURCES), "fits": list(FITS)}
 
 
 @router.get("/{parameter}")
@@ -40,6 +40,8 @@ async def get_parameter(
     environment: str = Query(..., min_length=1, max_length=200, description="The robot's environment (semantic map id), e.g. `robot_similar`."),
     robot: str = Query("pr2", max_length=50, description="Robot body: `pr2` or `boxy`."),
     source: str = Query("vr", description="`vr`, `heuristics`, `learned` or `auto`."),
+    fit: str = Query("robot", description="`robot`: the robot's reach window, arm shift, footprint and reachable "
+                                          "placements applied to the candidates; `none`: the source's own."),
     batch: Optional[str] = Query(None, max_length=100, description="Only VR episodes of this batch (tag prefix), e.g. `LikeReal`."),
     object_pose: Optional[str] = Query(None, description="The object's pose `x,y,z,qx,qy,qz,qw` (fetching)."),
     target_pose: Optional[str] = Query(None, description="Where the object goes `x,y,z,qx,qy,qz,qw` (placing)."),
@@ -59,11 +61,11 @@ async def get_parameter(
                  (("object_pose", object_pose), ("target_pose", target_pose), ("reference_pose", reference_pose),
                   ("base_pose", base_pose))}
         cands = await amotion_parameter(service.engine, parameter, object_type, environment, robot=robot,
-                                        source=source, batch=batch, side=side, seed=seed, samples=samples,
+                                        source=source, fit=fit, batch=batch, side=side, seed=seed, samples=samples,
                                         arm=arm, grasp=grasp, **poses)
     except KBError:
         raise
     except ValueError as e:
         raise ApiError(422, "validation", str(e)) from None
     return {"parameter": parameter, "object_type": object_type, "environment": environment, "robot": robot,
-            "source": source, "candidates": [c.as_json() for c in cands]}
+            "source": source, "fit": fit, "candidates": [c.as_json() for c in cands]}

@@ -12,7 +12,8 @@ the IslandArea with :func:`sim.robot.executive.transporting`, asking the service
 * **Evaluation** (:func:`run_evaluation`): :func:`configurations` fixes, once per seed, 4
   configurations (the arm, and per object its spawn and goal pose); each runs bowl and
   spoon from the SinkArea to the IslandArea and the cup back, ``runs`` times, differing only
-  in the seed sent to the service; once per plan (``general``: heuristics, ``specialised``:
+  in the seed sent to the service; once per plan (``general``: heuristics with the robot
+  fit, ``general-unfitted``: the literature's heuristics without it, ``specialised``:
   ``auto`` or ``learned``). The spoon is not in the training data.
 * **Summary** (:func:`summarise`): the literature's columns per plan and per object —
   successful fetches, successful deliveries, successful actions of all (a fetch and a
@@ -62,7 +63,7 @@ TRAINING_OBJECTS = ("Fork", "Cup", "Bowl")
 EVALUATION_TASKS = (("Bowl", "SinkArea", "IslandArea"), ("Spoon", "SinkArea", "IslandArea"),
                     ("Cup", "IslandArea", "SinkArea"))
 #: The plans compared, in table order.
-PLANS = ("general", "specialised")
+PLANS = ("general", "general-unfitted", "specialised")
 #: Actions per run: a fetch and a delivery.
 ACTIONS_PER_RUN = 2
 #: Arm of each evaluation configuration.
@@ -118,7 +119,8 @@ class Transport:
 
     ``plan`` is ``training``, ``general`` or ``specialised``; ``config`` the evaluation
     configuration (-1 in training); ``seed`` the seed sent to the service; ``arm`` the
-    fixed arm or None (asked); ``episode`` the tag to log the run as, or None.
+    fixed arm or None (asked); ``episode`` the tag to log the run as, or None; ``fit`` the
+    robot fit asked for (``robot`` or ``none``).
     """
 
     plan: str
@@ -133,6 +135,7 @@ class Transport:
     goal: tuple[float, float, float]
     arm: str | None = None
     episode: str | None = None
+    fit: str = "robot"
 
 
 def surface_pose(piece: Furniture, cls: str, u: float, v: float, yaw: float) -> list[float]:
@@ -194,9 +197,10 @@ def evaluation_seed(seed: int, config: int, run: int) -> int:
 
 
 def evaluation_tasks(plans: Mapping[str, str], configs: Sequence[Configuration], runs: int, *, seed: int = 0,
-                     log_prefix: str | None = None) -> list[Transport]:
+                     log_prefix: str | None = None, fits: Mapping[str, str] | None = None) -> list[Transport]:
     """The evaluation runs: per plan (name -> source), configuration, object and run one
-    :class:`Transport`; logged as ``<log_prefix><Plan>_<config>_<object>_<run:02d>`` if given."""
+    :class:`Transport`; logged as ``<log_prefix><Plan>_<config>_<object>_<run:02d>`` if given.
+    ``fits`` maps a plan to its fit (default ``robot``)."""
     out = []
     for plan, source in plans.items():
         for cfg in configs:
@@ -204,7 +208,8 @@ def evaluation_tasks(plans: Mapping[str, str], configs: Sequence[Configuration],
                 for j in range(runs):
                     tag = f"{log_prefix}{plan.title()}_{cfg.index}_{p.object}_{j:02d}" if log_prefix else None
                     out.append(Transport(plan, source, cfg.index, j, evaluation_seed(seed, cfg.index, j),
-                                         p.object.title(), p.origin, p.destination, p.spawn, p.goal, cfg.arm, tag))
+                                         p.object.title(), p.origin, p.destination, p.spawn, p.goal, cfg.arm, tag,
+                                         (fits or {}).get(plan, "robot")))
     return out
 
 
@@ -216,7 +221,7 @@ class SpecRow:
 
     Attributes
     ----------
-    plan, source, config, run, seed : as in :class:`Transport`.
+    plan, source, config, run, seed, fit : as in :class:`Transport`.
     object, origin, destination : what was carried from where to where.
     arm : the fixed arm, ``""`` when it was asked.
     fetched : the object was picked up (the delivery started); delivered : it stands at its goal.
@@ -254,6 +259,7 @@ class SpecRow:
     time_s: float
     reason: str
     episode: str
+    fit: str = "robot"
 
     def key(self) -> tuple[Any, ...]:
         """Sort key: plan, configuration, carrying order, run."""
@@ -290,7 +296,7 @@ def row_of(t: Transport, r: RunResult) -> SpecRow:
                    int(r.failures.get("perception", 0)), int(r.failures.get("navigation", 0)),
                    int(r.failures.get("manipulation", 0)),
                    (t.arm or chosen("arm")) if fetched else "", chosen("grasp") if fetched else "",
-                   r.non_recoverable or "", float(r.wall_time), r.reason or "", r.episode or "")
+                   r.non_recoverable or "", float(r.wall_time), r.reason or "", r.episode or "", t.fit)
 
 
 def write_rows(rows: Iterable[SpecRow], path: Path) -> Path:
@@ -323,7 +329,7 @@ def _run_one(t: Transport, token: str | None, c: Any) -> SpecRow:
         rec = EpisodeRecorder(t.episode, world, robot, task="transporting", experiment_name=t.episode.rsplit("_", 1)[0],
                               source=t.source, seed=t.seed)
     res = transporting(c, world, robot, name, environment=KITCHEN, source=t.source, seed=t.seed, object_name=name,
-                       recorder=rec, arm=t.arm, target_pose=goal, location=start)
+                       recorder=rec, arm=t.arm, target_pose=goal, location=start, fit=t.fit)
     if rec is not None:
         rec.close()
         try:
@@ -357,17 +363,19 @@ def run_training(base_url: str, *, runs: int = 500, jobs: int = 2, seed: int = 0
 def run_evaluation(base_url: str, *, plans: Mapping[str, str] | None = None,
                    configs: Sequence[Configuration] | None = None, runs: int = 25, jobs: int = 2, seed: int = 0,
                    token: str | None = None, log_prefix: str | None = None,
-                   progress: Callable[[int, int], None] | None = None) -> list[SpecRow]:
+                   progress: Callable[[int, int], None] | None = None,
+                   fits: Mapping[str, str] | None = None) -> list[SpecRow]:
     """The evaluation runs of :func:`evaluation_tasks`.
 
-    ``plans`` maps plan name to source (default general: heuristics, specialised: auto);
-    ``configs`` defaults to :func:`configurations` of ``seed``.
+    ``plans`` maps plan name to source (default general: heuristics, specialised: auto),
+    ``fits`` plan name to fit (default ``robot``); ``configs`` defaults to
+    :func:`configurations` of ``seed``.
     """
     if runs < 1:
         raise ValueError(f"expected runs >= 1, got {runs!r}")
     plans = dict(plans if plans is not None else {"general": "heuristics", "specialised": "auto"})
     configs = list(configs if configs is not None else configurations(seed))
-    tasks = evaluation_tasks(plans, configs, runs, seed=seed, log_prefix=log_prefix)
+    tasks = evaluation_tasks(plans, configs, runs, seed=seed, log_prefix=log_prefix, fits=fits)
     return run_transports(base_url, tasks, jobs=jobs, token=token, progress=progress)
 
 
@@ -415,11 +423,12 @@ class PlanSummary:
 
     plan: str
     source: str
+    fit: str = "robot"
     total: Tally = field(default_factory=Tally)
     objects: dict[str, Tally] = field(default_factory=dict)
 
     def as_json(self) -> dict[str, Any]:
-        return {"plan": self.plan, "source": self.source, "total": self.total.as_json(),
+        return {"plan": self.plan, "source": self.source, "fit": self.fit, "total": self.total.as_json(),
                 "objects": {o: t.as_json() for o, t in self.objects.items()}}
 
 
@@ -429,7 +438,7 @@ def summarise(rows: Iterable[SpecRow]) -> list[PlanSummary]:
     by_plan: dict[str, PlanSummary] = {}
     order = [c.lower() for c, _, _ in EVALUATION_TASKS] + [c.lower() for c in TRAINING_OBJECTS]
     for r in sorted(rows, key=lambda r: (r.key(), r.object)):
-        s = by_plan.setdefault(r.plan, PlanSummary(r.plan, r.source))
+        s = by_plan.setdefault(r.plan, PlanSummary(r.plan, r.source, r.fit))
         if s.source != r.source:
             raise ValueError(f"expected one source per plan, got {s.source!r} and {r.source!r} for {r.plan!r}")
         s.total.add(r)
@@ -442,7 +451,7 @@ def summarise(rows: Iterable[SpecRow]) -> list[PlanSummary]:
 
 
 #: Columns of the summary table.
-HEADERS = ["plan", "source", "object", "successful fetches", "successful deliveries", "#actions", "#retries",
+HEADERS = ["plan", "source", "fit", "object", "successful fetches", "successful deliveries", "#actions", "#retries",
            "retries per action"]
 #: What the table's columns mean.
 LEGEND = ("#actions: successful fetches and deliveries of all (a fetch and a delivery per run); #retries: "
@@ -454,7 +463,7 @@ def summary_table(summaries: Sequence[PlanSummary]) -> list[list[str]]:
     cells = []
     for s in summaries:
         for obj, t in [("all", s.total), *s.objects.items()]:
-            cells.append([s.plan, s.source, obj, f"{t.fetches}/{t.runs}", f"{t.deliveries}/{t.runs}",
+            cells.append([s.plan, s.source, s.fit, obj, f"{t.fetches}/{t.runs}", f"{t.deliveries}/{t.runs}",
                           f"{t.successful_actions}/{t.actions}", str(t.retries), f"{t.retries_per_action:.2f}"])
     return cells
 
@@ -463,7 +472,7 @@ def summary_markdown(summaries: Sequence[PlanSummary], title: str = "General vs 
                      notes: Sequence[str] = ()) -> str:
     """The Markdown table with a title, note lines and the legend."""
     lines = [f"# {title}", "", *notes, *([""] if notes else []),
-             "| " + " | ".join(HEADERS) + " |", "|---|---|---|" + "---:|" * (len(HEADERS) - 3)]
+             "| " + " | ".join(HEADERS) + " |", "|---|---|---|---|" + "---:|" * (len(HEADERS) - 4)]
     lines += ["| " + " | ".join(row) + " |" for row in summary_table(summaries)]
     return "\n".join([*lines, "", LEGEND]) + "\n"
 

@@ -1,8 +1,9 @@
 """The table-setting experiments: many seeded runs of a robot asking the service, and their summaries.
 
 An experiment (:data:`EXPERIMENTS`) fixes the robot, its kitchen, where the motion
-parameters come from (``heuristics`` or ``vr``) and, for VR, the batch of
-demonstrations. :func:`run_experiment` runs :func:`sim.robot.executive.table_setting`
+parameters come from (``heuristics``, ``vr`` or a per-parameter mix of
+:data:`sim.robot.decisions.MIXES`), whether the service applies the robot fit to them
+(``robot`` or ``none``) and, for VR, the batch of demonstrations. :func:`run_experiment` runs :func:`sim.robot.executive.table_setting`
 ``runs`` times (run ``i`` with seed ``seed + i``) in worker processes and returns one
 :class:`Row` per object per run; :func:`summarise` reduces the rows to the columns of the
 literature's results table (success rates, failures per run, execution time).
@@ -57,7 +58,11 @@ class Experiment:
     name : e.g. ``"Pr2VrSim"``.
     robot : ``"pr2"`` or ``"boxy"``.
     kitchen : the robot's environment, ``"robot_similar"`` or ``"robot_modified"``.
-    source : where the motion parameters come from, ``"heuristics"`` or ``"vr"``.
+    source : where the motion parameters come from, ``"heuristics"``, ``"vr"`` or a mix
+        (``"vr-bases"``, ``"vr-grasps"``, ``"vr-placements"``: VR for those, heuristics for
+        the rest).
+    fit : ``"robot"`` (the robot's reach window, arm shift, footprint and reachable
+        placements applied to the candidates) or ``"none"``.
     batch : the VR demonstrations used (a batch of :data:`sim.vr.batches.BATCHES`), or None.
     description : one line for tables.
     """
@@ -66,6 +71,7 @@ class Experiment:
     robot: str
     kitchen: str
     source: str
+    fit: str
     batch: str | None
     description: str
 
@@ -81,7 +87,7 @@ def _read_experiments(path: Path) -> dict[str, Experiment]:
     expected = [f.name for f in fields(Experiment)]
     if not rows or list(rows[0]) != expected:
         raise ExperimentError(f"expected the columns {expected!r} in {path}, got {list(rows[0]) if rows else []!r}")
-    return {r["name"]: Experiment(r["name"], r["robot"], r["kitchen"], r["source"], r["batch"] or None,
+    return {r["name"]: Experiment(r["name"], r["robot"], r["kitchen"], r["source"], r["fit"], r["batch"] or None,
                                   r["description"]) for r in rows}
 
 
@@ -175,7 +181,7 @@ def check_data(client: Any, names: Iterable[str]) -> None:
     batches: list[str] = []
     for e in (experiment(n) for n in names):
         query: dict[str, Any] = {"object_type": "bowl", "environment": e.kitchen, "robot": e.robot,
-                                 "source": e.source}
+                                 "source": "vr" if e.batch is not None else e.source, "fit": e.fit}
         if e.batch is not None:
             query["batch"] = e.batch
         try:
@@ -210,7 +216,7 @@ def _one_run(name: str, run: int, seed: int, token: str | None, log: bool, clien
     e = EXPERIMENTS[name]
     kw = _logging_options(name, run, token) if log else {}
     try:
-        results = table_setting(client, e.kitchen, e.robot, e.source, seed, e.batch, **kw)
+        results = table_setting(client, e.kitchen, e.robot, e.source, seed, e.batch, fit=e.fit, **kw)
     except RuntimeError as err:  # e.g. the service refused the episode upload
         raise ExperimentError(f"expected run {run} of {name} (seed {seed}) to complete, got: {err}") from None
     return _rows_of(name, run, seed, results)
@@ -284,6 +290,10 @@ class Summary:
     successful_runs : runs with every object placed.
     time_mean, time_sd : seconds of a successful run (the sum of its objects' times): mean and
         sample standard deviation (0 for one run); None without successful runs.
+    fit : the robot fit of :data:`EXPERIMENTS` (``robot``/``none``).
+    seeds : the runs' seeds, ``"FIRST..LAST"`` (run i: FIRST + i).
+    commit, command : the git commit the rows were made from and the command that made them
+        (given to :func:`write_results`; "" if unknown).
     """
 
     experiment: str
@@ -301,6 +311,10 @@ class Summary:
     kitchen: str = ""
     source: str = ""
     batch: str = ""
+    fit: str = ""
+    seeds: str = ""
+    commit: str = ""
+    command: str = ""
 
     def as_json(self) -> dict[str, Any]:
         """A JSON-friendly dict (:func:`read_summary` reads it back)."""
@@ -341,6 +355,7 @@ def summarise(rows: Sequence[Row]) -> Summary:
     ok_runs = [rs for rs in by_run.values() if all(r.success for r in rs)]
     times = [math.fsum(r.time_s for r in rs) for rs in ok_runs]
     e = EXPERIMENTS.get(names[0])
+    seeds = sorted({r.seed for r in rows})
     return Summary(
         experiment=names[0], runs=n_runs, objects=len(rows),
         success_rate=_pct(sum(r.success for r in rows), len(rows)),
@@ -352,11 +367,11 @@ def summarise(rows: Sequence[Row]) -> Summary:
         time_mean=statistics.fmean(times) if times else None,
         time_sd=(statistics.stdev(times) if len(times) > 1 else 0.0) if times else None,
         robot=e.robot if e else "", kitchen=e.kitchen if e else "", source=e.source if e else "",
-        batch=(e.batch or "") if e else "")
+        batch=(e.batch or "") if e else "", fit=e.fit if e else "", seeds=f"{seeds[0]}..{seeds[-1]}")
 
 
 #: Headers of the summary table, one column per :class:`Summary` figure.
-HEADERS = ["experiment", "robot", "kitchen", "source", "runs", "success %", *(f"{o} %" for o in OBJECTS),
+HEADERS = ["experiment", "robot", "kitchen", "source", "fit", "runs", "success %", *(f"{o} %" for o in OBJECTS),
            "all 3 %", *(f"NR {p}" for p in PHASES), *(f"R {k}" for k in FAILURE_KINDS), "time s"]
 
 
@@ -367,7 +382,7 @@ LEGEND = ("NR: non-recoverable failures per run (the phase gave up); R: recovera
 
 def _cells(s: Summary) -> list[str]:
     time = "–" if s.time_mean is None or s.time_sd is None else f"{s.time_mean:.2f} ± {s.time_sd:.2f}"
-    return [s.experiment, s.robot, s.kitchen, s.source + (f" ({s.batch})" if s.batch else ""), str(s.runs),
+    return [s.experiment, s.robot, s.kitchen, s.source + (f" ({s.batch})" if s.batch else ""), s.fit, str(s.runs),
             f"{s.success_rate:.1f}", *(f"{s.object_success.get(o, 0.0):.1f}" for o in OBJECTS),
             f"{s.all_placed:.1f}", *(f"{s.non_recoverable.get(p, 0.0):.2f}" for p in PHASES),
             *(f"{s.recoverable.get(k, 0.0):.2f}" for k in FAILURE_KINDS), time]
@@ -384,7 +399,7 @@ def summary_markdown(summaries: Sequence[Summary]) -> str:
     NR = non-recoverable failures per run (the phase gave up), R = recoverable failures per
     run; time = mean ± sd seconds of the runs that placed all three objects.
     """
-    right = [h not in ("experiment", "robot", "kitchen", "source") for h in HEADERS]
+    right = [h not in ("experiment", "robot", "kitchen", "source", "fit") for h in HEADERS]
     lines = ["| " + " | ".join(HEADERS) + " |",
              "|" + "|".join("---:" if r else "---" for r in right) + "|"]
     lines += ["| " + " | ".join(row) + " |" for row in summary_table(summaries)]
@@ -423,9 +438,12 @@ def result_paths(out_dir: Path, name: str) -> dict[str, Path]:
             "png": d / f"{name}.png"}
 
 
-def write_results(rows: Sequence[Row], out_dir: Path, *, plot: bool = True) -> Summary:
-    """Write an experiment's CSV, summary JSON, Markdown table and (``plot``) bar chart; returns the summary."""
+def write_results(rows: Sequence[Row], out_dir: Path, *, plot: bool = True, commit: str = "",
+                  command: str = "") -> Summary:
+    """Write an experiment's CSV, summary JSON, Markdown table and (``plot``) bar chart; returns the
+    summary, which records the ``commit`` and ``command`` that made the rows."""
     s = summarise(rows)
+    s.commit, s.command = commit, command
     paths = result_paths(out_dir, s.experiment)
     write_csv(rows, paths["csv"])
     paths["summary"].write_text(json.dumps(s.as_json(), indent=1) + "\n")

@@ -36,6 +36,7 @@ class Run:
 
     def __init__(self, client: Any, world: World, robot: Robot, object_name: str, object_type: str, *,
                  environment: str, source: str, batch: str | None, seed: int, max_retries: int,
+                 fit: str = "robot",
                  reference_pose: Sequence[float] | None, recorder: EpisodeRecorder | None = None,
                  arm: str | None = None, target_pose: Sequence[float] | None = None,
                  location: Sequence[float] | None = None) -> None:
@@ -47,7 +48,7 @@ class Run:
         self.queries: list[tuple[Decision, Action]] = []
         self.name = object_name
         self.opts = {"object_type": object_type, "environment": environment, "robot": robot.name,
-                     "source": source, "batch": batch, "seed": seed}
+                     "source": source, "fit": fit, "batch": batch, "seed": seed}
         self.limit = max_retries + 1
         self.reference_pose = reference_pose
         self.result = RunResult(object_name, object_type)

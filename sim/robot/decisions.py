@@ -16,10 +16,28 @@ import httpx
 
 from sim.robot.actions import FAILURE_KINDS
 
-__all__ = ["FAILURE_KINDS", "PHASES", "Decision", "RunResult", "ask"]
+__all__ = ["FAILURE_KINDS", "MIXES", "PHASES", "Decision", "RunResult", "ask", "parameter_source"]
 
 #: The phases of a transporting action, in order.
 PHASES = ("search", "fetch", "deliver")
+
+#: The per-parameter ablations: a source name that asks the VR demonstrations for the listed
+#: parameters and the heuristics for all others (where to stand; which grasp and arm; where
+#: to put the object).
+MIXES: dict[str, tuple[str, ...]] = {
+    "vr-bases": ("base_location_for_perceiving", "base_location_for_grasping", "base_location_for_placing"),
+    "vr-grasps": ("grasp", "arm"),
+    "vr-placements": ("object_placement_location",),
+}
+
+
+def parameter_source(source: str, parameter: str) -> str:
+    """The source the service is asked for ``parameter``: ``source`` itself, or for a mix of
+    :data:`MIXES` ``vr`` for its parameters and ``heuristics`` for the others."""
+    mix = MIXES.get(source)
+    if mix is None:
+        return source
+    return "vr" if parameter in mix else "heuristics"
 
 
 @dataclass
@@ -112,20 +130,21 @@ def _pose_text(pose: Sequence[float]) -> str:
 
 
 def ask(client: Any, parameter: str, *, object_type: str, environment: str, robot: str, source: str,
-        batch: str | None = None, seed: int = 0, object_pose: Sequence[float] | None = None,
+        fit: str = "robot", batch: str | None = None, seed: int = 0, object_pose: Sequence[float] | None = None,
         target_pose: Sequence[float] | None = None, reference_pose: Sequence[float] | None = None,
         base_pose: Sequence[float] | None = None, arm: str | None = None, grasp: str | None = None,
         phase: str = "") -> Decision:
     """Ask the service for one motion parameter; returns the :class:`Decision` with its candidates.
 
     ``base_pose`` (where the robot stands), ``arm`` and ``grasp`` are sent for the learned
-    models, which condition on them.
+    models, which condition on them. ``source`` may be a mix of :data:`MIXES`
+    (:func:`parameter_source` gives what is sent); ``fit`` is ``robot`` or ``none``.
 
     An HTTP error or a malformed answer gives a Decision with no candidates and ``error`` set
     (the caller treats it as "no candidates").
     """
     query: dict[str, Any] = {"object_type": object_type, "environment": environment, "robot": robot,
-                             "source": source, "seed": seed}
+                             "source": parameter_source(source, parameter), "fit": fit, "seed": seed}
     if batch is not None:
         query["batch"] = batch
     for key, pose in (("object_pose", object_pose), ("target_pose", target_pose), ("reference_pose", reference_pose),

@@ -46,7 +46,7 @@ def transporting(client: Any, world: World, robot: Robot, object_type: str, *, e
                  object_name: str | None = None, reference_pose: Sequence[float] | None = None,
                  recorder: EpisodeRecorder | None = None, arm: str | None = None,
                  target_pose: Sequence[float] | None = None,
-                 location: Sequence[float] | None = None) -> RunResult:
+                 location: Sequence[float] | None = None, fit: str = "robot") -> RunResult:
     """Transport one object: searching -> fetching -> delivering.
 
     Parameters
@@ -55,7 +55,10 @@ def transporting(client: Any, world: World, robot: Robot, object_type: str, *, e
     world, robot : the simulation the robot acts in (the robot belongs to ``world``).
     object_type : the type asked for (``"bowl"``, ``"Cup"`` …; sent lower-case).
     environment : the robot's semantic map id in the memory, e.g. ``"robot_similar"``.
-    source : ``vr``, ``heuristics``, ``learned`` or ``auto``.
+    source : ``vr``, ``heuristics``, ``learned``, ``auto`` or a per-parameter mix
+        (:data:`sim.robot.decisions.MIXES`).
+    fit : ``robot`` (the service applies the robot's body to every source's candidates) or
+        ``none``.
     batch : only VR episodes of this batch.
     seed : the heuristics' sampling seed, passed with every query.
     max_retries : next candidates taken per asked parameter after a failure (>= 0).
@@ -79,7 +82,7 @@ def transporting(client: Any, world: World, robot: Robot, object_type: str, *, e
     world.object(object_name)
     run = Run(client, world, robot, object_name, object_type.lower(), environment=environment, source=source,
               batch=batch, seed=seed, max_retries=max_retries, reference_pose=reference_pose, recorder=recorder,
-              arm=arm, target_pose=target_pose, location=location)
+              arm=arm, target_pose=target_pose, location=location, fit=fit)
     return run.run()
 
 
@@ -149,13 +152,13 @@ def table_setting(client: Any, kitchen_name: str, robot_name: str, source: str, 
                   batch: str | None = None, *, max_retries: int = DEFAULT_RETRIES,
                   world: World | None = None, front_band: float | None = FRONT_BAND,
                   log_episode: str | None = None, token: str | None = None,
-                  experiment_name: str = "") -> list[RunResult]:
+                  experiment_name: str = "", fit: str = "robot") -> list[RunResult]:
     """Set the breakfast table: bowl, cup and spoon from the SinkArea to the DiningTable.
 
     The world of ``kitchen_name`` is built once per process and reused (or ``world`` is
     used); the objects are respawned at poses drawn with ``seed``, the robot is reset.
     The bowl goes first, the cup and spoon are placed relative to where it was put.
-    Returns one :class:`RunResult` per object, in carrying order.
+    ``source`` and ``fit`` are sent with every question (:func:`transporting`). Returns one :class:`RunResult` per object, in carrying order.
 
     With ``log_episode`` (an episode id) the run is recorded as a robot episode of that
     id (:mod:`sim.robot.robotlog`) and posted to ``POST /api/episodes`` with ``token``; a
@@ -174,7 +177,7 @@ def table_setting(client: Any, kitchen_name: str, robot_name: str, source: str, 
     for cls in TABLE_SETTING:
         res = transporting(client, w, robot, cls.lower(), environment=kitchen_name, source=source, batch=batch,
                            seed=seed, max_retries=max_retries, object_name=cls.lower(), reference_pose=bowl_pose,
-                           recorder=rec)
+                           recorder=rec, fit=fit)
         if cls == "Bowl" and res.success:
             bowl_pose = res.final_pose
         results.append(res)

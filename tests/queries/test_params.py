@@ -160,13 +160,18 @@ def test_heuristics_sample_surfaces_and_reach_rings(kitchen_engine) -> None:
     assert again == locs and other != locs
     target = [-1.0, 0.55, 0.955, *IDENTITY]
     bases = motion_parameter(kitchen_engine, "base_location_for_grasping", "bowl", "rk", source="heuristics",
-                             object_pose=target)
+                             object_pose=target, fit="none")   # the literature's: the ring, facing the target
     assert len(bases) == 10
     for c in bases:
         x, y, z = c.value[:3]
         assert 0.45 <= math.hypot(x - target[0], y - target[1]) <= 0.85 and z == 0.0
         yaw = 2 * math.atan2(c.value[5], c.value[6])   # facing the target
         assert abs(math.remainder(yaw - math.atan2(target[1] - y, target[0] - x), 2 * math.pi)) < 1e-6
+    fitted = motion_parameter(kitchen_engine, "base_location_for_grasping", "bowl", "rk", source="heuristics",
+                              object_pose=target)   # the robot fit: the PR2's window 0.64..0.70 m, or aside by 0.1/0.2 m
+    assert len(fitted) == 10
+    assert all(0.64 - 1e-9 <= math.hypot(c.value[0] - target[0], c.value[1] - target[1]) <= math.hypot(0.70, 0.2)
+               for c in fitted)
     grasps = motion_parameter(kitchen_engine, "grasp", "bowl", "rk", source="heuristics")
     assert sorted(c.value for c in grasps) == sorted(["top", "front", "left-side", "right-side"])
     assert [c.value for c in grasps] != sorted(c.value for c in grasps)      # shuffled, not listed

@@ -48,20 +48,33 @@ HAND_ROWS = [
 ]
 
 
-def test_the_experiments_are_the_literatures_rows() -> None:
-    got = {n: (e.robot, e.kitchen, e.source, e.batch) for n, e in EXPERIMENTS.items()}
+def test_the_experiments_are_the_literatures_rows_and_the_ablations() -> None:
+    got = {n: (e.robot, e.kitchen, e.source, e.fit, e.batch) for n, e in EXPERIMENTS.items()}
     assert got == {
-        "Pr2HrSim": ("pr2", "robot_similar", "heuristics", None),
-        "Pr2VrSimLikeReal": ("pr2", "robot_similar", "vr", "LikeReal"),
-        "Pr2VrSim": ("pr2", "robot_similar", "vr", "3Var"),
-        "Pr2VrSimThird": ("pr2", "robot_similar", "vr", "3VarThird"),
-        "Pr2HrSimMod": ("pr2", "robot_modified", "heuristics", None),
-        "Pr2VrSimMod": ("pr2", "robot_modified", "vr", "3Var"),
-        "BoxyHrSim": ("boxy", "robot_similar", "heuristics", None),
-        "BoxyHrSimMod": ("boxy", "robot_modified", "heuristics", None),
-        "BoxyVrSim": ("boxy", "robot_similar", "vr", "3Var"),
-        "Pr2VrSimLeft": ("pr2", "robot_similar", "vr", "LeftSide"),
-        "Pr2VrSimModLeft": ("pr2", "robot_modified", "vr", "LeftSide"),
+        "Pr2HrSim": ("pr2", "robot_similar", "heuristics", "none", None),
+        "Pr2HrSimFit": ("pr2", "robot_similar", "heuristics", "robot", None),
+        "Pr2VrSim": ("pr2", "robot_similar", "vr", "robot", "3Var"),
+        "Pr2VrRawSim": ("pr2", "robot_similar", "vr", "none", "3Var"),
+        "Pr2HrSimMod": ("pr2", "robot_modified", "heuristics", "none", None),
+        "Pr2HrSimModFit": ("pr2", "robot_modified", "heuristics", "robot", None),
+        "Pr2VrSimMod": ("pr2", "robot_modified", "vr", "robot", "3Var"),
+        "Pr2VrRawSimMod": ("pr2", "robot_modified", "vr", "none", "3Var"),
+        "Pr2VrBasesSim": ("pr2", "robot_similar", "vr-bases", "robot", "3Var"),
+        "Pr2VrGraspsSim": ("pr2", "robot_similar", "vr-grasps", "robot", "3Var"),
+        "Pr2VrPlacementsSim": ("pr2", "robot_similar", "vr-placements", "robot", "3Var"),
+        "Pr2VrBasesSimMod": ("pr2", "robot_modified", "vr-bases", "robot", "3Var"),
+        "Pr2VrGraspsSimMod": ("pr2", "robot_modified", "vr-grasps", "robot", "3Var"),
+        "Pr2VrPlacementsSimMod": ("pr2", "robot_modified", "vr-placements", "robot", "3Var"),
+        "BoxyHrSim": ("boxy", "robot_similar", "heuristics", "none", None),
+        "BoxyHrSimFit": ("boxy", "robot_similar", "heuristics", "robot", None),
+        "BoxyVrSim": ("boxy", "robot_similar", "vr", "robot", "3Var"),
+        "BoxyVrRawSim": ("boxy", "robot_similar", "vr", "none", "3Var"),
+        "BoxyHrSimMod": ("boxy", "robot_modified", "heuristics", "none", None),
+        "BoxyHrSimModFit": ("boxy", "robot_modified", "heuristics", "robot", None),
+        "Pr2VrSimLikeReal": ("pr2", "robot_similar", "vr", "robot", "LikeReal"),
+        "Pr2VrSimThird": ("pr2", "robot_similar", "vr", "robot", "3VarThird"),
+        "Pr2VrSimLeft": ("pr2", "robot_similar", "vr", "robot", "LeftSide"),
+        "Pr2VrSimModLeft": ("pr2", "robot_modified", "vr", "robot", "LeftSide"),
     }
 
 
@@ -77,7 +90,8 @@ def test_summarise_gives_the_hand_computed_columns() -> None:
     assert s.time_mean == 3.75
     assert s.time_sd == math.sqrt(0.125)  # sample sd of 3.5 and 4.0
     md = summary_markdown([s])
-    assert ("| Pr2VrSim | pr2 | robot_similar | vr (3Var) | 3 | 88.9 | 100.0 | 66.7 | 100.0 | 66.7 | 0.00 | 0.33 | "
+    assert s.fit == "robot" and s.seeds == "10..12"
+    assert ("| Pr2VrSim | pr2 | robot_similar | vr (3Var) | robot | 3 | 88.9 | 100.0 | 66.7 | 100.0 | 66.7 | 0.00 | 0.33 | "
             "0.00 | 1.00 | 0.33 | 2.00 | 3.75 ± 0.35 |") in md.splitlines()
 
 
@@ -116,7 +130,7 @@ def test_the_cli_rejects_an_unknown_experiment() -> None:
 
     r = CliRunner().invoke(app, ["experiment", "run", "Pr2HrSim", "Pr2FlySim"], env=CLI_ENV)
     assert r.exit_code == 2, r.output
-    assert "Error: expected experiments among Pr2HrSim, Pr2VrSimLikeReal," in r.output
+    assert "Error: expected experiments among Pr2HrSim, Pr2HrSimFit," in r.output
     assert "got Pr2FlySim" in r.output
 
 
@@ -168,7 +182,7 @@ def test_runs_are_the_same_for_one_and_two_workers_and_the_cli_writes_the_result
 
     r = CliRunner().invoke(app, ["experiment", "report", "--out", str(out)], env=CLI_ENV)
     assert r.exit_code == 0, r.output
-    assert "| Pr2HrSim | pr2 | robot_similar | heuristics | 2 |" in (out / "summary.md").read_text()
+    assert "| Pr2HrSim | pr2 | robot_similar | heuristics | none | 2 |" in (out / "summary.md").read_text()
     assert (out / "experiments.png").stat().st_size > 0
 
 

@@ -257,7 +257,9 @@ def test_the_cli_trains_learns_and_evaluates_over_its_own_services(tmp_path: Pat
     assert [x.episode for x in read_rows(out / "specialisation-training.csv")] == \
         ["SpecTrain_000", "SpecTrain_001", "SpecTrain_002"]
     summary = json.loads((out / "specialisation.summary.json").read_text())
-    assert [p["plan"] for p in summary["plans"]] == ["general", "specialised"]
+    assert [p["plan"] for p in summary["plans"]] == ["general", "general-unfitted", "specialised"]
+    assert [p["fit"] for p in summary["plans"]] == ["robot", "none", "robot"]
+    assert summary["runs"] == {"training": 3, "evaluation": 12} and summary["command"].startswith("kb ")
     assert summary["models"] == str(tmp_path / "kb-data" / "models-specialisation")
     assert any((tmp_path / "kb-data" / "models-specialisation").iterdir())
     assert summary["plans"][1]["total"]["actions"] == 24
