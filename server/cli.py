@@ -327,6 +327,7 @@ def params(
     environment: str = typer.Option(..., "--env", help="The robot's environment, e.g. robot_similar."),
     robot: str = typer.Option("pr2", help="pr2 or boxy."),
     source: str = typer.Option("vr", help="vr, heuristics, learned or auto."),
+    fit: str = typer.Option("robot", help="robot (the robot's reach and footprint applied) or none."),
     batch: Optional[str] = typer.Option(None, help="Only VR episodes of this batch."),
     top: int = typer.Option(5, help="Show this many candidates."),
     as_json: bool = typer.Option(False, "--json", help="Print all candidates as JSON."),
@@ -336,7 +337,7 @@ def params(
 
     try:
         cands = motion_parameter(_engine(_memory()), parameter, object_type, environment, robot=robot,
-                                 source=source, batch=batch)
+                                 source=source, fit=fit, batch=batch)
     except KBError as e:
         _fail(str(e))
     except ValueError as e:

@@ -34,6 +34,7 @@ def test_lists_the_parameters(client: TestClient) -> None:
     body = client.get("/api/params").json()
     assert body["parameters"][0] == "object_likely_location" and len(body["parameters"]) == 7
     assert body["sources"] == ["vr", "heuristics", "learned", "auto"]
+    assert body["fits"] == ["robot", "none"]
 
 
 def test_likely_location_in_the_robot_map(client: TestClient) -> None:
@@ -58,6 +59,14 @@ def test_object_pose_and_robot_arguments(client: TestClient) -> None:
     # with the left arm the PR2 stands its arm_shift (0.1 m) to the right, along its -y: (-0.9, -0.15)
     assert r.status_code == 200
     assert r.json()["candidates"][0]["value"] == pytest.approx([-0.9, -0.15, 0.0, 0.0, 0.0, S45, S45], abs=1e-6)
+    r = client.get("/api/params/base_location_for_grasping",
+                   params={"object_type": "bowl", "environment": "rk", "robot": "pr2", "arm": "left", "fit": "none",
+                           "object_pose": "-1.0,0.55,0.955,0,0,0,1"})
+    # unfitted: where the head's projection puts it, 1.0 m from the bowl, no arm shift
+    assert r.json()["fit"] == "none"
+    assert r.json()["candidates"][0]["value"] == pytest.approx([-1.0, -0.45, 0.0, 0.0, 0.0, S45, S45], abs=1e-6)
+    r = client.get("/api/params/grasp", params={"object_type": "bowl", "environment": "rk", "fit": "loose"})
+    assert r.status_code == 422 and "expected fit among robot, none, got 'loose'" in r.text
     for bad in ({"arm": "middle"}, {"grasp": "teleport"}, {"base_pose": "1,2"}):
         r = client.get("/api/params/grasp", params={"object_type": "bowl", "environment": "rk", **bad})
         assert r.status_code == 422 and next(iter(bad)) in r.json()["error"]["message"]
