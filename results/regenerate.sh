@@ -11,12 +11,14 @@
 #   spec              the specialisation experiment: 500 heuristic training runs, kb learn, the
 #                     fitted and unfitted general plans against the specialised one
 #   spec-vr           the specialisation models trained on the table-setting rows' robot episodes
-#                     (needs `table` first, over the same memory)
+#                     (needs `table` with LOG=1 first, over the same memory)
 #   shape-grasps      optional, not in the default: the shape-grasp experiment (results/shape_grasps)
 #   predictive-grasp  optional, not in the default: the humanoid's predictive grasps (results/predictive_grasp)
 #
 # Environment: KB_REGEN (default ./kb-regen) holds the memories and generated logs; JOBS (default 2)
-# worker processes; ROWS (default: all) the table-setting rows to run, space-separated.
+# worker processes; ROWS (default: all) the table-setting rows to run, space-separated; LOG=1 records
+# every table-setting run as a robot episode in the memory (what `spec-vr` trains on; about halves
+# the runs' speed on a loaded machine, so off by default: the rows are the same either way).
 # Run it on a clean tree: the summaries record `<commit>+dirty` otherwise.
 set -euo pipefail
 
@@ -37,11 +39,15 @@ for step in "${STEPS[@]}"; do
       "${KB[@]}" --data-dir "$REGEN/kb-spec" demo-data kitchens --out "$REGEN/demo-logs/kitchens-spec" --ingest
       ;;
     table)
+      LOGGING=(--no-log)
+      [ "${LOG:-0}" = 1 ] && LOGGING=()
       if [ -n "${ROWS:-}" ]; then
         # shellcheck disable=SC2086  # ROWS is a list of names
-        "${KB[@]}" --data-dir "$REGEN/kb-exp" experiment run $ROWS --runs 100 --jobs "$JOBS" --out results/experiments
+        "${KB[@]}" --data-dir "$REGEN/kb-exp" experiment run $ROWS --runs 100 --jobs "$JOBS" "${LOGGING[@]}" \
+          --out results/experiments
       else
-        "${KB[@]}" --data-dir "$REGEN/kb-exp" experiment run --all --runs 100 --jobs "$JOBS" --out results/experiments
+        "${KB[@]}" --data-dir "$REGEN/kb-exp" experiment run --all --runs 100 --jobs "$JOBS" "${LOGGING[@]}" \
+          --out results/experiments
       fi
       "${KB[@]}" --data-dir "$REGEN/kb-exp" experiment report --out results/experiments
       ;;

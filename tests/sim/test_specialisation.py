@@ -77,10 +77,10 @@ def test_summarise_gives_the_hand_computed_columns() -> None:
         (4, 4, 4, 8, 2, 0.25)
     assert {o: x.retries_per_action for o, x in special.objects.items()} == {"bowl": 0.25, "spoon": 0.5, "cup": 0.0}
     lines = summary_markdown([general, special]).splitlines()
-    assert "| general | heuristics | all | 3/4 | 2/4 | 5/8 | 9 | 1.12 |" in lines
-    assert "| general | heuristics | spoon | 0/1 | 0/1 | 0/2 | 3 | 1.50 |" in lines
-    assert "| specialised | auto | all | 4/4 | 4/4 | 8/8 | 2 | 0.25 |" in lines
-    assert "| specialised | auto | spoon | 1/1 | 1/1 | 2/2 | 1 | 0.50 |" in lines
+    assert "| general | heuristics | robot | all | 3/4 | 2/4 | 5/8 | 9 | 1.12 |" in lines
+    assert "| general | heuristics | robot | spoon | 0/1 | 0/1 | 0/2 | 3 | 1.50 |" in lines
+    assert "| specialised | auto | robot | all | 4/4 | 4/4 | 8/8 | 2 | 0.25 |" in lines
+    assert "| specialised | auto | robot | spoon | 1/1 | 1/1 | 2/2 | 1 | 0.50 |" in lines
 
 
 def test_summarise_misuse() -> None:
@@ -98,7 +98,7 @@ def test_rows_and_results_round_trip(tmp_path: Path) -> None:
     assert read_rows(tmp_path / "out" / "specialisation.csv") == HAND_ROWS
     md = (tmp_path / "out" / "specialisation.md").read_text()
     assert md.startswith("# General vs specialised plan\n\nhand-made\n")
-    assert "| specialised | auto | cup | 1/1 | 1/1 | 2/2 | 0 | 0.00 |" in md
+    assert "| specialised | auto | robot | cup | 1/1 | 1/1 | 2/2 | 0 | 0.00 |" in md
     bad = tmp_path / "bad.csv"
     bad.write_text(path.read_text().replace("true", "yes", 1))
     with pytest.raises(ValueError, match=r"bad\.csv: line 2: .*'yes'"):
@@ -236,8 +236,10 @@ def test_the_cli_lists_and_runs_the_specialisation_against_a_service(service: st
     assert [(x.plan, x.config, x.object) for x in rows if x.run == 0][:3] == [("general", 0, "bowl"),
                                                                               ("general", 0, "spoon"),
                                                                               ("general", 0, "cup")]
-    assert len(rows) == 24  # 2 plans x 4 configurations x 3 objects x 1 run
-    assert {x.source for x in rows} == {"heuristics", "auto"}
+    assert len(rows) == 36  # 3 plans (general fitted and unfitted, specialised) x 4 configurations x 3 objects x 1 run
+    assert {(x.plan, x.source, x.fit) for x in rows} == {("general", "heuristics", "robot"),
+                                                         ("general-unfitted", "heuristics", "none"),
+                                                         ("specialised", "auto", "robot")}
     assert (out / "base-heuristic-cup-front.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert (out / "configurations.json").exists() and (out / "specialisation.md").exists()
 
