@@ -39,7 +39,7 @@ import numpy as np
 from learners.errors import MissingDependency
 from learners.motion.dataset import BONES, FRAME_HZ, Demonstration
 
-__all__ = ["APPROACHES", "MotionModel", "Normaliser", "TrainConfig"]
+__all__ = ["APPROACHES", "MotionModel", "Normaliser", "TrainConfig", "generate_closed_loop"]
 
 APPROACHES: tuple[str, ...] = ("above", "above-right", "above-left")
 _N = len(BONES) * 7 + 7
@@ -231,18 +231,7 @@ class MotionModel:
         """Frames (steps + 1, 147) from the start posture (default: the training mean for ``approach``)
         with the box at ``box_pose``, closed loop; ``time`` (s) is how far into the motion ``start`` is
         (the clock input starts there)."""
-        jax, jnp, eqx, _ = _jax()
-        if approach not in self.start:
-            raise ValueError(f"expected an approach of {sorted(self.start)}, got {approach!r}")
-        first = np.array(self.start[approach] if start is None else start, dtype=float)
-        first[_BOX:] = np.asarray(box_pose, dtype=float)
-        n = self.length - 1 if steps is None else int(steps)
-        out = _generate_jit()(self.params, {k: jnp.asarray(v) for k, v in self.norm.to_dict().items()},
-                              jnp.asarray(_local(first[None], self.norm.origin)[0]), jnp.asarray(_onehot(approach)),
-                              jnp.asarray(float(time) * FRAME_HZ / self.config.stride), n, self.config)
-        frames = np.asarray(out, dtype=float)
-        frames[:, _POS] += np.tile(self.norm.origin, len(_POS) // 3)
-        return np.vstack([np.asarray(first)[None], frames])
+        return generate_closed_loop([self], box_pose, approach, start, steps, time)
 
     # --- storage ---------------------------------------------------------------------------
 
@@ -268,6 +257,29 @@ class MotionModel:
         params = eqx.combine(jax.tree_util.tree_unflatten(treedef, leaves), skeleton)
         return cls(params, Normaliser.from_dict(d["normaliser"]), int(d["length"]), dict(d["start"]), config,
                    tuple(episodes), list(d.get("losses", [])))
+
+
+def generate_closed_loop(models: Sequence[MotionModel], box_pose: Sequence[float], approach: str,
+                         start: Sequence[float] | None = None, steps: int | None = None,
+                         time: float = 0.0) -> np.ndarray:
+    """:meth:`MotionModel.generate` with every model of ``models`` stepped side by side: at each step
+    each one's LSTM sees the same frame and the next frame is the frame plus the mean of their
+    predicted changes. The models share the first one's normaliser, start postures, length and
+    configuration (all but the seed); one model is its own generation."""
+    jax, jnp, eqx, _ = _jax()
+    first_model = models[0]
+    if approach not in first_model.start:
+        raise ValueError(f"expected an approach of {sorted(first_model.start)}, got {approach!r}")
+    first = np.array(first_model.start[approach] if start is None else start, dtype=float)
+    first[_BOX:] = np.asarray(box_pose, dtype=float)
+    n = first_model.length - 1 if steps is None else int(steps)
+    norm = first_model.norm
+    out = _generate_jit()(tuple(m.params for m in models), {k: jnp.asarray(v) for k, v in norm.to_dict().items()},
+                          jnp.asarray(_local(first[None], norm.origin)[0]), jnp.asarray(_onehot(approach)),
+                          jnp.asarray(float(time) * FRAME_HZ / first_model.config.stride), n, first_model.config)
+    frames = np.asarray(out, dtype=float)
+    frames[:, _POS] += np.tile(norm.origin, len(_POS) // 3)
+    return np.vstack([np.asarray(first)[None], frames])
 
 
 def _onehot(approach: str) -> np.ndarray:
@@ -315,12 +327,15 @@ def _generate_jit() -> Any:
     return _GENERATE
 
 
-def _generate(jax: Any, jnp: Any, p: Any, nd: Any, first: Any, approach: Any, step0: Any, n: int,
+def _generate(jax: Any, jnp: Any, ps: Any, nd: Any, first: Any, approach: Any, step0: Any, n: int,
               config: TrainConfig) -> Any:
+    """The closed loop of the networks ``ps`` (a tuple of parameters): the mean of their changes per step."""
     def body(carry: Any, i: Any) -> Any:
-        (h, c), frame = carry
-        h, c = p["cell"](_features(jnp, frame, nd, approach, config.inputs, _progress(jnp, i, config)), (h, c))
-        nxt = frame + p["head"](h) * nd["delta_std"]
-        return ((h, c), nxt), nxt
-    zero = (jnp.zeros(config.hidden), jnp.zeros(config.hidden))
+        states, frame = carry
+        feats = _features(jnp, frame, nd, approach, config.inputs, _progress(jnp, i, config))
+        states = tuple(p["cell"](feats, hc) for p, hc in zip(ps, states))
+        change = sum(p["head"](h) for p, (h, _) in zip(ps, states)) / len(ps)
+        nxt = frame + change * nd["delta_std"]
+        return (states, nxt), nxt
+    zero = tuple((jnp.zeros(config.hidden), jnp.zeros(config.hidden)) for _ in ps)
     return jax.lax.scan(body, (zero, first), step0 + jnp.arange(n))[1]

@@ -3,8 +3,9 @@
 The file has the store's format and metadata (:mod:`learners.store`): ``kind`` ``"motion"``,
 ``key`` (``"lstm"``), ``version``, ``trained_at``, ``episodes`` (the training demonstrations'
 tags), ``counts`` (training demonstrations per approach), ``n_records`` and ``model`` (the
-parameters as plain numbers, :meth:`MotionModel.to_dict`); ``records`` lists the training
-demonstrations (tag, approach, position, frames).
+parameters as plain numbers, :meth:`MotionModel.to_dict`, or for an ensemble
+:meth:`MotionEnsemble.to_dict`: ``{"members": [...]}``, with ``seeds`` the members' training seeds);
+``records`` lists the training demonstrations (tag, approach, position, frames).
 """
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from typing import Any, Sequence
 
 from learners.errors import InvalidModel
 from learners.motion.dataset import Demonstration
+from learners.motion.ensemble import MotionEnsemble
 from learners.motion.model import MotionModel
 from learners.store import FORMAT, FORMAT_VERSION, MOTION_KIND, ModelInfo, ModelStore, _info
 
@@ -23,7 +25,7 @@ __all__ = ["DEFAULT_KEY", "load_motion_model", "save_motion_model"]
 DEFAULT_KEY = "lstm"
 
 
-def save_motion_model(store: ModelStore, model: MotionModel, demos: Sequence[Demonstration], key: str = DEFAULT_KEY,
+def save_motion_model(store: ModelStore, model: MotionModel | MotionEnsemble, demos: Sequence[Demonstration], key: str = DEFAULT_KEY,
                       extra: dict[str, Any] | None = None) -> ModelInfo:
     """Write ``model`` (trained on ``demos``) with its metadata; the version is the stored one plus 1 (or 1)."""
     target = store.path(MOTION_KIND, key)
@@ -35,17 +37,20 @@ def save_motion_model(store: ModelStore, model: MotionModel, demos: Sequence[Dem
     doc = {"format": FORMAT, "format_version": FORMAT_VERSION, "kind": MOTION_KIND, "key": key, "version": version,
            "trained_at": datetime.now(UTC).isoformat(timespec="seconds"), "episodes": sorted(d.tag for d in demos),
            "counts": dict(sorted(counts.items())), "n_records": len(demos), "model": model.to_dict(),
+           "seeds": [m.config.seed for m in (model.members if isinstance(model, MotionEnsemble) else (model,))],
            "records": [{"tag": d.tag, "approach": d.approach, "position": d.position, "frames": len(d.times)}
                        for d in sorted(demos, key=lambda d: d.tag)], **(extra or {})}
     store.write(target, MOTION_KIND, key, version, json.dumps(doc, allow_nan=False))
     return _info(doc, target)
 
 
-def load_motion_model(store: ModelStore, key: str = DEFAULT_KEY) -> MotionModel:
-    """The stored motion model; :class:`learners.errors.NoModel` if none is stored."""
+def load_motion_model(store: ModelStore, key: str = DEFAULT_KEY) -> MotionModel | MotionEnsemble:
+    """The stored motion model or ensemble; :class:`learners.errors.NoModel` if none is stored."""
     path: Path = store.path(MOTION_KIND, key)
     doc = store._read(path, MOTION_KIND, key)
     try:
+        if "members" in doc["model"]:
+            return MotionEnsemble.from_dict(doc["model"], doc["episodes"])
         return MotionModel.from_dict(doc["model"], doc["episodes"])
     except (KeyError, TypeError, ValueError) as exc:
         raise InvalidModel(str(path), f"expected a motion model's parameters, got an error: {exc}") from None
