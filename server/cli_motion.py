@@ -4,9 +4,10 @@
    demonstrations (:mod:`sim.robot.humanoid.demos`) into ``--demos`` and they are ingested as
    ``kb ingest`` does.
 2. The training demonstrations (53 of 75, :func:`learners.motion.dataset.split`) are read back
-   from the memory with ``bone_pose/5`` and ``actor_trajectory/5``, the LSTM is trained (fixed
-   seed) and stored as ``<models>/motion/lstm.json`` (skipped when one is stored and
-   ``--retrain`` is not given).
+   from the memory with ``bone_pose/5`` and ``actor_trajectory/5``, an ensemble of
+   :data:`MEMBERS` LSTMs is trained (seeds :data:`TRAIN_SEED` onwards,
+   :class:`learners.motion.ensemble.MotionEnsemble`) and stored as ``<models>/motion/lstm.json``
+   (skipped when one is stored and ``--retrain`` is not given).
 3. A local service answers ``POST /api/motions/generate``; the trials run
    (:mod:`sim.experiments.predictive_grasp`) and the results go to ``--out``.
 """
@@ -23,7 +24,10 @@ from server._cli_common import _engine, _fail, _memory, _settings, err, out
 
 __all__ = ["run_predictive_grasp"]
 
-TRAIN_SEED = 0
+#: The first member's training seed; the ensemble's LSTMs have the seeds TRAIN_SEED .. TRAIN_SEED + MEMBERS - 1.
+TRAIN_SEED = 1
+#: LSTMs in the ensemble, their predicted changes averaged at every closed-loop step.
+MEMBERS = 3
 
 
 def _ensure_demonstrations(demos_dir: Path, seed: int, jobs: int) -> None:
@@ -44,7 +48,8 @@ def _ensure_demonstrations(demos_dir: Path, seed: int, jobs: int) -> None:
 
 def _train(models: Path, retrain: bool) -> dict[str, Any]:
     from learners.motion.dataset import read_demonstrations, split
-    from learners.motion.model import MotionModel, TrainConfig
+    from learners.motion.ensemble import MotionEnsemble
+    from learners.motion.model import TrainConfig
     from learners.motion.store import DEFAULT_KEY, save_motion_model
     from learners.store import MOTION_KIND, ModelStore
 
@@ -55,14 +60,14 @@ def _train(models: Path, retrain: bool) -> dict[str, Any]:
     train, test = split(demos)
     t0 = time.perf_counter()
     config = TrainConfig(seed=TRAIN_SEED)
-    model = MotionModel.fit(train, config, origin=_origin())
+    model = MotionEnsemble.fit(train, config, MEMBERS, origin=_origin())
     seconds = time.perf_counter() - t0
     info = save_motion_model(store, model, train, extra={"test_episodes": sorted(d.tag for d in test),
                                                          "train_seconds": round(seconds, 1)})
-    err.print(f"trained the LSTM on {len(train)} demonstrations in {seconds:.0f} s (final loss "
+    err.print(f"trained {MEMBERS} LSTMs on {len(train)} demonstrations in {seconds:.0f} s (final loss "
               f"{model.losses[-1]:.4f}) into {info.path}", highlight=False)
     return {"trained": True, "train_seconds": round(seconds, 1), "final_loss": model.losses[-1],
-            "config": config.__dict__, "train": len(train), "test": len(test)}
+            "config": config.__dict__, "members": MEMBERS, "train": len(train), "test": len(test)}
 
 
 def _origin() -> tuple[float, float, float]:
@@ -94,7 +99,8 @@ def run_predictive_grasp(*, out_dir: Path, demos_dir: Path, seed: int, jobs: int
     except (OSError, subprocess.CalledProcessError):
         commit = "unknown"
     meta = {"experiment": "PredictiveGrasp", "commit": commit, "command": " ".join(["kb", *sys.argv[1:]]),
-            "seeds": {"demonstrations": seed, "training": TRAIN_SEED, "box_poses": seed},
+            "seeds": {"demonstrations": seed, "training": list(range(TRAIN_SEED, TRAIN_SEED + MEMBERS)),
+                      "box_poses": seed},
             "training": training, "trial_seconds": round(time.perf_counter() - t0, 1),
             "note": "the operator and the humanoid are simulated (PyBullet); success = box lifted > 3 cm, "
                     "off the desk, in the hand at the end"}

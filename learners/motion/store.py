@@ -25,8 +25,8 @@ __all__ = ["DEFAULT_KEY", "load_motion_model", "save_motion_model"]
 DEFAULT_KEY = "lstm"
 
 
-def save_motion_model(store: ModelStore, model: MotionModel | MotionEnsemble, demos: Sequence[Demonstration], key: str = DEFAULT_KEY,
-                      extra: dict[str, Any] | None = None) -> ModelInfo:
+def save_motion_model(store: ModelStore, model: MotionModel | MotionEnsemble, demos: Sequence[Demonstration],
+                      key: str = DEFAULT_KEY, extra: dict[str, Any] | None = None) -> ModelInfo:
     """Write ``model`` (trained on ``demos``) with its metadata; the version is the stored one plus 1 (or 1)."""
     target = store.path(MOTION_KIND, key)
     store.pull()

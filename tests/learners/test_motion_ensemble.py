@@ -24,7 +24,8 @@ def _constant(model: MotionModel, change: float) -> MotionModel:
     import jax.numpy as jnp
 
     head = model.params["head"]
-    head = eqx.tree_at(lambda h: (h.weight, h.bias), head, (jnp.zeros_like(head.weight), jnp.full_like(head.bias, change)))
+    head = eqx.tree_at(lambda h: (h.weight, h.bias), head,
+                       (jnp.zeros_like(head.weight), jnp.full_like(head.bias, change)))
     return replace(model, params={**model.params, "head": head})
 
 
