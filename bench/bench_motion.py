@@ -2,9 +2,10 @@
 
 Reads the training demonstrations (53 of 75) from a memory that holds the teleoperation
 episodes (``kb experiment run PredictiveGrasp`` writes and ingests them), then times, in the same
-run, training the LSTM with the default settings beside the DMP baseline's "training" (imitating
+run, training the LSTM ensemble as the experiment does (``server.cli_motion.MEMBERS`` LSTMs with
+the default settings, seeds from ``TRAIN_SEED``) beside the DMP baseline's "training" (imitating
 every training demonstration's wrist path), and generating one whole motion with each (median of
-``--repeat``; the LSTM's first call, which compiles, is reported apart).
+``--repeat``; the ensemble's first call, which compiles, is reported apart).
 
 Usage: nice -n 10 python bench/bench_motion.py --data-dir kb-data [--repeat 11]
 """
@@ -36,8 +37,10 @@ def main() -> None:
     from kb.settings import Settings
     from learners.motion import baselines
     from learners.motion.dataset import read_demonstrations, split
-    from learners.motion.model import MotionModel, TrainConfig
+    from learners.motion.ensemble import MotionEnsemble
+    from learners.motion.model import TrainConfig
     from queries.engine import Engine
+    from server.cli_motion import MEMBERS, TRAIN_SEED
 
     engine = Engine(Memory(Settings(data_dir=args.data_dir, _env_file=None)))
     try:
@@ -46,13 +49,13 @@ def main() -> None:
         engine.close()
     print(f"{len(train)} training demonstrations, {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}")
     t0 = time.perf_counter()
-    model = MotionModel.fit(train, TrainConfig(), origin=(0.0, 0.0, 0.72))
+    model = MotionEnsemble.fit(train, TrainConfig(seed=TRAIN_SEED), MEMBERS, origin=(0.0, 0.0, 0.72))
     lstm_train = time.perf_counter() - t0
     t0 = time.perf_counter()
     for d in train:
         baselines.dmp([d], d.box[0], d.approach)
     dmp_train = time.perf_counter() - t0
-    print(f"training   LSTM {lstm_train:7.1f} s   DMP baseline (imitate {len(train)} wrist paths) {dmp_train:6.2f} s   "
+    print(f"training   {MEMBERS} LSTMs {lstm_train:7.1f} s   DMP baseline (imitate {len(train)} wrist paths) {dmp_train:6.2f} s   "
           f"{ok(lstm_train <= TRAIN_TARGET_S)} target ≤ {TRAIN_TARGET_S:.0f} s")
     t0 = time.perf_counter()
     model.generate(BOX, "above")
@@ -66,7 +69,7 @@ def main() -> None:
         baselines.dmp(train, BOX, "above")
         dmp.append(time.perf_counter() - t0)
     med = statistics.median(lstm)
-    print(f"generating LSTM {1000 * med:7.1f} ms (first call {first:.2f} s, compiles)   DMP baseline "
+    print(f"generating {MEMBERS} LSTMs {1000 * med:7.1f} ms (first call {first:.2f} s, compiles)   DMP baseline "
           f"{1000 * statistics.median(dmp):6.1f} ms   {ok(med <= GENERATE_TARGET_S)} target ≤ {GENERATE_TARGET_S:.0f} s")
 
 
