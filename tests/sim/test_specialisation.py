@@ -151,7 +151,9 @@ def service(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     from server.live import serving
 
     root = tmp_path_factory.mktemp("specialisation")
-    settings = robot_memory(root, api_token=TOKEN).settings
+    # The heatmaps ask for 1000 base samples a request; the first, on a cold service, can take
+    # longer than the default 5 s a query may run.
+    settings = robot_memory(root, api_token=TOKEN, query_time_limit=30.0).settings
     with serving(create_app(settings, announce=lambda _msg: None)) as url:
         yield url
     close_worlds()
