@@ -22,6 +22,7 @@ from kb.posestore import MongoPoseStore
 from kb.readers import discover, read_episode
 from kb.settings import Settings
 from tests.conftest import ROBCOG_2016, ROBCOG_RVYS, ingest_paths
+from tests.mongo_server import stop_process
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -223,8 +224,7 @@ def test_mongo_backend_over_the_wire(settings: Settings, tmp_path: Path) -> None
         again.close()
         client.close()
     finally:
-        proc.terminate()
-        proc.wait(timeout=10)
+        stop_process(proc)
 
 
 def test_missing_catalog_keeps_the_data(settings: Settings) -> None:
