@@ -18,7 +18,8 @@ from kb.errors import KBError
 from kb.settings import Settings
 from queries.params import PARAMETERS
 from server._cli_common import _check_names, _engine, _error_line, _fail, _memory, _settings, _State, err, out
-from server.cli_experiments import experiment_app, learn
+from server.cli_experiments import experiment_app
+from server.cli_specialisation import learn
 
 __all__ = ["app", "main"]
 
@@ -345,7 +346,7 @@ def demo_plot_placements(
 
 
 app.add_typer(experiment_app, name="experiment")
-app.command()(learn)  # kb learn: in server.cli_experiments, beside the experiment that runs it
+app.command()(learn)  # kb learn: in server.cli_specialisation, beside the experiment that runs it
 
 
 @app.command()
