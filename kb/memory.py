@@ -317,32 +317,41 @@ class Memory:
         return self.root / "episodes" / self.info(episode).dirname
 
     def graph(self, episode: str) -> rdflib.Graph:
-        """The episode's graph, parsed on first use."""
+        """The episode's graph, read on first use and checked against its catalog entry."""
         info = self.info(episode)
         g = self._graphs.get(info.id)
         if g is None:
-            path = self.episode_dir(info.id) / "graph.nt"
-            g = rdflib.Graph(identifier=URIRef(graph_iri(info.id)))
-            try:
-                g.parse(path, format="nt")
-            except Exception as e:  # rdflib's parsers raise many types; the message says which
-                raise CorruptStore(str(path), f"expected N-Triples, got: {e}") from None
+            g, where = self._read_graph(info)
             if len(g) != info.triples:
-                raise CorruptStore(str(path), f"expected {info.triples} triples as ingested, got {len(g)}")
+                raise CorruptStore(where, f"expected {info.triples} triples as ingested, got {len(g)}")
             self._graphs[info.id] = g
         return g
 
+    def _read_graph(self, info: EpisodeInfo) -> tuple[rdflib.Graph, str]:
+        """The episode's graph as stored, and where it was read from (for errors)."""
+        path = self.episode_dir(info.id) / "graph.nt"
+        g = rdflib.Graph(identifier=URIRef(graph_iri(info.id)))
+        try:
+            g.parse(path, format="nt")
+        except Exception as e:  # rdflib's parsers raise many types; the message says which
+            raise CorruptStore(str(path), f"expected N-Triples, got: {e}") from None
+        return g, str(path)
+
     def poses(self, episode: str) -> PoseTable:
-        """The episode's pose samples (memory-mapped for the embedded store)."""
+        """The episode's pose samples, opened on first use and checked against its catalog entry."""
         info = self.info(episode)
         t = self._poses.get(info.id)
         if t is None:
-            t = self.pose_store.read(info.id, info.version, self.episode_dir(info.id))
+            t, where = self._read_poses(info)
             if len(t) != info.samples:
-                raise CorruptStore(str(self.episode_dir(info.id) / "poses"),
-                                   f"expected {info.samples} pose samples as ingested, got {len(t)}")
+                raise CorruptStore(where, f"expected {info.samples} pose samples as ingested, got {len(t)}")
             self._poses[info.id] = t
         return t
+
+    def _read_poses(self, info: EpisodeInfo) -> tuple[PoseTable, str]:
+        """The episode's pose table (memory-mapped for the embedded store), and where it is (for errors)."""
+        folder = self.episode_dir(info.id)
+        return self.pose_store.read(info.id, info.version, folder), str(folder / "poses")
 
     def point_clouds(self, episode: str) -> dict[str, np.ndarray]:
         """The episode's object point clouds by object local name: shape (N, 3), float32, metres, map, t = 0."""

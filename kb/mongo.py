@@ -194,31 +194,15 @@ class MongoMemory(Memory):
         self._collect_staging()
 
     # -- reading -----------------------------------------------------------------------------
-    def graph(self, episode: str) -> Any:
-        """The episode's graph, read from the ``triples`` collection on first use."""
-        info = self.info(episode)
-        g = self._graphs.get(info.id)
-        if g is None:
-            docs = self._coll["triples"].find({"episode": info.id, "version": info.version}, {"_id": 0})
-            g = graph_from_docs(docs, graph_iri(info.id))
-            if len(g) != info.triples:
-                raise CorruptStore(f"triples/{info.id}.{info.version}",
-                                   f"expected {info.triples} triples as ingested, got {len(g)}")
-            self._graphs[info.id] = g
-        return g
+    def _read_graph(self, info: EpisodeInfo) -> tuple[Any, str]:
+        """The episode's graph, from its documents in the ``triples`` collection."""
+        docs = self._coll["triples"].find({"episode": info.id, "version": info.version}, {"_id": 0})
+        return graph_from_docs(docs, graph_iri(info.id)), f"triples/{info.id}.{info.version}"
 
-    def poses(self, episode: str) -> PoseTable:
+    def _read_poses(self, info: EpisodeInfo) -> tuple[PoseTable, str]:
         """The episode's pose table: track names in RAM, samples read from MongoDB when asked for."""
-        info = self.info(episode)
-        t = self._poses.get(info.id)
-        if t is None:
-            tracks = self._extra.get(info.id, {}).get("tracks", [])
-            t = LazyPoseTable(self.pose_store, self.cache, info.id, info.version, tracks)
-            if len(t) != info.samples:
-                raise CorruptStore(f"catalog/{info.id}", f"expected {info.samples} pose samples as ingested, "
-                                                         f"got tracks of {len(t)}")
-            self._poses[info.id] = t
-        return t
+        tracks = self._extra.get(info.id, {}).get("tracks", [])
+        return LazyPoseTable(self.pose_store, self.cache, info.id, info.version, tracks), f"catalog/{info.id}"
 
     def episode_dir(self, episode: str) -> Path:
         """The local copy of the version directory (``graph.nt``, ``meta.json``, files), written on first use."""
