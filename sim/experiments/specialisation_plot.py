@@ -51,8 +51,9 @@ def base_distribution(client: Any, source: str, *, object_pose: Sequence[float] 
 
     Asks ``base_location_for_grasping`` with ``samples`` per seed, the cup at ``object_pose``
     (default :func:`heatmap_cup_pose`), the ``arm`` and ``grasp``, and the robot standing at
-    ``base_pose`` (default 0.75 m in front of the cup, facing it). Raises
-    :class:`SpecialisationError` when the service does not answer.
+    ``base_pose`` (default 0.75 m in front of the cup, facing it). One request of one sample goes
+    first, so that a freshly started service's first-query work does not count against the time
+    limit of the large one. Raises :class:`SpecialisationError` when the service does not answer.
     """
     pose = list(object_pose) if object_pose is not None else heatmap_cup_pose(kitchen)
     if base_pose is None:
@@ -60,12 +61,14 @@ def base_distribution(client: Any, source: str, *, object_pose: Sequence[float] 
         bx, by = pose[0] - 0.75 * math.cos(yaw), pose[1] - 0.75 * math.sin(yaw)
         base_pose = [bx, by, 0.0, 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)]
     points = []
-    for seed in seeds:
+    for i, seed in enumerate(seeds):
         query = {"object_type": "cup", "environment": kitchen, "robot": ROBOT, "source": source, "seed": seed,
                  "samples": samples, "arm": arm, "grasp": grasp,
                  "object_pose": ",".join(repr(float(v)) for v in pose),
                  "base_pose": ",".join(repr(float(v)) for v in base_pose)}
         try:
+            if i == 0:  # a fresh service builds its indexes on the first ask: one sample first, answer unused
+                client.get("/api/params/base_location_for_grasping", params={**query, "samples": 1})
             resp = client.get("/api/params/base_location_for_grasping", params=query)
         except httpx.HTTPError as e:
             raise SpecialisationError(f"expected the service to answer, got {type(e).__name__}: {e}") from None
