@@ -9,7 +9,10 @@ stored in the model directory when one is given) and plans:
 3. the current cloud (a seeded sample of :data:`CLOUD_POINTS`) is split into ``clusters``
    K-means clusters (one for ``registration="whole"``) and every candidate's cloud
    (object frame, clustered once and cached) is registered onto it (:mod:`.registration`);
-4. the candidate with the highest match rate wins; its transform carries the demonstrated grasp
+4. with ``upright`` (the table prior): registrations that turn the object over (its demonstrated up axis more
+   than 30 degrees from the table's normal, :data:`.registration.MAX_TILT`) rank behind the
+   upright ones, for ``clusters`` and ``whole`` alike;
+   the candidate with the highest match rate wins; its transform carries the demonstrated grasp
    pose and approach into the map;
 5. the approach: the DMP of the demonstrated approach from the hand's start to the grasp pose
    (or the straight line, ``motion="line"``), orientation set to the grasp's (:mod:`.motion`).
@@ -161,13 +164,14 @@ class GraspPlanner:
         return self.recognise(images, points)
 
     def best_match(self, points: np.ndarray, cls: str, clusters: int, registration: str,
-                   exclude: Sequence[str] = ()) -> tuple[int, Registration]:
+                   exclude: Sequence[str] = (), upright: bool = False) -> tuple[int, Registration]:
         """The candidate demonstration (index) of ``cls`` whose cloud registers best onto ``points`` (map).
 
         Registrations within :data:`TIE_MARGIN` of the best match rate are the object's
         near-symmetries (a handle turned over fits as well); among them the one whose grasp
         orientation in the map is closest to its demonstration's own (the side the demonstrator
-        chose to grasp from) wins.
+        chose to grasp from) wins. ``upright``: the table prior (the object stands on the table as
+        the demonstrated ones did): registrations that turn it over count only when none is upright.
         """
         if registration not in REGISTRATIONS:
             raise ValueError(f"expected a registration among {REGISTRATIONS!r}, got {registration!r}")
@@ -178,10 +182,17 @@ class GraspPlanner:
         current = cluster_cloud(sample_points(points, CLOUD_POINTS, self.seed), k, self.seed)
         tree = _tree(current.points)
         found = [(i, reg) for i in candidates
-                 for reg in register_all(current, self._demo_cloud(k, i), self.tolerance, self.seed, tree)]
+                 for reg in register_all(current, self._demo_cloud(k, i), self.tolerance, self.seed, tree,
+                                         self._up(i) if upright else None)]
+        upright = [(i, reg) for i, reg in found if reg.upright]
+        found = upright or found  # the table prior: an object standing on the table is not turned over
         top = max(reg.match_rate for _, reg in found)
         near = [(i, reg) for i, reg in found if reg.match_rate >= top - TIE_MARGIN]
         return min(near, key=lambda ir: (self._turn(ir[0], ir[1]), -ir[1].match_rate))
+
+    def _up(self, index: int) -> np.ndarray:
+        """The up axis (map +z when demonstrated, the object stood on the table) in demonstration ``index``'s object frame."""
+        return np.asarray(matrix_from_pose(list(self.demos[index].object_pose))[2, :3], dtype=float)
 
     def _turn(self, index: int, reg: Registration) -> float:
         """Angle (rad) between the grasp ``reg`` carries into the map and the demonstrated one there."""
@@ -193,8 +204,12 @@ class GraspPlanner:
 
     def plan(self, points: np.ndarray, start: Sequence[float], images: Sequence[bytes] = (), cls: Optional[str] = None,
              clusters: int = DEFAULT_CLUSTERS, registration: str = "clusters", motion: str = "dmp", steps: int = 100,
-             exclude: Sequence[str] = ()) -> GraspPlan:
-        """The grasp plan for ``points`` (N, 3, map) with the hand's tool frame at ``start`` (7, map)."""
+             exclude: Sequence[str] = (), upright: bool = False) -> GraspPlan:
+        """The grasp plan for ``points`` (N, 3, map) with the hand's tool frame at ``start`` (7, map).
+
+        ``upright``: the object stands on a table (normal map +z) as the demonstrated ones did:
+        the table prior of :meth:`best_match`.
+        """
         if motion not in MOTIONS:
             raise ValueError(f"expected a motion among {MOTIONS!r}, got {motion!r}")
         t0 = time.perf_counter()
@@ -202,7 +217,7 @@ class GraspPlanner:
         t1 = time.perf_counter()
         name, prob = self._class(images, cls, np.asarray(points, dtype=float))
         t2 = time.perf_counter()
-        index, reg = self.best_match(np.asarray(points, dtype=float), name, clusters, registration, exclude)
+        index, reg = self.best_match(np.asarray(points, dtype=float), name, clusters, registration, exclude, upright)
         t3 = time.perf_counter()
         demo = self.demos[index]
         obj2map = pose_from_matrix(reg.matrix)

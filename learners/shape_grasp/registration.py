@@ -14,6 +14,12 @@ The best :data:`REFINE` proposals are refined
 by ICP of the whole clouds (``trimesh.registration.icp``, point-to-point, rigid: no scaling, no
 reflection), and the refined transform with the highest match rate wins.
 
+The table prior: the objects stand upright on a table whose normal is known (map +z). Given
+the demonstrated object's up axis in its own frame, a transform whose rotation tilts that axis
+more than :data:`MAX_TILT` away from +z (an object turned over) ranks behind every upright one,
+among the proposals (before the shortlist) and among the refined registrations alike; it wins
+only when no registration is upright.
+
 ``whole`` (the ablation without clustering): the same with K = 1, i.e. one proposal family from
 the whole clouds' centroids and principal axes, refined by ICP.
 
@@ -31,7 +37,7 @@ import numpy as np
 
 from learners.shape_grasp._libs import need
 
-__all__ = ["SCORE_POINTS", "REFINE", "Registration", "ClusteredCloud", "cluster_cloud", "register", "register_all", "match_rate",
+__all__ = ["SCORE_POINTS", "REFINE", "MAX_TILT", "tilt", "Registration", "ClusteredCloud", "cluster_cloud", "register", "register_all", "match_rate",
            "sample_points", "pca_frame"]
 
 #: Points of the demonstrated cloud every proposal is scored on first, and the best
@@ -45,6 +51,9 @@ REFINE = 3
 ICP_POINTS = 300
 ICP_ITERATIONS = 15
 
+#: The most a registration may tilt the object's up axis away from the table's normal (rad).
+MAX_TILT = float(np.radians(30.0))
+
 _SIGNS = [np.diag(s) for s in ((1, 1, 1), (-1, -1, 1), (-1, 1, -1), (1, -1, -1))]
 
 
@@ -55,6 +64,12 @@ class Registration:
     matrix: np.ndarray
     match_rate: float
     pair: Optional[tuple[int, int]]
+    tilt: float = 0.0
+
+    @property
+    def upright(self) -> bool:
+        """Whether the transform keeps the object's up axis within :data:`MAX_TILT` of the table's normal."""
+        return self.tilt <= MAX_TILT
 
 
 @dataclass(frozen=True)
@@ -107,6 +122,15 @@ def cluster_cloud(points: np.ndarray, k: int, seed: int = 0) -> ClusteredCloud:
     return ClusteredCloud(pts, np.asarray(cents), np.asarray(axes))
 
 
+def tilt(rotations: np.ndarray, up: Optional[np.ndarray]) -> np.ndarray:
+    """Angles (rad) between map +z and ``up`` (3,, object frame) turned by ``rotations`` (..., 3, 3); 0 without ``up``."""
+    r = np.asarray(rotations, dtype=float)
+    if up is None:
+        return np.zeros(r.shape[:-2])
+    u = np.asarray(up, dtype=float) / np.linalg.norm(up)
+    return np.asarray(np.arccos(np.clip(r[..., 2, :] @ u, -1.0, 1.0)))
+
+
 def _tree(points: np.ndarray) -> Any:
     spatial = need("scipy.spatial", "matching point clouds")
     return spatial.cKDTree(points)
@@ -148,29 +172,31 @@ def _icp(demo: np.ndarray, current: np.ndarray, initial: np.ndarray) -> np.ndarr
 
 
 def register_all(current: ClusteredCloud, demo: ClusteredCloud, tolerance: float = 0.01, seed: int = 0,
-                 current_tree: Any = None) -> list[Registration]:
+                 current_tree: Any = None, up: Optional[np.ndarray] = None) -> list[Registration]:
     """The :data:`REFINE` ICP-refined registrations of ``demo`` (object frame) onto ``current`` (map), best first.
 
     ``current_tree``: a ``cKDTree`` of ``current.points`` when the caller registers many
-    demonstrations onto the same cloud.
+    demonstrations onto the same cloud. ``up``: the demonstrated object's up axis in its frame
+    (the table prior: upright registrations first, then by match rate; None: match rate only).
     """
     tree = current_tree if current_tree is not None else _tree(current.points)
     mats, pairs = _proposals(current, demo)
-    coarse = _scores(tree, sample_points(demo.points, COARSE_POINTS, seed), mats, tolerance)
+    turned = (tilt(mats[:, :3, :3], up) > MAX_TILT).astype(float)
+    coarse = _scores(tree, sample_points(demo.points, COARSE_POINTS, seed), mats, tolerance) - turned
     short = np.argsort(-coarse, kind="stable")[:SHORTLIST]
-    fine = _scores(tree, sample_points(demo.points, SCORE_POINTS, seed), mats[short], tolerance)
+    fine = _scores(tree, sample_points(demo.points, SCORE_POINTS, seed), mats[short], tolerance) - turned[short]
     order = short[np.argsort(-fine, kind="stable")[:REFINE]]
     demo_icp = sample_points(demo.points, ICP_POINTS, seed)
     cur_icp = sample_points(current.points, ICP_POINTS, seed + 1)
     out = []
     for k in order.tolist():
         m = _icp(demo_icp, cur_icp, mats[k])
-        out.append(Registration(m, match_rate(tree, demo_icp, m, tolerance), pairs[k]))
-    out.sort(key=lambda r: -r.match_rate)
+        out.append(Registration(m, match_rate(tree, demo_icp, m, tolerance), pairs[k], float(tilt(m[:3, :3], up))))
+    out.sort(key=lambda r: (not r.upright, -r.match_rate))
     return out
 
 
 def register(current: ClusteredCloud, demo: ClusteredCloud, tolerance: float = 0.01, seed: int = 0,
-             current_tree: Any = None) -> Registration:
+             current_tree: Any = None, up: Optional[np.ndarray] = None) -> Registration:
     """The best transform of ``demo`` (object frame) onto ``current`` (map): :func:`register_all`'s first."""
-    return register_all(current, demo, tolerance, seed, current_tree)[0]
+    return register_all(current, demo, tolerance, seed, current_tree, up)[0]

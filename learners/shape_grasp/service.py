@@ -58,10 +58,12 @@ class ShapeGraspAnswers:
         return self._planner
 
     def plan(self, points: np.ndarray, start: Sequence[float], images: Sequence[bytes] = (), cls: Optional[str] = None,
-             clusters: int = 8, registration: str = "clusters", motion: str = "dmp", steps: int = 100) -> GraspPlan:
+             clusters: int = 8, registration: str = "clusters", motion: str = "dmp", steps: int = 100,
+             upright: bool = False) -> GraspPlan:
         """A plan for a segmented cloud (see :meth:`GraspPlanner.plan`)."""
         with self._lock:
-            return self.planner().plan(points, start, images, cls, clusters, registration, motion, steps)
+            return self.planner().plan(points, start, images, cls, clusters, registration, motion, steps,
+                                       upright=upright)
 
     def __call__(self, request: dict[str, Any]) -> dict[str, Any]:
         """The answer of ``shape_grasp/5``: ``{"tag", "object"}`` -> class, grasp pose, match rate."""

@@ -51,6 +51,8 @@ class PlanRequest(BaseModel):
     registration: Literal["clusters", "whole"] = Field("clusters", description="`whole`: the ablation without clusters.")
     motion: Literal["dmp", "line"] = Field("dmp", description="`line`: the straight-line ablation.")
     steps: int = Field(100, ge=2, le=2000, description="Rows of the trajectory.")
+    upright: bool = Field(False, description="The object stands on a table (normal map +z) as the demonstrated "
+                                             "ones did: registrations that turn it over rank behind upright ones.")
 
 
 async def _body(request: Request) -> bytes:
@@ -120,7 +122,7 @@ async def plan_grasp(request: Request) -> dict[str, Any]:
         raise ApiError(422, "validation", "expected the shape-grasp learner to be set up, it is not")
     try:
         plan = await asyncio.to_thread(answers.plan, np.asarray(req.points, dtype=float), list(req.start), views,
-                                       req.cls, req.clusters, req.registration, req.motion, req.steps)
+                                       req.cls, req.clusters, req.registration, req.motion, req.steps, req.upright)
     except ValueError as e:
         raise ApiError(422, "validation", str(e)) from None
     out: dict[str, Any] = plan.as_json()

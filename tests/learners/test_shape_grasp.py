@@ -13,6 +13,7 @@ from kb.memory import Memory
 from kb.pose import pose_compose
 from learners.shape_grasp import (GraspPlanner, cluster_cloud, dmp_positions, load_classifier, load_hand,
                                   read_demonstrations, register)
+from learners.shape_grasp.registration import tilt
 from learners.shape_grasp.hand import HAND_PATH
 from tests.learners.shape_demos import CLOSURE, COLOURS, GRASPS, UP, build_shape_memory, shape_points, view_png
 
@@ -30,6 +31,32 @@ def test_registration_recovers_a_known_transform() -> None:
     assert reg.match_rate == 1.0
     assert np.linalg.norm(reg.matrix[:3, 3] - t) < 0.001
     assert np.degrees((Rotation.from_matrix(reg.matrix[:3, :3]) * rot.inv()).magnitude()) < 1.0
+
+
+def test_tilt_of_hand_computed_rotations() -> None:
+    up = np.array([0.0, 0.0, 1.0])
+    rots = np.stack([Rotation.from_euler("z", 1.3).as_matrix(), Rotation.from_euler("x", math.pi).as_matrix(),
+                     Rotation.from_euler("y", math.radians(40)).as_matrix()])
+    # a turn about the table's normal keeps the object upright; pi about x turns it over; 40 deg about y tilts 40 deg
+    assert np.allclose(tilt(rots, up), [0.0, math.pi, math.radians(40)])
+    # an object whose own up axis is -y (lying on its side in its frame): -90 deg about x stands it up (R(-y) = +z)
+    assert np.allclose(tilt(Rotation.from_euler("x", -math.pi / 2).as_matrix(), np.array([0.0, -1.0, 0.0])), 0.0)
+    assert np.allclose(tilt(rots, None), 0.0)
+
+
+def test_registration_prior_keeps_a_symmetric_box_upright() -> None:
+    # A 0.30 x 0.20 x 0.10 box grid matches itself equally under the four sign flips of its axes;
+    # its up axis in its own frame is -z (it was demonstrated upside down in its frame), so the
+    # prior must pick a flip that turns -z onto the map's +z: diag(1, -1, -1) or diag(-1, 1, -1).
+    g = np.stack(np.meshgrid(np.linspace(-0.15, 0.15, 13), np.linspace(-0.1, 0.1, 9), np.linspace(-0.05, 0.05, 5),
+                             indexing="ij"), axis=-1).reshape(-1, 3)
+    box = cluster_cloud(g, 1)
+    # tolerance: every point inside the box is within half the grid spacing (0.0125) of a grid point
+    free = register(box, box, tolerance=0.013)
+    assert free.match_rate == 1.0 and free.matrix[2, 2] == pytest.approx(1.0, abs=0.01)  # keeps z: turned over here
+    held = register(box, box, tolerance=0.013, up=np.array([0.0, 0.0, -1.0]))
+    assert held.match_rate == 1.0 and held.upright and held.tilt < math.radians(8.0)
+    assert held.matrix[2, 2] == pytest.approx(-1.0, abs=0.01)
 
 
 def test_dmp_reproduces_and_reaches_a_shifted_goal() -> None:

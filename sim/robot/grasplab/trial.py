@@ -15,8 +15,10 @@ Steps (simulated time; physics at 120 Hz, see :mod:`sim.robot.grasplab.world`):
    1.0 / 0.5 / 0.3 rad further, proximal to distal, 0.3 s);
 6. the tool frame lifts 0.15 m straight up over 1.5 s and holds there.
 
-Success: the object is more than 5 cm above where it rested at every check (each 0.25 s) of the
-10 s hold after lifting. Only contacts hold the object.
+Success: at every check (each 0.25 s) of the 10 s hold after lifting, the object is more than
+5 cm above where it rested AND in contact with the hand's palm or finger links (PyBullet contact
+points; an object caught on the arm or the camera, or balanced on something else, is not held).
+Only contacts hold the object.
 """
 from __future__ import annotations
 
@@ -33,7 +35,7 @@ from sim.robot.grasplab.hand import squeezed
 from sim.robot.grasplab.perception import capture_object
 from sim.robot.grasplab.world import TIME_STEP, GraspLab, settle
 
-__all__ = ["PlanClient", "PlanError", "TrialResult", "run_trial", "execute_plan", "HOLD_SECONDS", "OBJECT_POSITION"]
+__all__ = ["PlanClient", "PlanError", "TrialResult", "run_trial", "execute_plan", "held_now", "HOLD_SECONDS", "OBJECT_POSITION"]
 
 HOLD_SECONDS = 10.0
 LIFT = 0.15
@@ -67,12 +69,16 @@ class PlanClient:
 
     def plan(self, points: np.ndarray, crops: Sequence[np.ndarray], start: Sequence[float],
              registration: str = "clusters", motion: str = "dmp", steps: int = 100,
-             cls: str | None = None) -> dict[str, Any]:
-        """The plan for the cloud ``points`` (N, 3, map) seen in ``crops``, the hand at ``start``."""
+             cls: str | None = None, upright: bool = True) -> dict[str, Any]:
+        """The plan for the cloud ``points`` (N, 3, map) seen in ``crops``, the hand at ``start``.
+
+        ``upright``: the object stands on the table (the table prior, for every method alike).
+        """
         body: dict[str, Any] = {
             "points": np.round(np.asarray(points, float), 5).tolist(),
             "images": [base64.b64encode(png_bytes(c)).decode("ascii") for c in crops],
-            "start": [float(v) for v in start], "registration": registration, "motion": motion, "steps": steps}
+            "start": [float(v) for v in start], "registration": registration, "motion": motion, "steps": steps,
+            "upright": upright}
         if cls is not None:
             body["class"] = cls
         t0 = time.perf_counter()
@@ -132,12 +138,17 @@ def _waypoints(traj: np.ndarray, most: int = WAYPOINTS) -> np.ndarray:
     return traj[np.unique(np.round(np.linspace(0, len(traj) - 1, most)).astype(int))]
 
 
+def held_now(lab: GraspLab, body: int, rest_z: float) -> bool:
+    """Whether the object is more than 5 cm above ``rest_z`` and touches the hand's palm or finger links."""
+    return lab.object_pose(body)[2] - rest_z > 0.05 and lab.hand_contacts(body) > 0
+
+
 def _hold(lab: GraspLab, body: int, rest_z: float) -> float:
-    """Seconds the object stays > 5 cm above ``rest_z`` during the hold (checked every 0.25 s)."""
+    """Seconds the object stays held (:func:`held_now`) during the hold (checked every 0.25 s)."""
     held = 0.0
     while held < HOLD_SECONDS:
         lab.step(_steps(0.25))
-        if lab.object_pose(body)[2] - rest_z <= 0.05:
+        if not held_now(lab, body, rest_z):
             return held
         held += 0.25
     return held

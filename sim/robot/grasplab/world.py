@@ -228,6 +228,12 @@ class GraspLab:
         """How many contact points the hand has with ``body`` now."""
         return len(self.p.getContactPoints(self.body, body, physicsClientId=self.client))
 
+    def hand_contacts(self, body: int) -> int:
+        """How many contact points the hand's palm and finger links (not the arm, not the camera) have with ``body`` now."""
+        palm = self._index.get(self.hand.palm, -1)
+        links = {palm, *self.fingers}
+        return sum(1 for c in self.p.getContactPoints(self.body, body, physicsClientId=self.client) if c[3] in links)
+
     def close(self) -> None:
         """Disconnect the client (and the IK copy's)."""
         if self._ik is not None:
