@@ -184,8 +184,8 @@ class GraspPlanner:
         found = [(i, reg) for i in candidates
                  for reg in register_all(current, self._demo_cloud(k, i), self.tolerance, self.seed, tree,
                                          self._up(i) if upright else None)]
-        upright = [(i, reg) for i, reg in found if reg.upright]
-        found = upright or found  # the table prior: an object standing on the table is not turned over
+        standing = [(i, reg) for i, reg in found if reg.upright]
+        found = standing or found  # the table prior: an object standing on the table is not turned over
         top = max(reg.match_rate for _, reg in found)
         near = [(i, reg) for i, reg in found if reg.match_rate >= top - TIE_MARGIN]
         return min(near, key=lambda ir: (self._turn(ir[0], ir[1]), -ir[1].match_rate))

@@ -112,3 +112,53 @@ def test_the_ablations_run_beside_the_method_on_the_same_yaws(tmp_path) -> None:
     assert tasks[0][1] == tasks[1][1] == tasks[2][1] == yaws_of_trials("screwdriver", 2, 0)[0][0]
     assert [(t[0], t[3]) for t in tasks[30:32]] == [("screwdriver", "clusters"), ("cup", "clusters")]
     assert tasks[30][1] == yaws_of_trials("screwdriver", 2, 0)[1][0]
+
+
+def test_the_pinch_frame_puts_the_fingertips_centre_on_the_object_point() -> None:
+    from sim.robot.grasplab.operator import PinchShape, pinch_tool2obj
+
+    # Tilt 0: fingertips -> thumb is tool -z, down is tool +x. With the thumb towards object +x:
+    # tool x -> object -z, tool z -> object -x, tool y -> object -y (a right-handed half turn).
+    shape = PinchShape((0.0,) * 3, (0.0,) * 4, (0.0,) * 3, (0.0,) * 4, 0.0, (0.05, 0.0, 0.02))
+    m = matrix_from_pose(list(pinch_tool2obj(shape, (0.1, 0.2, 0.01), (1.0, 0.0, 0.0))))
+    np.testing.assert_allclose(m[:3, :3], [[0, 0, -1], [0, -1, 0], [-1, 0, 0]], atol=1e-12)
+    # translation: (0.1, 0.2, 0.01) - R (0.05, 0, 0.02) = (0.1, 0.2, 0.01) - (-0.02, 0, -0.05)
+    np.testing.assert_allclose(m[:3, 3], [0.12, 0.2, 0.06], atol=1e-12)
+
+
+def test_the_wrench_pinch_puts_three_fingertips_12_mm_up_across_the_jaw_head() -> None:
+    import json
+
+    from kb.pose import pose_compose
+    from sim.robot.grasplab.hand import HAND_FILE
+    from sim.robot.grasplab.world import GraspLab
+
+    lengths = {k: v["length"] for k, v in json.loads(HAND_FILE.read_text(encoding="utf-8"))["links"].items()}
+    g = GRASPS["wrench"]
+    with GraspLab(robot=False) as lab:
+        lab.place_free_hand(list(g.tool2obj))  # the object frame is the map here
+        lab.set_fingers(list(g.preshape), reset=True)
+        tips = {f: pose_compose(lab.link_pose(lab._index[f"{f}_link_3"]), [0, 0, lengths[f"{f}_link_3"], 0, 0, 0, 1])[:3]
+                for f in ("index", "middle", "thumb")}
+        palm_z = lab.palm_pose()[2]
+    # the jaw head is 65 mm across y (centre y = 0.0008); the gap is 65 + 19 + 20 = 104 mm
+    np.testing.assert_allclose([t[2] for t in tips.values()], [0.012] * 3, atol=1e-3)
+    np.testing.assert_allclose([tips["index"][0], tips["middle"][0], tips["thumb"][0]], [0.065, 0.095, 0.08], atol=1e-3)
+    assert tips["thumb"][1] - tips["index"][1] == pytest.approx(0.104, abs=1e-3)
+    assert (tips["thumb"][1] + tips["index"][1]) / 2 == pytest.approx(0.0008, abs=1e-3)
+    assert palm_z > 0.1  # the palm well above the table
+
+
+def test_held_needs_the_object_up_and_touching_the_hand() -> None:
+    from sim.robot.grasplab.trial import held_now
+    from sim.robot.grasplab.world import GraspLab
+
+    with GraspLab(robot=False) as lab:
+        lab.place_free_hand([0.5, 0.0, 0.5, 0.0, 0.0, 0.0, 1.0])
+        far = lab.add_object("cup", [0.0, 0.5, 0.6, 0.0, 0.0, 0.0, 1.0])  # 0.6 m up, touching nothing
+        touching = lab.add_object("cup", [*lab.palm_pose()[:3], 0.0, 0.0, 0.0, 1.0])  # inside the palm
+        lab.step(1)
+        assert not held_now(lab, far, 0.0)  # up, but not in the hand
+        assert lab.hand_contacts(touching) > 0
+        assert held_now(lab, touching, 0.0)
+        assert not held_now(lab, touching, 0.48)  # in the hand but not 5 cm above that rest

@@ -5,7 +5,8 @@ each object's frame (``sim/models/grasp/README.md``; metres, rad): the tool-fram
 hand at the moment the fingers start closing, the pre-shape the hand has on the way and the
 closure the fingers are commanded to. The choices are the author's, made the way a person
 grasps these objects (power grasps across handles, necks, rims and arms with the palm on
-top, the thumb opposing the fingers and kept off the table; the cup and the carafe from above)
+top, the thumb opposing the fingers and kept off the table; the cup and the carafe from above;
+the flat wrench pinched from above, fingertips and thumb at table level)
 and checked in the lab's physics with the robot at ground-truth poses (each demonstration lifts
 its object).
 
@@ -24,7 +25,8 @@ import numpy as np
 
 from kb.pose import matrix_from_pose, pose_compose, pose_from_matrix, quaternion_slerp
 
-__all__ = ["Grasp", "GRASPS", "grasp_of", "comfortable_tool2obj", "OperatorMotion", "operator_motion", "palm_down", "claw_down"]
+__all__ = ["Grasp", "GRASPS", "PinchShape", "PINCH_65", "pinch_tool2obj", "grasp_of", "comfortable_tool2obj",
+           "OperatorMotion", "operator_motion", "palm_down", "claw_down"]
 
 _POWER = (0.0, 1.3, 1.3, 1.0) * 3 + (0.0, 1.55, 0.3, 0.2)
 _POWER_PRE = (0.0, 0.15, 0.1, 0.05) * 3 + (0.0, 1.55, 0.0, 0.0)
@@ -71,6 +73,58 @@ def _power(centre: tuple[float, float, float], along: tuple[float, float, float]
            pivot: tuple[float, float, float] | None = None) -> "Grasp":
     return Grasp(palm_down(centre, along, half_width, half_height, normal), _POWER_PRE, _POWER, note,
                  centre if pivot is None else pivot, normal)
+
+
+@dataclass(frozen=True)
+class PinchShape:
+    """A pinch's hand: index and middle (joints 1-3) and thumb (joints 0-3) angles before and after closing (rad),
+    the tilt of the palm's normal from straight down (rad, about hand +y), the fingertips' centre in the tool frame.
+
+    Solved by forward kinematics of ``hand16.json`` (the author's choice, as a person shapes a pinch):
+    the thumb under the palm opposes the index and middle fingertips, the three tips (link 3 ends) at
+    one height and the lowest points of the hand (every other joint and the palm at least 15 mm
+    higher; the ring curled out of the way), their gap the object's width + 19 mm (two tip
+    diameters' worth) + 20 mm before closing and that less 36 mm after (the fingers close
+    16 mm into the object, the squeeze presses).
+    """
+
+    fingers_pre: tuple[float, float, float]
+    thumb_pre: tuple[float, float, float, float]
+    fingers_closed: tuple[float, float, float]
+    thumb_closed: tuple[float, float, float, float]
+    tilt: float
+    centre: tuple[float, float, float]
+
+    def angles(self, closed: bool) -> tuple[float, ...]:
+        """The 16 joint angles (index, middle, ring, thumb) of the pre-shape or the closure."""
+        f, t = (self.fingers_closed, self.thumb_closed) if closed else (self.fingers_pre, self.thumb_pre)
+        return (0.0, *f) * 2 + (0.0, 1.5, 1.5, 1.0) + t
+
+
+#: The pinch shape for an object 65 mm across (solved as :class:`PinchShape` says).
+PINCH_65 = PinchShape((0.464, 0.454, 0.253), (0.207, 0.562, 0.13, 0.136), (0.48, 0.645, 0.395),
+                      (0.213, 0.801, 0.014, 0.001), math.atan2(0.3791, 0.9254), (0.0525, -0.015, 0.0215))
+
+
+def pinch_tool2obj(shape: PinchShape, centre: tuple[float, float, float],
+                   thumb_side: tuple[float, float, float]) -> tuple[float, ...]:
+    """The tool frame's pose in the object frame for ``shape`` with the fingertips' centre on
+    ``centre`` and the thumb towards ``thumb_side`` (horizontal), the fingers on the opposite side."""
+    t = shape.tilt
+    a = np.array([math.sin(t), 0.0, -math.cos(t)])  # fingertips -> thumb tip, tool frame
+    d = np.array([math.cos(t), 0.0, math.sin(t)])  # down, tool frame
+    side = np.asarray(thumb_side, float) / np.linalg.norm(thumb_side)
+    down = np.array([0.0, 0.0, -1.0])
+    rot = np.column_stack([side, down, np.cross(side, down)]) @ np.column_stack([a, d, np.cross(a, d)]).T
+    m = np.eye(4)
+    m[:3, :3], m[:3, 3] = rot, np.asarray(centre, float) - rot @ np.asarray(shape.centre)
+    return tuple(pose_from_matrix(m))
+
+
+def _pinch(shape: PinchShape, centre: tuple[float, float, float], thumb_side: tuple[float, float, float],
+           note: str, flippable: bool) -> "Grasp":
+    return Grasp(pinch_tool2obj(shape, centre, thumb_side), shape.angles(False), shape.angles(True), note, centre,
+                 (0.0, 0.0, -1.0), flippable)
 
 
 def _claw(fingers: tuple[float, float, float], position: tuple[float, float, float], pivot: tuple[float, float, float],
@@ -124,8 +178,10 @@ GRASPS: dict[str, Grasp] = {
                     "power grasp over a segment of the hand wheel's rim, fingers curling inwards", pivot=(0.0, 0.0, 0.125)),
     "hammer": _power((-0.05, 0.0025, 0.015), (1, 0, 0), 0.015, 0.012,
                      "power grasp across the handle, a third of the way from its end"),
-    "wrench": _power((0.084, 0.0, 0.011), (1, 0, 0), 0.0325, 0.011,
-                     "power grasp across the jaw head (the handle is too thin to close around on the table)"),
+    "wrench": _pinch(PINCH_65, (0.08, 0.0008, 0.012), (0, 1, 0),
+                     "pinch across the jaw head's 65 mm from above: the index and middle fingertips on one side "
+                     "(30 mm apart along the wrench), the thumb on the other, all three at 12 mm above the table "
+                     "on the 22 mm high faces (a palm-down power grasp closes above so flat an object)", True),
     "skillet": _power((0.173 - 0.0865, 0.0, 0.055), (_C12, 0, _S12), 0.014, 0.009,
                       "power grasp across the handle near the pan, palm on top, tilted with it", (_S12, 0, -_C12)),
     "scissors": dataclasses.replace(_power(
