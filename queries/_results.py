@@ -5,6 +5,7 @@ A limit that stops an answer says so: :class:`QueryResult` names it (``KB_QUERY_
 """
 from __future__ import annotations
 
+import gc
 import json
 from typing import Any, Optional
 
@@ -60,10 +61,17 @@ class QueryPage:
     def solutions(self) -> list[dict[str, Any]]:
         """The page's solutions (binding dicts)."""
         if self._solutions is None:
-            if isinstance(self.rows, bytes):
-                self._solutions = decode_cbor_rows(self.rows, self.vars)
-            else:
-                self._solutions = json.loads(self.rows) if self.rows else []
+            paused = gc.isenabled()
+            if paused:  # the rows are acyclic: a collection while they are made would only walk the heap
+                gc.disable()
+            try:
+                if isinstance(self.rows, bytes):
+                    self._solutions = decode_cbor_rows(self.rows, self.vars)
+                else:
+                    self._solutions = json.loads(self.rows) if self.rows else []
+            finally:
+                if paused:
+                    gc.enable()
         return self._solutions
 
     @property

@@ -328,27 +328,33 @@ class Engine:
         return self._next(qid, limit, fmt=fmt)
 
     def _w_all(self, text: str, limit: Optional[int], sandboxed: bool) -> QueryResult:
-        """Every solution up to ``limit``: pages until the query ends or ``limit`` is reached.
+        """Every solution up to ``limit``, as one page written in one call (run.pl ``kb_all/9``).
 
-        A page stops early at its byte budget (run.pl); the next page goes on from there.
-        All pages share one time limit.
+        The page has no byte budget, only the solution cap; it runs under one time limit,
+        each solution under the inference limit; its rows are decoded here.
         """
-        cap = int(limit or self.settings.query_max_solutions)
-        deadline = time.monotonic() + float(self.settings.query_time_limit)
-        qid, _ = self._open(text, sandboxed)
-        sols: list[dict[str, Any]] = []
-        cut = 0
+        if "\x00" in text:  # pyswip passes the goal as a C string: a NUL would end it early
+            raise QueryError(text, f"expected a goal without NUL characters, got one at offset {text.index(chr(0))}",
+                             "syntax")
+        self._refresh()
+        s = self.settings
+        cap = int(limit or s.query_max_solutions)
+        qid = self._pt.replies.new_id()
+        fut = self._pt.replies.expect(qid)  # answered before the goal returns
         try:
-            page = self._next(qid, cap, text)
-            while True:
-                sols.extend(page.solutions)
-                cut += page.cut_values
-                if not page.more or len(sols) >= cap:
-                    break
-                page = self._next(qid, cap - len(sols), text, max(deadline - time.monotonic(), 0.0))
+            r = self._once(f"kb_run:kb_all({qid}, {pt.string(text)}, {int(s.query_inference_limit)}, "
+                           f"{'sandboxed' if sandboxed else 'trusted'}, {cap}, {pt.number(float(s.query_time_limit))}, "
+                           f"{int(s.query_max_answer_bytes)}, cbor, Vars)")
         finally:
-            self._close(qid)
-        return QueryResult(sols, text, page.more, cap, bool(limit), cut)
+            self._pt.replies.forget(qid)
+        page = fut.result(0)
+        head, _, rows = page.partition("\n" if isinstance(page, str) else b"\n")  # type: ignore[arg-type]
+        data = json.loads(head)
+        if "error" in data:
+            raise _error(text, data["error"])
+        sols = QueryPage(qid, list(json.loads(_text(r["Vars"]))["vars"]), None, bool(data["more"]), int(data["n"]),
+                         int(data.get("cut", 0)), rows).solutions
+        return QueryResult(sols, text, bool(data["more"]), cap, bool(limit), int(data.get("cut", 0)))
 
     def _threaded(self, sandboxed: bool) -> bool:
         """Whether a sandboxed call runs in a query thread: not from the Prolog thread itself (it would wait on itself)."""

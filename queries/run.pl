@@ -14,7 +14,7 @@
             kb_kill/2,                  % +Id, -Signalled
             kb_thread_count/1,          % -Count
             kb_throttle/1,              % +Id
-            kb_forget_plans/0
+            kb_all/9                    % +Id, +Text, +InferenceLimit, +Mode, +N, +TimeLimit, +MaxValueBytes, +Format, -Vars
           ]).
 /** <module> Running user queries: parse, plan, page through solutions under limits
 
@@ -30,8 +30,8 @@ queries are proven safe first (query_sandbox.pl).
 :- use_module(library(time)).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
-:- use_module(plan, [kb_plan/2]).
-:- use_module(query_sandbox, [kb_safe_goal/1]).
+:- use_module(run_parse, [prepared/4]).
+:- reexport(run_parse, [kb_forget_plans/0]).
 :- use_module(answer_json, [page_open/3, page_open/4, page_add/3, page_put/6, page_text/3, to_json/2, error_json/2]).
 :- use_module(query_throttle, [page_started/1, page_ended/0]).
 
@@ -61,101 +61,6 @@ kb_open(Text, IL, Mode, Id, Json) :-
         maplist([A, S]>>atom_string(A, S), Names0, Names),
         to_json(_{id: Id, vars: Names}, Json)
     ).
-
-%   prepared(+Text, +Mode, -Planned, -Pub): the goal in Text parsed, proven
-%   safe (Mode `sandboxed`), planned, and its public variables (Name=Var).
-%   Remembered per text and mode until kb_forget_plans/0 (the engine calls
-%   it whenever it loads other facts: plans follow the facts' statistics);
-%   a question asked again skips parsing, the sandbox and the planner.
-:- dynamic prepared_query/5.            % Hash, Text, Mode, Planned, Pub
-:- dynamic prepared_count/1.
-prepared_count(0).
-
-prepared(Text, Mode, Planned, Pub) :-
-    term_hash(Text-Mode, H),
-    (   prepared_query(H, Text, Mode, Planned0, Pub0)
-    ->  Planned = Planned0, Pub = Pub0
-    ;   parse_goal(Text, Goal, VN),
-        ( Mode == sandboxed -> kb_safe_goal(Goal) ; true ),
-        kb_plan(Goal, Planned),
-        public_vars(VN, Pub),
-        with_mutex(kb_prepared, remember(H, Text, Mode, Planned, Pub))
-    ).
-
-remember(H, Text, Mode, Planned, Pub) :-
-    retract(prepared_count(N)),
-    (   N >= 512
-    ->  retractall(prepared_query(_, _, _, _, _)), N1 = 1
-    ;   N1 is N + 1
-    ),
-    assertz(prepared_count(N1)),
-    assertz(prepared_query(H, Text, Mode, Planned, Pub)).
-
-%!  kb_forget_plans is det.
-%
-%   Forget the remembered plans (the facts changed).
-kb_forget_plans :-
-    with_mutex(kb_prepared,
-               ( retractall(prepared_query(_, _, _, _, _)),
-                 retractall(prepared_count(_)),
-                 assertz(prepared_count(0)) )).
-
-%   parse_goal(+Text, -Goal, -VarNames): Text holds exactly one goal, with
-%   or without its closing full stop. Text after the first clause (`true.
-%   halt.`) is a syntax error, not ignored.
-parse_goal(Text, Goal, VN) :-
-    split_string(Text, "", " \t\r\n", [T0]),
-    (   read_one_goal(T0, Goal0, VN0)   % the text closes its clause itself
-    ->  true
-    ;   string_concat(T0, "\n.", T1),  % on a line of its own: after a % comment too
-        read_one_goal(T1, Goal0, VN0)
-    ->  true
-    ;   syntax_error(end_of_file)
-    ),
-    Goal = Goal0, VN = VN0,
-    (   var(Goal)
-    ->  instantiation_error(Goal)
-    ;   callable(Goal)
-    ->  true
-    ;   type_error(callable, Goal)
-    ).
-
-%   read_one_goal(+Text, -Goal, -VarNames): fails if Text ends before its
-%   first clause does; throws a syntax error if anything but layout follows it.
-read_one_goal(Text, Goal, VN) :-
-    setup_call_cleanup(
-        open_string(Text, S),
-        ( catch(read_term(S, Goal, [variable_names(VN), syntax_errors(error)]),
-                error(syntax_error(Why), Where), syntax_error_in(Why, Where, Text)),
-          (   Goal == end_of_file
-          ->  syntax_error(kb_no_goal)
-          ;   true
-          ),
-          character_count(S, End),
-          catch(read_term(S, Next, [syntax_errors(error)]), error(syntax_error(_), _), Next = more)
-        ),
-        close(S)),
-    (   Next == end_of_file
-    ->  true
-    ;   sub_string(Text, End, _, 0, Rest0),
-        split_string(Rest0, "", " \t\r\n", [Rest1]),
-        string_length(Rest1, RL), PL is min(RL, 60),
-        sub_string(Rest1, 0, PL, _, Rest),
-        syntax_error(kb_one_goal(Rest))
-    ).
-
-%   syntax_error_in(+Why, +Where, +Text): fail at the end of the text (the
-%   clause is not closed yet); otherwise rethrow with the position in Text,
-%   as term_string/3 reports it.
-syntax_error_in(end_of_file, _, _) :- !, fail.
-syntax_error_in(Why, stream(_, _, _, CharNo), Text) :- !,
-    throw(error(syntax_error(Why), string(Text, CharNo))).
-syntax_error_in(Why, Where, _) :-
-    throw(error(syntax_error(Why), Where)).
-
-%   Variables whose name starts with "_" are not reported (as the toplevel).
-public_vars(VN, Pub) :-
-    include([Name=_]>>(\+ sub_atom(Name, 0, 1, _, '_')), VN, Pub).
 
 %!  kb_next(+Id, +N, +TimeLimit, -Json) is det.
 %
@@ -202,6 +107,50 @@ kb_next(Id, N, TL, MaxBytes, Format, Json) :-
 kb_next_reply(Id, N, TL, MaxBytes, Format) :-
     kb_next(Id, N, TL, MaxBytes, Format, Json),
     reply(Id, Json).
+
+%!  kb_all(+Id, +Text, +InferenceLimit, +Mode, +N, +TimeLimit, +MaxValueBytes, +Format, -Vars) is det.
+%
+%   The first N solutions of the goal in Text as one page, written as
+%   the search finds them, in the calling thread, without an engine (the
+%   way Engine.query() asks for all solutions: one call, no engine switch,
+%   no page's byte budget, only N). The page (or `{"error": {...}}`) goes
+%   to user:kb_query_reply(Id, Page); its `more` says whether another
+%   solution exists. Vars is `{"vars": [...]}` (`[]` after an error). Mode,
+%   InferenceLimit (per solution), MaxValueBytes and Format are as for
+%   kb_open/5 and kb_next/6; TimeLimit (seconds) holds for the whole page.
+kb_all(Id, Text, IL, Mode, N, TL, MaxBytes, Format, Vars) :-
+    must_be(nonneg, N),
+    must_be(oneof([json, cbor]), Format),
+    catch(all_page(Text, IL, Mode, N, TL, MaxBytes, Format, Names, Json), E,
+          ( Names = [], error_json(E, Json) )),
+    to_json(_{vars: Names}, Vars),
+    reply(Id, Json).
+
+all_page(Text, IL, Mode, N, TL, MaxBytes, Format, Names, Json) :-
+    prepared(Text, Mode, Planned, Pub),
+    maplist(arg(1), Pub, Names0),
+    page_open(Names0, MaxBytes, Format, P),
+    maplist([A, S]>>atom_string(A, S), Names0, Names),
+    setup_call_cleanup(
+        alarm(TL, throw(time_limit_exceeded), Alarm, [remove(false)]),
+        all_rows(kb_query:Planned, Pub, IL, P, MaxBytes, N, More),
+        catch(remove_alarm(Alarm), _, true)),
+    page_text(P, More, Json).
+
+%   all_rows(:Goal, +Pub, +IL, +Page, +MaxBytes, +N, -More): the answers put
+%   into Page until the one after the Nth (then More is true) or the last.
+all_rows(Goal, Pub, IL, P, MaxBytes, N, More) :-
+    Budget is 1 << 62,
+    (   call_with_inference_limit(Goal, IL, R),
+        (   R == inference_limit_exceeded
+        ->  throw(inference_limit_exceeded)
+        ;   true
+        ),
+        page_put(P, Pub, MaxBytes, N, Budget, Full),
+        Full == true
+    ->  More = true
+    ;   More = false
+    ).
 
 empty_page(Json) :-
     page_open([], 0, P),
