@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import asyncio
 import concurrent.futures
+import ctypes
 import json
 import os
 import threading
@@ -341,13 +342,14 @@ class Engine:
         cap = int(limit or s.query_max_solutions)
         qid = self._pt.replies.new_id()
         fut = self._pt.replies.expect(qid)  # answered before the goal returns
+        writer = _answer_writer()
         try:
             r = self._once(f"kb_run:kb_all({qid}, {pt.string(text)}, {int(s.query_inference_limit)}, "
                            f"{'sandboxed' if sandboxed else 'trusted'}, {cap}, {pt.number(float(s.query_time_limit))}, "
-                           f"{int(s.query_max_answer_bytes)}, cbor, Vars)")
+                           f"{int(s.query_max_answer_bytes)}, cbor, {'reply' if writer is None else 'keep'}, Vars)")
         finally:
             self._pt.replies.forget(qid)
-        page = fut.result(0)
+        page = fut.result(0) if fut.done() else _take_page(writer, qid)
         head, _, rows = page.partition("\n" if isinstance(page, str) else b"\n")  # type: ignore[arg-type]
         data = json.loads(head)
         if "error" in data:
@@ -458,6 +460,35 @@ class Engine:
     def raw(self, goal: str, maxresult: int = -1) -> list[dict[str, Any]]:
         """Solutions of a trusted goal through pyswip directly (internal use, tests, benchmarks)."""
         return self.call(lambda: list(self._prolog.query(goal, maxresult=maxresult)))
+
+
+_WRITER: list[Any] = []  # the C page writer's library (queries/answer_native), or None, once looked up
+
+
+def _answer_writer() -> Any:
+    """The C page writer's library as ctypes sees it (the one Prolog loaded), or None when it is not loaded."""
+    if not _WRITER:
+        so = PROLOG_DIR / "answer_native" / "_build" / "kb_answer.so"
+        lib = None
+        if so.exists():
+            lib = ctypes.CDLL(str(so))  # the handle Prolog's load_foreign_library/2 opened: the same pages
+            lib.kb_answer_take.argtypes = [ctypes.c_int64, ctypes.POINTER(ctypes.c_void_p),
+                                           ctypes.POINTER(ctypes.c_size_t)]
+            lib.kb_answer_take.restype = ctypes.c_int
+            lib.kb_answer_free.argtypes = [ctypes.c_void_p]
+        _WRITER.append(lib)
+    return _WRITER[0]
+
+
+def _take_page(lib: Any, qid: int) -> bytes:
+    """The bytes of the page the C writer kept under ``qid`` (run.pl ``kb_all/10`` with ``keep``)."""
+    ptr, size = ctypes.c_void_p(), ctypes.c_size_t()
+    if not lib.kb_answer_take(qid, ctypes.byref(ptr), ctypes.byref(size)):
+        raise QueryError("", f"expected the page of query {qid} kept by the C page writer, found none", "runtime")
+    try:
+        return ctypes.string_at(ptr.value, size.value) if ptr.value else b""
+    finally:
+        lib.kb_answer_free(ptr)
 
 
 def _thread_exists(tid: Optional[int]) -> bool:

@@ -14,7 +14,8 @@
             kb_kill/2,                  % +Id, -Signalled
             kb_thread_count/1,          % -Count
             kb_throttle/1,              % +Id
-            kb_all/9                    % +Id, +Text, +InferenceLimit, +Mode, +N, +TimeLimit, +MaxValueBytes, +Format, -Vars
+            kb_all/10                   % +Id, +Text, +InferenceLimit, +Mode, +N, +TimeLimit, +MaxValueBytes, +Format,
+                                        % +Handoff, -Vars
           ]).
 /** <module> Running user queries: parse, plan, page through solutions under limits
 
@@ -32,7 +33,8 @@ queries are proven safe first (query_sandbox.pl).
 :- use_module(library(apply)).
 :- use_module(run_parse, [prepared/4]).
 :- reexport(run_parse, [kb_forget_plans/0]).
-:- use_module(answer_json, [page_open/3, page_open/4, page_add/3, page_put/6, page_text/3, to_json/2, error_json/2]).
+:- use_module(answer_json, [page_open/3, page_open/4, page_add/3, page_put/6, page_text/3, cut_values/1, to_json/2,
+                            error_json/2]).
 :- use_module(query_throttle, [page_started/1, page_ended/0]).
 
 :- dynamic open_query/4.                % Id, Engine, VarNames, Pending
@@ -108,25 +110,37 @@ kb_next_reply(Id, N, TL, MaxBytes, Format) :-
     kb_next(Id, N, TL, MaxBytes, Format, Json),
     reply(Id, Json).
 
-%!  kb_all(+Id, +Text, +InferenceLimit, +Mode, +N, +TimeLimit, +MaxValueBytes, +Format, -Vars) is det.
+%!  kb_all(+Id, +Text, +InferenceLimit, +Mode, +N, +TimeLimit, +MaxValueBytes, +Format, +Handoff, -Vars) is det.
 %
 %   The first N solutions of the goal in Text as one page, written as
 %   the search finds them, in the calling thread, without an engine (the
 %   way Engine.query() asks for all solutions: one call, no engine switch,
 %   no page's byte budget, only N). The page (or `{"error": {...}}`) goes
-%   to user:kb_query_reply(Id, Page); its `more` says whether another
+%   to user:kb_query_reply(Id, Page); with Handoff `keep` a page of the C
+%   writer is kept in C under Id instead, for the caller to take
+%   (answer_native/kb_answer.c, kb_answer_take(): no Prolog string is made
+%   of it; Handoff `reply` always replies). Its `more` says whether another
 %   solution exists. Vars is `{"vars": [...]}` (`[]` after an error). Mode,
 %   InferenceLimit (per solution), MaxValueBytes and Format are as for
 %   kb_open/5 and kb_next/6; TimeLimit (seconds) holds for the whole page.
-kb_all(Id, Text, IL, Mode, N, TL, MaxBytes, Format, Vars) :-
+kb_all(Id, Text, IL, Mode, N, TL, MaxBytes, Format, Handoff, Vars) :-
     must_be(nonneg, N),
     must_be(oneof([json, cbor]), Format),
-    catch(all_page(Text, IL, Mode, N, TL, MaxBytes, Format, Names, Json), E,
+    must_be(oneof([reply, keep]), Handoff),
+    catch(all_page(Text, IL, Mode, N, TL, MaxBytes, Format, Names, P, More), E,
           ( Names = [], error_json(E, Json) )),
     to_json(_{vars: Names}, Vars),
-    reply(Id, Json).
+    (   nonvar(Json)
+    ->  reply(Id, Json)
+    ;   Handoff == keep,
+        P \= prolog_page(_, _, _)        % the C writer's: its bytes stay in C for the caller to take
+    ->  cut_values(Cut),
+        answer_json:kb_answer_keep(P, More, Cut, Id)
+    ;   page_text(P, More, Json),
+        reply(Id, Json)
+    ).
 
-all_page(Text, IL, Mode, N, TL, MaxBytes, Format, Names, Json) :-
+all_page(Text, IL, Mode, N, TL, MaxBytes, Format, Names, P, More) :-
     prepared(Text, Mode, Planned, Pub),
     maplist(arg(1), Pub, Names0),
     page_open(Names0, MaxBytes, Format, P),
@@ -134,8 +148,7 @@ all_page(Text, IL, Mode, N, TL, MaxBytes, Format, Names, Json) :-
     setup_call_cleanup(
         alarm(TL, throw(time_limit_exceeded), Alarm, [remove(false)]),
         all_rows(kb_query:Planned, Pub, IL, P, MaxBytes, N, More),
-        catch(remove_alarm(Alarm), _, true)),
-    page_text(P, More, Json).
+        catch(remove_alarm(Alarm), _, true)).
 
 %   all_rows(:Goal, +Pub, +IL, +Page, +MaxBytes, +N, -More): the answers put
 %   into Page until the one after the Nth (then More is true) or the last.

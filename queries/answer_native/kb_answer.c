@@ -29,12 +29,16 @@
     string references (tags 256 and 25 of the stringref extension, whose
     rule of which strings are numbered the encoder and the decoder share),
     and an answer written by answer_json.pl as its JSON text under tag 262
-    (embedded JSON). Since the JSON length of a CBOR value is not known, a
-    row whose upper bound of it passes MaxBytes is left to answer_json.pl.
+    (embedded JSON). A finished page is either a Prolog string
+    (kb_answer_text/4) or kept in C under a number (kb_answer_keep/4) until
+    the host program takes its bytes (kb_answer_take(), from Python's
+    ctypes). Since the JSON length of a CBOR value is not known, a row whose
+    upper bound of it passes MaxBytes is left to answer_json.pl.
 */
 #include <SWI-Stream.h>
 #include <SWI-Prolog.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -378,40 +382,97 @@ static foreign_t pl_size(term_t pt, term_t rows, term_t bytes) {
   return PL_unify_int64(rows, (int64_t)p->rows) && PL_unify_int64(bytes, (int64_t)p->out.len);
 }
 
-/* kb_answer_text(+Page, +More, +Cut, -Text): the page, closed:
+/* The page's bytes into h, and the page closed:
    {"more":B,"cut":K,"n":Rows,"iris":[...] or null} then a newline, then the rows as a JSON array. */
-static foreign_t pl_text(term_t pt, term_t more, term_t cut, term_t text) {
-  page *p; int m; int64_t k;
-  if (!get_page(pt, &p) || !PL_get_bool_ex(more, &m) || !PL_get_int64_ex(cut, &k)) return FALSE;
-  buf h = {0};
+static int page_bytes(page *p, int more, int64_t cut, buf *h) {
   char head[96];
-  int n = snprintf(head, sizeof head, "{\"more\":%s,\"cut\":%lld,\"n\":%zu,\"iris\":", m ? "true" : "false",
-                   (long long)k, p->rows);
-  int ok = buf_put(&h, head, (size_t)n);
-  if (p->mixed) ok = ok && buf_put(&h, "null", 4);
+  int n = snprintf(head, sizeof head, "{\"more\":%s,\"cut\":%lld,\"n\":%zu,\"iris\":", more ? "true" : "false",
+                   (long long)cut, p->rows);
+  int ok = buf_grow(h, p->out.len + 256) && buf_put(h, head, (size_t)n);
+  if (p->mixed) ok = ok && buf_put(h, "null", 4);
   else {
     int first = 1;
-    ok = ok && buf_putc(&h, '[');
+    ok = ok && buf_putc(h, '[');
     for (size_t i = 0; ok && i < p->atoms_cap; i++) {
       atom_slot *a = &p->atoms[i];
       const char *s = a->a ? p->texts.s + a->off : NULL;
       if (s && (strncmp(s, "\"http://", 8) == 0 || strncmp(s, "\"https://", 9) == 0)) {
-        ok = (first || buf_putc(&h, ',')) && buf_put(&h, s, a->len);
+        ok = (first || buf_putc(h, ',')) && buf_put(h, s, a->len);
         first = 0;
       }
     }
-    ok = ok && buf_putc(&h, ']');
+    ok = ok && buf_putc(h, ']');
   }
   if (p->cbor)                                /* tag 256 (a stringref namespace) around the rows' array */
-    ok = ok && buf_put(&h, "}\n", 2) && cbor_head(&h, 6, 256) && cbor_head(&h, 4, p->rows) &&
-         buf_put(&h, p->out.s ? p->out.s : "", p->out.len);
+    ok = ok && buf_put(h, "}\n", 2) && cbor_head(h, 6, 256) && cbor_head(h, 4, p->rows) &&
+         buf_put(h, p->out.s ? p->out.s : "", p->out.len);
   else
-    ok = ok && buf_put(&h, "}\n[", 3) && buf_put(&h, p->out.s ? p->out.s : "", p->out.len) && buf_putc(&h, ']');
+    ok = ok && buf_put(h, "}\n[", 3) && buf_put(h, p->out.s ? p->out.s : "", p->out.len) && buf_putc(h, ']');
   page_close(p);
-  if (!ok) { free(h.s); return PL_resource_error("memory"); }
+  return ok;
+}
+
+/* kb_answer_text(+Page, +More, +Cut, -Text): the page's bytes (page_bytes()) as a string, the page closed. */
+static foreign_t pl_text(term_t pt, term_t more, term_t cut, term_t text) {
+  page *p; int m; int64_t k;
+  if (!get_page(pt, &p) || !PL_get_bool_ex(more, &m) || !PL_get_int64_ex(cut, &k)) return FALSE;
+  buf h = {0};
+  int cbor = p->cbor;
+  if (!page_bytes(p, m, k, &h)) { free(h.s); return PL_resource_error("memory"); }
   /* CBOR is binary: one character a byte (ISO Latin-1) */
-  int rc = PL_unify_chars(text, PL_STRING | (p->cbor ? REP_ISO_LATIN_1 : REP_UTF8), h.len, h.s);
+  int rc = PL_unify_chars(text, PL_STRING | (cbor ? REP_ISO_LATIN_1 : REP_UTF8), h.len, h.s);
   free(h.s);
+  return rc;
+}
+
+/* Pages kept for the caller that takes them (kb_answer_take()): a page handed over without
+   becoming a Prolog string (which costs a copy onto the Prolog stack, and one more out of it). */
+typedef struct kept { int64_t id; buf b; struct kept *next; } kept;
+static kept *kept_pages;
+static pthread_mutex_t kept_lock = PTHREAD_MUTEX_INITIALIZER;
+
+/* kb_answer_keep(+Page, +More, +Cut, +Id): the page's bytes (page_bytes()) kept under Id, the page closed;
+   a page kept earlier under Id and not taken is dropped. */
+static foreign_t pl_keep(term_t pt, term_t more, term_t cut, term_t id) {
+  page *p; int m; int64_t k, key;
+  if (!get_page(pt, &p) || !PL_get_bool_ex(more, &m) || !PL_get_int64_ex(cut, &k) || !PL_get_int64_ex(id, &key))
+    return FALSE;
+  kept *e = calloc(1, sizeof(kept));
+  if (!e) return PL_resource_error("memory");
+  if (!page_bytes(p, m, k, &e->b)) { free(e->b.s); free(e); return PL_resource_error("memory"); }
+  e->id = key;
+  pthread_mutex_lock(&kept_lock);
+  for (kept **q = &kept_pages; *q; q = &(*q)->next)
+    if ((*q)->id == key) { kept *old = *q; *q = old->next; free(old->b.s); free(old); break; }
+  e->next = kept_pages; kept_pages = e;
+  pthread_mutex_unlock(&kept_lock);
+  return TRUE;
+}
+
+/* The page kept under id: 1 and its bytes (free them with kb_answer_free()), or 0 if none is kept.
+   Called from the host program (Python's ctypes), not from Prolog. */
+int kb_answer_take(int64_t id, char **bytes, size_t *len) {
+  kept *e = NULL;
+  pthread_mutex_lock(&kept_lock);
+  for (kept **q = &kept_pages; *q; q = &(*q)->next)
+    if ((*q)->id == id) { e = *q; *q = e->next; break; }
+  pthread_mutex_unlock(&kept_lock);
+  if (!e) return 0;
+  *bytes = e->b.s; *len = e->b.len;
+  free(e);
+  return 1;
+}
+
+void kb_answer_free(char *bytes) { free(bytes); }
+
+/* kb_answer_taken(+Id, -Text): the page kept under Id, taken, as a string (as kb_answer_text/4 makes it);
+   fails if none is kept. */
+static foreign_t pl_taken(term_t id, term_t text) {
+  int64_t key; char *s; size_t len;
+  if (!PL_get_int64_ex(id, &key) || !kb_answer_take(key, &s, &len)) return FALSE;
+  int cbor = len > 0 && memchr(s, '\n', len) && ((char *)memchr(s, '\n', len))[1] != '[';
+  int rc = PL_unify_chars(text, PL_STRING | (cbor ? REP_ISO_LATIN_1 : REP_UTF8), len, s);
+  free(s);
   return rc;
 }
 
@@ -432,5 +493,7 @@ install_t install_kb_answer(void) {
   PL_register_foreign_in_module("answer_json", "kb_answer_raw", 2, pl_raw, 0);
   PL_register_foreign_in_module("answer_json", "kb_answer_size", 3, pl_size, 0);
   PL_register_foreign_in_module("answer_json", "kb_answer_text", 4, pl_text, 0);
+  PL_register_foreign_in_module("answer_json", "kb_answer_keep", 4, pl_keep, 0);
+  PL_register_foreign_in_module("answer_json", "kb_answer_taken", 2, pl_taken, 0);
   PL_register_foreign_in_module("answer_json", "kb_answer_close", 1, pl_close, 0);
 }
