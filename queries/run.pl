@@ -33,7 +33,8 @@ queries are proven safe first (query_sandbox.pl).
 :- use_module(library(apply)).
 :- use_module(run_parse, [prepared/4]).
 :- reexport(run_parse, [kb_forget_plans/0]).
-:- use_module(answer_json, [page_open/3, page_open/4, page_add/3, page_put/6, page_text/3, cut_values/1, to_json/2,
+:- use_module(answer_json, [page_open/3, page_open/4, page_add/3, page_put/6, page_size/3, page_text/3, cut_values/1,
+                            to_json/2,
                             error_json/2]).
 :- use_module(query_throttle, [page_started/1, page_ended/0]).
 
@@ -121,7 +122,8 @@ kb_next_reply(Id, N, TL, MaxBytes, Format) :-
 %   (answer_native/kb_answer.c, kb_answer_take(): no Prolog string is made
 %   of it; Handoff `reply` always replies). Its `more` says whether another
 %   solution exists. Vars is `{"vars": [...]}` (`[]` after an error). Mode,
-%   InferenceLimit (per solution), MaxValueBytes and Format are as for
+%   InferenceLimit (per solution; armed once for the page when the page
+%   stays within it, see all_rows/9), MaxValueBytes and Format are as for
 %   kb_open/5 and kb_next/6; TimeLimit (seconds) holds for the whole page.
 kb_all(Id, Text, IL, Mode, N, TL, MaxBytes, Format, Handoff, Vars) :-
     must_be(nonneg, N),
@@ -143,18 +145,36 @@ kb_all(Id, Text, IL, Mode, N, TL, MaxBytes, Format, Handoff, Vars) :-
 all_page(Text, IL, Mode, N, TL, MaxBytes, Format, Names, P, More) :-
     prepared(Text, Mode, Planned, Pub),
     maplist(arg(1), Pub, Names0),
-    page_open(Names0, MaxBytes, Format, P),
     maplist([A, S]>>atom_string(A, S), Names0, Names),
     setup_call_cleanup(
         alarm(TL, throw(time_limit_exceeded), Alarm, [remove(false)]),
-        all_rows(kb_query:Planned, Pub, IL, P, MaxBytes, N, More),
+        all_rows(kb_query:Planned, Pub, Names0, IL, MaxBytes, Format, N, P, More),
         catch(remove_alarm(Alarm), _, true)).
 
-%   all_rows(:Goal, +Pub, +IL, +Page, +MaxBytes, +N, -More): the answers put
-%   into Page until the one after the Nth (then More is true) or the last.
-all_rows(Goal, Pub, IL, P, MaxBytes, N, More) :-
+%   all_rows(:Goal, +Pub, +Names, +IL, +MaxBytes, +Format, +N, -Page, -More):
+%   the answers put into a new Page until the one after the Nth (then More
+%   is true) or the last. The inference limit is armed once for the page:
+%   a page within IL inferences in all has no solution past IL. A page that
+%   passes IL with rows in it runs again with the limit armed per solution
+%   (the answers come in the same order), as the limit is meant.
+all_rows(Goal, Pub, Names, IL, MaxBytes, Format, N, P, More) :-
+    page_open(Names, MaxBytes, Format, P0),
+    call_with_inference_limit(rows(Goal, Pub, P0, MaxBytes, N, More0), IL, R),
+    (   R \== inference_limit_exceeded
+    ->  P = P0, More = More0
+    ;   page_size(P0, 0, _)
+    ->  throw(inference_limit_exceeded)  % the first solution alone passed IL
+    ;   page_open(Names, MaxBytes, Format, P),
+        rows(call_with_inference_limit(Goal, IL, R1), R1, Pub, P, MaxBytes, N, More)
+    ).
+
+rows(Goal, Pub, P, MaxBytes, N, More) :-
+    rows(Goal, !, Pub, P, MaxBytes, N, More).
+
+%   rows(:Goal, ?Result, ...): Result is call_with_inference_limit/3's, when Goal calls it.
+rows(Goal, R, Pub, P, MaxBytes, N, More) :-
     Budget is 1 << 62,
-    (   call_with_inference_limit(Goal, IL, R),
+    (   call(Goal),
         (   R == inference_limit_exceeded
         ->  throw(inference_limit_exceeded)
         ;   true

@@ -239,6 +239,9 @@ test(all_inference_limit, true(K == "inference_limit")) :-
 test(all_inference_limit_per_solution, true(N == 300)) :-
     all_("between(1, 300, X), atom_length(abc, _)", 100, trusted, 1000, 5.0, _, P),
     N = P.n.
+test(all_a_later_solution_past_the_limit, true(K == "inference_limit")) :-
+    all_("member(N, [1, 100000]), numlist(1, N, _)", 5000, trusted, 10, 5.0, _, P),
+    K = P.error.kind.
 test(all_sandboxed_rejects_assert, true(K == "rejected")) :-
     all_("assertz(foo(1))", 1000, sandboxed, 10, 5.0, _, P),
     K = P.error.kind.
