@@ -50,7 +50,8 @@
 typedef struct { char *s; size_t len, cap; } buf;
 
 typedef struct { atom_t a; size_t off, len, raw_off, raw_len; int64_t ref; } atom_slot;
-/* off/len: its JSON text in page->texts, raw_off/raw_len its UTF-8 text; ref: its CBOR string reference or -1 */
+/* off/len: its JSON text in page->texts (CBOR pages: len only, the text is not made), raw_off/raw_len its UTF-8
+   text; ref: its CBOR string reference or -1 */
 typedef struct { uint64_t bits; char text[26]; unsigned char len; } float_slot;
 
 typedef struct page {
@@ -136,7 +137,20 @@ static int atoms_grow(page *p) {
   return 1;
 }
 
-/* The slot of atom a, its texts made once a page; NULL on failure. */
+/* The length of the JSON string of UTF-8 text s (what put_json_string() writes); 0 on lone surrogates. */
+static size_t json_string_len(const char *s, size_t n) {
+  size_t len = n + 2;
+  for (size_t i = 0; i < n; i++) {
+    unsigned char c = (unsigned char)s[i];
+    if (c >= 0x20 && c != '"' && c != '\\' && c != 0xED) continue;
+    if (c == 0xED) { if (i + 1 < n && (unsigned char)s[i + 1] >= 0xA0) return 0; continue; }
+    len += (c == '"' || c == '\\' || c == '\n' || c == '\t' || c == '\r') ? 1 : 5;
+  }
+  return len;
+}
+
+/* The slot of atom a, its texts made once a page (a CBOR page keeps only the UTF-8 text and the
+   JSON length); NULL on failure. */
 static atom_slot *atom_of(page *p, atom_t a) {
   if ((p->atoms_used + 1) * 2 > p->atoms_cap && !atoms_grow(p)) return NULL;
   size_t j = atom_hash(a, p->atoms_cap);
@@ -146,12 +160,17 @@ static atom_slot *atom_of(page *p, atom_t a) {
     size_t len; char *s;
     term_t t = PL_new_term_ref();
     if (!PL_put_atom(t, a) || !PL_get_nchars(t, &len, &s, CVT_ATOM | REP_UTF8 | BUF_STACK)) return NULL;
-    size_t off = p->texts.len;
-    if (!put_json_string(&p->texts, s, len)) { p->texts.len = off; return NULL; }
+    size_t off = p->texts.len, jlen;
+    if (p->cbor) {
+      if (!(jlen = json_string_len(s, len))) return NULL;
+    } else {
+      if (!put_json_string(&p->texts, s, len)) { p->texts.len = off; return NULL; }
+      jlen = p->texts.len - off;
+    }
     size_t raw = p->texts.len;
     if (!buf_put(&p->texts, s, len)) { p->texts.len = off; return NULL; }
     PL_register_atom(a);
-    e->a = a; e->off = off; e->len = raw - off; e->raw_off = raw; e->raw_len = len; e->ref = -1;
+    e->a = a; e->off = off; e->len = jlen; e->raw_off = raw; e->raw_len = len; e->ref = -1;
     p->atoms_used++;
   }
   return e;
@@ -395,9 +414,10 @@ static int page_bytes(page *p, int more, int64_t cut, buf *h) {
     ok = ok && buf_putc(h, '[');
     for (size_t i = 0; ok && i < p->atoms_cap; i++) {
       atom_slot *a = &p->atoms[i];
-      const char *s = a->a ? p->texts.s + a->off : NULL;
-      if (s && (strncmp(s, "\"http://", 8) == 0 || strncmp(s, "\"https://", 9) == 0)) {
-        ok = (first || buf_putc(h, ',')) && buf_put(h, s, a->len);
+      const char *s = a->a ? p->texts.s + a->raw_off : NULL;
+      if (s && ((a->raw_len >= 7 && strncmp(s, "http://", 7) == 0) || (a->raw_len >= 8 && strncmp(s, "https://", 8) == 0))) {
+        ok = (first || buf_putc(h, ',')) &&
+             (p->cbor ? put_json_string(h, s, a->raw_len) : buf_put(h, p->texts.s + a->off, a->len));
         first = 0;
       }
     }

@@ -71,6 +71,7 @@ static atom_t a_functor, a_args;
 
 static int cbor_value(page *p, buf *b, term_t v, int depth) {
   if (depth > MAX_DEPTH) return 0;
+  if (PL_is_float(v)) { double d; return PL_get_float(v, &d) && cbor_float(p, b, d); }  /* the most frequent value */
   switch (PL_term_type(v)) {
     case PL_VARIABLE: p->est += 4; return buf_putc(b, (char)0xf6);
     case PL_NIL: p->est += 2; return cbor_head(b, 4, 0);
