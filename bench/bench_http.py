@@ -38,6 +38,8 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from bench.bench_query import cpu_s  # noqa: E402
+
 QUESTIONS = ROOT / "server" / "questions.yaml"
 SIMPLE = {
     "episode": ("episode(E)", 10),
@@ -206,33 +208,43 @@ def _ways(data_dir: Path, verbatim: str) -> dict:
     from queries.engine import Engine
 
     engine = Engine(Memory(Settings(data_dir=data_dir, _env_file=None)))
-    engine.raw(f"use_module({pt.atom(str(ROOT / 'bench' / 'bench_kb.pl'))})")
-    goal = (f"term_string(G, {pt.string(verbatim)}), kb_plan:kb_plan(G, P), "
-            f"bench_kb:bench_goal(user:P, 1, Count, Times, _)")
+    engine.raw(f"term_string(G, {pt.string(verbatim)}), kb_plan:kb_plan(G, P), nb_setval(bench_planned, P)")
+    goal = ("nb_getval(bench_planned, P), get_time(T0), aggregate_all(count, user:P, Count), get_time(T1), "
+            "Wall is T1 - T0")
+    me = os.getpid()
 
-    def in_engine() -> tuple[float, int]:
+    def in_engine() -> tuple[float, int, float]:
+        c0 = cpu_s(me)
         r = engine.raw(goal)[0]
-        return float(r["Times"][0]) / 1000.0, int(r["Count"])
+        return float(r["Wall"]), int(r["Count"]), cpu_s(me) - c0
 
-    def engine_query() -> tuple[float, int]:
+    def engine_query() -> tuple[float, int, float]:
+        c0 = cpu_s(me)
         t0 = time.perf_counter()
         n = len(engine.query(verbatim, limit=1000))
-        return time.perf_counter() - t0, n
+        return time.perf_counter() - t0, n, cpu_s(me) - c0
 
     return {"engine": engine, "in-engine": in_engine, "Engine.query()": engine_query}
 
 
-def _alone(c: httpx.Client, verbatim: str, rounds: int, ways: dict) -> dict:
-    """Rounds of the verbatim query alone, each way once a round (so that the machine's load hits all alike)."""
+def _alone(c: httpx.Client, verbatim: str, rounds: int, ways: dict, service_pid: int) -> dict:
+    """Rounds of the verbatim query alone, each way once a round (so that the machine's load hits all alike).
+
+    Each way's CPU seconds too: the bench process's for in-engine and ``Engine.query()``, the
+    service process's for HTTP (less disturbed by the machine's load than wall times).
+    """
     times: dict[str, list[float]] = defaultdict(list)
+    cpu: dict[str, list[float]] = defaultdict(list)
     sols: dict[str, int] = {}
 
     def http(cbor: bool):
-        def run() -> tuple[float, int]:
+        def run() -> tuple[float, int, float]:
+            c0 = cpu_s(service_pid)
             ok, dt, n, _ = one_query(c, verbatim, 1000, cbor)
+            used = cpu_s(service_pid) - c0
             if not ok:
                 raise SystemExit(f"the verbatim query failed: {c.post('/api/query', json={'query': verbatim}).text}")
-            return dt, n
+            return dt, n, used
         return run
 
     order = {"in-engine": ways["in-engine"], "Engine.query()": ways["Engine.query()"],
@@ -241,11 +253,12 @@ def _alone(c: httpx.Client, verbatim: str, rounds: int, ways: dict) -> dict:
         fn()
     for _ in range(rounds):
         for name, fn in order.items():
-            dt, n = fn()
+            dt, n, used = fn()
             times[name].append(dt)
+            cpu[name].append(used)
             sols[name] = n
     simple_alone = {k: [one_query(c, t, lim)[1] for _ in range(50)] for k, (t, lim) in SIMPLE.items()}
-    return {"times": dict(times), "solutions": sols, "simple_alone": simple_alone}
+    return {"times": dict(times), "cpu": dict(cpu), "solutions": sols, "simple_alone": simple_alone}
 
 
 def _service(data_dir: Path, workers: int) -> tuple[subprocess.Popen, str, float]:
@@ -273,7 +286,7 @@ def _measure(a: argparse.Namespace, data_dir: Path) -> dict:
     proc, base, ready = _service(data_dir, 1)
     try:
         with httpx.Client(base_url=base, timeout=60.0) as c:
-            alone = _alone(c, verbatim, a.rounds, ways)
+            alone = _alone(c, verbatim, a.rounds, ways, proc.pid)
         ways["engine"].close()
         res = run_load(base, verbatim, a.seconds, a.clients, a.join_every)
     finally:
@@ -298,6 +311,7 @@ def _throughput(res: dict) -> tuple[int, int, float]:
 def _report_alone(m: dict) -> dict:
     """Print the verbatim query's ways side by side; the medians (ms) and ratios."""
     med = {k: pct_ms(v, 50) for k, v in m["times"].items()}
+    cpu = {k: pct_ms(v, 50) for k, v in m["cpu"].items()}
     base = med["in-engine"]
     print(f"verbatim query alone ({m['solutions']['in-engine']} solutions; medians of {len(m['times']['in-engine'])}"
           f" rounds, each way once a round; load average {os.getloadavg()[0]:.1f}):")
@@ -307,8 +321,10 @@ def _report_alone(m: dict) -> dict:
         t = targets.get(name)
         verdict = f"  [target <= {t:g}x: {'ok' if ratio <= t else 'MISSED'}]" if t else ""
         n = m["solutions"][name]
-        print(f"  {name:<16}{ms:>9.1f} ms  {ratio:>5.2f}x in-engine  ({n} solutions){verdict}")
-    return {"medians_ms": med, "ratios": {k: v / base for k, v in med.items()}}
+        print(f"  {name:<16}{ms:>9.1f} ms  {ratio:>5.2f}x in-engine  ({n} solutions){verdict}"
+              f"   CPU {cpu[name]:.1f} ms = {cpu[name] / cpu['in-engine']:.2f}x")
+    return {"medians_ms": med, "ratios": {k: v / base for k, v in med.items()}, "cpu_medians_ms": cpu,
+            "cpu_ratios": {k: v / cpu["in-engine"] for k, v in cpu.items()}}
 
 
 def _report(a: argparse.Namespace, what: str, m: dict) -> int:

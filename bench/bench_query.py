@@ -51,6 +51,17 @@ TARGET_POSE_US = 50.0
 TARGET_WAY_OUT = 1.3
 
 
+def cpu_s(pid: int) -> float:
+    """CPU seconds process ``pid`` has run so far, all its threads (``/proc/<pid>/task/*/schedstat``, ns)."""
+    total = 0
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        try:
+            total += int((task / "schedstat").read_text().split()[0])
+        except (OSError, ValueError, IndexError):  # a thread that ended meanwhile
+            pass
+    return total / 1e9
+
+
 def pct(xs, q: float) -> float:
     return float(np.percentile(np.asarray(xs, dtype=float), q))
 
@@ -71,22 +82,34 @@ def in_engine(engine, text: str, repeat: int, plan: bool = True) -> dict:
 
 
 def side_by_side(engine, text: str, rounds: int) -> tuple[dict, dict]:
-    """In-engine and Engine.query() of ``text``, one run of each a round: (in-engine, end-to-end) stats."""
-    goal = (f"term_string(G, {pt.string(text)}), kb_plan:kb_plan(G, P), "
-            f"bench_kb:bench_goal(user:P, 1, Count, Times, _)")
-    inside, outside, n_in, n_out = [], [], 0, 0
+    """In-engine and Engine.query() of ``text``, one run of each a round: (in-engine, end-to-end) stats.
+
+    Each also with the CPU the process used (``cpu_median_ms``: all its threads, less disturbed by
+    the machine's load than the wall time).
+    """
+    engine.raw(f"term_string(G, {pt.string(text)}), kb_plan:kb_plan(G, P), nb_setval(bench_planned, P)")
+    goal = ("nb_getval(bench_planned, P), get_time(T0), aggregate_all(count, user:P, Count), get_time(T1), "
+            "Ms is (T1 - T0) * 1000")
+    me = os.getpid()
+    inside, outside, cpu_in, cpu_out, n_in, n_out = [], [], [], [], 0, 0
     engine.query(text)  # warm-up
+    engine.raw(goal)
     for _ in range(rounds):
+        c0 = cpu_s(me)
         r = engine.raw(goal)[0]
-        inside.append(_num(r["Times"][0]))
+        c1 = cpu_s(me)
+        inside.append(_num(r["Ms"]))
         n_in = int(r["Count"])
         t0 = time.perf_counter()
         n_out = len(engine.query(text))
         outside.append((time.perf_counter() - t0) * 1000)
+        cpu_in.append((c1 - c0) * 1000)
+        cpu_out.append((cpu_s(me) - c1) * 1000)
 
-    def stats(ts, n):
-        return {"count": n, "median_ms": statistics.median(ts), "p90_ms": pct(ts, 90), "min_ms": min(ts)}
-    return stats(inside, n_in), stats(outside, n_out)
+    def stats(ts, cpu, n):
+        return {"count": n, "median_ms": statistics.median(ts), "p90_ms": pct(ts, 90), "min_ms": min(ts),
+                "cpu_median_ms": statistics.median(cpu)}
+    return stats(inside, cpu_in, n_in), stats(outside, cpu_out, n_out)
 
 
 def end_to_end(engine, text: str, repeat: int) -> dict:
@@ -166,7 +189,8 @@ def main() -> None:
         print(f"verbatim query, side by side ({max(5, a.repeat // 2)} rounds, load average {os.getloadavg()[0]:.1f}): "
               f"in-engine {vi['median_ms']:.2f} ms, Engine.query() {e['median_ms']:.2f} ms (p90 {e['p90_ms']:.2f}), "
               f"solutions {e['count']}; Engine.query() / in-engine = {ratio:.2f}  "
-              f"[target <= {TARGET_WAY_OUT:g}: {ok(ratio <= TARGET_WAY_OUT)}]")
+              f"[target <= {TARGET_WAY_OUT:g}: {ok(ratio <= TARGET_WAY_OUT)}]; CPU {vi['cpu_median_ms']:.2f} / "
+              f"{e['cpu_median_ms']:.2f} ms = {e['cpu_median_ms'] / vi['cpu_median_ms']:.2f}")
         res["join_in_engine"] = j = in_engine(engine, JOIN_ONLY, a.repeat)
         print(f"join without actor_pose, in-engine:   median {j['median_ms']:.2f} ms  p90 {j['p90_ms']:.2f} ms  "
               f"solutions {j['count']}  inferences/run {j['inferences']:,}")
