@@ -44,7 +44,7 @@ $(NATIVE_SO): queries/native/kb_pose.c
 
 # The C page writer of query answers (queries/answer_native); without it answer_json.pl writes them.
 ANSWER_SO := queries/answer_native/_build/kb_answer.so
-$(ANSWER_SO): queries/answer_native/kb_answer.c queries/answer_native/kb_answer_cbor.c
+$(ANSWER_SO): queries/answer_native/kb_answer.c queries/answer_native/kb_answer_cbor.c queries/answer_native/kb_answer_keep.c
 	@mkdir -p $(dir $@)
 	gcc -O2 -Wall -shared -fPIC -I/usr/lib/swi-prolog/include -o $@ $<
 

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import asyncio
 import concurrent.futures
-import ctypes
 import json
 import os
 import threading
@@ -28,6 +27,7 @@ from kb.settings import Settings
 from queries import _plterm as pt
 from queries._prolog_thread import PROLOG_DIR, SWIPL_VERSION, _PrologThread, check_swipl, compile_qlf, qlf_is_fresh
 from queries._fairshare import FairShare
+from queries._pages import answer_writer as _answer_writer, take_page as _take_page
 from queries._qthreads import next_threaded, next_waiting, open_threaded, open_waiting
 from queries._results import LIMIT_SETTINGS, QueryPage, QueryResult
 from queries.mirror import Mirror
@@ -177,8 +177,11 @@ class Engine:
         """The page of query ``qid`` from its text (queries/answer_json.pl); a last page or an error forgets the query.
 
         The header line is read here; the rows (JSON text, or the bytes of a CBOR page) are
-        decoded when a caller asks for them.
+        decoded when a caller asks for them. A text ``kept`` says that the C writer kept the page
+        (run.pl ``send_page/2``): its bytes are taken from there.
         """
+        if text == "kept":  # a query thread's page, kept by the C writer (run.pl send_page/2)
+            text = _take_page(_answer_writer(), qid)
         head, _, rows = text.partition("\n" if isinstance(text, str) else b"\n")  # type: ignore[arg-type]
         data = json.loads(head)
         names = self._vars.get(qid, [])
@@ -460,35 +463,6 @@ class Engine:
     def raw(self, goal: str, maxresult: int = -1) -> list[dict[str, Any]]:
         """Solutions of a trusted goal through pyswip directly (internal use, tests, benchmarks)."""
         return self.call(lambda: list(self._prolog.query(goal, maxresult=maxresult)))
-
-
-_WRITER: list[Any] = []  # the C page writer's library (queries/answer_native), or None, once looked up
-
-
-def _answer_writer() -> Any:
-    """The C page writer's library as ctypes sees it (the one Prolog loaded), or None when it is not loaded."""
-    if not _WRITER:
-        so = PROLOG_DIR / "answer_native" / "_build" / "kb_answer.so"
-        lib = None
-        if so.exists():
-            lib = ctypes.CDLL(str(so))  # the handle Prolog's load_foreign_library/2 opened: the same pages
-            lib.kb_answer_take.argtypes = [ctypes.c_int64, ctypes.POINTER(ctypes.c_void_p),
-                                           ctypes.POINTER(ctypes.c_size_t)]
-            lib.kb_answer_take.restype = ctypes.c_int
-            lib.kb_answer_free.argtypes = [ctypes.c_void_p]
-        _WRITER.append(lib)
-    return _WRITER[0]
-
-
-def _take_page(lib: Any, qid: int) -> bytes:
-    """The bytes of the page the C writer kept under ``qid`` (run.pl ``kb_all/10`` with ``keep``)."""
-    ptr, size = ctypes.c_void_p(), ctypes.c_size_t()
-    if not lib.kb_answer_take(qid, ctypes.byref(ptr), ctypes.byref(size)):
-        raise QueryError("", f"expected the page of query {qid} kept by the C page writer, found none", "runtime")
-    try:
-        return ctypes.string_at(ptr.value, size.value) if ptr.value else b""
-    finally:
-        lib.kb_answer_free(ptr)
 
 
 def _thread_exists(tid: Optional[int]) -> bool:

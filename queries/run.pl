@@ -476,11 +476,19 @@ add_row(Id, Pub) :-
     ;   true
     ).
 
+%   send_page(+Id, +More): the C writer's page is kept in C under Id and
+%   the reply is `kept` (Python takes the bytes: answer_native/kb_answer.c,
+%   kb_answer_take()); a page written here is replied as its text.
 send_page(Id, More) :-
     page_ended,
     nb_getval(kb_page, page(_, _, _, Page, Alarm)),
     catch(remove_alarm(Alarm), _, true),
-    page_text(Page, More, Json),
-    reply(Id, Json).
+    (   Page \= prolog_page(_, _, _)
+    ->  cut_values(Cut),
+        answer_json:kb_answer_keep(Page, More, Cut, Id),
+        reply(Id, "kept")
+    ;   page_text(Page, More, Json),
+        reply(Id, Json)
+    ).
 
 reply(Id, Json) :- user:kb_query_reply(Id, Json).
