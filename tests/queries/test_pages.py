@@ -1,0 +1,33 @@
+"""The C writer's pages handed over in C (queries/_pages.py): the same solutions as written in Prolog."""
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+
+from kb.errors import QueryError
+
+pytestmark = pytest.mark.prolog
+
+GOAL = "member(X, [1, 2.5, abc, 'http://knowrob.org/kb/knowrob.owl#Bowl', [1.0, b], f(x)]), Y = \"s\""
+EXPECTED = [{"X": 1, "Y": "s"}, {"X": 2.5, "Y": "s"}, {"X": "abc", "Y": "s"},
+            {"X": "http://knowrob.org/kb/knowrob.owl#Bowl", "Y": "s"}, {"X": [1.0, "b"], "Y": "s"},
+            {"X": {"functor": "f", "args": ["x"]}, "Y": "s"}]
+
+
+def test_engine_query_and_query_threads_give_the_written_values(engine: Any) -> None:
+    assert list(engine.query(GOAL)) == EXPECTED  # one call, the page kept in C (run.pl kb_all/10)
+    assert list(engine.query(GOAL, sandboxed=True)) == EXPECTED  # a query thread's pages, replied `kept`
+    page = engine.open_query(GOAL, 4, sandboxed=True)
+    rest = engine.next_solutions(page.id, 4)
+    assert (page.solutions, page.more, rest.solutions, rest.more) == (EXPECTED[:4], True, EXPECTED[4:], False)
+
+
+def test_taking_a_page_that_is_not_kept_names_the_query() -> None:
+    from queries._pages import answer_writer, take_page
+
+    lib = answer_writer()
+    if lib is None:
+        pytest.skip("the C page writer is not built (make native)")
+    with pytest.raises(QueryError, match="expected the page of query 424242 kept by the C page writer, found none"):
+        take_page(lib, 424242)
