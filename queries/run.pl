@@ -25,7 +25,9 @@ query / next-solution / finish cycle). Each fetch runs under a wall-time
 limit (an alarm armed inside the engine, the only place where it can
 interrupt the search) and every solution search under an inference limit.
 Results are JSON strings (answer_json.pl): one round trip per page; user
-queries are proven safe first (query_sandbox.pl).
+queries are proven safe first (query_sandbox.pl; the goal's preparation is
+run_parse.pl). All solutions at once (kb_all/10) run without an engine, in
+the calling thread.
 */
 
 :- use_module(library(time)).
