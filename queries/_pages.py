@@ -11,6 +11,7 @@ from typing import Any
 
 from kb.errors import QueryError
 from queries._prolog_thread import PROLOG_DIR
+from queries._qthreads import _CBOR_ROWS
 
 __all__ = ["answer_writer", "take_page"]
 
@@ -32,12 +33,18 @@ def answer_writer() -> Any:
     return _WRITER[0]
 
 
-def take_page(lib: Any, qid: int) -> bytes:
-    """The bytes of the page the C writer kept under ``qid`` (run.pl ``kb_all/10`` with ``keep``)."""
+def take_page(lib: Any, qid: int) -> "str | bytes":
+    """The page the C writer kept under ``qid`` (run.pl ``kb_all/10`` with ``keep``, ``send_page/2``).
+
+    As a reply brings it (:func:`queries._qthreads.reply_value`): the bytes of a CBOR page, the
+    text of a JSON page.
+    """
     ptr, size = ctypes.c_void_p(), ctypes.c_size_t()
     if not lib.kb_answer_take(qid, ctypes.byref(ptr), ctypes.byref(size)):
         raise QueryError("", f"expected the page of query {qid} kept by the C page writer, found none", "runtime")
     try:
-        return ctypes.string_at(ptr.value, size.value) if ptr.value else b""
+        data = ctypes.string_at(ptr.value, size.value) if ptr.value else b""
     finally:
         lib.kb_answer_free(ptr)
+    nl = data.find(b"\n")
+    return data if nl >= 0 and data[nl:nl + 4] == _CBOR_ROWS else data.decode("utf-8")

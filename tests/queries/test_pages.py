@@ -1,6 +1,8 @@
 """The C writer's pages handed over in C (queries/_pages.py): the same solutions as written in Prolog."""
 from __future__ import annotations
 
+import asyncio
+import json
 from typing import Any
 
 import pytest
@@ -21,6 +23,13 @@ def test_engine_query_and_query_threads_give_the_written_values(engine: Any) -> 
     page = engine.open_query(GOAL, 4, sandboxed=True)
     rest = engine.next_solutions(page.id, 4)
     assert (page.solutions, page.more, rest.solutions, rest.more) == (EXPECTED[:4], True, EXPECTED[4:], False)
+
+
+def test_a_json_page_comes_as_its_text(engine: Any) -> None:
+    page = asyncio.run(engine.aopen_query(GOAL, 10, sandboxed=True, fmt="json"))
+    assert isinstance(page.rows, str) and json.loads(page.rows) == EXPECTED and page.more is False
+    page = asyncio.run(engine.aopen_query(GOAL, 10, sandboxed=True))
+    assert isinstance(page.rows, bytes) and page.solutions == EXPECTED
 
 
 def test_taking_a_page_that_is_not_kept_names_the_query() -> None:
