@@ -29,12 +29,16 @@
     string references (tags 256 and 25 of the stringref extension, whose
     rule of which strings are numbered the encoder and the decoder share),
     and an answer written by answer_json.pl as its JSON text under tag 262
-    (embedded JSON). Since the JSON length of a CBOR value is not known, a
-    row whose upper bound of it passes MaxBytes is left to answer_json.pl.
+    (embedded JSON). A finished page is either a Prolog string
+    (kb_answer_text/4) or kept in C under a number (kb_answer_keep/4) until
+    the host program takes its bytes (kb_answer_take(), from Python's
+    ctypes). Since the JSON length of a CBOR value is not known, a row whose
+    upper bound of it passes MaxBytes is left to answer_json.pl.
 */
 #include <SWI-Stream.h>
 #include <SWI-Prolog.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -46,7 +50,8 @@
 typedef struct { char *s; size_t len, cap; } buf;
 
 typedef struct { atom_t a; size_t off, len, raw_off, raw_len; int64_t ref; } atom_slot;
-/* off/len: its JSON text in page->texts, raw_off/raw_len its UTF-8 text; ref: its CBOR string reference or -1 */
+/* off/len: its JSON text in page->texts (CBOR pages: len only, the text is not made), raw_off/raw_len its UTF-8
+   text; ref: its CBOR string reference or -1 */
 typedef struct { uint64_t bits; char text[26]; unsigned char len; } float_slot;
 
 typedef struct page {
@@ -132,7 +137,20 @@ static int atoms_grow(page *p) {
   return 1;
 }
 
-/* The slot of atom a, its texts made once a page; NULL on failure. */
+/* The length of the JSON string of UTF-8 text s (what put_json_string() writes); 0 on lone surrogates. */
+static size_t json_string_len(const char *s, size_t n) {
+  size_t len = n + 2;
+  for (size_t i = 0; i < n; i++) {
+    unsigned char c = (unsigned char)s[i];
+    if (c >= 0x20 && c != '"' && c != '\\' && c != 0xED) continue;
+    if (c == 0xED) { if (i + 1 < n && (unsigned char)s[i + 1] >= 0xA0) return 0; continue; }
+    len += (c == '"' || c == '\\' || c == '\n' || c == '\t' || c == '\r') ? 1 : 5;
+  }
+  return len;
+}
+
+/* The slot of atom a, its texts made once a page (a CBOR page keeps only the UTF-8 text and the
+   JSON length); NULL on failure. */
 static atom_slot *atom_of(page *p, atom_t a) {
   if ((p->atoms_used + 1) * 2 > p->atoms_cap && !atoms_grow(p)) return NULL;
   size_t j = atom_hash(a, p->atoms_cap);
@@ -142,12 +160,17 @@ static atom_slot *atom_of(page *p, atom_t a) {
     size_t len; char *s;
     term_t t = PL_new_term_ref();
     if (!PL_put_atom(t, a) || !PL_get_nchars(t, &len, &s, CVT_ATOM | REP_UTF8 | BUF_STACK)) return NULL;
-    size_t off = p->texts.len;
-    if (!put_json_string(&p->texts, s, len)) { p->texts.len = off; return NULL; }
+    size_t off = p->texts.len, jlen;
+    if (p->cbor) {
+      if (!(jlen = json_string_len(s, len))) return NULL;
+    } else {
+      if (!put_json_string(&p->texts, s, len)) { p->texts.len = off; return NULL; }
+      jlen = p->texts.len - off;
+    }
     size_t raw = p->texts.len;
     if (!buf_put(&p->texts, s, len)) { p->texts.len = off; return NULL; }
     PL_register_atom(a);
-    e->a = a; e->off = off; e->len = raw - off; e->raw_off = raw; e->raw_len = len; e->ref = -1;
+    e->a = a; e->off = off; e->len = jlen; e->raw_off = raw; e->raw_len = len; e->ref = -1;
     p->atoms_used++;
   }
   return e;
@@ -378,42 +401,51 @@ static foreign_t pl_size(term_t pt, term_t rows, term_t bytes) {
   return PL_unify_int64(rows, (int64_t)p->rows) && PL_unify_int64(bytes, (int64_t)p->out.len);
 }
 
-/* kb_answer_text(+Page, +More, +Cut, -Text): the page, closed:
+/* The page's bytes into h, and the page closed:
    {"more":B,"cut":K,"n":Rows,"iris":[...] or null} then a newline, then the rows as a JSON array. */
+static int page_bytes(page *p, int more, int64_t cut, buf *h) {
+  char head[96];
+  int n = snprintf(head, sizeof head, "{\"more\":%s,\"cut\":%lld,\"n\":%zu,\"iris\":", more ? "true" : "false",
+                   (long long)cut, p->rows);
+  int ok = buf_grow(h, p->out.len + 256) && buf_put(h, head, (size_t)n);
+  if (p->mixed) ok = ok && buf_put(h, "null", 4);
+  else {
+    int first = 1;
+    ok = ok && buf_putc(h, '[');
+    for (size_t i = 0; ok && i < p->atoms_cap; i++) {
+      atom_slot *a = &p->atoms[i];
+      const char *s = a->a ? p->texts.s + a->raw_off : NULL;
+      if (s && ((a->raw_len >= 7 && strncmp(s, "http://", 7) == 0) || (a->raw_len >= 8 && strncmp(s, "https://", 8) == 0))) {
+        ok = (first || buf_putc(h, ',')) &&
+             (p->cbor ? put_json_string(h, s, a->raw_len) : buf_put(h, p->texts.s + a->off, a->len));
+        first = 0;
+      }
+    }
+    ok = ok && buf_putc(h, ']');
+  }
+  if (p->cbor)                                /* tag 256 (a stringref namespace) around the rows' array */
+    ok = ok && buf_put(h, "}\n", 2) && cbor_head(h, 6, 256) && cbor_head(h, 4, p->rows) &&
+         buf_put(h, p->out.s ? p->out.s : "", p->out.len);
+  else
+    ok = ok && buf_put(h, "}\n[", 3) && buf_put(h, p->out.s ? p->out.s : "", p->out.len) && buf_putc(h, ']');
+  page_close(p);
+  return ok;
+}
+
+/* kb_answer_text(+Page, +More, +Cut, -Text): the page's bytes (page_bytes()) as a string, the page closed. */
 static foreign_t pl_text(term_t pt, term_t more, term_t cut, term_t text) {
   page *p; int m; int64_t k;
   if (!get_page(pt, &p) || !PL_get_bool_ex(more, &m) || !PL_get_int64_ex(cut, &k)) return FALSE;
   buf h = {0};
-  char head[96];
-  int n = snprintf(head, sizeof head, "{\"more\":%s,\"cut\":%lld,\"n\":%zu,\"iris\":", m ? "true" : "false",
-                   (long long)k, p->rows);
-  int ok = buf_put(&h, head, (size_t)n);
-  if (p->mixed) ok = ok && buf_put(&h, "null", 4);
-  else {
-    int first = 1;
-    ok = ok && buf_putc(&h, '[');
-    for (size_t i = 0; ok && i < p->atoms_cap; i++) {
-      atom_slot *a = &p->atoms[i];
-      const char *s = a->a ? p->texts.s + a->off : NULL;
-      if (s && (strncmp(s, "\"http://", 8) == 0 || strncmp(s, "\"https://", 9) == 0)) {
-        ok = (first || buf_putc(&h, ',')) && buf_put(&h, s, a->len);
-        first = 0;
-      }
-    }
-    ok = ok && buf_putc(&h, ']');
-  }
-  if (p->cbor)                                /* tag 256 (a stringref namespace) around the rows' array */
-    ok = ok && buf_put(&h, "}\n", 2) && cbor_head(&h, 6, 256) && cbor_head(&h, 4, p->rows) &&
-         buf_put(&h, p->out.s ? p->out.s : "", p->out.len);
-  else
-    ok = ok && buf_put(&h, "}\n[", 3) && buf_put(&h, p->out.s ? p->out.s : "", p->out.len) && buf_putc(&h, ']');
-  page_close(p);
-  if (!ok) { free(h.s); return PL_resource_error("memory"); }
+  int cbor = p->cbor;
+  if (!page_bytes(p, m, k, &h)) { free(h.s); return PL_resource_error("memory"); }
   /* CBOR is binary: one character a byte (ISO Latin-1) */
-  int rc = PL_unify_chars(text, PL_STRING | (p->cbor ? REP_ISO_LATIN_1 : REP_UTF8), h.len, h.s);
+  int rc = PL_unify_chars(text, PL_STRING | (cbor ? REP_ISO_LATIN_1 : REP_UTF8), h.len, h.s);
   free(h.s);
   return rc;
 }
+
+#include "kb_answer_keep.c"   /* finished pages kept for the host program: kb_answer_keep/4, kb_answer_take() */
 
 /* kb_answer_close(+Page): free a page whose text is not wanted (a no-op once closed). */
 static foreign_t pl_close(term_t pt) {
@@ -432,5 +464,7 @@ install_t install_kb_answer(void) {
   PL_register_foreign_in_module("answer_json", "kb_answer_raw", 2, pl_raw, 0);
   PL_register_foreign_in_module("answer_json", "kb_answer_size", 3, pl_size, 0);
   PL_register_foreign_in_module("answer_json", "kb_answer_text", 4, pl_text, 0);
+  PL_register_foreign_in_module("answer_json", "kb_answer_keep", 4, pl_keep, 0);
+  PL_register_foreign_in_module("answer_json", "kb_answer_taken", 2, pl_taken, 0);
   PL_register_foreign_in_module("answer_json", "kb_answer_close", 1, pl_close, 0);
 }
