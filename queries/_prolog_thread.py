@@ -20,7 +20,7 @@ from kb.errors import PrologUnavailable, QueryError
 from kb.memory import Memory
 from queries import _plterm as pt
 from queries._qthreads import Replies
-from queries.mirror import compile_facts, load_threads, qlf_matches
+from queries.mirror import compile_facts, qlf_matches
 
 __all__ = ["PROLOG_DIR", "SWIPL_VERSION", "check_swipl", "compile_qlf", "qlf_is_fresh"]
 
@@ -198,7 +198,10 @@ class _PrologThread:
                           f"unload_file(S))")
         compile_qlf([f for f in wanted if f not in self.loaded and not qlf_is_fresh(f)])
         new = [pt.atom(str(f.with_suffix(".qlf"))) for f in wanted if f not in self.loaded]
-        self.once(f"kb:kb_load_fact_files([{', '.join(new)}], {load_threads(len(new))})")
+        # One thread, in the files' order: the clauses' order is the order answers come in, which
+        # the ranking's ties and the cursors that any process resumes rely on; loading files in
+        # several threads would make it the threads' interleaving.
+        self.once(f"kb:kb_load_fact_files([{', '.join(new)}], 1)")
         self.loaded = list(wanted)
         if self.native is not None:
             self.native.register(tags)

@@ -55,7 +55,10 @@ Times are seconds since the episode's start. Poses are
 %   Load the compiled fact files Files (`.qlf`, queries/mirror.py) into
 %   kb_facts, Threads of them at a time (concurrent_forall/3): loading
 %   costs about a microsecond a clause, most of a reopen of a large
-%   memory, and the files load independently.
+%   memory, and the files load independently. With Threads > 1 the
+%   clauses of different files come in the order the threads happen to
+%   load them, and so do the answers over them; the engine loads with
+%   one thread, in the files' order.
 kb_load_fact_files(Files, Threads) :-
     must_be(list, Files),
     must_be(positive_integer, Threads),

@@ -57,7 +57,7 @@ from ontology import class_closure, load_tbox, property_closure
 from queries import _plterm as pt
 from queries._facts import episode_facts_text, local_name, needs_map_graph, schema_of_triples, triples_from_graph
 
-__all__ = ["Mirror", "episode_facts", "schema_of", "tbox_facts", "record_qlf", "qlf_matches", "compile_facts", "load_threads",
+__all__ = ["Mirror", "episode_facts", "schema_of", "tbox_facts", "record_qlf", "qlf_matches", "compile_facts",
            "FACTS_FORMAT", "TRAILER", "STALE_FORMAT_S", "PARALLEL_FROM"]
 
 #: Bump when the fact layout changes; each format has its own directory ``facts/v<format>/``.
@@ -188,11 +188,6 @@ def _cores() -> int:
 def _workers(n: int) -> int:
     """Processes to spread ``n`` files over: one per core (at most 4), 1 below :data:`PARALLEL_FROM`."""
     return 1 if n < PARALLEL_FROM else max(1, min(_cores(), 4))
-
-
-def load_threads(n: int) -> int:
-    """Prolog threads to load ``n`` compiled fact files with (``kb:kb_load_fact_files/2``)."""
-    return _workers(n)
 
 
 @dataclass(frozen=True)

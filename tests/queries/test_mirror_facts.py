@@ -189,3 +189,25 @@ def test_compiled_facts_are_the_source_facts(logs_memory: Memory, monkeypatch: p
                                    capture_output=True, text=True, check=True).stdout)
     assert outs[0] == outs[1]
     assert outs[0].count("\n") == sum(f.read_text().count("\n") - 1 for f in files)  # every fact, the trailer not
+
+
+def test_an_engine_loads_the_facts_in_the_files_order_however_many_files(logs_memory: Memory,
+                                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    """The answers over several episodes come in one order, the same in every process: the
+    catalog's (the fact files' names sort as their episodes' ids), also where the facts are
+    written and compiled by several processes."""
+    from queries.engine import Engine
+
+    monkeypatch.setattr(mirror_module, "PARALLEL_FROM", 2)
+    monkeypatch.setattr(mirror_module, "_cores", lambda: 2)
+    ids = [i.id for i in logs_memory.episodes()]
+    orders = []
+    for _ in range(2):
+        engine = Engine(logs_memory)
+        try:
+            rows = engine.raw("findall(T, kb_facts:episode(_, T), Ts)")[0]["Ts"]
+        finally:
+            engine.close()
+        orders.append([str(t) for t in rows])
+    assert len(orders[0]) >= 3
+    assert orders[0] == orders[1] == [i for i in ids if i in orders[0]]
