@@ -13,7 +13,7 @@ from kb.errors import QueryError
 from queries._prolog_thread import PROLOG_DIR
 from queries._qthreads import _CBOR_ROWS
 
-__all__ = ["answer_writer", "take_page"]
+__all__ = ["answer_writer", "drop_page", "take_page"]
 
 _WRITER: list[Any] = []  # the C page writer's library (queries/answer_native), or None, once looked up
 
@@ -23,28 +23,39 @@ def answer_writer() -> Any:
     if not _WRITER:
         so = PROLOG_DIR / "answer_native" / "_build" / "kb_answer.so"
         lib = None
-        if so.exists():
-            lib = ctypes.CDLL(str(so))  # the handle Prolog's load_foreign_library/2 opened: the same pages
-            lib.kb_answer_take.argtypes = [ctypes.c_int64, ctypes.POINTER(ctypes.c_void_p),
-                                           ctypes.POINTER(ctypes.c_size_t)]
-            lib.kb_answer_take.restype = ctypes.c_int
-            lib.kb_answer_free.argtypes = [ctypes.c_void_p]
+        try:
+            if so.exists():
+                lib = ctypes.CDLL(str(so))  # the handle Prolog's load_foreign_library/2 opened: the same pages
+                lib.kb_answer_take.argtypes = [ctypes.c_int64, ctypes.POINTER(ctypes.c_void_p),
+                                               ctypes.POINTER(ctypes.c_size_t)]
+                lib.kb_answer_take.restype = ctypes.c_int
+                lib.kb_answer_free.argtypes = [ctypes.c_void_p]
+        except (OSError, AttributeError):  # not loadable, or built before kb_answer_take(): pages come as text
+            lib = None
         _WRITER.append(lib)
     return _WRITER[0]
 
 
-def take_page(lib: Any, qid: int) -> "str | bytes":
+def take_page(lib: Any, qid: int, goal: str) -> "str | bytes":
     """The page the C writer kept under ``qid`` (run.pl ``kb_all/10`` with ``keep``, ``send_page/2``).
 
     As a reply brings it (:func:`queries._qthreads.reply_value`): the bytes of a CBOR page, the
-    text of a JSON page.
+    text of a JSON page. Raises :class:`QueryError` (on ``goal``) when no page is kept under it.
     """
     ptr, size = ctypes.c_void_p(), ctypes.c_size_t()
-    if not lib.kb_answer_take(qid, ctypes.byref(ptr), ctypes.byref(size)):
-        raise QueryError("", f"expected the page of query {qid} kept by the C page writer, found none", "runtime")
+    if lib is None or not lib.kb_answer_take(qid, ctypes.byref(ptr), ctypes.byref(size)):
+        raise QueryError(goal, f"expected the page of query {qid} kept by the C page writer, found none")
     try:
         data = ctypes.string_at(ptr.value, size.value) if ptr.value else b""
     finally:
         lib.kb_answer_free(ptr)
     nl = data.find(b"\n")
     return data if nl >= 0 and data[nl:nl + 4] == _CBOR_ROWS else data.decode("utf-8")
+
+
+def drop_page(qid: int) -> None:
+    """Free the page kept under ``qid`` whose caller went away (cancelled or timed out), if one is kept."""
+    lib = answer_writer()
+    ptr, size = ctypes.c_void_p(), ctypes.c_size_t()
+    if lib is not None and lib.kb_answer_take(qid, ctypes.byref(ptr), ctypes.byref(size)):
+        lib.kb_answer_free(ptr)

@@ -114,6 +114,9 @@ class Replies:
                 fut = self._waiting.pop(int(qid.value), None)
             if fut is not None and not fut.done():
                 fut.set_result(text)
+            elif text == "kept":  # nobody waits for this page any more: free it in C
+                from queries._pages import drop_page  # here: queries._pages imports this module
+                drop_page(int(qid.value))
             return 1
         except Exception:  # nothing may cross into C
             return 0

@@ -5,8 +5,11 @@ A limit that stops an answer says so: :class:`QueryResult` names it (``KB_QUERY_
 """
 from __future__ import annotations
 
+import contextlib
 import gc
 import json
+import threading
+from collections.abc import Iterator
 from typing import Any, Optional
 
 from kb.errors import QueryLimitExceeded
@@ -22,6 +25,29 @@ def _embedded_json(*args: Any) -> Any:
     if tag.tag == 262:  # an answer answer_json.pl wrote: its JSON text
         return json.loads(tag.value)
     return tag
+
+
+_GC_LOCK = threading.Lock()
+_GC_PAUSES = [0, False]  # decodes running now, and whether the collector was on when the first began
+
+
+@contextlib.contextmanager
+def _gc_paused() -> Iterator[None]:
+    """Python's cyclic collector off while rows are decoded (they are acyclic: a collection while
+    they are made would only walk the heap), on again when the last of the concurrent decodes
+    ends, if it was on before the first."""
+    with _GC_LOCK:
+        if _GC_PAUSES[0] == 0:
+            _GC_PAUSES[1] = gc.isenabled()
+            gc.disable()
+        _GC_PAUSES[0] += 1
+    try:
+        yield
+    finally:
+        with _GC_LOCK:
+            _GC_PAUSES[0] -= 1
+            if _GC_PAUSES[0] == 0 and _GC_PAUSES[1]:
+                gc.enable()
 
 
 def decode_cbor_rows(data: bytes, names: list[str]) -> list[dict[str, Any]]:
@@ -61,17 +87,11 @@ class QueryPage:
     def solutions(self) -> list[dict[str, Any]]:
         """The page's solutions (binding dicts)."""
         if self._solutions is None:
-            paused = gc.isenabled()
-            if paused:  # the rows are acyclic: a collection while they are made would only walk the heap
-                gc.disable()
-            try:
+            with _gc_paused():
                 if isinstance(self.rows, bytes):
                     self._solutions = decode_cbor_rows(self.rows, self.vars)
                 else:
                     self._solutions = json.loads(self.rows) if self.rows else []
-            finally:
-                if paused:
-                    gc.enable()
         return self._solutions
 
     @property

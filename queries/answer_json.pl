@@ -6,6 +6,8 @@
             page_size/3,                % +Page, -Rows, -Bytes
             page_put/6,                 % +Page, +Bindings, +MaxBytes, +N, +Budget, -Full
             page_text/3,                % +Page, +More, -Text
+            page_close/1,               % +Page
+            page_keepable/1,            % +Page
             native_pages/0,
             cut_values/1,               % -Count
             kb_json_value/2,            % +Term, -JsonValue
@@ -114,6 +116,23 @@ page_put(P, Bindings, MaxBytes, N, Budget, Full) :-
 page_size(prolog_page(_, N, B), N, B) :- !.
 page_size(Page, N, B) :-
     kb_answer_size(Page, N, B).
+
+%!  page_close(+Page) is det.
+%
+%   Page closed unwritten: a C writer's page frees its memory and
+%   unregisters its atoms; a page written here needs nothing.
+page_close(prolog_page(_, _, _)) :- !.
+page_close(Page) :-
+    kb_answer_close(Page).
+
+%!  page_keepable(+Page) is semidet.
+%
+%   True if Page is the C writer's and the writer as built can keep a
+%   finished page in C for the host program (kb_answer_keep/4; a library
+%   built before it cannot: its pages are replied as text).
+page_keepable(Page) :-
+    Page \= prolog_page(_, _, _),
+    current_predicate(answer_json:kb_answer_keep/4).
 
 %!  page_text(+Page, +More, -Text) is det.
 %

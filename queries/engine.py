@@ -181,7 +181,11 @@ class Engine:
         (run.pl ``send_page/2``): its bytes are taken from there.
         """
         if text == "kept":  # a query thread's page, kept by the C writer (run.pl send_page/2)
-            text = _take_page(_answer_writer(), qid)
+            try:
+                text = _take_page(_answer_writer(), qid, goal)
+            except QueryError:
+                self._forget(qid)
+                raise
         head, _, rows = text.partition("\n" if isinstance(text, str) else b"\n")  # type: ignore[arg-type]
         data = json.loads(head)
         names = self._vars.get(qid, [])
@@ -332,10 +336,11 @@ class Engine:
         return self._next(qid, limit, fmt=fmt)
 
     def _w_all(self, text: str, limit: Optional[int], sandboxed: bool) -> QueryResult:
-        """Every solution up to ``limit``, as one page written in one call (run.pl ``kb_all/9``).
+        """Every solution up to ``limit``, as one page written in one call (run.pl ``kb_all/10``).
 
-        The page has no byte budget, only the solution cap; it runs under one time limit,
-        each solution under the inference limit; its rows are decoded here.
+        The page has no byte budget, only the solution cap; it runs under one time limit and
+        the inference limit (armed once for the page; a page past it with rows runs again with
+        the limit per solution); its rows are decoded here.
         """
         if "\x00" in text:  # pyswip passes the goal as a C string: a NUL would end it early
             raise QueryError(text, f"expected a goal without NUL characters, got one at offset {text.index(chr(0))}",
@@ -352,7 +357,7 @@ class Engine:
                            f"{int(s.query_max_answer_bytes)}, cbor, {'reply' if writer is None else 'keep'}, Vars)")
         finally:
             self._pt.replies.forget(qid)
-        page = fut.result(0) if fut.done() else _take_page(writer, qid)
+        page = fut.result(0) if fut.done() else _take_page(writer, qid, text)
         head, _, rows = page.partition("\n" if isinstance(page, str) else b"\n")  # type: ignore[arg-type]
         data = json.loads(head)
         if "error" in data:

@@ -35,7 +35,8 @@ the calling thread.
 :- use_module(library(apply)).
 :- use_module(run_parse, [prepared/4]).
 :- reexport(run_parse, [kb_forget_plans/0]).
-:- use_module(answer_json, [page_open/3, page_open/4, page_add/3, page_put/6, page_size/3, page_text/3, cut_values/1,
+:- use_module(answer_json, [page_open/3, page_open/4, page_add/3, page_put/6, page_size/3, page_text/3,
+                            page_close/1, page_keepable/1, cut_values/1,
                             to_json/2,
                             error_json/2]).
 :- use_module(query_throttle, [page_started/1, page_ended/0]).
@@ -137,7 +138,7 @@ kb_all(Id, Text, IL, Mode, N, TL, MaxBytes, Format, Handoff, Vars) :-
     (   nonvar(Json)
     ->  reply(Id, Json)
     ;   Handoff == keep,
-        P \= prolog_page(_, _, _)        % the C writer's: its bytes stay in C for the caller to take
+        page_keepable(P)                % the C writer's: its bytes stay in C for the caller to take
     ->  cut_values(Cut),
         answer_json:kb_answer_keep(P, More, Cut, Id)
     ;   page_text(P, More, Json),
@@ -166,7 +167,8 @@ all_rows(Goal, Pub, Names, IL, MaxBytes, Format, N, P, More) :-
     ->  P = P0, More = More0
     ;   page_size(P0, 0, _)
     ->  throw(inference_limit_exceeded)  % the first solution alone passed IL
-    ;   page_open(Names, MaxBytes, Format, P),
+    ;   page_close(P0),
+        page_open(Names, MaxBytes, Format, P),
         rows(call_with_inference_limit(Goal, IL, R1), R1, Pub, P, MaxBytes, N, More)
     ).
 
@@ -485,7 +487,7 @@ send_page(Id, More) :-
     page_ended,
     nb_getval(kb_page, page(_, _, _, Page, Alarm)),
     catch(remove_alarm(Alarm), _, true),
-    (   Page \= prolog_page(_, _, _)
+    (   page_keepable(Page)
     ->  cut_values(Cut),
         answer_json:kb_answer_keep(Page, More, Cut, Id),
         reply(Id, "kept")

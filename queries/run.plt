@@ -205,11 +205,11 @@ test(kill_of_an_ended_query_signals_nothing, [true(S == false)]) :-
 test(throttle_of_an_ended_query_is_a_no_op) :-
     kb_throttle(987654321).
 
-%   kb_all/9 hands its page to user:kb_query_reply/2 (in the engine, Python's): here, to a fact.
+%   kb_all/10 hands its page to user:kb_query_reply/2 (in the engine, Python's): here, to a fact.
 :- dynamic all_reply/2.
 user:kb_query_reply(Id, Json) :- assertz(all_reply(Id, Json)).
 
-%   all_(+Text, +IL, +Mode, +N, +TL, -Vars, -Page): kb_all/9's page, parsed, and its variables.
+%   all_(+Text, +IL, +Mode, +N, +TL, -Vars, -Page): kb_all/10's page, parsed, and its variables.
 all_(Text, IL, Mode, N, TL, Vars, Page) :-
     retractall(all_reply(_, _)),
     kb_run:kb_all(7, Text, IL, Mode, N, TL, 1000, json, reply, VJson),

@@ -57,7 +57,8 @@ void kb_answer_free(char *bytes) { free(bytes); }
 static foreign_t pl_taken(term_t id, term_t text) {
   int64_t key; char *s; size_t len;
   if (!PL_get_int64_ex(id, &key) || !kb_answer_take(key, &s, &len)) return FALSE;
-  int cbor = len > 0 && memchr(s, '\n', len) && ((char *)memchr(s, '\n', len))[1] != '[';
+  char *nl = len > 0 ? memchr(s, '\n', len) : NULL;
+  int cbor = nl && nl + 1 < s + len && nl[1] != '[';
   int rc = PL_unify_chars(text, PL_STRING | (cbor ? REP_ISO_LATIN_1 : REP_UTF8), len, s);
   free(s);
   return rc;

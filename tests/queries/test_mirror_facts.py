@@ -2,7 +2,11 @@
 from __future__ import annotations
 
 import hashlib
+import json
+import os
+import shutil
 import subprocess
+import sys
 from collections import Counter
 from pathlib import Path
 
@@ -17,6 +21,8 @@ from kb.sparql import ntriples_terms
 from queries._facts import episode_facts_text, schema_of_triples, triples_from_graph
 from queries.mirror import TRAILER, Mirror, compile_facts, episode_facts, qlf_matches, schema_of
 from tests.conftest import DATA, ingest_paths
+
+ROOT = Path(__file__).resolve().parents[2]
 
 #: sha256 of each episode's fact text as the previous generator (rdflib graph in the loop,
 #: queries/mirror.py before this change) wrote it for the logs under tests/data.
@@ -191,23 +197,29 @@ def test_compiled_facts_are_the_source_facts(logs_memory: Memory, monkeypatch: p
     assert outs[0].count("\n") == sum(f.read_text().count("\n") - 1 for f in files)  # every fact, the trailer not
 
 
-def test_an_engine_loads_the_facts_in_the_files_order_however_many_files(logs_memory: Memory,
-                                                                         monkeypatch: pytest.MonkeyPatch) -> None:
-    """The answers over several episodes come in one order, the same in every process: the
-    catalog's (the fact files' names sort as their episodes' ids), also where the facts are
-    written and compiled by several processes."""
-    from queries.engine import Engine
-
-    monkeypatch.setattr(mirror_module, "PARALLEL_FROM", 2)
-    monkeypatch.setattr(mirror_module, "_cores", lambda: 2)
-    ids = [i.id for i in logs_memory.episodes()]
+def test_an_engine_loads_the_facts_in_the_files_order_however_many_files(logs_memory: Memory) -> None:
+    """The answers over several episodes come in one order, the same in every process that opens
+    the memory: the catalog's (the fact files' names sort as their episodes' ids), also where
+    the facts were written and compiled by several processes. Each order is read in a process
+    of its own (one process shares one Prolog)."""
+    script = (
+        "import json, sys\n"
+        "import queries.mirror as m\n"
+        "m.PARALLEL_FROM = 2\n"
+        "m._cores = lambda: 2\n"
+        "from kb.memory import Memory\n"
+        "from kb.settings import Settings\n"
+        "from queries.engine import Engine\n"
+        "e = Engine(Memory(Settings(data_dir=sys.argv[1], _env_file=None)))\n"
+        "print(json.dumps([str(t) for t in e.raw('findall(T, kb_facts:episode(_, T), Ts)')[0]['Ts']]))\n"
+        "e.close()\n")
     orders = []
-    for _ in range(2):
-        engine = Engine(logs_memory)
-        try:
-            rows = engine.raw("findall(T, kb_facts:episode(_, T), Ts)")[0]["Ts"]
-        finally:
-            engine.close()
-        orders.append([str(t) for t in rows])
+    for fresh in (True, False):
+        if fresh:  # the first process writes and compiles the facts in two processes, the second loads them
+            shutil.rmtree(logs_memory.root / "facts", ignore_errors=True)
+        out = subprocess.run([sys.executable, "-c", script, str(logs_memory.root)], capture_output=True, text=True,
+                             check=True, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)}).stdout
+        orders.append(json.loads(out.strip().splitlines()[-1]))
+    ids = [i.id for i in logs_memory.episodes()]
     assert len(orders[0]) >= 3
     assert orders[0] == orders[1] == [i for i in ids if i in orders[0]]
