@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import contextlib
 import time
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any, List, Optional
 
@@ -15,48 +14,12 @@ import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
-from kb.settings import Settings
-from server._cli_common import _check_names, _fail, _settings, err, out
+from server._cli_common import _check_names, _fail, _local_service, _settings, _stored_token, err, out
 
 __all__ = ["experiment_app", "provenance"]
 
 experiment_app = typer.Typer(no_args_is_help=True,
                               help="The table-setting experiments: many seeded robot runs asking the service.")
-
-
-@contextlib.contextmanager
-def _local_service(settings: Settings) -> Iterator[tuple[str, str]]:
-    """The service over the memory in ``settings.data_dir`` on a free 127.0.0.1 port, in a
-    background thread; yields its URL and API token and shuts it down afterwards."""
-    import httpx
-
-    from server.app import create_app
-    from server.auth import load_or_create_token
-    from server.live import free_port, serving
-
-    port = free_port()
-    settings = settings.model_copy(update={"host": "127.0.0.1", "port": port})
-    token, created = load_or_create_token(Path(settings.data_dir), settings.api_token)
-    if created:
-        err.print(f"Generated API token (stored in {Path(settings.data_dir) / 'api_token'}): {token}",
-                  markup=False, highlight=False)
-    app = create_app(settings, announce=lambda msg: err.print(msg, markup=False))
-    try:
-        with serving(app, port=port, name="kb-experiment-service") as url:
-            health = httpx.get(f"{url}/api/health", timeout=30)
-            if health.status_code != 200:
-                _fail(f"expected {url}/api/health to answer 200, got {health.status_code}: {health.text[:200]}")
-            yield url, token
-    except RuntimeError as e:
-        _fail(f"{e} (the memory in {settings.data_dir})")
-
-
-def _stored_token(settings: Settings) -> str | None:
-    """The configured API token or the one stored in the data dir (none is created)."""
-    from server.auth import TOKEN_FILE
-
-    path = Path(settings.data_dir) / TOKEN_FILE
-    return settings.api_token or (path.read_text().strip() if path.exists() else None)
 
 
 def _summaries_table(summaries: list[Any], title: str) -> Table:

@@ -81,7 +81,7 @@ def run_predictive_grasp(*, out_dir: Path, demos_dir: Path, seed: int, jobs: int
     """The whole experiment (see the module docstring); prints Tables III and IV."""
     import httpx
 
-    from server.cli_experiments import _local_service
+    from server._cli_common import _local_service
     from sim.experiments.predictive_grasp import plot_paths, run_trials, tables_markdown, write_results
 
     settings = _settings()

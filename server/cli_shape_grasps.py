@@ -47,7 +47,7 @@ def run_shape_grasps(*, runs: int, ablation_runs: int, jobs: int, seed: int, out
                      token: Optional[str], demo_dir: Optional[Path] = None) -> None:
     """Generate and ingest the demonstrations, run the trials, write ``out_dir``."""
     from server.cli import ingest
-    from server.cli_experiments import _local_service, _stored_token
+    from server._cli_common import _local_service, _stored_token
     from sim.experiments.runner import run_tasks
     from sim.experiments.shape_grasps import done_rows, generate_demonstrations, run_one, trial_tasks, write_results
 

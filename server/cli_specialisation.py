@@ -18,7 +18,8 @@ from rich.table import Table
 
 from kb.errors import KBError
 from server._cli_common import _engine, _fail, _memory, _settings, err, out
-from server.cli_experiments import _local_service, _stored_token, provenance
+from server._cli_common import _local_service, _stored_token
+from server.cli_experiments import provenance
 
 __all__ = ["SPEC_TRAIN_PREFIX", "learn", "run_specialisation"]
 
