@@ -149,9 +149,7 @@ class Engine:
 
     # -- queries -----------------------------------------------------------------------------
     def _open(self, text: str, sandboxed: bool = False) -> tuple[int, list[str]]:
-        if "\x00" in text:  # pyswip passes the goal as a C string: a NUL would end it early
-            raise QueryError(text, f"expected a goal without NUL characters, got one at offset {text.index(chr(0))}",
-                             "syntax")
+        _check_no_nul(text)
         self._refresh()
         mode = "sandboxed" if sandboxed else "trusted"
         r = self._once(f"kb_run:kb_open({pt.string(text)}, {int(self.settings.query_inference_limit)}, {mode}, Id, Json)")
@@ -225,9 +223,7 @@ class Engine:
     def _w_spawn(self, qid: int, text: str, limit: int, time_limit: Optional[float] = None,
                  throttled: bool = False, skip: int = 0) -> tuple[list[str], Any]:
         """Start query ``qid``'s thread and post its first page; the variable names and the thread's OS id."""
-        if "\x00" in text:
-            raise QueryError(text, f"expected a goal without NUL characters, got one at offset {text.index(chr(0))}",
-                             "syntax")
+        _check_no_nul(text)
         self._refresh()
         s = self.settings
         r = self._once(f"kb_run:kb_spawn({int(qid)}, {pt.string(text)}, {int(s.query_inference_limit)}, "
@@ -342,9 +338,7 @@ class Engine:
         the inference limit (armed once for the page; a page past it with rows runs again with
         the limit per solution); its rows are decoded here.
         """
-        if "\x00" in text:  # pyswip passes the goal as a C string: a NUL would end it early
-            raise QueryError(text, f"expected a goal without NUL characters, got one at offset {text.index(chr(0))}",
-                             "syntax")
+        _check_no_nul(text)
         self._refresh()
         s = self.settings
         cap = int(limit or s.query_max_solutions)
@@ -473,6 +467,14 @@ class Engine:
 def _thread_exists(tid: Optional[int]) -> bool:
     """True while thread ``tid`` of this process exists (its ``ended`` reply comes just before it exits)."""
     return tid is not None and os.path.exists(f"/proc/self/task/{int(tid)}")
+
+
+def _check_no_nul(text: str) -> None:
+    """Raise a syntax :class:`QueryError` if the goal text holds a NUL: pyswip passes the goal as a C
+    string, so a NUL would end it early."""
+    if "\x00" in text:
+        raise QueryError(text, f"expected a goal without NUL characters, got one at offset {text.index(chr(0))}",
+                         "syntax")
 
 
 def _format(fmt: str) -> str:
