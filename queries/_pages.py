@@ -36,26 +36,30 @@ def answer_writer() -> Any:
     return _WRITER[0]
 
 
+def _taken(lib: Any, qid: int) -> "bytes | None":
+    """The bytes of the page kept under ``qid``, taken out of C and freed there; None if none is kept."""
+    ptr, size = ctypes.c_void_p(), ctypes.c_size_t()
+    if lib is None or not lib.kb_answer_take(qid, ctypes.byref(ptr), ctypes.byref(size)):
+        return None
+    try:
+        return ctypes.string_at(ptr.value, size.value) if ptr.value else b""
+    finally:
+        lib.kb_answer_free(ptr)
+
+
 def take_page(lib: Any, qid: int, goal: str) -> "str | bytes":
     """The page the C writer kept under ``qid`` (run.pl ``kb_all/10`` with ``keep``, ``send_page/2``).
 
     As a reply brings it (:func:`queries._qthreads.reply_value`): the bytes of a CBOR page, the
     text of a JSON page. Raises :class:`QueryError` (on ``goal``) when no page is kept under it.
     """
-    ptr, size = ctypes.c_void_p(), ctypes.c_size_t()
-    if lib is None or not lib.kb_answer_take(qid, ctypes.byref(ptr), ctypes.byref(size)):
+    data = _taken(lib, qid)
+    if data is None:
         raise QueryError(goal, f"expected the page of query {qid} kept by the C page writer, found none")
-    try:
-        data = ctypes.string_at(ptr.value, size.value) if ptr.value else b""
-    finally:
-        lib.kb_answer_free(ptr)
     nl = data.find(b"\n")
     return data if nl >= 0 and data[nl:nl + 4] == _CBOR_ROWS else data.decode("utf-8")
 
 
 def drop_page(qid: int) -> None:
     """Free the page kept under ``qid`` whose caller went away (cancelled or timed out), if one is kept."""
-    lib = answer_writer()
-    ptr, size = ctypes.c_void_p(), ctypes.c_size_t()
-    if lib is not None and lib.kb_answer_take(qid, ctypes.byref(ptr), ctypes.byref(size)):
-        lib.kb_answer_free(ptr)
+    _taken(answer_writer(), qid)
