@@ -34,6 +34,18 @@ def _summaries_table(summaries: list[Any], title: str) -> Table:
     return table
 
 
+# The experiments that run alone, not as table-setting rows: robot, setting, source, fit, description.
+_ALONE: dict[str, tuple[str, str, str, str, str]] = {
+    "specialisation": ("pr2", "robot_similar", "heuristics vs learned", "robot",
+                       "general vs specialised plan, models trained on the robot's own runs "
+                       "(--variant vr: on its VR-seeded runs)"),
+    "ShapeGrasps": ("panda_hand16", "grasp lab", "vr (simulated operator)", "",
+                    "10 objects x 10 unseen orientations from VR demonstrations; ablations whole / line"),
+    "PredictiveGrasp": ("humanoid", "desk", "teleoperation (simulated operator)", "",
+                        "LSTM grasp motions from teleoperation demonstrations, tested on untrained box positions"),
+}
+
+
 @experiment_app.command("list")
 def experiment_list() -> None:
     """List the experiments: robot, kitchen, where the motion parameters come from."""
@@ -44,11 +56,8 @@ def experiment_list() -> None:
         table.add_column(col)
     for e in EXPERIMENTS.values():
         table.add_row(e.name, e.robot, e.kitchen, e.source, e.fit, e.batch or "", e.description)
-    table.add_row("specialisation", "pr2", "robot_similar", "heuristics vs learned", "robot", "",
-                  "general vs specialised plan, models trained on the robot's own runs "
-                  "(--variant vr: on its VR-seeded runs)")
-    table.add_row("ShapeGrasps", "panda_hand16", "grasp lab", "vr (simulated operator)", "", "",
-                  "10 objects x 10 unseen orientations from VR demonstrations; ablations whole / line")
+    for name, (robot, setting, source, fit, description) in _ALONE.items():
+        table.add_row(name, robot, setting, source, fit, "", description)
     out.print(table)
 
 
@@ -89,38 +98,46 @@ def experiment_run(
                                    help="PredictiveGrasp: where the teleoperation demonstrations are written."),
     retrain: bool = typer.Option(False, "--retrain", help="PredictiveGrasp: train the LSTM even if one is stored."),
 ) -> None:
-    """Run table-setting experiments (or the specialisation experiment) against the service and write
-    their rows and summaries."""
+    """Run table-setting experiments against the service and write their rows and summaries, or one
+    experiment that runs alone (specialisation, ShapeGrasps, PredictiveGrasp)."""
     from sim.experiments.table_setting import EXPERIMENTS
 
     if all_rows == bool(names):
         _fail("expected experiment names or --all, got " + ("both" if names else "neither"), 2)
     names = list(EXPERIMENTS) if all_rows else list(names or [])
-    if "ShapeGrasps" in names:
-        from server.cli_shape_grasps import run_shape_grasps
-
+    alone = [n for n in names if n in _ALONE]
+    if alone:
         if len(names) > 1:
-            _fail("expected ShapeGrasps alone, got " + " ".join(names), 2)
-        run_shape_grasps(runs=runs or 10, ablation_runs=eval_runs if eval_runs != 25 else 5, jobs=jobs, seed=seed,
-                         out_dir=out_dir or Path("results/shape_grasps"), url=url, token=token)
-        return
-    if "PredictiveGrasp" in names:  # the humanoid's grasps from teleoperation demonstrations (server/cli_motion.py)
-        from server.cli_motion import run_predictive_grasp
-        run_predictive_grasp(out_dir=out_dir or Path("results/predictive_grasp"), demos_dir=demos_dir, seed=seed,
-                             jobs=jobs, retrain=retrain)
-        return
-    if "specialisation" in names:
-        from server.cli_specialisation import run_specialisation
-
-        if len(names) > 1:
-            _fail("expected specialisation alone, got " + " ".join(names), 2)
-        run_specialisation(runs=runs or 500, eval_runs=eval_runs, jobs=jobs, seed=seed,
-                           out_dir=out_dir or Path("results/specialisation"), url=url, token=token,
-                           skip_training=skip_training, variant=variant, source=specialised_source,
-                           vr_prefixes=vr_prefix, log_eval=log_eval)
+            _fail(f"expected {alone[0]} alone, got " + " ".join(names), 2)
+        _run_alone(alone[0], runs=runs, eval_runs=eval_runs, jobs=jobs, seed=seed, out_dir=out_dir, url=url,
+                   token=token, skip_training=skip_training, variant=variant, source=specialised_source,
+                   vr_prefixes=vr_prefix, log_eval=log_eval, demos_dir=demos_dir, retrain=retrain)
         return
     _run_table_setting(names, runs=runs or 100, jobs=jobs, seed=seed, out_dir=out_dir or Path("results/experiments"),
                        url=url, token=token, log=not no_log, gui=gui)
+
+
+def _run_alone(name: str, *, runs: Optional[int], eval_runs: int, jobs: int, seed: int, out_dir: Optional[Path],
+               url: Optional[str], token: Optional[str], skip_training: bool, variant: str, source: str,
+               vr_prefixes: Optional[List[str]], log_eval: bool, demos_dir: Path, retrain: bool) -> None:
+    """Run one of the experiments of ``_ALONE`` with the options of ``kb experiment run`` that it reads."""
+    if name == "ShapeGrasps":
+        from server.cli_shape_grasps import run_shape_grasps
+
+        run_shape_grasps(runs=runs or 10, ablation_runs=eval_runs if eval_runs != 25 else 5, jobs=jobs, seed=seed,
+                         out_dir=out_dir or Path("results/shape_grasps"), url=url, token=token)
+    elif name == "PredictiveGrasp":  # the humanoid's grasps from teleoperation demonstrations
+        from server.cli_motion import run_predictive_grasp
+
+        run_predictive_grasp(out_dir=out_dir or Path("results/predictive_grasp"), demos_dir=demos_dir, seed=seed,
+                             jobs=jobs, retrain=retrain)
+    else:
+        from server.cli_specialisation import run_specialisation
+
+        run_specialisation(runs=runs or 500, eval_runs=eval_runs, jobs=jobs, seed=seed,
+                           out_dir=out_dir or Path("results/specialisation"), url=url, token=token,
+                           skip_training=skip_training, variant=variant, source=source,
+                           vr_prefixes=vr_prefixes, log_eval=log_eval)
 
 
 def _run_table_setting(names: list[str], *, runs: int, jobs: int, seed: int, out_dir: Path, url: Optional[str],

@@ -134,6 +134,18 @@ def test_the_cli_rejects_an_unknown_experiment() -> None:
     assert "got Pr2FlySim" in r.output
 
 
+def test_the_cli_lists_the_experiments_that_run_alone_and_runs_each_only_alone() -> None:
+    from server.cli import app
+
+    r = CliRunner().invoke(app, ["experiment", "list"], env=CLI_ENV, terminal_width=400)
+    assert r.exit_code == 0, r.output
+    rows = [name for line in r.output.splitlines() if line.startswith("│") and (name := line.split("│")[1].strip())]
+    assert rows[-3:] == ["specialisation", "ShapeGrasps", "PredictiveGrasp"]
+    r = CliRunner().invoke(app, ["experiment", "run", "Pr2HrSim", "PredictiveGrasp", "ShapeGrasps"], env=CLI_ENV)
+    assert r.exit_code == 2, r.output
+    assert "expected PredictiveGrasp alone, got Pr2HrSim PredictiveGrasp ShapeGrasps" in r.output
+
+
 # -- against the real service ------------------------------------------------------------------
 
 def _memory_with_kitchen(root: Path) -> Path:
