@@ -32,7 +32,7 @@ from fastapi.testclient import TestClient
 
 from kb.settings import Settings
 from server.app import create_app
-from tests.server._hostile import assert_stopped, assert_usable, post
+from tests.server._hostile import assert_stopped, assert_usable, fingerprint, post
 
 pytestmark = pytest.mark.prolog
 
@@ -45,29 +45,6 @@ def client(engine: Any, real_settings: Settings) -> Iterator[TestClient]:
     app = create_app(real_settings.model_copy(update={"api_token": "hostile-token"}), engine=engine)
     with TestClient(app, raise_server_exceptions=False) as c:
         yield c
-
-
-def _count(client: TestClient, goal: str) -> int:
-    r = client.post("/api/query", json={"query": f"aggregate_all(count, {goal}, N)"})
-    assert r.status_code == 200, r.text
-    return r.json()["solutions"][0]["N"]
-
-
-def fingerprint(client: TestClient, engine: Any, data_dir: Path) -> dict[str, Any]:
-    """What a successful attack on the memory would change."""
-    files = sorted((str(p.relative_to(data_dir)), p.stat().st_size)
-                   for p in data_dir.rglob("*") if p.is_file() and p.suffix != ".qlf")
-    return {
-        "occurs": _count(client, "occurs(_,_,_,_)"),
-        "property": _count(client, "property(_,_,_)"),
-        "type": _count(client, "type(_,_)"),
-        "episodes": sorted((e["id"], e["events"], e["triples"]) for e in client.get("/api/episodes").json()),
-        "catalog": (data_dir / "catalog.json").read_bytes(),
-        "files": files,
-        "kb_facts_event": engine.raw("aggregate_all(count, kb_facts:event(_,_,_,_), N)")[0]["N"],
-        "open_queries": engine.raw("kb_run:kb_open_count(N)")[0]["N"],
-        "user_foo": engine.raw("(current_predicate(kb_query:foo/1) -> X = yes ; X = no)")[0]["X"],
-    }
 
 
 @pytest.fixture(scope="module")

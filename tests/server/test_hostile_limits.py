@@ -3,7 +3,7 @@
 Attacks that could hang or poison the shared session engine run in a child process with a
 fresh memory and a wall-clock timeout; the rest run over a service of their own whose queries
 have a 1 s time limit: builtins written in C, cleanup handlers, a client that disconnects, and
-the per-client caps.
+the per-client caps. The memory must be unchanged afterwards.
 """
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ from fastapi.testclient import TestClient
 
 from kb.settings import Settings
 from server.app import create_app
-from tests.server._hostile import LIMIT_STATUS, assert_stopped, assert_usable, post
+from tests.server._hostile import LIMIT_STATUS, assert_stopped, assert_usable, fingerprint, post
 
 pytestmark = pytest.mark.prolog
 
@@ -121,14 +121,23 @@ def _rss_mb() -> float:
 
 @pytest.fixture(scope="module")
 def fast(real_memory: Any, real_settings: Settings) -> Iterator[tuple[TestClient, Any]]:
-    """A service whose queries have a 1 s time limit (an engine of its own over the same memory)."""
+    """A service whose queries have a 1 s time limit (an engine of its own over the same memory).
+
+    Afterwards the memory must be as it was before the first attack (its queries closed within 5 s)."""
     from queries.engine import Engine
 
     settings = real_settings.model_copy(update={"query_time_limit": LIMIT, "api_token": "hostile-token"})
     eng = Engine(real_memory, settings)
     app = create_app(settings, engine=eng)
+    data_dir = Path(real_settings.data_dir)
     with TestClient(app, raise_server_exceptions=False) as c:
+        before = fingerprint(c, eng, data_dir)
         yield c, eng
+        deadline = time.monotonic() + 5.0
+        while (after := fingerprint(c, eng, data_dir)) != before and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert after == before
+        assert_usable(c)
     eng.close()
 
 
