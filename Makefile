@@ -8,7 +8,7 @@ SWIPL_PIN := 9.0.4+dfsg-2
 SWIPL_MAJOR_MINOR := 9.0
 DEMO_DIR ?= kb-data
 
-.PHONY: setup prolog venv native demo test bench clean
+.PHONY: setup prolog venv native double-conversion demo test bench clean
 
 setup: prolog browser-deps venv native
 
@@ -43,12 +43,37 @@ $(NATIVE_SO): queries/native/kb_pose.c
 	gcc -O2 -Wall -shared -fPIC -I/usr/lib/swi-prolog/include -o $@ $<
 
 # The C page writer of query answers (queries/answer_native); without it answer_json.pl writes them.
+# Its floats' JSON digits come from Google's double-conversion where its header is installed (the
+# double-conversion target), else from snprintf() and a strtod() round trip (the same text, slower).
 ANSWER_SO := queries/answer_native/_build/kb_answer.so
-$(ANSWER_SO): queries/answer_native/kb_answer.c queries/answer_native/kb_answer_cbor.c queries/answer_native/kb_answer_keep.c
+ANSWER_DIR := queries/answer_native
+DOUBLE_CONVERSION_H := /usr/include/double-conversion/double-conversion.h
+$(ANSWER_SO): $(ANSWER_DIR)/kb_answer.c $(ANSWER_DIR)/kb_answer_cbor.c $(ANSWER_DIR)/kb_answer_keep.c \
+              $(ANSWER_DIR)/kb_answer_float.c $(ANSWER_DIR)/kb_answer_dtoa.cc $(wildcard $(DOUBLE_CONVERSION_H))
 	@mkdir -p $(dir $@)
-	gcc -O2 -Wall -shared -fPIC -I/usr/lib/swi-prolog/include -o $@ $<
+	@if [ -f $(DOUBLE_CONVERSION_H) ]; then \
+	  set -x; g++ -O2 -Wall -fPIC -c -o $(dir $@)kb_answer_dtoa.o $(ANSWER_DIR)/kb_answer_dtoa.cc && \
+	  gcc -O2 -Wall -shared -fPIC -DKB_DOUBLE_CONVERSION -I/usr/lib/swi-prolog/include -o $@ $< \
+	      $(dir $@)kb_answer_dtoa.o -ldouble-conversion -lstdc++; \
+	else \
+	  echo "double-conversion not installed: the page writer's floats go through snprintf()"; set -x; \
+	  gcc -O2 -Wall -shared -fPIC -I/usr/lib/swi-prolog/include -o $@ $<; \
+	fi
 
-native: $(NATIVE_SO) $(ANSWER_SO)
+# Google's double-conversion (the page writer's float digits) from the OS packages; a failed install
+# leaves the writer on snprintf().
+double-conversion:
+	@if [ -f $(DOUBLE_CONVERSION_H) ]; then \
+	  echo "double-conversion: $$(dpkg-query -W -f='$${Version}' libdouble-conversion-dev 2>/dev/null || echo installed)"; \
+	else \
+	  echo "Installing libdouble-conversion-dev from the OS packages"; \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  ( $$SUDO apt-get update -qq && \
+	    $$SUDO apt-get install -y -qq --no-install-recommends libdouble-conversion-dev >/dev/null ) || \
+	  echo "Warning: expected libdouble-conversion-dev to install, it did not: the page writer uses snprintf()"; \
+	fi
+
+native: double-conversion $(NATIVE_SO) $(ANSWER_SO)
 
 demo: setup
 	$(BIN)/kb --data-dir $(DEMO_DIR) ingest tests/data/robcog-2016 tests/data/robcog-rvys

@@ -21,7 +21,8 @@
     The distinct atoms written are kept (registered while the page lives),
     so the page also lists its IRIs once (for the labels), and each atom's
     JSON text is made once a page. Floats are written in the shortest of
-    15 or 17 significant digits that reads back as the same double.
+    15 or 17 significant digits that reads back as the same double, as
+    printf's %.15g or %.17g writes them (kb_answer_float.c).
 
     A page opened with Format `cbor` holds the same rows as CBOR (RFC 8949)
     instead: floats as float64 (no decimal text: formatting a float costs
@@ -37,6 +38,7 @@
 */
 #include <SWI-Stream.h>
 #include <SWI-Prolog.h>
+#include <float.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdint.h>
@@ -184,6 +186,8 @@ static int put_atom(page *p, buf *b, atom_t a) {
 
 #include "kb_answer_cbor.c"   /* the rows as CBOR: cbor_row() */
 
+#include "kb_answer_float.c"   /* a float's JSON text: float_text() */
+
 static int put_float(page *p, buf *b, double d) {
   if (isnan(d)) return buf_put(b, "\"nan\"", 5);
   if (isinf(d)) return d > 0 ? buf_put(b, "\"inf\"", 5) : buf_put(b, "\"-inf\"", 6);
@@ -191,9 +195,7 @@ static int put_float(page *p, buf *b, double d) {
   float_slot *f = &p->floats[(bits * 0x9E3779B97F4A7C15ULL) >> 55];
   if (f->len && f->bits == bits) return buf_put(b, f->text, f->len);
   char text[32];
-  int n = snprintf(text, sizeof text, "%.15g", d);
-  if (strtod(text, NULL) != d) n = snprintf(text, sizeof text, "%.17g", d);
-  if (!strpbrk(text, ".e")) { text[n++] = '.'; text[n++] = '0'; text[n] = 0; }
+  int n = float_text(d, text);
   if (n < (int)sizeof f->text) { f->bits = bits; memcpy(f->text, text, (size_t)n); f->len = (unsigned char)n; }
   return buf_put(b, text, (size_t)n);
 }
