@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import asyncio
+import functools
 import json
 import time
 from typing import Any, Optional
@@ -41,10 +42,15 @@ class NextBody(BaseModel):
                                               "(`kb serve --workers N`) go on with the query.")
 
 
+#: ``short_name`` remembered (the namespaces are fixed): a page of the verbatim join lists ~1,200 IRIs,
+#: ~1.5 ms of ``short_name`` each time, ~0.1 ms looked up.
+_short_name = functools.lru_cache(maxsize=1 << 16)(short_name)
+
+
 def _labels(values: Any, out: dict[str, str]) -> None:
     if isinstance(values, str):
         if values.startswith(("http://", "https://")):
-            out[values] = short_name(values)
+            out[values] = _short_name(values)
     elif isinstance(values, list):
         for v in values:
             _labels(v, out)
@@ -71,7 +77,7 @@ def _page_fields(page: Any) -> tuple[Optional[dict[str, Any]], dict[str, str]]:
     """The page's ``truncated`` (null or the limit that cut bindings) and ``labels``."""
     labels: dict[str, str] = {}
     if page.iris is not None:  # the writer listed them: no need to decode the rows
-        labels = {iri: short_name(iri) for iri in page.iris}
+        labels = {iri: _short_name(iri) for iri in page.iris}
     else:
         _labels(page.solutions, labels)
     truncated = ({"limit": "max_answer_bytes", "solutions": page.count, "values": page.cut_values}

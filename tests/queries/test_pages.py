@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import re
 from typing import Any
 
 import pytest
@@ -48,3 +49,32 @@ def test_taking_a_page_that_is_not_kept_names_the_query() -> None:
         pytest.skip("the C page writer is not built (make native)")
     with pytest.raises(QueryError, match="expected the page of query 424242 kept by the C page writer, found none"):
         take_page(lib, 424242, "member(X, [1])")
+
+
+def _printf_text(x: float) -> str:
+    """A float's JSON text as the C writer defines it: %.15g if that reads back as ``x``, else %.17g; ".0" added
+    to an integral text (Python's % formatting rounds as C's printf does: correctly, halfway cases to even)."""
+    text = "%.15g" % x
+    if float(text) != x:
+        text = "%.17g" % x
+    return text if ("." in text or "e" in text) else text + ".0"
+
+
+def test_a_json_page_writes_each_float_as_printf_would(engine: Any) -> None:
+    import math
+    import random
+    import struct
+
+    rng = random.Random(7)
+    floats = [0.1, 1.0, -0.0, 100.0, 1e22, 1e15, 1e16, 1e17, 1e-05, 0.0001234, 123456789012345.0,
+              0.085445806384086609, 2.0 ** -25, 1125899906842624.25, 1.7976931348623157e308, 2.2250738585072014e-308]
+    floats += [struct.unpack("<d", struct.pack("<Q", rng.getrandbits(52) | rng.randrange(1, 2046) << 52))[0]
+               for _ in range(150)]  # any normal double, either sign
+    floats += [struct.unpack("<f", struct.pack("<f", rng.uniform(-5, 5)))[0] for _ in range(100)]  # float32 poses
+    # halfway between two 17-digit decimals (printf rounds them to even, double-conversion would round them up)
+    floats += [math.ldexp(2 * rng.randrange(10 ** 17 // 5 ** k // 2, min(2 ** 52, 10 ** 18 // 5 ** k) // 2) + 1, -k)
+               for k in range(2, 26) for _ in range(3)]
+    goal = f"member(X, [{', '.join(repr(x) for x in floats)}])"
+    page = asyncio.run(engine.aopen_query(goal, 1000, sandboxed=True, fmt="json"))
+    assert isinstance(page.rows, str) and page.more is False
+    assert re.findall(r'"X":([^,}]+)', page.rows) == [_printf_text(x) for x in floats]
