@@ -93,7 +93,7 @@ class SharedTable:
             raise
         self._fd, self.path, self.pid = fd, path, os.getpid()
         self.rows = np.ndarray((_ROWS,), dtype=_ROW, buffer=self._map, offset=_HEADER)
-        self._swept = 0.0
+        self._swept, self._held = 0.0, False
 
     def close(self) -> None:
         """Clear this process's rows and unmap the file."""
@@ -113,10 +113,12 @@ class SharedTable:
         class _Lock:
             def __enter__(self) -> None:
                 fcntl.flock(table._fd, fcntl.LOCK_EX)
+                table._held = True
                 if time.monotonic() - table._swept > 1.0:
                     table._sweep()
 
             def __exit__(self, *exc: Any) -> None:
+                table._held = False
                 fcntl.flock(table._fd, fcntl.LOCK_UN)
 
         return _Lock()
@@ -153,12 +155,24 @@ class SharedTable:
             else:
                 self.rows[i] = (key, self.pid, value, when)
 
+    def _fresh(self) -> None:
+        """Clear the rows of processes that are gone if that was not done within the last second.
+
+        Readers call it too: a process that was killed left its rows, and a new process whose
+        requests only read (a client refused at a cap) would count them for ever otherwise.
+        """
+        if not self._held and time.monotonic() - self._swept > 1.0:
+            with self._locked():
+                pass
+
     def total(self, key: int) -> float:
-        """The sum of every process's value of ``key``."""
+        """The sum of every process's value of ``key`` (live processes only)."""
+        self._fresh()
         return float(self.rows["value"][self.rows["key"] == key].sum())
 
     def entries(self, key: int) -> list[tuple[int, float, float]]:
-        """``(pid, value, when)`` of every process's row of ``key``."""
+        """``(pid, value, when)`` of every process's row of ``key`` (live processes only)."""
+        self._fresh()
         rows = self.rows[self.rows["key"] == key]
         return [(int(r["pid"]), float(r["value"]), float(r["when"])) for r in rows]
 

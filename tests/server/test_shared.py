@@ -57,6 +57,17 @@ def test_another_process_rows_count_while_it_lives(tmp_path: Path) -> None:
     fresh.close()
 
 
+def test_rows_of_a_killed_process_do_not_count_for_a_process_that_only_reads(tmp_path: Path) -> None:
+    path = tmp_path / "run" / "limits.bin"
+    child = _child(path)
+    child.kill()  # no close(): its rows stay in the file
+    child.communicate(timeout=10)
+    reader = SharedTable(path)
+    assert reader.total(key_of("open", "c")) == 0.0  # a reader clears them before its first total
+    assert reader.entries(key_of("cpu", "X")) == []
+    reader.close()
+
+
 def test_a_process_row_set_to_zero_is_freed(tmp_path: Path) -> None:
     t = SharedTable(tmp_path / "limits.bin")
     t.set(key_of("ticket", "c", "t1"), 12345.0)
