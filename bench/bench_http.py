@@ -30,6 +30,7 @@ import threading
 import time
 from collections import defaultdict
 from pathlib import Path
+from typing import Any
 
 import httpx
 import numpy as np
@@ -38,6 +39,7 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from bench import http_load  # noqa: E402
 from bench.bench_query import cpu_s  # noqa: E402
 
 QUESTIONS = ROOT / "server" / "questions.yaml"
@@ -127,7 +129,9 @@ def pct_ms(xs: list[float], q: float) -> float:
     return float(np.percentile(np.asarray(xs), q) * 1000.0) if xs else float("nan")
 
 
-def run_load(base: str, verbatim: str, seconds: float, clients: int, join_every: int) -> dict:
+def run_load(base: str, verbatim: str, seconds: float, clients: int, join_every: int,
+             client_ids: bool = False) -> dict:
+    """The mix from ``clients`` Python threads (one httpx.Client each; ``client_ids``: each its own X-KB-Client)."""
     lat: dict[str, list[float]] = defaultdict(list)
     errors: dict[str, int] = defaultdict(int)
     lock = threading.Lock()
@@ -138,7 +142,8 @@ def run_load(base: str, verbatim: str, seconds: float, clients: int, join_every:
     def worker(k: int) -> None:
         local: dict[str, list[float]] = defaultdict(list)
         errs: dict[str, int] = defaultdict(int)
-        with httpx.Client(base_url=base, timeout=60.0) as c:
+        headers = {"X-KB-Client": f"bench-{k}"} if client_ids else None
+        with httpx.Client(base_url=base, timeout=60.0, headers=headers) as c:
             start.wait()
             i = k
             while time.perf_counter() < stop_at[0]:
@@ -185,6 +190,12 @@ def _arguments() -> argparse.Namespace:
     ap.add_argument("--join-every", type=int, default=10, help="one verbatim join per N requests of a client (0: none)")
     ap.add_argument("--rounds", type=int, default=15, help="rounds of the verbatim query alone, each way once a round")
     ap.add_argument("--workers", type=int, default=1, help="also run the load against kb serve --workers N")
+    ap.add_argument("--generator", choices=["auto", "wrk", "python"], default="auto",
+                    help="the load's clients: wrk (bench/wrk_mix.lua; auto: if installed) or Python threads")
+    ap.add_argument("--one-client", action="store_true",
+                    help="the load's clients send no X-KB-Client: one client to the service, its caps for all")
+    ap.add_argument("--load-rounds", type=int, default=3,
+                    help="with --workers: alternating load runs against each side, --seconds each")
     ap.add_argument("--json", type=Path)
     return ap.parse_args()
 
@@ -288,21 +299,39 @@ def _measure(a: argparse.Namespace, data_dir: Path) -> dict:
         with httpx.Client(base_url=base, timeout=60.0) as c:
             alone = _alone(c, verbatim, a.rounds, ways, proc.pid)
         ways["engine"].close()
-        res = run_load(base, verbatim, a.seconds, a.clients, a.join_every)
+        load, generator = _load_fn(a, verbatim)
+        res = http_load.measured_round(load, base, proc.pid)
     finally:
         _stop(proc)
-    out = {"ready": ready, **alone, **res}
+    out = {"ready": ready, **alone, **res, "generator": generator}
     if a.workers > 1:
-        proc, base, out["ready_workers"] = _service(data_dir, a.workers)
-        try:
-            out["workers_load"] = run_load(base, verbatim, a.seconds, a.clients, a.join_every)
-        finally:
-            _stop(proc)
+        warm = _load_fn(a, verbatim, seconds=2.0)[0]
+        out["workers_load"] = http_load.compare_workers(load, warm, lambda n: _service(data_dir, n), _stop,
+                                                        a.workers, a.load_rounds)
     return out
 
 
+def _load_fn(a: argparse.Namespace, verbatim: str, seconds: float | None = None) -> tuple[Any, str]:
+    """The load (a function of the base URL) from wrk if it is there (or asked for), else the Python clients."""
+    secs, ids = a.seconds if seconds is None else seconds, not a.one_client
+    who = f"{a.clients} clients{'' if ids else ' (one X-KB-Client-less client to the service)'}"
+    if a.generator != "python" and http_load.wrk_path() is not None:
+        bodies = http_load.bodies_file(SIMPLE, verbatim)
+        return (lambda base: http_load.run_wrk(base, bodies, secs, a.clients, a.join_every, ids),
+                f"wrk ({who}, one thread each)")
+    if a.generator == "wrk":
+        raise SystemExit(f"expected wrk on PATH for --generator wrk, got none; install it: {http_load.WRK_INSTALL}")
+    if seconds is None:
+        print(f"wrk is not installed ({http_load.WRK_INSTALL}): the load comes from Python client threads, "
+              "which take a large part of the machine's CPU themselves", file=sys.stderr)
+    return (lambda base: run_load(base, verbatim, secs, a.clients, a.join_every, ids),
+            f"Python threads ({who}, httpx)")
+
+
 def _throughput(res: dict) -> tuple[int, int, float]:
-    """Requests (queries and closes), errors, requests per second of one load run."""
+    """Requests (queries and closes), errors, requests per second of one load run (wrk's or the Python clients')."""
+    if "latency" not in res:  # wrk: its counts; a socket error or a non-2xx answer is an error
+        return res["requests"], res["errors"] + res["socket_errors"], res["requests"] / res["wall_s"]
     lat, wall = res["latency"], res["wall_s"]
     n_total = sum(len(v) for v in lat.values())
     return n_total, sum(res["errors"].values()), n_total / wall
@@ -329,41 +358,76 @@ def _report_alone(m: dict) -> dict:
 
 def _report(a: argparse.Namespace, what: str, m: dict) -> int:
     """Print the numbers against the targets (and write ``--json``); the number of errors."""
-    lat, errors, wall = m["latency"], m["errors"], m["wall_s"]
-    n_total, n_err, rps = _throughput(m)
-    n_queries = n_total - len(lat.get("close", []))
-    n_simple = sum(len(lat.get(k, [])) for k in SIMPLE)
-    simple_qps = n_simple / wall
     print(f"memory: {what}; service ready in {m['ready']:.1f} s (loopback)")
     alone = _report_alone(m)
-    print(f"load: {a.clients} clients, {wall:.1f} s, one verbatim join per {a.join_every} requests per client")
+    out = {"memory": what, "clients": a.clients, "alone": alone, **_report_load(a, m)}
+    n_err = out["errors_n"]
+    if "workers_load" in m:
+        out["workers"] = _report_workers(a, m["workers_load"])
+        n_err += out["workers"]["errors"]
+    if a.json:
+        a.json.write_text(json.dumps(out, indent=1))
+    return n_err
+
+
+def _cpu_line(r: dict) -> str:
+    return (f"CPU: service {r['service_cores']:.2f} cores, load generator {r['client_cores']:.2f} cores; "
+            f"load average {r['load_average'][0]:.1f} -> {r['load_average'][1]:.1f}")
+
+
+def _report_load(a: argparse.Namespace, m: dict) -> dict:
+    """Print the one process's load run: requests, errors, throughput, latencies, CPU; the figures."""
+    n_total, n_err, rps = _throughput(m)
+    wall = m["wall_s"]
+    print(f"load: {m['generator']}, {wall:.1f} s, one verbatim join per {a.join_every} requests per client")
+    if "latency" not in m:  # wrk: counts and its latency over all requests
+        n_queries, n_close = m["queries"], m["closes"]
+        print(f"requests {n_total:,} (queries {n_queries:,} + closes {n_close:,}); errors {n_err}  [must be 0: "
+              f"{'ok' if n_err == 0 else 'FAILED'}]; p50 {m['p50_ms']:.2f} ms, p99 {m['p99_ms']:.2f} ms (all kinds)")
+        print(f"throughput: {rps:,.1f} req/s overall, {n_queries / wall:,.1f} queries/s; {_cpu_line(m)}")
+        return {"seconds": wall, "requests": n_total, "queries": n_queries, "errors_n": n_err, "req_per_s": rps,
+                "service_cores": m["service_cores"], "client_cores": m["client_cores"]}
+    lat, errors = m["latency"], m["errors"]
+    n_queries = n_total - len(lat.get("close", []))
+    simple_qps = sum(len(lat.get(k, [])) for k in SIMPLE) / wall
     print(f"requests {n_total:,} (queries {n_queries:,} + closes {len(lat.get('close', [])):,}); errors {n_err}"
           f"  [must be 0: {'ok' if n_err == 0 else 'FAILED ' + json.dumps(errors)}]")
     print(f"throughput: {rps:,.1f} req/s overall, {n_queries / wall:,.1f} queries/s, "
           f"simple queries {simple_qps:,.1f}/s  [target >= {TARGET_SIMPLE_QPS:.0f}/s: "
-          f"{'ok' if simple_qps >= TARGET_SIMPLE_QPS else 'MISSED'}]")
+          f"{'ok' if simple_qps >= TARGET_SIMPLE_QPS else 'MISSED'}]; {_cpu_line(m)}")
     print(f"{'kind':<12}{'n':>8}{'p50 ms':>10}{'p99 ms':>10}{'alone p50':>11}")
     for kind in [*SIMPLE, "verbatim", "close"]:
         xs = lat.get(kind, [])
         solo = m["simple_alone"].get(kind) if kind in SIMPLE else (m["times"]["HTTP, JSON"] if kind == "verbatim" else None)
         solo_s = f"{pct_ms(solo, 50):>11.2f}" if solo else f"{'':>11}"
         print(f"{kind:<12}{len(xs):>8}{pct_ms(xs, 50):>10.2f}{pct_ms(xs, 99):>10.2f}{solo_s}")
-    out = {"memory": what, "clients": a.clients, "seconds": wall, "requests": n_total, "queries": n_queries,
-           "errors": errors, "req_per_s": rps, "simple_per_s": simple_qps, "alone": alone,
-           "kinds": {k: {"n": len(v), "p50_ms": pct_ms(v, 50), "p99_ms": pct_ms(v, 99)} for k, v in lat.items()}}
-    if "workers_load" in m:
-        w_total, w_err, w_rps = _throughput(m["workers_load"])
-        gain = w_rps / rps
-        n_err += w_err
-        print(f"kb serve --workers {a.workers} (ready in {m['ready_workers']:.1f} s), the same load: {w_total:,} requests, "
-              f"errors {w_err}, {w_rps:,.1f} req/s = {gain:.2f}x one process's {rps:,.1f} req/s  "
-              f"[target >= {TARGET_WORKERS_GAIN:g}x: {'ok' if gain >= TARGET_WORKERS_GAIN else 'MISSED'}; "
-              f"load average {os.getloadavg()[0]:.1f}]")
-        out["workers"] = {"n": a.workers, "requests": w_total, "errors": m["workers_load"]["errors"],
-                          "req_per_s": w_rps, "gain": gain}
-    if a.json:
-        a.json.write_text(json.dumps(out, indent=1))
-    return n_err
+    return {"seconds": wall, "requests": n_total, "queries": n_queries, "errors": errors, "errors_n": n_err,
+            "req_per_s": rps, "simple_per_s": simple_qps,
+            "service_cores": m["service_cores"], "client_cores": m["client_cores"],
+            "kinds": {k: {"n": len(v), "p50_ms": pct_ms(v, 50), "p99_ms": pct_ms(v, 99)} for k, v in lat.items()}}
+
+
+def _report_workers(a: argparse.Namespace, w: dict) -> dict:
+    """Print the alternating rounds of one process against ``--workers N``: per round and the median ratio."""
+    print(f"one process against kb serve --workers {a.workers} (ready in {w['ready'][0]:.1f} / {w['ready'][1]:.1f} s), "
+          f"{len(w['one'])} alternating rounds of the same load:")
+    gains, errors = [], 0
+    for k, (one, many) in enumerate(zip(w["one"], w["many"])):
+        (_, e1, r1), (_, e2, r2) = _throughput(one), _throughput(many)
+        errors += e1 + e2
+        gains.append(r2 / r1)
+        spread = many.get("workers") or {}
+        print(f"  round {k + 1}: {r1:,.1f} / {r2:,.1f} req/s = {r2 / r1:.2f}x, errors {e1} / {e2}; service "
+              f"{one['service_cores']:.2f} / {many['service_cores']:.2f} cores, load generator "
+              f"{one['client_cores']:.2f} / {many['client_cores']:.2f} cores; load average "
+              f"{one['load_average'][0]:.1f} / {many['load_average'][0]:.1f}"
+              + (f"; requests per worker {sorted(spread.values(), reverse=True)}" if spread else ""))
+    gain = float(np.median(gains))
+    print(f"  median {gain:.2f}x  [target >= {TARGET_WORKERS_GAIN:g}x: {'ok' if gain >= TARGET_WORKERS_GAIN else 'MISSED'}]"
+          f"; errors {errors}  [must be 0: {'ok' if errors == 0 else 'FAILED'}]")
+    return {"n": a.workers, "gains": gains, "gain": gain, "errors": errors,
+            "rounds": [{"one": {k: v for k, v in o.items() if k != "latency"},
+                        "many": {k: v for k, v in n.items() if k != "latency"}} for o, n in zip(w["one"], w["many"])]}
 
 
 def main() -> None:
