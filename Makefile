@@ -8,7 +8,7 @@ SWIPL_PIN := 9.0.4+dfsg-2
 SWIPL_MAJOR_MINOR := 9.0
 DEMO_DIR ?= kb-data
 
-.PHONY: setup prolog venv native demo test bench clean
+.PHONY: setup prolog venv native demo test bench bench-deps clean
 
 setup: prolog browser-deps venv native
 
@@ -77,7 +77,18 @@ test: setup
 	$(BIN)/python -m mypy ontology kb queries learners server sim
 	$(BIN)/python -m pytest -q
 
-bench: setup
+# wrk, the load generator of bench/bench_http.py (C, epoll: it leaves the cores to the service).
+bench-deps:
+	@if command -v wrk >/dev/null; then \
+	  echo "wrk: $$(wrk -v 2>&1 | head -1)"; \
+	else \
+	  echo "Installing wrk (the HTTP load generator) from the OS packages"; \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  ( $$SUDO apt-get update -qq && $$SUDO apt-get install -y -qq --no-install-recommends wrk >/dev/null ) || \
+	  echo "Warning: expected to install wrk, could not; bench/bench_http.py falls back to Python clients"; \
+	fi
+
+bench: setup bench-deps
 	$(BIN)/python bench/bench_rawdata.py
 	$(BIN)/python bench/bench_neem.py
 	$(BIN)/python bench/bench_query.py
@@ -90,6 +101,7 @@ bench: setup
 	$(BIN)/python bench/bench_experiment.py
 	$(BIN)/python bench/bench_learned.py
 	$(BIN)/python bench/fuzz_readers.py
+	$(BIN)/python bench/bench_http.py --seconds 20 --rounds 12 --workers 2
 
 clean:
 	rm -rf $(VENV) kb-data demo-logs demo-results .pytest_cache .mypy_cache

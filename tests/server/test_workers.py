@@ -199,8 +199,9 @@ def test_workers_answer_on_one_port(real_memory: Any, tmp_path: Path) -> None:
         for _ in range(40):  # a new connection each time: the kernel hands them to either process
             r = httpx.post(f"{url}/api/query", json={"query": "episode_tag(_, X)", "limit": 10}, headers=HEADERS)
             assert sorted(s["X"] for s in r.json()["solutions"]) == ["RvYS", "u_0", "u_1"]
-            qid = httpx.post(f"{url}/api/query", json={"query": "member(X, [1, 2])", "limit": 1},
-                             headers=HEADERS).json()["id"]
+            r = httpx.post(f"{url}/api/query", json={"query": "member(X, [1, 2])", "limit": 1}, headers=HEADERS)
+            qid = r.json()["id"]
+            assert r.headers["x-kb-worker"] == str(owner_pid(qid))  # the process that answered names itself
             pids.add(owner_pid(qid))
             assert httpx.delete(f"{url}/api/query/{qid}", headers=HEADERS).status_code == 204
             if len(pids) == 2:
