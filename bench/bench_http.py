@@ -371,8 +371,9 @@ def _report(a: argparse.Namespace, what: str, m: dict) -> int:
 
 
 def _cpu_line(r: dict) -> str:
-    return (f"CPU: service {r['service_cores']:.2f} cores, load generator {r['client_cores']:.2f} cores; "
-            f"load average {r['load_average'][0]:.1f} -> {r['load_average'][1]:.1f}")
+    return (f"CPU: service {r['service_cores']:.2f} cores (event loop {r['event_loop_cores']:.2f}, other threads "
+            f"{r['other_threads_cores']:.2f}, query threads {r['query_threads_cores']:.2f}), load generator "
+            f"{r['client_cores']:.2f} cores; load average {r['load_average'][0]:.1f} -> {r['load_average'][1]:.1f}")
 
 
 def _report_load(a: argparse.Namespace, m: dict) -> dict:
@@ -423,9 +424,15 @@ def _report_workers(a: argparse.Namespace, w: dict) -> dict:
               f"{one['load_average'][0]:.1f} / {many['load_average'][0]:.1f}"
               + (f"; requests per worker {sorted(spread.values(), reverse=True)}" if spread else ""))
     gain = float(np.median(gains))
+    rates = [_throughput(one)[2] for one in w["one"]]
+    k = int(np.argsort(rates)[len(rates) // 2])  # the median round of one process
+    cap = http_load.ceiling(w["one"][k], rates[k], a.workers, os.cpu_count() or 1)
+    print(f"  one process, per request: {cap['cpu_ms']:.2f} CPU ms, {cap['serial_ms']:.2f} of them in its long-lived "
+          f"threads (event loop, Prolog dispatch); so on {cap['cores']} cores at most {cap['one_max']:,.0f} req/s "
+          f"for one process and {cap['many_max']:,.0f} for {a.workers}: at most {cap['gain_max']:.2f}x")
     print(f"  median {gain:.2f}x  [target >= {TARGET_WORKERS_GAIN:g}x: {'ok' if gain >= TARGET_WORKERS_GAIN else 'MISSED'}]"
           f"; errors {errors}  [must be 0: {'ok' if errors == 0 else 'FAILED'}]")
-    return {"n": a.workers, "gains": gains, "gain": gain, "errors": errors,
+    return {"n": a.workers, "gains": gains, "gain": gain, "errors": errors, "ceiling": cap,
             "rounds": [{"one": {k: v for k, v in o.items() if k != "latency"},
                         "many": {k: v for k, v in n.items() if k != "latency"}} for o, n in zip(w["one"], w["many"])]}
 

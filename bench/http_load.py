@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 LUA = ROOT / "bench" / "wrk_mix.lua"
 WRK_INSTALL = "apt-get install -y wrk (Debian/Ubuntu), or `make bench-deps`"
 
-__all__ = ["bodies_file", "compare_workers", "measured_round", "proc_cpu", "run_wrk", "wrk_path"]
+__all__ = ["bodies_file", "compare_workers", "ceiling", "measured_round", "proc_cpu", "thread_cpu", "run_wrk", "wrk_path"]
 
 
 def wrk_path() -> str | None:
@@ -33,23 +33,42 @@ def wrk_path() -> str | None:
     return shutil.which("wrk")
 
 
-def proc_cpu(pid: int) -> float:
-    """CPU seconds of process ``pid`` and its live children (``/proc/PID/stat`` utime + stime, ended threads too)."""
-    tick = os.sysconf("SC_CLK_TCK")
-    pids = [pid]
+def _stat_cpu(path: Path) -> float:
+    """utime + stime (fields 14 and 15) of a ``/proc/.../stat`` file, seconds; 0 if it is gone."""
     try:
-        kids = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
-        pids += [int(k) for k in kids]
+        fields = path.read_text().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return 0.0
+
+
+def _pids(pid: int) -> list[int]:
+    """``pid`` and its child processes (the workers of ``kb serve --workers N``)."""
+    try:
+        return [pid, *(int(k) for k in Path(f"/proc/{pid}/task/{pid}/children").read_text().split())]
     except OSError:
-        pass
-    total = 0
-    for p in pids:
+        return [pid]
+
+
+def proc_cpu(pid: int) -> float:
+    """CPU seconds of process ``pid`` and its live children (``/proc/PID/stat``: ended threads too)."""
+    return sum(_stat_cpu(Path(f"/proc/{p}/stat")) for p in _pids(pid))
+
+
+def thread_cpu(pid: int) -> dict[str, float]:
+    """CPU seconds of the service's processes by kind of thread: ``main`` (each process's event loop),
+    ``threads`` (its other live threads: the Prolog dispatch thread, uvicorn's, the watcher) and
+    ``total`` (ended threads too: the difference over a run is the query threads that ended)."""
+    out = {"main": 0.0, "threads": 0.0, "total": 0.0}
+    for p in _pids(pid):
+        out["total"] += _stat_cpu(Path(f"/proc/{p}/stat"))
         try:
-            fields = Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()
-            total += int(fields[11]) + int(fields[12])  # utime, stime (fields 14 and 15)
-        except (OSError, IndexError, ValueError):
-            pass
-    return total / tick
+            tids = [int(t) for t in os.listdir(f"/proc/{p}/task")]
+        except OSError:
+            continue
+        for t in tids:
+            out["main" if t == p else "threads"] += _stat_cpu(Path(f"/proc/{p}/task/{t}/stat"))
+    return out
 
 
 def bodies_file(simple: dict[str, tuple[str, int]], verbatim: str) -> Path:
@@ -83,14 +102,35 @@ def run_wrk(base: str, bodies: Path, seconds: float, clients: int, join_every: i
 def measured_round(load: Callable[[str], dict[str, Any]], base: str, service_pid: int) -> dict[str, Any]:
     """One load run against the service at ``base``: its result, the service's and the generator's CPU."""
     la0 = os.getloadavg()[0]
-    s0, me0 = proc_cpu(service_pid), os.times()
+    s0, me0 = thread_cpu(service_pid), os.times()
     res = load(base)
-    s1, me1 = proc_cpu(service_pid), os.times()
+    s1, me1 = thread_cpu(service_pid), os.times()
     gen = (me1.children_user + me1.children_system - me0.children_user - me0.children_system
            + me1.user + me1.system - me0.user - me0.system)
     wall = res["wall_s"]
-    return {**res, "service_cores": (s1 - s0) / wall, "client_cores": gen / wall,
-            "load_average": [la0, os.getloadavg()[0]]}
+    main, total = s1["main"] - s0["main"], s1["total"] - s0["total"]
+    # threads that started during the run count as ended ones (their earlier CPU is not in s0)
+    live = s1["main"] + s1["threads"] - s0["main"] - s0["threads"]
+    return {**res, "service_cores": total / wall, "client_cores": gen / wall,
+            "event_loop_cores": main / wall, "other_threads_cores": (live - main) / wall,
+            "query_threads_cores": (total - live) / wall, "load_average": [la0, os.getloadavg()[0]]}
+
+
+def ceiling(one: dict[str, Any], requests_per_s: float, workers: int, cores: int) -> dict[str, float]:
+    """What ``workers`` processes can gain over one on ``cores`` cores at most, from one process's run.
+
+    Per request, one process spends ``m`` CPU seconds in its long-lived threads (the event loop,
+    which holds the GIL, and the Prolog dispatch thread: counted as if both were one serial
+    thread, at most one core, so that the bound is generous to N processes) and ``c`` in all; the
+    load generator takes ``g`` cores. One process answers at most min(1 / m, (cores - g) / c)
+    requests a second, N processes min(N / m, (cores - g) / c).
+    """
+    m = (one["event_loop_cores"] + one["other_threads_cores"]) / requests_per_s
+    c = one["service_cores"] / requests_per_s
+    free = cores - one["client_cores"]
+    best_one, best_many = min(1.0 / m, free / c), min(workers / m, free / c)
+    return {"serial_ms": m * 1e3, "cpu_ms": c * 1e3, "one_max": best_one, "many_max": best_many,
+            "gain_max": best_many / best_one, "cores": cores}
 
 
 def compare_workers(load: Callable[[str], dict[str, Any]], warm: Callable[[str], Any],
