@@ -41,7 +41,7 @@ __all__ = ["SharedTable", "SharedUse", "key_of", "make_cursor", "read_cursor", "
 _ROW = np.dtype([("key", "<u8"), ("pid", "<i8"), ("value", "<f8"), ("when", "<f8")])
 _ROWS = 8192
 _HEADER = 64
-_MAGIC = b"kb-limits-1\0"
+_MAGIC = b"kb-limits-2\0"
 #: Query ids carry the pid of the process that holds the query (queries/_qthreads.py).
 PID_SHIFT = 30
 
@@ -93,7 +93,13 @@ class SharedTable:
             raise
         self._fd, self.path, self.pid = fd, path, os.getpid()
         self.rows = np.ndarray((_ROWS,), dtype=_ROW, buffer=self._map, offset=_HEADER)
+        # rows in use all lie below the high-water mark (header bytes 16-24), so scans stop there
+        self._hw = np.ndarray((1,), dtype="<u8", buffer=self._map, offset=16)
+        self._keys, self._pids = self.rows["key"], self.rows["pid"]
+        self._values, self._whens = self.rows["value"], self.rows["when"]
+        self._mine: dict[int, int] = {}  # key -> index of this process's row (only this process writes it)
         self._swept, self._held = 0.0, False
+        self._lock = _Lock(self)
 
     def close(self) -> None:
         """Clear this process's rows and unmap the file."""
@@ -101,47 +107,51 @@ class SharedTable:
             return
         with self._locked():
             self.rows[self.rows["pid"] == self.pid] = (0, 0, 0.0, 0.0)
-        del self.rows
+        self._mine.clear()
+        del self.rows, self._hw, self._keys, self._pids, self._values, self._whens
         self._map.close()
         os.close(self._fd)
         self._fd = -1
 
     # -- rows ----------------------------------------------------------------------------------
-    def _locked(self) -> Any:
-        table = self
+    def _locked(self) -> _Lock:
+        return self._lock
 
-        class _Lock:
-            def __enter__(self) -> None:
-                fcntl.flock(table._fd, fcntl.LOCK_EX)
-                table._held = True
-                if time.monotonic() - table._swept > 1.0:
-                    table._sweep()
-
-            def __exit__(self, *exc: Any) -> None:
-                table._held = False
-                fcntl.flock(table._fd, fcntl.LOCK_UN)
-
-        return _Lock()
+    def _n(self) -> int:
+        """The high-water mark: no row at or above it is in use."""
+        return min(int(self._hw[0]), _ROWS)
 
     def _sweep(self) -> None:
         """Clear the rows of processes that are gone (under the lock)."""
         self._swept = time.monotonic()
-        for pid in set(int(p) for p in np.unique(self.rows["pid"])) - {0, self.pid}:
+        n = self._n()
+        pids = self._pids[:n]
+        for pid in set(int(p) for p in np.unique(pids)) - {0, self.pid}:
             if not _alive(pid):
-                self.rows[self.rows["pid"] == pid] = (0, 0, 0.0, 0.0)
+                self.rows[:n][pids == pid] = (0, 0, 0.0, 0.0)
+
+    def _clear(self, i: int) -> None:
+        self._mine.pop(int(self._keys[i]), None)
+        self.rows[i] = (0, 0, 0.0, 0.0)
 
     def _own(self, key: int, create: bool = True) -> Optional[int]:
         """The index of this process's row of ``key`` (a free row taken if ``create``); under the lock."""
-        mine = np.flatnonzero((self.rows["key"] == key) & (self.rows["pid"] == self.pid))
-        if len(mine):
-            return int(mine[0])
+        i = self._mine.get(key)
+        if i is not None and self._keys[i] == key and self._pids[i] == self.pid:
+            return i
         if not create:
             return None
-        free = np.flatnonzero(self.rows["key"] == 0)
-        if not len(free):
+        n = self._n()
+        free = np.flatnonzero(self._keys[:n] == 0)
+        if len(free):
+            i = int(free[0])
+        elif n < _ROWS:
+            i = n
+            self._hw[0] = n + 1
+        else:
             raise MemoryError(f"expected a free row in {self.path} ({_ROWS} rows), all are taken")
-        i = int(free[0])
         self.rows[i] = (key, self.pid, 0.0, 0.0)
+        self._mine[key] = i
         return i
 
     def set(self, key: int, value: float, when: float = 0.0) -> None:
@@ -151,9 +161,9 @@ class SharedTable:
             if i is None:
                 return
             if value == 0.0 and when == 0.0:
-                self.rows[i] = (0, 0, 0.0, 0.0)
+                self._clear(i)
             else:
-                self.rows[i] = (key, self.pid, value, when)
+                self._values[i], self._whens[i] = value, when
 
     def _fresh(self) -> None:
         """Clear the rows of processes that are gone if that was not done within the last second.
@@ -168,13 +178,15 @@ class SharedTable:
     def total(self, key: int) -> float:
         """The sum of every process's value of ``key`` (live processes only)."""
         self._fresh()
-        return float(self.rows["value"][self.rows["key"] == key].sum())
+        n = self._n()
+        return float(self._values[:n][self._keys[:n] == key].sum())
 
     def entries(self, key: int) -> list[tuple[int, float, float]]:
         """``(pid, value, when)`` of every process's row of ``key`` (live processes only)."""
         self._fresh()
-        rows = self.rows[self.rows["key"] == key]
-        return [(int(r["pid"]), float(r["value"]), float(r["when"])) for r in rows]
+        n = self._n()
+        idx = np.flatnonzero(self._keys[:n] == key)
+        return [(int(self._pids[i]), float(self._values[i]), float(self._whens[i])) for i in idx]
 
     def take(self, key: int, cap: float) -> bool:
         """Add 1 to this process's value of ``key`` if the total is below ``cap``; whether it did."""
@@ -183,7 +195,7 @@ class SharedTable:
                 return False
             i = self._own(key)
             assert i is not None
-            self.rows[i]["value"] += 1.0
+            self._values[i] += 1.0
             return True
 
     def give(self, key: int) -> None:
@@ -191,16 +203,36 @@ class SharedTable:
         with self._locked():
             i = self._own(key, create=False)
             if i is not None:
-                v = float(self.rows[i]["value"]) - 1.0
-                self.rows[i] = (key, self.pid, v, 0.0) if v > 0 else (0, 0, 0.0, 0.0)
+                v = float(self._values[i]) - 1.0
+                if v > 0:
+                    self._values[i], self._whens[i] = v, 0.0
+                else:
+                    self._clear(i)
 
     def update(self, key: int, fn: Any) -> None:
         """Replace this process's ``(value, when)`` of ``key`` by ``fn(value, when)``, under the lock."""
         with self._locked():
             i = self._own(key)
             assert i is not None
-            v, w = fn(float(self.rows[i]["value"]), float(self.rows[i]["when"]))
-            self.rows[i] = (key, self.pid, v, w)
+            self._values[i], self._whens[i] = fn(float(self._values[i]), float(self._whens[i]))
+
+
+class _Lock:
+    """The table's file lock (``flock``); entering it also clears the rows of processes that are gone, once a second."""
+
+    def __init__(self, table: SharedTable) -> None:
+        self.table = table
+
+    def __enter__(self) -> None:
+        t = self.table
+        fcntl.flock(t._fd, fcntl.LOCK_EX)
+        t._held = True
+        if time.monotonic() - t._swept > 1.0:
+            t._sweep()
+
+    def __exit__(self, *exc: Any) -> None:
+        self.table._held = False
+        fcntl.flock(self.table._fd, fcntl.LOCK_UN)
 
 
 class SharedUse:

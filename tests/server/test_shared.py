@@ -84,3 +84,19 @@ def test_cursors_are_signed() -> None:
     body, _, sig = c.partition(".")
     assert read_cursor("secret", body[:-2] + "xx." + sig) is None
     assert read_cursor("secret", "no cursor") is None
+
+
+def test_a_freed_row_is_taken_again_and_every_row_in_use_is_counted(tmp_path: Path) -> None:
+    t = SharedTable(tmp_path / "limits.bin")
+    a, b, c, d = (key_of("open", x) for x in "abcd")
+    for k in (a, b, c):
+        t.set(k, 1.0)
+    t.set(b, 0.0)  # frees the second row
+    t.set(d, 5.0)  # takes it again: the rows in use stay the first three
+    assert int(t._hw[0]) == 3
+    assert [t.total(k) for k in (a, b, c, d)] == [1.0, 0.0, 1.0, 5.0]
+    other = SharedTable(tmp_path / "limits.bin")  # a second handle sees the same rows
+    assert other.entries(d) == [(t.pid, 5.0, 0.0)]
+    t.close()
+    assert other.total(a) == 0.0
+    other.close()
