@@ -12,10 +12,14 @@ The verbatim query alone is timed in rounds, side by side in the same run: in th
 dir), through ``Engine.query()`` there, and through HTTP as JSON and as CBOR
 (``Accept: application/cbor``); HTTP / in-engine and Engine.query() / in-engine are the
 way-out ratios (targets <= 1.5 and <= 1.3). With ``--workers 2`` the mixed load runs against
-one process and then against ``kb serve --workers 2`` (target: >= 1.5 x the throughput, 0 errors).
+one process and against ``kb serve --workers 2`` in alternating rounds (target: >= 1.5 x the
+throughput, 0 errors). The load comes from wrk when it is installed (bench/http_load.py), else
+from Python client threads; each client sends its own X-KB-Client unless ``--one-client``.
 
 Usage: python bench/bench_http.py [--dir /tmp/episodic-kb-bench] [--small] [--seconds 30]
-                                  [--clients 8] [--join-every 10] [--rounds 15] [--workers 2] [--json out.json]
+                                  [--clients 8] [--join-every 10] [--rounds 15] [--workers 2]
+                                  [--load-rounds 3] [--generator auto|wrk|python] [--one-client]
+                                  [--json out.json]
 """
 from __future__ import annotations
 

@@ -23,7 +23,7 @@ from typing import Any, Callable
 
 ROOT = Path(__file__).resolve().parents[1]
 LUA = ROOT / "bench" / "wrk_mix.lua"
-WRK_INSTALL = "apt-get install -y wrk (Debian/Ubuntu), or `make bench-deps`"
+WRK_INSTALL = "`apt-get install -y wrk` (Debian, Ubuntu) or `make bench-deps`"
 
 __all__ = ["bodies_file", "compare_workers", "ceiling", "measured_round", "proc_cpu", "thread_cpu", "run_wrk", "wrk_path"]
 
