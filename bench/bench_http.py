@@ -197,7 +197,8 @@ def _arguments() -> argparse.Namespace:
     ap.add_argument("--generator", choices=["auto", "wrk", "python"], default="auto",
                     help="the load's clients: wrk (bench/wrk_mix.lua; auto: if installed) or Python threads")
     ap.add_argument("--one-client", action="store_true",
-                    help="the load's clients send no X-KB-Client: one client to the service, its caps for all")
+                    help="the load's clients are one client to the service (its caps hold for all): the Python "
+                         "clients send no X-KB-Client, wrk's all the same one")
     ap.add_argument("--load-rounds", type=int, default=3,
                     help="with --workers: alternating load runs against each side, --seconds each")
     ap.add_argument("--json", type=Path)
@@ -318,7 +319,7 @@ def _measure(a: argparse.Namespace, data_dir: Path) -> dict:
 def _load_fn(a: argparse.Namespace, verbatim: str, seconds: float | None = None) -> tuple[Any, str]:
     """The load (a function of the base URL) from wrk if it is there (or asked for), else the Python clients."""
     secs, ids = a.seconds if seconds is None else seconds, not a.one_client
-    who = f"{a.clients} clients{'' if ids else ' (one X-KB-Client-less client to the service)'}"
+    who = f"{a.clients} clients{'' if ids else ', one client to the service'}"
     if a.generator != "python" and http_load.wrk_path() is not None:
         bodies = http_load.bodies_file(SIMPLE, verbatim)
         return (lambda base: http_load.run_wrk(base, bodies, secs, a.clients, a.join_every, ids),

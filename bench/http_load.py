@@ -12,6 +12,7 @@ CPU seconds of the service (all its processes) and of the generator, and the loa
 """
 from __future__ import annotations
 
+import itertools
 import json
 import os
 import shutil
@@ -24,6 +25,8 @@ from typing import Any, Callable
 ROOT = Path(__file__).resolve().parents[1]
 LUA = ROOT / "bench" / "wrk_mix.lua"
 WRK_INSTALL = "`apt-get install -y wrk` (Debian, Ubuntu) or `make bench-deps`"
+
+_runs = itertools.count()
 
 __all__ = ["bodies_file", "compare_workers", "ceiling", "measured_round", "proc_cpu", "thread_cpu", "run_wrk", "wrk_path"]
 
@@ -82,12 +85,14 @@ def bodies_file(simple: dict[str, tuple[str, int]], verbatim: str) -> Path:
 
 def run_wrk(base: str, bodies: Path, seconds: float, clients: int, join_every: int,
             client_ids: bool) -> dict[str, Any]:
-    """One wrk run of the mix (``clients`` connections, one thread each); its counts and its own CPU seconds."""
+    """One wrk run of the mix (``clients`` connections, one thread each; ``client_ids``: each its own client,
+    else all one client); its counts."""
     exe = wrk_path()
     if exe is None:
         raise RuntimeError(f"expected wrk on PATH, got none; install it: {WRK_INSTALL}")
+    tag = f"{os.getpid()}.{next(_runs)}"  # the clients of each run are new to the service (wrk_mix.lua)
     cmd = [exe, f"-t{clients}", f"-c{clients}", f"-d{max(1, round(seconds))}s", "--timeout", "60s",
-           "-s", str(LUA), base, "--", str(bodies), str(join_every), "1" if client_ids else "0"]
+           "-s", str(LUA), base, "--", str(bodies), str(join_every), "each" if client_ids else "one", tag]
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     out, err = proc.communicate()

@@ -1,6 +1,6 @@
 -- The mixed query load of bench/bench_http.py for wrk (https://github.com/wg/wrk, 4.x).
 --
---   wrk -t8 -c8 -d20s -s bench/wrk_mix.lua http://127.0.0.1:PORT -- BODIES_FILE JOIN_EVERY [IDS]
+--   wrk -t8 -c8 -d20s -s bench/wrk_mix.lua http://127.0.0.1:PORT -- BODIES_FILE JOIN_EVERY CLIENTS TAG
 --
 -- Run it with as many threads as connections (-tN -cN): wrk keeps one Lua state per thread, so
 -- one connection per thread is one client, as each Python client thread is one. BODIES_FILE
@@ -8,8 +8,11 @@
 -- take turns, and the line of kind "verbatim" is every JOIN_EVERY-th query (0: never). Each query
 -- is a POST /api/query; an answer with more solutions ("more":true) is closed next with
 -- DELETE /api/query/{id}, as the Python clients do. A POST that is not 200, or a DELETE that is
--- not 204, is an error. With IDS = 1 each connection sends its own X-KB-Client header
--- (bench-0, bench-1, ...); else none, so all connections are one client (their address).
+-- not 204, is an error. With CLIENTS = each, each connection is its own client (header
+-- X-KB-Client: bench-TAG-0, bench-TAG-1, ...); with CLIENTS = one, all are one client
+-- (X-KB-Client: bench-TAG), so the service's per-client caps hold for all of them. Give every run
+-- its own TAG: when wrk stops, the queries it had opened and not yet closed stay open (until the
+-- service's idle timeout) and would count against the next run's clients of the same name.
 -- At the end it prints one line, "wrk-mix {json}", with the counts bench_http.py reads, and the
 -- requests each service process answered (its X-KB-Worker header, if it sends one).
 
@@ -36,18 +39,13 @@ function init(args)
     end
   end
   join_every = tonumber(args[2] or "10")
-  if args[3] == "1" then
-    client = "bench-" .. index
-  end
+  local tag = args[4] or "0"
+  client = (args[3] == "one") and ("bench-" .. tag) or ("bench-" .. tag .. "-" .. index)
   n_query = index  -- the Python client k starts its sequence at k
 end
 
 local function headers()
-  local h = { ["Content-Type"] = "application/json" }
-  if client then
-    h["X-KB-Client"] = client
-  end
-  return h
+  return { ["Content-Type"] = "application/json", ["X-KB-Client"] = client }
 end
 
 function request()
