@@ -444,6 +444,8 @@ def _report_workers(a: argparse.Namespace, w: dict) -> dict:
 
 def main() -> None:
     a = _arguments()
+    if a.generator == "wrk" and http_load.wrk_path() is None:
+        raise SystemExit(f"expected wrk on PATH for --generator wrk, got none; install it: {http_load.WRK_INSTALL}")
     data_dir, what = _memory(a)
     if _report(a, what, _measure(a, data_dir)):
         sys.exit(1)
