@@ -8,7 +8,7 @@ SWIPL_PIN := 9.0.4+dfsg-2
 SWIPL_MAJOR_MINOR := 9.0
 DEMO_DIR ?= kb-data
 
-.PHONY: setup prolog venv native demo test bench bench-deps clean
+.PHONY: setup prolog venv native demo test bench clean
 
 setup: prolog browser-deps venv native
 
@@ -78,6 +78,7 @@ test: setup
 	$(BIN)/python -m pytest -q
 
 # wrk, the load generator of bench/bench_http.py (C, epoll: it leaves the cores to the service).
+.PHONY: bench-deps
 bench-deps:
 	@if command -v wrk >/dev/null; then \
 	  echo "wrk: $$(wrk -v 2>&1 | head -1)"; \
