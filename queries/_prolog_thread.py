@@ -20,7 +20,7 @@ from kb.errors import PrologUnavailable, QueryError
 from kb.memory import Memory
 from queries import _plterm as pt
 from queries._qthreads import Replies
-from queries.mirror import compile_facts, qlf_matches
+from queries.mirror import compile_facts, qlf_matches, triple_part
 
 __all__ = ["PROLOG_DIR", "SWIPL_VERSION", "check_swipl", "compile_qlf", "qlf_is_fresh"]
 
@@ -197,20 +197,47 @@ class _PrologThread:
                           f"(B == {pt.atom(f.name)} ; sub_atom(B, 0, _, _, {pt.atom('.' + f.stem + '.')}))), "
                           f"unload_file(S))")
         compile_qlf([f for f in wanted if f not in self.loaded and not qlf_is_fresh(f)])
-        new = [pt.atom(str(f.with_suffix(".qlf"))) for f in wanted if f not in self.loaded]
-        # One thread, in the files' order: the clauses' order is the order answers come in, which
-        # the ranking's ties and the cursors that any process resumes rely on; loading files in
-        # several threads would make it the threads' interleaving.
-        self.once(f"kb:kb_load_fact_files([{', '.join(new)}], 1)")
+        new = [f for f in wanted if f not in self.loaded]
+        rest = ", ".join(pt.atom(str(f.with_suffix(".qlf"))) for f in new)
+        triples = ", ".join(pt.atom(str(triple_part(f).with_suffix(".qlf"))) for f in new)
+        # In the files' order: the clauses' order is the order answers come in, which the
+        # ranking's ties and the cursors that any process resumes rely on. The triples and the
+        # rest load in two threads at once; no predicate gets clauses from both.
+        opening = _open_in_background(self.native.tables, tags) if self.native is not None else None
+        try:
+            self.once(f"kb:kb_load_fact_parts([{rest}], [{triples}])")
+        finally:
+            if opening is not None:
+                opening.join()
         self.loaded = list(wanted)
         if self.native is not None:
             self.native.register(tags)
 
 
+def _open_in_background(tables: Any, tags: list[str]) -> threading.Thread:
+    """Open the episodes' pose columns in a thread while Prolog loads the facts (the load leaves the GIL free).
+
+    Errors are left to the registration after the load, which opens the same tables again.
+    """
+    def run() -> None:
+        for tag in tags:
+            try:
+                tables(tag)
+            except Exception:  # noqa: BLE001 - raised again, where it belongs, by the registration
+                return
+    thread = threading.Thread(target=run, name="pose-open", daemon=True)
+    thread.start()
+    return thread
+
+
 def qlf_is_fresh(source: Path) -> bool:
-    """True if ``source``'s ``.qlf`` exists, is not older than it and has its recorded checksum."""
-    qlf = source.with_suffix(".qlf")
-    return qlf.exists() and qlf.stat().st_mtime >= source.stat().st_mtime and qlf_matches(source)
+    """True if both parts of ``source``'s ``.qlf`` exist, are not older than it and have their recorded checksums."""
+    mtime = source.stat().st_mtime
+    for part in (source, triple_part(source)):
+        qlf = part.with_suffix(".qlf")
+        if not (qlf.exists() and qlf.stat().st_mtime >= mtime and qlf_matches(part)):
+            return False
+    return True
 
 
 def compile_qlf(sources: list[Path]) -> None:

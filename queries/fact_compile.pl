@@ -16,31 +16,50 @@ the .qlf files.
 */
 
 :- use_module(library(lists)).
+:- use_module(library(apply)).
 
 :- dynamic pending/2.
 
-%!  compile_fact_files(+Pairs) is det.
+%!  compile_fact_files(+Jobs) is det.
 %
-%   Pairs is a list of `Source-Stub`: each Source (a generated fact file)
-%   is compiled to the .qlf of Stub (a path ending in `.pl`, written
-%   here), so that a caller can rename that .qlf into place.
-compile_fact_files(Pairs) :-
-    must_be(list, Pairs),
-    forall(member(Source-Stub, Pairs), compile_fact_file(Source, Stub)).
+%   Jobs is a list of `Source-Stub` or `Source-Stub-TripleStub`: each
+%   Source (a generated fact file) is compiled to the .qlf of Stub (a
+%   path ending in `.pl`, written here), so that a caller can rename that
+%   .qlf into place. With a TripleStub the Source's triple/3 clauses go
+%   to TripleStub's .qlf instead and the rest to Stub's: the engine loads
+%   the two parts of every episode in two threads at once (kb.pl,
+%   kb_load_fact_parts/2), each part in the files' order.
+compile_fact_files(Jobs) :-
+    must_be(list, Jobs),
+    forall(member(Job, Jobs), compile_job(Job)).
 
-compile_fact_file(Source, Stub) :-
+compile_job(Source-Stub-TripleStub) :-
+    !,
+    read_source(Source, Clauses),
+    partition(is_triple, Clauses, Triples, Rest),
+    compile_clauses(Source-rest, Rest, Stub),
+    compile_clauses(Source-triples, Triples, TripleStub).
+compile_job(Source-Stub) :-
+    read_source(Source, Clauses),
+    compile_clauses(Source, Clauses, Stub).
+
+is_triple(_:triple(_, _, _)).
+
+read_source(Source, Clauses) :-
     setup_call_cleanup(open(Source, read, In, [encoding(utf8)]),
                        read_clauses(In, Clauses),
-                       close(In)),
-    assertz(pending(Source, Clauses)),
+                       close(In)).
+
+compile_clauses(Key, Clauses, Stub) :-
+    assertz(pending(Key, Clauses)),
     %   The stub's first term starts the .qlf (the loader opens its file
     %   record at a file's first term); the second is replaced by the clauses.
     setup_call_cleanup(open(Stub, write, Out, [encoding(utf8)]),
-                       format(Out, ":- true.~n~q.~n", [fact_compile_source(Source)]),
+                       format(Out, ":- true.~n~q.~n", [fact_compile_source(Key)]),
                        close(Out)),
     qcompile(Stub),
     unload_file(Stub),
-    retractall(pending(Source, _)).
+    retractall(pending(Key, _)).
 
 read_clauses(In, Clauses) :-
     read_term(In, Term, [module(user)]),
@@ -52,7 +71,7 @@ read_clauses(In, Clauses) :-
 
 :- multifile user:term_expansion/2.
 
-user:term_expansion(fact_compile_source(Source), []) :-
-    pending(Source, Clauses),
+user:term_expansion(fact_compile_source(Key), []) :-
+    pending(Key, Clauses),
     source_location(File, _),
     forall(member(Clause, Clauses), '$store_clause'(Clause, File)).

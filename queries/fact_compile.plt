@@ -58,6 +58,25 @@ test(unloaded_with_the_stub, fail) :-
     compiled(_, _),
     fc_t:triple(_, _, _).
 
+%   Split: the triples in one .qlf, the rest in the other, each in the source's order.
+test(split_into_triples_and_the_rest, [Ts, Rest] == [ExpectedTs, ExpectedRest]) :-
+    expected(Expected),
+    partition([F]>>(F = triple(_, _, _)), Expected, ExpectedTs, ExpectedRest),
+    tmp_file(fc, Base),
+    atom_concat(Base, '.pl', Source),
+    atom_concat(Base, '-a.pl', Stub), atom_concat(Base, '-a.qlf', Qlf),
+    atom_concat(Base, '-t.pl', TStub), atom_concat(Base, '-t.qlf', TQlf),
+    source_text(Text),
+    setup_call_cleanup(open(Source, write, Out, [encoding(utf8)]), write(Out, Text), close(Out)),
+    compile_fact_files([Source-Stub-TStub]),
+    load_files(TQlf, [silent(true)]),
+    loaded(Ts),
+    unload_file(TStub),
+    load_files(Qlf, [silent(true)]),
+    loaded(Rest),
+    unload_file(Stub),
+    maplist(delete_file, [Source, Stub, Qlf, TStub, TQlf]).
+
 test(missing_source, error(existence_error(source_sink, '/nonexistent/fc.pl'))) :-
     compile_fact_files(['/nonexistent/fc.pl'-'/tmp/fc-missing-stub.pl']).
 

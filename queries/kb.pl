@@ -67,6 +67,34 @@ kb_load_fact_files(Files, Threads) :-
     ;   forall(member(F, Files), load_files(F, [silent(true), if(true)]))
     ).
 
+%!  kb_load_fact_parts(+Files, +TripleFiles) is det.
+%
+%   Load the compiled fact files Files and TripleFiles (`.qlf`) into
+%   kb_facts, TripleFiles in a thread of their own while this thread
+%   loads Files, each list in its order. queries/mirror.py compiles each
+%   episode into its triple/3 clauses (TripleFiles) and the rest
+%   (fact_compile.pl), so no predicate gets clauses from both threads:
+%   every predicate's clauses come in the files' order, as with one
+%   thread, in about half the time on two cores. An exception of either
+%   thread is raised here, after both have ended.
+kb_load_fact_parts(Files, TripleFiles) :-
+    must_be(list, Files),
+    must_be(list, TripleFiles),
+    thread_create(load_in_order(TripleFiles), Id, []),
+    catch(load_in_order(Files), E, true),
+    thread_join(Id, Status),
+    (   nonvar(E)
+    ->  throw(E)
+    ;   Status == true
+    ->  true
+    ;   Status = exception(E2)
+    ->  throw(E2)
+    ;   throw(error(kb_error(fact_loading(TripleFiles, Status)), _))
+    ).
+
+load_in_order(Files) :-
+    forall(member(F, Files), load_files(F, [silent(true), if(true)])).
+
 %!  kb_prefix(?Prefix, ?Namespace) is nondet.
 %
 %   Namespace prefixes understood in `Prefix:Local` names.

@@ -6,8 +6,10 @@ in ``<data_dir>/facts/v<format>/``; the TBox plus the schema of all episodes get
 rdflib (:mod:`queries._facts`; rdflib only for semantic-map poses), by worker processes when
 many files are missing at once (a first open). :func:`compile_facts` compiles them to
 ``.qlf`` in separate ``swipl`` processes (``kb ingest`` does so right away), one per core,
-without running the facts through term expansion (``fact_compile.pl``); the engine loads the
-``.qlf``. Files are written atomically, with their triples sorted so that the order of
+without running the facts through term expansion (``fact_compile.pl``), each file in two parts:
+its ``triple/3`` clauses (``<stem>.t.qlf``, see :func:`triple_part`) and the rest
+(``<stem>.qlf``); the engine loads the two parts of all files in two threads at once, each
+part in the files' order (``kb:kb_load_fact_parts/2``). Files are written atomically, with their triples sorted so that the order of
 solutions is reproducible, and end with :data:`TRAILER`; they are derived data, checked
 rather than fsynced: a missing or torn file (no trailer, unreadable schema, a ``.qlf``
 without its recorded checksum) is regenerated.
@@ -58,10 +60,10 @@ from queries import _plterm as pt
 from queries._facts import episode_facts_text, local_name, needs_map_graph, schema_of_triples, triples_from_graph
 
 __all__ = ["Mirror", "episode_facts", "schema_of", "tbox_facts", "record_qlf", "qlf_matches", "compile_facts",
-           "FACTS_FORMAT", "TRAILER", "STALE_FORMAT_S", "PARALLEL_FROM"]
+           "FACTS_FORMAT", "TRAILER", "STALE_FORMAT_S", "PARALLEL_FROM", "triple_part"]
 
 #: Bump when the fact layout changes; each format has its own directory ``facts/v<format>/``.
-FACTS_FORMAT = 6
+FACTS_FORMAT = 7
 #: Last line of every generated fact file; a file without it is torn and regenerated.
 TRAILER = "% end of generated facts\n"
 #: Age (seconds since the last change) after which an unlocked directory of another format is removed.
@@ -149,6 +151,11 @@ def _is_whole(pl: Path) -> bool:
             return f.read() == end
     except FileNotFoundError:
         return False
+
+
+def triple_part(source: Path) -> Path:
+    """The name under which the ``triple/3`` part of ``source`` is compiled: its ``.qlf`` and checksum go beside it."""
+    return source.with_suffix(".t.pl")
 
 
 def record_qlf(source: Path, qlf: Path) -> None:
@@ -275,13 +282,15 @@ def compile_facts(sources: list[Path]) -> None:
     """
     if not sources:
         return
-    pairs = [(src, src.with_name(f".{src.stem}.{os.getpid()}.pl")) for src in sources]
+    pairs = [(src, src.with_name(f".{src.stem}.{os.getpid()}.pl"), src.with_name(f".{src.stem}.t.{os.getpid()}.pl"))
+             for src in sources]
     k = _workers(len(pairs))
     chunks = [pairs[i::k] for i in range(k)]
     procs = []
     try:
         for chunk in chunks:
-            terms = ", ".join(f"{pt.atom(str(src))}-{pt.atom(str(stub))}" for src, stub in chunk)
+            terms = ", ".join(f"{pt.atom(str(src))}-{pt.atom(str(stub))}-{pt.atom(str(tstub))}"
+                              for src, stub, tstub in chunk)
             goal = (f"use_module({pt.atom(str(_PROLOG_DIR / 'kb.pl'))}), "
                     f"use_module({pt.atom(str(_PROLOG_DIR / 'fact_compile.pl'))}), "
                     f"fact_compile:compile_fact_files([{terms}])")
@@ -291,17 +300,19 @@ def compile_facts(sources: list[Path]) -> None:
             _, err = proc.communicate()
             if proc.returncode != 0:
                 raise QueryError(goal[:200], f"expected the fact files to compile, swipl said: {err.strip()[:2000]}")
-        for src, stub in pairs:
-            record_qlf(src, stub.with_suffix(".qlf"))
-            os.replace(stub.with_suffix(".qlf"), src.with_suffix(".qlf"))
+        for src, stub, tstub in pairs:
+            for source, compiled in ((triple_part(src), tstub), (src, stub)):
+                record_qlf(source, compiled.with_suffix(".qlf"))
+                os.replace(compiled.with_suffix(".qlf"), source.with_suffix(".qlf"))
     finally:
         for _, proc in procs:
             if proc.poll() is None:
                 proc.kill()
                 proc.wait()
-        for _, stub in pairs:
-            stub.unlink(missing_ok=True)
-            stub.with_suffix(".qlf").unlink(missing_ok=True)
+        for _, stub, tstub in pairs:
+            for compiled in (stub, tstub):
+                compiled.unlink(missing_ok=True)
+                compiled.with_suffix(".qlf").unlink(missing_ok=True)
 
 
 def _collect_other_formats(facts: Path, fmt: int, now: float) -> None:
@@ -406,7 +417,7 @@ class Mirror:
         infos = self.memory.episodes()
         self._generate([i for i in infos if self._missing(i)])
         wanted = [self.tbox_file(infos)] + [self.episode_file(i) for i in infos]
-        keep = {p.stem for p in wanted} | {f"{self._stem(i)}.schema" for i in infos}
+        keep = {p.stem for p in wanted} | {triple_part(p).stem for p in wanted} | {f"{self._stem(i)}.schema" for i in infos}
         for f in self.dir.iterdir():
             if f.name.startswith("."):
                 continue  # a temporary file another writer may still be renaming into place

@@ -154,7 +154,7 @@ def test_torn_fact_files_are_rebuilt(stored: Memory) -> None:
     assert first.returncode == 0, first.stderr
     facts = stored.root / "facts"
     (fmt_dir,) = [d for d in facts.iterdir() if d.is_dir()]
-    qlfs = sorted(fmt_dir.glob("*.qlf"))
+    qlfs = sorted(q for q in fmt_dir.glob("*.qlf") if not q.name.endswith(".t.qlf"))  # not the triples' parts
     assert len(qlfs) == 4  # the TBox and three episodes
     qlfs[0].write_bytes(qlfs[0].read_bytes()[:200])  # SWI-Prolog aborts on a torn .qlf
     qlfs[1].write_bytes(b"")  # and loads an empty one as nothing

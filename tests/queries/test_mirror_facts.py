@@ -19,7 +19,7 @@ from kb.memory import EpisodeInfo, Memory
 from kb.readers.semantic_map import map_object_poses
 from kb.sparql import ntriples_terms
 from queries._facts import episode_facts_text, schema_of_triples, triples_from_graph
-from queries.mirror import TRAILER, Mirror, compile_facts, episode_facts, qlf_matches, schema_of
+from queries.mirror import TRAILER, Mirror, compile_facts, episode_facts, qlf_matches, schema_of, triple_part
 from tests.conftest import DATA, ingest_paths
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -183,14 +183,14 @@ def test_compiled_facts_are_the_source_facts(logs_memory: Memory, monkeypatch: p
     monkeypatch.setattr(mirror_module, "PARALLEL_FROM", 2)
     monkeypatch.setattr(mirror_module, "_cores", lambda: 2)
     compile_facts(files)  # two swipl processes
-    assert all(qlf_matches(f) for f in files)
+    assert all(qlf_matches(f) and qlf_matches(triple_part(f)) for f in files)
     kb = mirror_module._PROLOG_DIR / "kb.pl"
     dump = ("forall((member(P, [episode/2, environment/2, map_object/4, event/4, inst/2, triple/3, timepoint/2, "
             "track/3, bone/4, dims/4, name/2, stat_inst/3, stat_prop/5, stat_events/2, sub/2, subprop/2, is_class/1, "
             "is_property/1]), P = N/A, functor(H, N, A), kb_facts:H), (writeq(H), nl))")
     outs = []
-    for suffix in (".pl", ".qlf"):
-        loads = ", ".join(f"load_files('{f.with_suffix(suffix)}', [silent(true)])" for f in files)
+    for parts in ([f for f in files], [g.with_suffix(".qlf") for f in files for g in (f, triple_part(f))]):
+        loads = ", ".join(f"load_files('{f}', [silent(true)])" for f in parts)
         outs.append(subprocess.run(["swipl", "-q", "-g", f"use_module('{kb}'), {loads}, {dump}", "-t", "halt"],
                                    capture_output=True, text=True, check=True).stdout)
     assert outs[0] == outs[1]
