@@ -19,8 +19,12 @@ For the base memory, step 1 is also run the way the previous version did it (rdf
 plain ``qcompile/1``): the cold reopen's own baseline. Every figure is printed beside its
 baseline from the same run, with the load average.
 
+With ``--profile`` it only prints where a reopen of ``--dir`` spends its time (per stage) and what
+the first in-engine run of the verbatim query costs beyond the second (the just-in-time indexes),
+with the indexes built at open and without.
+
 Usage: python bench/bench_growth.py [--dir /tmp/growth900] [--base-dir /tmp/growth90]
-       [--skip-first-open] [--repeat 20] [--calls 20000] [--json out.json]
+       [--skip-first-open] [--repeat 20] [--calls 20000] [--json out.json] [--profile]
 """
 from __future__ import annotations
 
@@ -125,6 +129,67 @@ print("RESULT " + json.dumps(dict(
     peak_rss_bytes=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, rss_bytes=rss_now)))
 """
 
+PROFILE = r"""
+import json, sys, time
+sys.path.insert(0, {root!r})
+import queries._prolog_thread as P
+from kb.memory import Memory
+from kb.settings import Settings
+from queries import _native, _plterm as pt, engine as E, mirror as M
+from bench.bench_query import VERBATIM
+P.INDEX_AT_OPEN = {index!r}
+stages = {{}}
+def timed(owner, name, label):
+    f = getattr(owner, name)
+    def g(*a, **k):
+        w, c = time.perf_counter(), time.thread_time()
+        try:
+            return f(*a, **k)
+        finally:
+            x = stages.setdefault(label, [0.0, 0.0])
+            x[0] += time.perf_counter() - w; x[1] += time.thread_time() - c
+    setattr(owner, name, g)
+timed(M.Mirror, "files", "fact files checked (Mirror.files)")
+timed(P, "qlf_is_fresh", ".qlf checksums checked")
+timed(Memory, "_read_poses", "pose columns opened (background thread)")
+timed(_native.NativePoses, "register", "pose tracks registered in C")
+once = P._PrologThread.once
+def traced(self, goal):
+    w, c = time.perf_counter(), time.thread_time()
+    try:
+        return once(self, goal)
+    finally:
+        x = stages.setdefault("facts loaded (kb_load_fact_parts/3)" if "kb_load_fact_parts" in goal else "other Prolog goals", [0.0, 0.0])
+        x[0] += time.perf_counter() - w; x[1] += time.thread_time() - c
+P._PrologThread.once = traced
+w0, c0 = time.perf_counter(), time.process_time()
+mem = Memory(Settings(data_dir={dir!r}, _env_file=None))
+w1 = time.perf_counter()
+eng = E.Engine(mem)
+w2, c2 = time.perf_counter(), time.process_time()
+P._PrologThread.once = once
+def cpu(goal):
+    return float(eng.raw(f"statistics(process_cputime, C0), ({{goal}}), statistics(process_cputime, C1), C is C1 - C0")[0]["C"])
+index = [] if {index!r} else [(g, cpu(f"ignore(kb_facts:{{g}})")) for g in
+                               [r["G"].decode() if isinstance(r["G"], bytes) else str(r["G"]) for r in eng.raw("kb:fact_index(_, G0), numbervars(G0, 0, _), format(string(G), '~W', [G0, [numbervars(true), quoted(true)]])")]]
+goal = f"term_string(G, {{pt.string(VERBATIM)}}), kb_plan:kb_plan(G, P), aggregate_all(count, user:P, _)"
+print("RESULT " + json.dumps(dict(memory_s=w1 - w0, engine_s=w2 - w1, process_cpu_s=c2 - c0, stages=stages,
+                                  index_cpu_s=index, first_run_cpu_s=cpu(goal), second_run_cpu_s=cpu(goal))))
+"""
+
+
+def profile(data_dir: str) -> None:
+    """Print where a reopen of ``data_dir`` and the first in-engine run of the verbatim query spend their time."""
+    for index in (False, True):
+        r = child(PROFILE.format(root=str(ROOT), dir=data_dir, index=index))
+        print(f"indexes built at open: {index}  ({load()})")
+        print(f"  Memory() {r['memory_s']:.2f} s, Engine() {r['engine_s']:.2f} s, process CPU {r['process_cpu_s']:.2f} s")
+        for label, (w, c) in sorted(r["stages"].items(), key=lambda x: -x[1][0]):
+            print(f"  {label:44s} {w:6.2f} s wall {c:6.2f} CPU-s of the calling thread")
+        for g, c in r["index_cpu_s"]:
+            print(f"  just-in-time index for {g:44s} {c:6.2f} CPU-s")
+        print(f"  verbatim query in-engine: first run {r['first_run_cpu_s']:.2f} CPU-s, second {r['second_run_cpu_s']:.2f} CPU-s")
+
 
 def qcompile_plainly(files: list[Path]) -> None:
     """The previous version's compilation (the baseline): ``qcompile/1`` of each file in one ``swipl``."""
@@ -217,7 +282,12 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=20, help="runs of the in-engine join")
     ap.add_argument("--calls", type=int, default=20_000, help="actor_pose/4 calls")
     ap.add_argument("--json", help="also write the results to this file")
+    ap.add_argument("--profile", action="store_true",
+                    help="only profile the reopen of --dir and its first query (indexes built at open or not)")
     a = ap.parse_args()
+    if a.profile:
+        profile(a.dir)
+        return
     build_memory(a.base_dir, 90, 6_500_000, 0)
     build_memory(a.dir, a.episodes, a.samples, 0)
     print(_describe(a.dir))

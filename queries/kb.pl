@@ -39,7 +39,6 @@ Times are seconds since the episode's start. Poses are
 :- use_module(library(lists)).
 :- use_module(library(apply)).
 :- use_module(library(solution_sequences)).
-:- use_module(library(thread), [concurrent_forall/3]).
 
 :- multifile
     kb_facts:episode/2, kb_facts:environment/2, kb_facts:map_object/4, kb_facts:event/4, kb_facts:inst/2, kb_facts:triple/3,
@@ -50,24 +49,7 @@ Times are seconds since the episode's start. Poses are
 %   user:kb_pose_at/4 and user:kb_pose_range/5 are foreign predicates
 %   registered by queries/engine.py before this file loads.
 
-%!  kb_load_fact_files(+Files, +Threads) is det.
-%
-%   Load the compiled fact files Files (`.qlf`, queries/mirror.py) into
-%   kb_facts, Threads of them at a time (concurrent_forall/3): loading
-%   costs about a microsecond a clause, most of a reopen of a large
-%   memory, and the files load independently. With Threads > 1 the
-%   clauses of different files come in the order the threads happen to
-%   load them, and so do the answers over them; the engine loads with
-%   one thread, in the files' order.
-kb_load_fact_files(Files, Threads) :-
-    must_be(list, Files),
-    must_be(positive_integer, Threads),
-    (   Threads > 1
-    ->  concurrent_forall(member(F, Files), load_files(F, [silent(true), if(true)]), [threads(Threads)])
-    ;   forall(member(F, Files), load_files(F, [silent(true), if(true)]))
-    ).
-
-%!  kb_load_fact_parts(+Files, +TripleFiles) is det.
+%!  kb_load_fact_parts(+Files, +TripleFiles, +Index) is det.
 %
 %   Load the compiled fact files Files and TripleFiles (`.qlf`) into
 %   kb_facts, TripleFiles in a thread of their own while this thread
@@ -75,13 +57,17 @@ kb_load_fact_files(Files, Threads) :-
 %   episode into its triple/3 clauses (TripleFiles) and the rest
 %   (fact_compile.pl), so no predicate gets clauses from both threads:
 %   every predicate's clauses come in the files' order, as with one
-%   thread, in about half the time on two cores. An exception of either
-%   thread is raised here, after both have ended.
-kb_load_fact_parts(Files, TripleFiles) :-
+%   thread, in about half the time on two cores. With Index `true` each
+%   thread then builds the just-in-time indexes that queries over
+%   episodes ask for first (fact_index/1), which the first such query
+%   would otherwise build (a second at 900 episodes). An exception of
+%   either thread is raised here, after both have ended.
+kb_load_fact_parts(Files, TripleFiles, Index) :-
     must_be(list, Files),
     must_be(list, TripleFiles),
-    thread_create(load_in_order(TripleFiles), Id, []),
-    catch(load_in_order(Files), E, true),
+    must_be(boolean, Index),
+    thread_create(load_in_order(TripleFiles, triples, Index), Id, []),
+    catch(load_in_order(Files, rest, Index), E, true),
     thread_join(Id, Status),
     (   nonvar(E)
     ->  throw(E)
@@ -92,8 +78,24 @@ kb_load_fact_parts(Files, TripleFiles) :-
     ;   throw(error(kb_error(fact_loading(TripleFiles, Status)), _))
     ).
 
-load_in_order(Files) :-
-    forall(member(F, Files), load_files(F, [silent(true), if(true)])).
+load_in_order(Files, Part, Index) :-
+    forall(member(F, Files), load_files(F, [silent(true), if(true)])),
+    (   Index == true
+    ->  forall(fact_index(Part, Goal), ignore(kb_facts:Goal))
+    ;   true
+    ).
+
+%!  fact_index(?Part, ?Goal) is nondet.
+%
+%   Calling Goal, on an atom that names nothing, makes SWI-Prolog build
+%   the just-in-time index of its bound arguments: the indexes the joins
+%   over episodes use (jiti_list/1 after one), per part of the facts.
+fact_index(triples, triple(kb_no_such_iri, kb_no_such_iri, _)).
+fact_index(triples, triple(_, _, kb_no_such_iri)).
+fact_index(rest, name(kb_no_such_iri, _)).
+fact_index(rest, inst(kb_no_such_iri, _)).
+fact_index(rest, event(_, kb_no_such_iri, _, _)).
+fact_index(rest, track(_, kb_no_such_iri, _)).
 
 %!  kb_prefix(?Prefix, ?Namespace) is nondet.
 %

@@ -371,25 +371,9 @@ test(trajectory_unknown_episode, error(existence_error(episode, nope))) :-
 		 *          FACT FILES          *
 		 *******************************/
 
-:- begin_tests(kb_load_fact_files).
+:- begin_tests(kb_load_fact_parts).
 :- use_module(kb).
 :- use_module(library(process)).
-
-%   Three compiled fact files of one fact each, loaded two at a time.
-test(two_threads, Ts == [t(lf_a, 1), t(lf_b, 2), t(lf_c, 3)]) :-
-    findall(F-Q, ( member(N-X, [lf_a-1, lf_b-2, lf_c-3]),
-                 tmp_file(lf, B), atom_concat(B, '.pl', F),
-                 setup_call_cleanup(open(F, write, O), format(O, "kb_facts:stat_events(~q, ~q).~n", [N, X]), close(O)),
-                 qcompile(F), unload_file(F),
-                 file_name_extension(B, qlf, Q) ), Pairs),
-    pairs_values(Pairs, Qs),
-    kb:kb_load_fact_files(Qs, 2),
-    findall(t(N, X), (kb_facts:stat_events(N, X), sub_atom(N, 0, _, _, lf_)), Ts0),
-    msort(Ts0, Ts),
-    forall(member(F-Q, Pairs), (unload_file(F), delete_file(F), delete_file(Q))).
-
-test(threads_checked, error(type_error(positive_integer, 0))) :-
-    kb:kb_load_fact_files([], 0).
 
 %   Two lists loaded at once, one in a thread of its own: each
 %   predicate's clauses in its list's order. The files are compiled by
@@ -407,13 +391,13 @@ test(parts_in_order, [Es, Xs] == [[lp_a-1, lp_b-2, lp_c-3], [3, 2, 1]]) :-
     process_create(path(swipl), ['-q', '-g', Goal, '-t', halt], [process(Pid)]),
     process_wait(Pid, exit(0)),
     length(Rest, 3), append(Rest, Triples, Qs),
-    kb:kb_load_fact_parts(Rest, Triples),
+    kb:kb_load_fact_parts(Rest, Triples, true),
     findall(N-X, (kb_facts:stat_events(N, X), sub_atom(N, 0, _, _, lp_)), Es),
     findall(X, kb_facts:triple(lp_s, lp_p, X), Xs),
     forall(member(F-Q, Pairs), (unload_file(F), delete_file(F), delete_file(Q))).
 
 test(parts_error, error(existence_error(source_sink, '/nonexistent/lp.qlf'))) :-
-    kb:kb_load_fact_parts([], ['/nonexistent/lp.qlf']).
+    kb:kb_load_fact_parts([], ['/nonexistent/lp.qlf'], false).
 
-:- end_tests(kb_load_fact_files).
+:- end_tests(kb_load_fact_parts).
 
