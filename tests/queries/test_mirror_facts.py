@@ -223,3 +223,31 @@ def test_an_engine_loads_the_facts_in_the_files_order_however_many_files(logs_me
     ids = [i.id for i in logs_memory.episodes()]
     assert len(orders[0]) >= 3
     assert orders[0] == orders[1] == [i for i in ids if i in orders[0]]
+
+
+def test_every_predicate_comes_in_the_order_of_the_sources_loaded_one_by_one(logs_memory: Memory) -> None:
+    """The engine loads the triples' parts and the rest in two threads at once; each predicate's
+    clauses are still those of the source files loaded one after the other, in the same order."""
+    mirror = Mirror(logs_memory)
+    try:
+        files = mirror.files()
+    finally:
+        mirror.close()
+    digest = ("forall(member(P, [triple/3, event/4, inst/2, name/2, timepoint/2, track/3, stat_prop/5]), "
+              "(P = N/A, functor(H, N, A), findall(H, kb_facts:H, L), length(L, Len), variant_sha1(L, S), "
+              "format('~w ~w ~w~n', [N, Len, S])))")
+    loads = ", ".join(f"load_files('{f}', [silent(true)])" for f in files)
+    kb = mirror_module._PROLOG_DIR / "kb.pl"
+    sources = subprocess.run(["swipl", "-q", "-g", f"use_module('{kb}'), {loads}, {digest}", "-t", "halt"],
+                             capture_output=True, text=True, check=True).stdout
+    script = ("import sys\n"
+              "from kb.memory import Memory\n"
+              "from kb.settings import Settings\n"
+              "from queries.engine import Engine\n"
+              "e = Engine(Memory(Settings(data_dir=sys.argv[1], _env_file=None)))\n"
+              f"print(e.raw({('with_output_to(string(Out), (' + digest + '))')!r})[0]['Out'].decode(), end='')\n"
+              "e.close()\n")
+    engine = subprocess.run([sys.executable, "-c", script, str(logs_memory.root)], capture_output=True, text=True,
+                            check=True, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)}).stdout
+    assert len(sources.splitlines()) == 7 and int(sources.split()[1]) > 1000  # triple/3: many clauses
+    assert engine == sources
