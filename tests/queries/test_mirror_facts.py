@@ -19,7 +19,7 @@ from kb.memory import EpisodeInfo, Memory
 from kb.readers.semantic_map import map_object_poses
 from kb.sparql import ntriples_terms
 from queries._facts import episode_facts_text, schema_of_triples, triples_from_graph
-from queries.mirror import TRAILER, Mirror, compile_facts, episode_facts, qlf_matches, schema_of
+from queries.mirror import TRAILER, Mirror, compile_facts, episode_facts, qlf_matches, schema_of, triple_part
 from tests.conftest import DATA, ingest_paths
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -183,14 +183,14 @@ def test_compiled_facts_are_the_source_facts(logs_memory: Memory, monkeypatch: p
     monkeypatch.setattr(mirror_module, "PARALLEL_FROM", 2)
     monkeypatch.setattr(mirror_module, "_cores", lambda: 2)
     compile_facts(files)  # two swipl processes
-    assert all(qlf_matches(f) for f in files)
+    assert all(qlf_matches(f) and qlf_matches(triple_part(f)) for f in files)
     kb = mirror_module._PROLOG_DIR / "kb.pl"
     dump = ("forall((member(P, [episode/2, environment/2, map_object/4, event/4, inst/2, triple/3, timepoint/2, "
             "track/3, bone/4, dims/4, name/2, stat_inst/3, stat_prop/5, stat_events/2, sub/2, subprop/2, is_class/1, "
             "is_property/1]), P = N/A, functor(H, N, A), kb_facts:H), (writeq(H), nl))")
     outs = []
-    for suffix in (".pl", ".qlf"):
-        loads = ", ".join(f"load_files('{f.with_suffix(suffix)}', [silent(true)])" for f in files)
+    for parts in ([f for f in files], [g.with_suffix(".qlf") for f in files for g in (f, triple_part(f))]):
+        loads = ", ".join(f"load_files('{f}', [silent(true)])" for f in parts)
         outs.append(subprocess.run(["swipl", "-q", "-g", f"use_module('{kb}'), {loads}, {dump}", "-t", "halt"],
                                    capture_output=True, text=True, check=True).stdout)
     assert outs[0] == outs[1]
@@ -223,3 +223,31 @@ def test_an_engine_loads_the_facts_in_the_files_order_however_many_files(logs_me
     ids = [i.id for i in logs_memory.episodes()]
     assert len(orders[0]) >= 3
     assert orders[0] == orders[1] == [i for i in ids if i in orders[0]]
+
+
+def test_every_predicate_comes_in_the_order_of_the_sources_loaded_one_by_one(logs_memory: Memory) -> None:
+    """The engine loads the triples' parts and the rest in two threads at once; each predicate's
+    clauses are still those of the source files loaded one after the other, in the same order."""
+    mirror = Mirror(logs_memory)
+    try:
+        files = mirror.files()
+    finally:
+        mirror.close()
+    digest = ("forall(member(P, [triple/3, event/4, inst/2, name/2, timepoint/2, track/3, stat_prop/5]), "
+              "(P = N/A, functor(H, N, A), findall(H, kb_facts:H, L), length(L, Len), variant_sha1(L, S), "
+              "format('~w ~w ~w~n', [N, Len, S])))")
+    loads = ", ".join(f"load_files('{f}', [silent(true)])" for f in files)
+    kb = mirror_module._PROLOG_DIR / "kb.pl"
+    sources = subprocess.run(["swipl", "-q", "-g", f"use_module('{kb}'), {loads}, {digest}", "-t", "halt"],
+                             capture_output=True, text=True, check=True).stdout
+    script = ("import sys\n"
+              "from kb.memory import Memory\n"
+              "from kb.settings import Settings\n"
+              "from queries.engine import Engine\n"
+              "e = Engine(Memory(Settings(data_dir=sys.argv[1], _env_file=None)))\n"
+              f"print(e.raw({('with_output_to(string(Out), (' + digest + '))')!r})[0]['Out'].decode(), end='')\n"
+              "e.close()\n")
+    engine = subprocess.run([sys.executable, "-c", script, str(logs_memory.root)], capture_output=True, text=True,
+                            check=True, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)}).stdout
+    assert len(sources.splitlines()) == 7 and int(sources.split()[1]) > 1000  # triple/3: many clauses
+    assert engine == sources
