@@ -4,7 +4,9 @@
             throttle/0,
             busy_pages/1,               % -Count
             throttled/0,
-            pauses/1                    % -Count
+            pauses/1,                   % -Count
+            arm_alarm/3,                % +Key, +Seconds, :Goal
+            disarm/1                    % +Key
           ]).
 /** <module> Throttling query threads that use more than their share
 
@@ -27,6 +29,8 @@ or the interpreter's lock stall everyone), and sleeping uses no CPU.
 */
 
 :- use_module(library(time)).
+
+:- meta_predicate arm_alarm(+, +, 0).
 
 %   run_slice(-Seconds), pause_slice(-Seconds), busy_linger(-Seconds): a
 %   throttled page runs 5 ms, then pauses 95 ms while others are busy
@@ -58,9 +62,37 @@ page_started(throttled) :-
 page_ended :-
     nb_setval(kb_in_page, false),
     uncount,
-    (   nb_current(kb_throttle, Alarm), Alarm \== none
-    ->  catch(remove_alarm(Alarm), _, true),
-        nb_setval(kb_throttle, none)
+    disarm(kb_throttle).
+
+%!  arm_alarm(+Key, +Seconds, :Goal) is det.
+%
+%   Schedule Goal in Seconds in this thread (an alarm of library(time),
+%   remove(false)) and hold the alarm in the global variable Key, both
+%   with signals blocked: no signal (an abort, another alarm) comes
+%   between making the alarm and recording it.
+arm_alarm(Key, Seconds, Goal) :-
+    sig_atomic(( alarm(Seconds, Goal, Alarm, [remove(false)]),
+                 nb_setval(Key, Alarm) )).
+
+%!  disarm(+Key) is det.
+%
+%   Remove the alarm held in the global variable Key (arm_alarm/3) and
+%   set Key to `none`, both with signals blocked; a no-op if Key holds
+%   none or is unset. A handle of library(time) is a bare pointer to the
+%   alarm: removing it a second time frees the memory again, or another
+%   thread's alarm that was given the same memory meanwhile (a heap
+%   corruption: glibc's `double free`, the assertion in pl-rec.c when
+%   that alarm's goal record is erased). So a removed alarm never stays
+%   where a later disarm/1 (the page's end, the thread's at_exit, an
+%   error handler) finds it, and no abort can come between the removal
+%   and the reset.
+disarm(Key) :-
+    sig_atomic(take_alarm(Key)).
+
+take_alarm(Key) :-
+    (   nb_current(Key, Alarm), Alarm \== none
+    ->  nb_setval(Key, none),
+        catch(remove_alarm(Alarm), error(_, _), true)
     ;   true
     ).
 
@@ -92,21 +124,22 @@ busy :-
 throttle :-
     (   nb_current(kb_in_page, true)
     ->  uncount,
-        (   nb_current(kb_throttle, A), A \== none
-        ->  true
-        ;   arm
-        )
+        sig_atomic(( nb_current(kb_throttle, A), A \== none
+                   ->  true
+                   ;   arm
+                   ))
     ;   true
     ).
 
 %   One alarm per page, created once with remove(false) and installed
 %   again after each tick; it is removed when the page ends. (Alarms that
 %   remove themselves once fired, remove(true), crashed SWI-Prolog 9.0
-%   when their thread was aborted and exited.)
+%   when their thread was aborted and exited.) throttle/0 checks and arms
+%   with signals blocked, so that a throttle signal arriving meanwhile
+%   does not arm a second alarm that nothing removes.
 arm :-
     run_slice(Run),
-    alarm(Run, query_throttle:tick, Alarm, [remove(false)]),
-    nb_setval(kb_throttle, Alarm).
+    arm_alarm(kb_throttle, Run, query_throttle:tick).
 
 tick :-
     (   busy
@@ -119,7 +152,9 @@ tick :-
     (   nb_current(kb_in_page, true),         % not ended meanwhile
         nb_current(kb_throttle, Alarm), Alarm \== none
     ->  run_slice(Run),
-        catch((uninstall_alarm(Alarm), install_alarm(Alarm, Run)), _, true)  % it counts as installed while it runs
+        sig_atomic(catch((uninstall_alarm(Alarm), install_alarm(Alarm, Run)), error(_, _), true))
+        % it counts as installed while it runs; with signals blocked, no abort leaves it uninstalled
+        % (removing an uninstalled alarm unlinks it from a schedule it is not in)
     ;   true
     ).
 

@@ -1,6 +1,38 @@
 :- begin_tests(query_throttle).
 
 :- use_module(query_throttle).
+:- use_module(library(time)).
+
+%   disarm/1 removes the alarm once: the key holds none afterwards, and a
+%   second disarm/1 leaves alone the alarm that got the removed one's
+%   memory (the sentinel, made right after: it still fires).
+test(disarm_removes_the_alarm_once, [true(K-Fired == none-true)]) :-
+    arm_alarm(plt_alarm, 100, true),
+    disarm(plt_alarm),
+    nb_getval(plt_alarm, K),
+    nb_setval(plt_fired, false),
+    alarm(0.02, nb_setval(plt_fired, true), S, [remove(false)]),
+    disarm(plt_alarm),
+    sleep(0.2),
+    nb_getval(plt_fired, Fired),
+    remove_alarm(S).
+
+test(disarm_of_an_unset_key_is_a_no_op) :-
+    disarm(plt_never_armed).
+
+%   A throttle of a throttled page arms no second alarm: one alarm of this
+%   thread more while the page runs, none once it ended.
+test(throttle_twice_arms_one_alarm, [true(D1-D2 == 1-0)]) :-
+    thread_alarms(N0),
+    page_started(throttled),
+    throttle,
+    thread_alarms(N1),
+    page_ended,
+    thread_alarms(N2),
+    D1 is N1 - N0, D2 is N2 - N0.
+
+thread_alarms(N) :-
+    aggregate_all(count, current_alarm(_, query_throttle:tick, _, _), N).
 
 test(normal_page_counts_as_busy_until_it_ends, [true(B0-B1-B2 == 0-1-0)]) :-
     busy_pages(B0),

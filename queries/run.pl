@@ -39,7 +39,7 @@ the calling thread.
                             page_close/1, page_keepable/1, cut_values/1,
                             to_json/2,
                             error_json/2]).
-:- use_module(query_throttle, [page_started/1, page_ended/0]).
+:- use_module(query_throttle, [page_started/1, page_ended/0, arm_alarm/3, disarm/1]).
 
 :- dynamic open_query/4.                % Id, Engine, VarNames, Pending
 :- dynamic query_counter/1.
@@ -152,7 +152,7 @@ all_page(Text, IL, Mode, N, TL, MaxBytes, Format, Names, P, More) :-
     setup_call_cleanup(
         alarm(TL, throw(time_limit_exceeded), Alarm, [remove(false)]),
         all_rows(kb_query:Planned, Pub, Names0, IL, MaxBytes, Format, N, P, More),
-        catch(remove_alarm(Alarm), _, true)).
+        catch(remove_alarm(Alarm), error(_, _), true)).
 
 %   all_rows(:Goal, +Pub, +Names, +IL, +MaxBytes, +Format, +N, -Page, -More):
 %   the answers put into a new Page until the one after the Nth (then More
@@ -240,17 +240,26 @@ epage_open(State, page(N, TL, MaxBytes, Format), Pub) :-
     maplist(arg(1), Pub, Names),
     page_open(Names, MaxBytes, Format, P),
     page_budget(MaxBytes, Budget),
-    alarm(TL, throw(time_limit_exceeded), Alarm, [remove(false)]),
-    nb_setarg(1, State, epage(N, Budget, MaxBytes, P, Alarm)).
+    sig_atomic(( alarm(TL, throw(time_limit_exceeded), Alarm, [remove(false)]),
+                 nb_setarg(1, State, epage(N, Budget, MaxBytes, P, Alarm)) )).
 
 epage_close(State, More, page(More, Json)) :-
     arg(1, State, epage(_, _, _, P, _)),
     epage_disarm(State),
     page_text(P, More, Json).
 
+%   epage_disarm(+State): the page's alarm removed and replaced by `none`,
+%   with signals blocked (query_throttle:disarm/1 says why: a removed
+%   alarm's handle must not be removed again, by the engine's error
+%   handler after a later page failed to open).
 epage_disarm(State) :-
-    (   arg(1, State, epage(_, _, _, _, Alarm))
-    ->  catch(remove_alarm(Alarm), _, true)
+    sig_atomic(epage_take_alarm(State)).
+
+epage_take_alarm(State) :-
+    (   arg(1, State, epage(N, Budget, MaxBytes, P, Alarm)),
+        Alarm \== none
+    ->  nb_setarg(1, State, epage(N, Budget, MaxBytes, P, none)),
+        catch(remove_alarm(Alarm), error(_, _), true)
     ;   true
     ).
 
@@ -342,6 +351,7 @@ worker_start(Parent) :-
 
 worker_ended :-
     page_ended,
+    disarm(kb_page_alarm),
     (   nb_current(kb_query_id, Id), integer(Id)
     ->  Gone is -Id,
         catch(reply(Gone, "ended"), _, true)
@@ -419,16 +429,15 @@ query_thread(Id, Goal, Pub, IL, Ok) :-
     ->  throw(E)
     ;   Ok = false,
         page_ended,
-        (   nb_current(kb_page, page(_, _, _, _, Alarm))
-        ->  catch(remove_alarm(Alarm), _, true)
-        ;   true
-        ),
+        disarm(kb_page_alarm),
         error_json(E, Json),
         reply(Id, Json)
     ).
 
 %   The page under construction is the global variable kb_page:
-%   page(N, Budget, MaxBytes, Page, Alarm), Page of answer_json.pl.
+%   page(N, Budget, MaxBytes, Page), Page of answer_json.pl; its time
+%   limit's alarm is the global variable kb_page_alarm (`none` once
+%   removed: query_throttle:arm_alarm/3, disarm/1).
 query_pages(Id, Goal, Pub, IL) :-
     thread_get_message(Request),
     start_page(Request, Pub),
@@ -460,17 +469,17 @@ start_page(page(N, TL, MaxBytes, Mode), Pub) :-
     start_page(page(N, TL, MaxBytes, Mode, json), Pub).
 start_page(page(N, TL, MaxBytes, Mode, Format), Pub) :-
     page_started(Mode),
-    alarm(TL, throw(time_limit_exceeded), Alarm, [remove(false)]),
+    arm_alarm(kb_page_alarm, TL, throw(time_limit_exceeded)),
     page_budget(MaxBytes, Budget),
     maplist(arg(1), Pub, Names),
     page_open(Names, MaxBytes, Format, Page),
-    nb_setval(kb_page, page(N, Budget, MaxBytes, Page, Alarm)).
+    nb_setval(kb_page, page(N, Budget, MaxBytes, Page)).
 
 %   add_row(+Id, +Bindings): a full page (N rows, or past its byte budget)
 %   is sent with more=true when the next answer arrives; that answer opens
 %   the next page once its request came.
 add_row(Id, Pub) :-
-    nb_getval(kb_page, page(N, Budget, MaxBytes, Page, _)),
+    nb_getval(kb_page, page(N, Budget, MaxBytes, Page)),
     page_put(Page, Pub, MaxBytes, N, Budget, Full),
     (   Full == true
     ->  send_page(Id, true),
@@ -485,8 +494,8 @@ add_row(Id, Pub) :-
 %   kb_answer_take()); a page written here is replied as its text.
 send_page(Id, More) :-
     page_ended,
-    nb_getval(kb_page, page(_, _, _, Page, Alarm)),
-    catch(remove_alarm(Alarm), _, true),
+    disarm(kb_page_alarm),
+    nb_getval(kb_page, page(_, _, _, Page)),
     (   page_keepable(Page)
     ->  cut_values(Cut),
         answer_json:kb_answer_keep(Page, More, Cut, Id),

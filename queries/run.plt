@@ -205,6 +205,25 @@ test(kill_of_an_ended_query_signals_nothing, [true(S == false)]) :-
 test(throttle_of_an_ended_query_is_a_no_op) :-
     kb_throttle(987654321).
 
+%   A page's alarm is removed once: an engine whose next page fails to open (here its MaxBytes is not
+%   an integer) does not remove the previous page's alarm again. A removed alarm's memory goes to the
+%   next alarm this thread makes (the sentinel here); removing the stale handle again would remove
+%   the sentinel, which then never fires.
+test(a_removed_page_alarm_is_not_removed_again, true(Fired-K == true-"runtime")) :-
+    kb_open("member(X, [1,2,3])", 10000, Id, _),
+    kb_next(Id, 1, 5.0, _),
+    nb_setval(run_plt_sentinel, false),
+    alarm(0.05, nb_setval(run_plt_sentinel, true), S, [remove(false)]),
+    kb_next(Id, 1, 5.0, not_a_size, json, Json),
+    atom_json_dict(Json, D, [value_string_as(string)]),
+    K = D.error.kind,
+    sleep(0.3),
+    nb_getval(run_plt_sentinel, Fired),
+    (   Fired == true
+    ->  remove_alarm(S)
+    ;   true                            % removed (freed) already: its handle is stale
+    ).
+
 %   kb_all/10 hands its page to user:kb_query_reply/2 (in the engine, Python's): here, to a fact.
 :- dynamic all_reply/2.
 user:kb_query_reply(Id, Json) :- assertz(all_reply(Id, Json)).
