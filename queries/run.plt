@@ -284,4 +284,40 @@ test(all_keeps_the_c_writers_page, true(R-Xs == []-[1, 2])) :-
     ;   R = [], Xs = [1, 2]               % without the C writer the page is replied
     ).
 
+%   Query threads killed at random moments of their pages (throttled or not, some past their time
+%   limit) leave library(time)'s alarms sound. An alarm removed twice (at its page's end, then by the
+%   thread's at_exit after a kill came in between) crashed the process within a few seconds of this
+%   load (pl-rec.c: scanAtomsRecord, freeRecord).
+test(killed_query_threads_keep_the_alarms_sound, true(Left == 0)) :-
+    set_random(seed(17)),
+    get_time(T0), End is T0 + 4,
+    kill_load(End, 1000000),
+    retractall(all_reply(_, _)),
+    kb_thread_count(Left).
+
+kill_load(End, _) :-
+    get_time(Now), Now > End, !.
+kill_load(End, Id0) :-
+    forall(between(1, 6, K), ( Id is Id0 + K, spawn_killed(Id) )),
+    Id1 is Id0 + 6,
+    kill_load(End, Id1).
+
+spawn_killed(Id) :-
+    random_member(Mode, [normal, throttled, throttled]),
+    random_member(TL, [0.004, 0.02, 5.0]),
+    random_member(Goal, ["between(1, inf, X), numlist(1, 300, L), sum_list(L, _)",
+                         "between(1, 40, X), numlist(1, 30000, L), sum_list(L, _)", "member(X, [1,2,3])"]),
+    kb_spawn(Id, Goal, 100000000, 64000000, page(2, TL, 1000, Mode, json), _),
+    random(R),
+    (   R < 0.3
+    ->  true
+    ;   R < 0.6
+    ->  ignore(kb_post(Id, page(2, 0.01, 1000, throttled, json))),
+        kb_throttle(Id)
+    ;   ignore(kb_post(Id, page(1, 0.05, 1000, normal, json))),
+        kb_throttle(Id),
+        S is R / 50, sleep(S)
+    ),
+    kb_kill(Id).
+
 :- end_tests(kb_run).
