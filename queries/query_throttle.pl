@@ -69,9 +69,11 @@ page_ended :-
 %   Schedule Goal in Seconds in this thread (an alarm of library(time),
 %   remove(false)) and hold the alarm in the global variable Key, both
 %   with signals blocked: no signal (an abort, another alarm) comes
-%   between making the alarm and recording it.
+%   between making the alarm and recording it. An alarm Key held before
+%   is removed first.
 arm_alarm(Key, Seconds, Goal) :-
-    sig_atomic(( alarm(Seconds, Goal, Alarm, [remove(false)]),
+    sig_atomic(( take_alarm(Key),
+                 alarm(Seconds, Goal, Alarm, [remove(false)]),
                  nb_setval(Key, Alarm) )).
 
 %!  disarm(+Key) is det.
@@ -153,8 +155,8 @@ tick :-
         nb_current(kb_throttle, Alarm), Alarm \== none
     ->  run_slice(Run),
         sig_atomic(catch((uninstall_alarm(Alarm), install_alarm(Alarm, Run)), error(_, _), true))
-        % it counts as installed while it runs; with signals blocked, no abort leaves it uninstalled
-        % (removing an uninstalled alarm unlinks it from a schedule it is not in)
+        % it counts as installed while it runs; with signals blocked, no abort (which the catch-all
+        % here once swallowed) comes between uninstalling and installing it again
     ;   true
     ).
 

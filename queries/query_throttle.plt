@@ -20,6 +20,15 @@ test(disarm_removes_the_alarm_once, [true(K-Fired == none-true)]) :-
 test(disarm_of_an_unset_key_is_a_no_op) :-
     disarm(plt_never_armed).
 
+%   Arming a key that holds an alarm removes that one first: one alarm more, not two.
+test(arming_again_replaces_the_alarm, [true(D == 1)]) :-
+    aggregate_all(count, current_alarm(_, _, _, _), N0),
+    arm_alarm(plt_again, 100, true),
+    arm_alarm(plt_again, 100, true),
+    aggregate_all(count, current_alarm(_, _, _, _), N1),
+    disarm(plt_again),
+    D is N1 - N0.
+
 %   A throttle of a throttled page arms no second alarm: one alarm of this
 %   thread more while the page runs, none once it ended.
 test(throttle_twice_arms_one_alarm, [true(D1-D2 == 1-0)]) :-
