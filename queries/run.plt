@@ -288,12 +288,33 @@ test(all_keeps_the_c_writers_page, true(R-Xs == []-[1, 2])) :-
 %   limit) leave library(time)'s alarms sound. An alarm removed twice (at its page's end, then by the
 %   thread's at_exit after a kill came in between) crashed the process within a few seconds of this
 %   load (pl-rec.c: scanAtomsRecord, freeRecord).
-test(killed_query_threads_keep_the_alarms_sound, true(Left == 0)) :-
+%   The test waits until the killed threads are gone (they leave no thread to end while the process
+%   halts: library(time) of SWI-Prolog 9.0 can deadlock its halt against a thread ending then).
+test(killed_query_threads_keep_the_alarms_sound, true(Left-Busy == 0-0)) :-
+    busy_threads(B0),
     set_random(seed(17)),
     get_time(T0), End is T0 + 4,
     kill_load(End, 1000000),
-    retractall(all_reply(_, _)),
-    kb_thread_count(Left).
+    kb_thread_count(Left),
+    get_time(T1), Until is T1 + 10,
+    threads_back(B0, Until, Busy),
+    retractall(all_reply(_, _)).
+
+%   busy_threads(-N): Prolog threads running, less the idle query threads (run.pl's queue kb_idle).
+busy_threads(N) :-
+    aggregate_all(count, thread_property(_, status(running)), R),
+    message_queue_property(kb_idle, size(I)),
+    N is R - I.
+
+%   threads_back(+B0, +Until, -More): More threads busy than B0 once they are back, or at Until.
+threads_back(B0, Until, More) :-
+    busy_threads(B),
+    get_time(Now),
+    (   ( B =< B0 ; Now > Until )
+    ->  More is max(0, B - B0)
+    ;   sleep(0.05),
+        threads_back(B0, Until, More)
+    ).
 
 kill_load(End, _) :-
     get_time(Now), Now > End, !.
