@@ -205,6 +205,25 @@ test(kill_of_an_ended_query_signals_nothing, [true(S == false)]) :-
 test(throttle_of_an_ended_query_is_a_no_op) :-
     kb_throttle(987654321).
 
+%   A page's alarm is removed once: an engine whose next page fails to open (here its MaxBytes is not
+%   an integer) does not remove the previous page's alarm again. A removed alarm's memory goes to the
+%   next alarm this thread makes (the sentinel here); removing the stale handle again would remove
+%   the sentinel, which then never fires.
+test(a_removed_page_alarm_is_not_removed_again, true(Fired-K == true-"runtime")) :-
+    kb_open("member(X, [1,2,3])", 10000, Id, _),
+    kb_next(Id, 1, 5.0, _),
+    nb_setval(run_plt_sentinel, false),
+    alarm(0.05, nb_setval(run_plt_sentinel, true), S, [remove(false)]),
+    kb_next(Id, 1, 5.0, not_a_size, json, Json),
+    atom_json_dict(Json, D, [value_string_as(string)]),
+    K = D.error.kind,
+    sleep(0.3),
+    nb_getval(run_plt_sentinel, Fired),
+    (   Fired == true
+    ->  remove_alarm(S)
+    ;   true                            % removed (freed) already: its handle is stale
+    ).
+
 %   kb_all/10 hands its page to user:kb_query_reply/2 (in the engine, Python's): here, to a fact.
 :- dynamic all_reply/2.
 user:kb_query_reply(Id, Json) :- assertz(all_reply(Id, Json)).
@@ -264,5 +283,62 @@ test(all_keeps_the_c_writers_page, true(R-Xs == []-[1, 2])) :-
         assertion(\+ answer_json:kb_answer_taken(9, _))
     ;   R = [], Xs = [1, 2]               % without the C writer the page is replied
     ).
+
+%   Query threads killed at random moments of their pages (throttled or not, some past their time
+%   limit) leave library(time)'s alarms sound. An alarm removed twice (at its page's end, then by the
+%   thread's at_exit after a kill came in between) crashed the process within a few seconds of this
+%   load (pl-rec.c: scanAtomsRecord, freeRecord).
+%   The test waits until the killed threads are gone (they leave no thread to end while the process
+%   halts: library(time) of SWI-Prolog 9.0 can deadlock its halt against a thread ending then).
+test(killed_query_threads_keep_the_alarms_sound, true(Left-Busy == 0-0)) :-
+    busy_threads(B0),
+    set_random(seed(17)),
+    get_time(T0), End is T0 + 4,
+    kill_load(End, 1000000),
+    kb_thread_count(Left),
+    get_time(T1), Until is T1 + 10,
+    threads_back(B0, Until, Busy),
+    retractall(all_reply(_, _)).
+
+%   busy_threads(-N): Prolog threads running, less the idle query threads (run.pl's queue kb_idle).
+busy_threads(N) :-
+    aggregate_all(count, thread_property(_, status(running)), R),
+    message_queue_property(kb_idle, size(I)),
+    N is R - I.
+
+%   threads_back(+B0, +Until, -More): More threads busy than B0 once they are back, or at Until.
+threads_back(B0, Until, More) :-
+    busy_threads(B),
+    get_time(Now),
+    (   ( B =< B0 ; Now > Until )
+    ->  More is max(0, B - B0)
+    ;   sleep(0.05),
+        threads_back(B0, Until, More)
+    ).
+
+kill_load(End, _) :-
+    get_time(Now), Now > End, !.
+kill_load(End, Id0) :-
+    forall(between(1, 6, K), ( Id is Id0 + K, spawn_killed(Id) )),
+    Id1 is Id0 + 6,
+    kill_load(End, Id1).
+
+spawn_killed(Id) :-
+    random_member(Mode, [normal, throttled, throttled]),
+    random_member(TL, [0.004, 0.02, 5.0]),
+    random_member(Goal, ["between(1, inf, X), numlist(1, 300, L), sum_list(L, _)",
+                         "between(1, 40, X), numlist(1, 30000, L), sum_list(L, _)", "member(X, [1,2,3])"]),
+    kb_spawn(Id, Goal, 100000000, 64000000, page(2, TL, 1000, Mode, json), _),
+    random(R),
+    (   R < 0.3
+    ->  true
+    ;   R < 0.6
+    ->  ignore(kb_post(Id, page(2, 0.01, 1000, throttled, json))),
+        kb_throttle(Id)
+    ;   ignore(kb_post(Id, page(1, 0.05, 1000, normal, json))),
+        kb_throttle(Id),
+        S is R / 50, sleep(S)
+    ),
+    kb_kill(Id).
 
 :- end_tests(kb_run).
