@@ -13,7 +13,10 @@ A demonstration is one ``knowrob:GraspingSomething`` event of a stored episode w
 * the grasp pose: the tool frame at the grasp event's start, in the object frame;
 * the approach: the tool frame's samples from the episode's start to the grasp's start (the palm
   bone's own sample times), in the object frame;
-* the pre-shape: the joint angles at the grasp's start; the closure: at its end.
+* the pre-shape: the joint angles at the grasp's start; the closure: at its end;
+* the squeeze: the grasp event's ``knowrob:squeezeDepth`` (16 radians, the hand's joint order, one
+  space-separated string): how far the operator's tracked finger targets went past the closure;
+  None when the event has none.
 """
 from __future__ import annotations
 
@@ -30,7 +33,7 @@ from kb.pose import matrix_from_pose, pose_compose, pose_invert, poses_relative
 from kb.readers.eventdata import time_from_timepoint
 from learners.shape_grasp.hand import Hand
 
-__all__ = ["Demonstration", "read_demonstrations", "hand_actor", "cloud_in_frame"]
+__all__ = ["Demonstration", "read_demonstrations", "hand_actor", "cloud_in_frame", "squeeze_of"]
 
 _KR = "http://knowrob.org/kb/knowrob.owl#"
 
@@ -49,6 +52,7 @@ class Demonstration:
     approach : the tool frame's poses in the object frame at those times, shape (M, 7)
     preshape, closure : joint angles (16,), radians, at the grasp's start and end
     images : the object's PNG views (bytes), by view index order
+    squeeze : the squeeze depth per joint (16,), radians, or None when not logged
     """
 
     episode: str
@@ -62,6 +66,7 @@ class Demonstration:
     preshape: np.ndarray
     closure: np.ndarray
     images: list[bytes] = field(default_factory=list)
+    squeeze: Optional[np.ndarray] = None
 
 
 def cloud_in_frame(points: np.ndarray, frame2map: Sequence[float]) -> np.ndarray:
@@ -123,6 +128,23 @@ def _approach(poses: PoseTable, track: str, hand: Hand, obj2map: Sequence[float]
     return times, np.hstack([rel_p, rel_q])
 
 
+def squeeze_of(graph: rdflib.Graph, ev: URIRef, joints: int) -> Optional[np.ndarray]:
+    """The grasp event ``ev``'s ``knowrob:squeezeDepth`` as ``joints`` radians; None without one.
+
+    ValueError naming the event and the text when it is not ``joints`` finite numbers.
+    """
+    texts = [str(o) for o in graph.objects(ev, URIRef(_KR + "squeezeDepth")) if isinstance(o, rdflib.Literal)]
+    if not texts:
+        return None
+    try:
+        values = np.asarray([float(v) for v in texts[0].split()], dtype=float)
+    except ValueError:
+        values = np.empty(0)
+    if len(texts) != 1 or values.shape != (joints,) or not np.all(np.isfinite(values)):
+        raise ValueError(f"expected one knowrob:squeezeDepth of {joints} numbers on {ev}, got {texts!r}")
+    return values
+
+
 def _demonstration(memory: Memory, episode: str, ev: URIRef, hand: Hand) -> Optional[Demonstration]:
     graph = memory.graph(episode)
     objs = [o for o in graph.objects(ev, URIRef(_KR + "objectActedOn")) if isinstance(o, URIRef)]
@@ -150,7 +172,7 @@ def _demonstration(memory: Memory, episode: str, ev: URIRef, hand: Hand) -> Opti
         grasp=np.asarray(grasp), approach_t=times, approach=approach,
         preshape=hand.joint_angles(_bones_at(poses, actor, hand, start)),
         closure=hand.joint_angles(_bones_at(poses, actor, hand, end if end is not None else start)),
-        images=views)
+        images=views, squeeze=squeeze_of(graph, ev, len(hand.joints)))
 
 
 def read_demonstrations(memory: Memory, hand: Hand, episodes: Optional[Sequence[str]] = None) -> list[Demonstration]:

@@ -49,7 +49,8 @@ REGISTRATIONS = ("clusters", "whole")
 
 @dataclass
 class GraspPlan:
-    """A plan: class, its probability (1.0 when given), the demonstration, tool poses in the map."""
+    """A plan: class, its probability (1.0 when given), the demonstration, tool poses in the map,
+    the hand's pre-shape, closure and squeeze depth (the demonstration's, None when it has none)."""
 
     cls: str
     class_probability: float
@@ -61,12 +62,13 @@ class GraspPlan:
     closure: list[float]
     trajectory: np.ndarray
     timings: dict[str, float]
+    squeeze: Optional[list[float]] = None
 
     def as_json(self) -> dict[str, Any]:
         """The plan as the HTTP API answers it."""
         return {"class": self.cls, "class_probability": self.class_probability, "episode": self.episode,
                 "object": self.obj, "grasp_pose": self.grasp_pose, "match_rate": self.match_rate,
-                "preshape": self.preshape, "closure": self.closure,
+                "preshape": self.preshape, "closure": self.closure, "squeeze": self.squeeze,
                 "trajectory": [[float(v) for v in row] for row in self.trajectory], "timings": self.timings}
 
 
@@ -229,7 +231,8 @@ class GraspPlanner:
         timings = {"demonstrations_s": t1 - t0, "recognition_s": t2 - t1, "registration_s": t3 - t2,
                    "motion_s": t4 - t3, "total_s": t4 - t0}
         return GraspPlan(name, prob, demo.episode, demo.obj, [float(v) for v in grasp], reg.match_rate,
-                         demo.preshape.tolist(), demo.closure.tolist(), traj, timings)
+                         demo.preshape.tolist(), demo.closure.tolist(), traj, timings,
+                         None if demo.squeeze is None else [float(v) for v in demo.squeeze])
 
     def plan_stored(self, episode: str, obj: str, clusters: int = DEFAULT_CLUSTERS, registration: str = "clusters") -> GraspPlan:
         """The plan for a stored cloud against the other episodes' demonstrations (class from its views)."""

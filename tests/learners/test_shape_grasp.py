@@ -158,3 +158,20 @@ def test_refresh_follows_demonstrations_only(tmp_path: Path) -> None:
     memory.delete("CupDemo0")
     planner.refresh()
     assert [d.episode for d in planner.demos] == ["HammerDemo0"] and planner.classifier is None
+
+
+def test_the_squeeze_depth_of_a_grasp_event() -> None:
+    import rdflib
+
+    from learners.shape_grasp.demos import squeeze_of
+
+    kr = "http://knowrob.org/kb/knowrob.owl#"
+    g, ev, other = rdflib.Graph(), rdflib.URIRef(kr + "Grasp_1"), rdflib.URIRef(kr + "Grasp_2")
+    g.add((ev, rdflib.URIRef(kr + "squeezeDepth"), rdflib.Literal("0 2.2 1.1 0.66")))
+    g.add((other, rdflib.URIRef(kr + "squeezeDepth"), rdflib.Literal("0 2.2 x")))
+    assert squeeze_of(g, ev, 4).tolist() == [0.0, 2.2, 1.1, 0.66]
+    assert squeeze_of(g, rdflib.URIRef(kr + "Grasp_3"), 4) is None
+    with pytest.raises(ValueError, match="expected one knowrob:squeezeDepth of 16 numbers on .*Grasp_1"):
+        squeeze_of(g, ev, 16)
+    with pytest.raises(ValueError, match=r"Grasp_2, got \['0 2.2 x'\]"):
+        squeeze_of(g, other, 4)

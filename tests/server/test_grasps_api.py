@@ -51,6 +51,7 @@ def test_plan_with_class_and_with_views(client: TestClient) -> None:
     assert np.linalg.norm(np.asarray(body["grasp_pose"][:3]) - truth[:3]) < 0.01
     assert len(body["trajectory"]) == 10 and len(body["trajectory"][0]) == 8
     assert len(body["preshape"]) == len(body["closure"]) == 16
+    assert body["squeeze"] is None  # the hand-made demonstrations log no squeeze depth
     views = [base64.b64encode(view_png(shape_points("Cup", seed=99), COLOURS["Cup"], k)).decode() for k in range(3)]
     r = client.post("/api/grasps/plan", json=_body("Cup", images=views, registration="whole", motion="line"))
     assert r.status_code == 200, r.text

@@ -60,3 +60,24 @@ def test_the_cloud_and_the_three_crops_are_stored_with_the_episode(episode) -> N
     assert cloud[:, 2].min() > -0.005 and cloud[:, 2].max() < 0.05
     assert sorted(ep.images) == [f"{name}_{k}" for k in range(3)]
     assert Image.open(io.BytesIO(ep.images[f"{name}_0"])).size == (64, 64)
+
+
+def test_the_squeeze_depth_goes_from_the_demonstration_through_the_memory_into_the_plan(episode, tmp_path) -> None:
+    from kb.memory import Memory
+    from kb.settings import Settings
+    from learners.shape_grasp import GraspPlanner
+
+    telephone, _ = episode
+    scissors = demonstrate("scissors", 0.0, seed=4, tag="SqueezeTest")
+    mem = Memory(Settings(data_dir=tmp_path / "data", _env_file=None))
+    for demo in (telephone, scissors):
+        [src] = discover([write_episode(demo, tmp_path / "logs")])
+        mem.ingest(read_episode(src))
+    planner = GraspPlanner(mem)
+    planner.refresh()
+    # Per finger: spread 0, then the flexion joints 1.0, 0.5, 0.3 rad past the closure (the shared
+    # squeeze) for the telephone, 2.2 times that (2.2, 1.1, 0.66) for the scissors.
+    assert {d.cls: d.squeeze.tolist() for d in planner.demos if d.squeeze is not None} == {
+        "Telephone": [0.0, 1.0, 0.5, 0.3] * 4, "Scissors": [0.0, 2.2, 1.1, 0.66] * 4}
+    plan = planner.plan(scissors.points, [0.5, 0.0, 0.4, 0.0, 0.0, 0.0, 1.0], cls="Scissors", steps=5)
+    assert plan.as_json()["squeeze"] == [0.0, 2.2, 1.1, 0.66] * 4

@@ -92,13 +92,21 @@ def test_the_hand_has_the_rubber_skin_of_hand16_json_and_the_table_its_friction(
 
 
 def test_the_squeeze_drives_each_flexion_joint_further_within_its_limit() -> None:
-    from sim.robot.grasplab.hand import load_hand, squeezed
+    from sim.robot.grasplab.hand import load_hand, squeeze_depths, squeezed
 
     hand = load_hand()
     # Joints 0-3 of each finger: spread, then flexion 1, 2, 3 driven 1.0, 0.5 and 0.3 rad further.
     assert squeezed(hand, [0.0] * 16) == [0.0, 1.0, 0.5, 0.3] * 4
     # 1.3 + 1.0 = 2.3 is beyond joint 1's upper limit 1.6; 1.3 + 0.5 = 1.8 beyond joint 2's 1.7.
     assert squeezed(hand, [0.2, 1.3, 1.3, 1.0] * 4) == [0.2, 1.6, 1.7, 1.3] * 4
+    # A plan's own depths (16, spread joints ignored): 0.2 + 0.1 = 0.3 rad; 1.3 + 0.4 = 1.7 beyond 1.6.
+    depths = [9.0, 0.1, 0.2, 0.3, 9.0, 0.4, 0.0, 0.0] * 2
+    assert squeezed(hand, [0.2] * 16, depths) == pytest.approx([0.2, 0.3, 0.4, 0.5, 0.2, 0.6, 0.2, 0.2] * 2)
+    assert squeezed(hand, [0.2, 1.3, 1.3, 1.0] * 4, depths)[5] == 1.6
+    assert squeeze_depths(hand, 2.0) == [0.0, 2.0, 1.0, 0.6] * 4
+    assert squeezed(hand, [0.0] * 16, squeeze_depths(hand, 0.5)) == [0.0, 0.5, 0.25, 0.15] * 4
+    with pytest.raises(ValueError, match="expected 16 squeeze depths, got 3"):
+        squeezed(hand, [0.0] * 16, [0.1, 0.2, 0.3])
 
 
 def test_the_ablations_run_beside_the_method_on_the_same_yaws(tmp_path) -> None:

@@ -3,15 +3,18 @@
 One demonstration: the object rests on the table at a given yaw; the three captures are taken
 (t = 0); the operator's hand (:func:`operator_motion`, the free hand of :class:`GraspLab`
 following the controller) reaches from its "up" pose, pre-shaping on the way, closes its fingers
-to the operator's closure over 0.8 s, squeezes (:func:`squeezed`) for 0.4 s and lifts the object 0.15 m. Physics runs at
-120 Hz; the log is written at 30 Hz.
+to the operator's closure over 0.8 s, squeezes (:func:`squeezed`, the grasp's own depth) for 0.4 s
+and lifts the object 0.15 m. Physics runs at 120 Hz; the log is written at 30 Hz.
 
 Episode directory ``<out>/<tag>/`` (the legacy layout of ``sim/vr/batches.py`` plus two
 folders the contract adds):
 
 * ``SemanticMap.owl`` (the table, the object, the hand), ``Episodes/EventData_<tag>/EventData_<tag>.owl``
   (``GraspingSomething`` from the start to the end of the closing, ``PickUpSituation`` for the lift,
-  both ``objectActedOn`` the object and ``performedBy`` the hand), ``Episodes/RawData_<tag>.json``
+  both ``objectActedOn`` the object and ``performedBy`` the hand; the grasp carries
+  ``knowrob:squeezeDepth``, what finger tracking measures of the squeeze: how far the operator's
+  tracked flexion targets go past the closure, 16 radians in ``hand16.json``'s joint order as one
+  space-separated ``xsd:string``, the way legacy logs write poses), ``Episodes/RawData_<tag>.json``
   (the hand ``Hand_<id>``: its pose is the palm's, its bones ``palm`` and the 16 finger links;
   the object ``<Class>_<id>``);
 * ``PointClouds/<Class>_<id>.ply`` and ``Images/<Class>_<id>_<k>.png`` (k = 0, 1, 2).
@@ -26,18 +29,20 @@ import numpy as np
 
 from kb.pose import pose_compose, quaternion_from_yaw
 from sim.robot.grasplab.camera import png_bytes, write_ply
-from sim.robot.grasplab.hand import squeezed
+from sim.robot.grasplab.hand import squeeze_depths, squeezed
 from sim.robot.grasplab.operator import comfortable_tool2obj, grasp_of, operator_motion
 from sim.robot.grasplab.perception import capture_object
 from sim.robot.grasplab.world import OBJECTS, TIME_STEP, GraspLab, settle
 from sim.vr.vrlog import Actor, Event, MapEntity, event_data_text, make_id, raw_data_text, semantic_map_text
 
-__all__ = ["Demonstration", "demonstrate", "write_episode", "OBJECT_POSITION", "TASK_CONTEXT"]
+__all__ = ["Demonstration", "demonstrate", "write_episode", "OBJECT_POSITION", "TASK_CONTEXT", "SQUEEZE_PROPERTY"]
 
 #: Where the object stands on the table (map, metres); the robot's base is at the origin.
 OBJECT_POSITION = (0.50, 0.0)
 TASK_CONTEXT = "Grasping complex-shaped objects (simulated VR operator)"
 _TABLE_SIZE = (1.2, 1.2, 0.05)
+#: The grasp event's squeeze depth (``xsd:string`` of 16 radians), written as the legacy logs write poses.
+SQUEEZE_PROPERTY = "&knowrob;squeezeDepth"
 
 
 @dataclass
@@ -57,6 +62,7 @@ class Demonstration:
     close_end: float
     lift_end: float
     lifted: float
+    squeeze: list[float] = field(default_factory=list)
     summary: dict[str, Any] = field(default_factory=dict)
 
 
@@ -83,7 +89,10 @@ def demonstrate(name: str, yaw: float, seed: int, tag: str) -> Demonstration:
         lab.place_free_hand(motion.tool[0])
         lab.set_fingers(lab.hand.open, reset=True)
         pre, clo, opn = (np.asarray(v, float) for v in (grasp.preshape, grasp.closure, lab.hand.open))
-        squeeze = np.asarray(squeezed(lab.hand, grasp.closure), float)
+        # SIMULATED finger tracking: the tracked flexion targets go ``depths`` past the closure, the
+        # simulated fingers stop where the object and the motors' torque stop them.
+        depths = squeeze_depths(lab.hand, grasp.squeeze)
+        squeeze = np.asarray(squeezed(lab.hand, grasp.closure, depths), float)
         per_tick = int(round((motion.times[1] - motion.times[0]) / TIME_STEP))
         palms, bones, objs, angles = [], [], [], []
         for i, t in enumerate(motion.times):
@@ -102,9 +111,23 @@ def demonstrate(name: str, yaw: float, seed: int, tag: str) -> Demonstration:
     arr = np.asarray(bones)
     return Demonstration(tag, name, yaw, motion.times, np.asarray(palms),
                          [(n, arr[:, k]) for k, n in enumerate(names)], np.asarray(objs), cap.points, cap.crops,
-                         motion.close_start, motion.close_end, motion.lift_end, lifted,
+                         motion.close_start, motion.close_end, motion.lift_end, lifted, depths,
                          {"seed": seed, "object": name, "yaw": yaw, "lifted_m": round(lifted, 4),
                           "closure": np.round(angles[int(np.searchsorted(motion.times, motion.close_end))], 3).tolist()})
+
+
+def _with_squeeze(text: str, grasp_event: str, depths: list[float]) -> str:
+    """EventData ``text`` with :data:`SQUEEZE_PROPERTY` declared and set on ``grasp_event`` (unchanged without depths)."""
+    if not depths:
+        return text
+    head = f'\t<owl:NamedIndividual rdf:about="&log;{grasp_event}">\n'
+    if text.count(head) != 1:
+        raise ValueError(f"expected the grasp event {grasp_event!r} once in the EventData text, got {text.count(head)}")
+    value = " ".join(f"{v:.4f}".rstrip("0").rstrip(".") if v else "0" for v in depths)
+    prop = SQUEEZE_PROPERTY.replace("&knowrob;", "knowrob:")
+    text = text.replace(head, f'{head}\t\t<{prop} rdf:datatype="&xsd;string">{value}</{prop}>\n')
+    declared = "\t<!-- Class Definitions -->\n"
+    return text.replace(declared, f'\t<owl:DatatypeProperty rdf:about="{SQUEEZE_PROPERTY}"/>\n\n{declared}', 1)
 
 
 def write_episode(demo: Demonstration, out_dir: Path) -> Path:
@@ -120,9 +143,10 @@ def write_episode(demo: Demonstration, out_dir: Path) -> Path:
                     demo.close_start, demo.close_end, (("knowrob:objectActedOn", obj), ("knowrob:performedBy", hand))),
               Event(f"PickUpSituation_{make_id(tag, 'lift')}", "knowrob:PickUpSituation", "PickUp",
                     demo.close_end, demo.lift_end, (("knowrob:objectActedOn", obj), ("knowrob:performedBy", hand)))]
+    text = event_data_text(tag, events, [(obj, cls), (hand, "Hand")], float(demo.times[-1]), TASK_CONTEXT,
+                           f"ShapeGrasps_{tag}")
     (root / "Episodes" / f"EventData_{tag}" / f"EventData_{tag}.owl").write_text(
-        event_data_text(tag, events, [(obj, cls), (hand, "Hand")], float(demo.times[-1]), TASK_CONTEXT,
-                        f"ShapeGrasps_{tag}"), encoding="utf-8")
+        _with_squeeze(text, events[0].name, demo.squeeze), encoding="utf-8")
     actors = [Actor(hand, demo.palm, demo.bones), Actor(obj, demo.object_poses),
               Actor(table, np.array([[0.45, 0.0, -0.025, 0.0, 0.0, 0.0, 1.0]]), static=True)]
     # Every tick is written (threshold 0): the fingers move while the hand stands still.

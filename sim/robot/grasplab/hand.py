@@ -13,7 +13,7 @@ from typing import Any, Sequence
 
 from kb.pose import pose_from_matrix
 
-__all__ = ["HAND_FILE", "MODELS", "HandSpec", "Skin", "SQUEEZE", "squeezed", "load_hand", "euler_matrix"]
+__all__ = ["HAND_FILE", "MODELS", "HandSpec", "Skin", "SQUEEZE", "squeeze_depths", "squeezed", "load_hand", "euler_matrix"]
 
 ROOT = Path(__file__).resolve().parents[3]
 #: The squeeze: how much further each flexion joint (1, 2, 3: proximal to distal) is driven than
@@ -98,11 +98,19 @@ def _skin(data: dict[str, Any]) -> Skin:
                 float(data.get("contact_damping", 0.0)), bool(data.get("friction_anchor", False)))
 
 
-def squeezed(hand: HandSpec, closure: Sequence[float]) -> list[float]:
-    """The squeeze's finger targets: ``closure`` (16, rad) with each flexion joint :data:`SQUEEZE` further, within its limit."""
+def squeeze_depths(hand: HandSpec, scale: float = 1.0) -> list[float]:
+    """The squeeze depth per joint (16, rad): ``scale`` times :data:`SQUEEZE` on the flexion joints, 0 elsewhere."""
+    return [scale * SQUEEZE.get(int(name.rsplit("_", 1)[1]), 0.0) for name in hand.joints]
+
+
+def squeezed(hand: HandSpec, closure: Sequence[float], depths: Sequence[float] | None = None) -> list[float]:
+    """The squeeze's finger targets: ``closure`` (16, rad) with each flexion joint driven ``depths``
+    (16, rad; only the flexion joints' count) further, within its limit; :data:`SQUEEZE` without ``depths``."""
+    if depths is not None and len(depths) != len(hand.joints):
+        raise ValueError(f"expected {len(hand.joints)} squeeze depths, got {len(depths)}")
     out = [float(v) for v in closure]
     for k, name in enumerate(hand.joints):
         joint = int(name.rsplit("_", 1)[1])
         if joint in SQUEEZE:
-            out[k] = min(hand.limits[k][1], out[k] + SQUEEZE[joint])
+            out[k] = min(hand.limits[k][1], out[k] + (SQUEEZE[joint] if depths is None else float(depths[k])))
     return out

@@ -3,10 +3,11 @@
 SIMULATED: no person is involved. :data:`GRASPS` is the one table of the operator's choices, in
 each object's frame (``sim/models/grasp/README.md``; metres, rad): the tool-frame pose of the
 hand at the moment the fingers start closing, the pre-shape the hand has on the way and the
-closure the fingers are commanded to. The choices are the author's, made the way a person
+closure the fingers are commanded to, and how deep the operator squeezes past it. The choices are the author's, made the way a person
 grasps these objects (power grasps across handles, necks, rims and arms with the palm on
 top, the thumb opposing the fingers and kept off the table; the cup and the carafe from above;
-the flat wrench pinched from above, fingertips and thumb at table level)
+the flat wrench pinched from above, fingertips and thumb at table level, the scissors' loops
+pinched by the index alone and squeezed deeper)
 and checked in the lab's physics with the robot at ground-truth poses (each demonstration lifts
 its object).
 
@@ -17,7 +18,6 @@ millimetres, and a physiological tremor of 0.3 mm.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -25,7 +25,7 @@ import numpy as np
 
 from kb.pose import matrix_from_pose, pose_compose, pose_from_matrix, quaternion_slerp
 
-__all__ = ["Grasp", "GRASPS", "PinchShape", "PINCH_65", "pinch_tool2obj", "grasp_of", "comfortable_tool2obj",
+__all__ = ["Grasp", "GRASPS", "PinchShape", "PINCH_65", "PINCH_65_DEEP", "pinch_tool2obj", "grasp_of", "comfortable_tool2obj",
            "OperatorMotion", "operator_motion", "palm_down", "claw_down"]
 
 _POWER = (0.0, 1.3, 1.3, 1.0) * 3 + (0.0, 1.55, 0.3, 0.2)
@@ -106,6 +106,14 @@ PINCH_65 = PinchShape((0.464, 0.454, 0.253), (0.207, 0.562, 0.13, 0.136), (0.48,
                       (0.213, 0.801, 0.014, 0.001), math.atan2(0.3791, 0.9254), (0.0525, -0.015, 0.0215))
 
 
+#: The pinch shape for the scissors: :data:`PINCH_65` with the closure driven 2.2 times as far from
+#: the pre-shape (within the joints' limits): on so light an object the fingers press while closing, so
+#: the squeeze that follows does not flick it (tried on a development seed: 1.0 times lifted 11 of 16
+#: demonstrations, 2.2 times 15 of 16).
+PINCH_65_DEEP = PinchShape(PINCH_65.fingers_pre, PINCH_65.thumb_pre, (0.499, 0.874, 0.565), (0.22, 1.088, 0.0, 0.0),
+                           PINCH_65.tilt, PINCH_65.centre)
+
+
 def pinch_tool2obj(shape: PinchShape, centre: tuple[float, float, float],
                    thumb_side: tuple[float, float, float]) -> tuple[float, ...]:
     """The tool frame's pose in the object frame for ``shape`` with the fingertips' centre on
@@ -125,6 +133,22 @@ def _pinch(shape: PinchShape, centre: tuple[float, float, float], thumb_side: tu
            note: str, flippable: bool) -> "Grasp":
     return Grasp(pinch_tool2obj(shape, centre, thumb_side), shape.angles(False), shape.angles(True), note, centre,
                  (0.0, 0.0, -1.0), flippable)
+
+
+#: The index's abduction that turns its tip in line with the thumb's (tool y -0.017 against the
+#: thumb's -0.015 closed; forward kinematics of ``hand16.json``), and the curl of a finger kept away.
+_INDEX_TO_THUMB, _CURLED = -0.17, (0.0, 1.5, 1.5, 1.0)
+
+
+def _index_pinch(shape: PinchShape, centre: tuple[float, float, float], thumb_side: tuple[float, float, float],
+                 note: str, squeeze: float) -> "Grasp":
+    """``shape`` with the index alone against the thumb: two fingers against the thumb push it back under
+    the squeeze on a light object, one finger in line with it does not; the middle curls away with the ring."""
+    def one(angles: tuple[float, ...]) -> tuple[float, ...]:
+        return (_INDEX_TO_THUMB, *angles[1:4], *_CURLED, *angles[8:])
+
+    return Grasp(pinch_tool2obj(shape, centre, thumb_side), one(shape.angles(False)), one(shape.angles(True)), note,
+                 centre, (0.0, 0.0, -1.0), True, squeeze)
 
 
 def _claw(fingers: tuple[float, float, float], position: tuple[float, float, float], pivot: tuple[float, float, float],
@@ -150,6 +174,10 @@ class Grasp:
     pivot: tuple[float, float, float] = (0.0, 0.0, 0.0)
     normal: tuple[float, float, float] = (0.0, 0.0, -1.0)
     flippable: bool = True
+    #: How far the operator squeezes past the closure, in multiples of the shared
+    #: :data:`~sim.robot.grasplab.hand.SQUEEZE` (their tracked finger angles go on while the object
+    #: stops the simulated fingers).
+    squeeze: float = 1.0
 
     def flipped(self) -> tuple[float, ...]:
         """The same grasp from the other side: ``tool2obj`` turned by pi about ``normal`` through ``pivot``."""
@@ -184,11 +212,13 @@ GRASPS: dict[str, Grasp] = {
                      "on the 22 mm high faces (a palm-down power grasp closes above so flat an object)", True),
     "skillet": _power((0.173 - 0.0865, 0.0, 0.055), (_C12, 0, _S12), 0.014, 0.009,
                       "power grasp across the handle near the pan, palm on top, tilted with it", (_S12, 0, -_C12)),
-    "scissors": dataclasses.replace(_power(
-        (-0.035, 0.0, 0.007), (0, 1, 0), 0.025, 0.007,
-        "fingers along the blades' axis over the finger loops, the thumb on the table beyond the loops' end, the "
-        "fingertips hooking the pivot and pulling the loops against the thumb; always from the loops' end (from "
-        "the blades' side the thumb would land on the pivot)"), flippable=False),
+    "scissors": _index_pinch(PINCH_65_DEEP, (-0.06, 0.0, 0.0085), (0, 1, 0),
+                             "pinch across both finger loops' 80 mm from above, the index fingertip on one loop's "
+                             "outer face and the thumb on the other's, 8.5 mm above the table on the 14 mm high "
+                             "loops; the middle and ring curled away (a palm-down power grasp sweeps so flat and "
+                             "light an object along the table); squeezed 2.2 times as deep as the shared squeeze "
+                             "(once as deep, the robot's squeeze from the shallow recorded closure held 3 of 8 "
+                             "trials on a development seed)", 2.2),
     "lamp": _power((0.05 - 0.07, 0.0, 0.24), (1, 0, 0), 0.011, 0.011, "power grasp around the arm next to the post"),
 }
 

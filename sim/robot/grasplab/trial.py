@@ -11,8 +11,9 @@ Steps (simulated time; physics at 120 Hz, see :mod:`sim.robot.grasplab.world`):
 4. the tool frame follows the plan's trajectory positions (at most :data:`WAYPOINTS` of them,
    orientation held) with IK and position-controlled joints, over the plan's duration clamped to 1.5-3 s, then settles 0.3 s
    at the grasp pose;
-5. the fingers close to the plan's closure over 0.8 s, then squeeze (the flexion joints driven
-   1.0 / 0.5 / 0.3 rad further, proximal to distal, 0.3 s);
+5. the fingers close to the plan's closure over 0.8 s, then squeeze (0.3 s): the flexion joints
+   driven further by the plan's ``squeeze`` (the demonstration's tracked squeeze depth per joint;
+   without one the shared 1.0 / 0.5 / 0.3 rad, proximal to distal);
 6. the tool frame lifts 0.15 m straight up over 1.5 s and holds there.
 
 Success: at every check (each 0.25 s) of the 10 s hold after lifting, the object is more than
@@ -171,7 +172,8 @@ def execute_plan(lab: GraspLab, body: int, plan: dict[str, Any], rest_z: float) 
     for s in np.linspace(0.1, 1.0, 10):
         lab.set_fingers((now + s * (np.asarray(closure) - now)).tolist())
         lab.step(_steps(0.08))
-    lab.set_fingers(squeezed(lab.hand, closure))
+    depths = plan.get("squeeze")
+    lab.set_fingers(squeezed(lab.hand, closure, None if depths is None else [float(v) for v in depths]))
     lab.step(_steps(SQUEEZE_SECONDS))
     lift = [[grasp[0], grasp[1], grasp[2] + LIFT * (3 * s * s - 2 * s ** 3), *orientation] for s in np.linspace(0, 1, 30)[1:]]
     _move(lab, lift, 1.5)
