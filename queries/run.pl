@@ -397,11 +397,13 @@ kb_kill(Id) :-
 %
 %   As kb_kill/1; Signalled is `true` if query Id's thread was running it
 %   and was told to stop (it then reports its end, see worker/2), `false`
-%   if the query had already ended.
+%   if the query had already ended. The thread is sent `abort` and, in
+%   case it is waiting for its next page, the request `kb_killed`.
 kb_kill(Id, Signalled) :-
     (   with_mutex(kb_query_threads, retract(query_in(Id, T)))
     ->  Signalled = true,
-        catch(thread_signal(T, abort), _, true)
+        catch(thread_signal(T, abort), _, true),
+        catch(thread_send_message(T, kb_killed), _, true)
     ;   Signalled = false
     ).
 
@@ -461,6 +463,12 @@ skipped :-
     K1 is K - 1,
     nb_setval(kb_skip, K1).
 
+%   A thread that waits for its next page when the abort of kb_kill/2
+%   comes can miss the signal's wake-up (SWI-Prolog 9.0: it waited until
+%   the next message), so the kill is also its next request.
+start_page(kb_killed, _) :-
+    !,
+    abort.
 start_page(page(N, TL, MaxBytes), Pub) :-
     !,
     start_page(page(N, TL, MaxBytes, normal, json), Pub).

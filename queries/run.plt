@@ -284,6 +284,31 @@ test(all_keeps_the_c_writers_page, true(R-Xs == []-[1, 2])) :-
     ;   R = [], Xs = [1, 2]               % without the C writer the page is replied
     ).
 
+%   A kill is also the next request of a thread that waits for its next
+%   page (its abort's wake-up can be missed): the thread ends on the request
+%   alone, without computing another page.
+test(a_query_waiting_for_its_next_page_ends_on_the_kill_request, true(Pages-Ended == 1-yes)) :-
+    Id = 2000001,
+    retractall(all_reply(_, _)),
+    kb_spawn(Id, "member(X, [1,2,3])", 1000000, 64000000, page(1, 5.0, 1000, normal, json), _),
+    get_time(T0), Until is T0 + 5,
+    reply_came(Id, Until),
+    with_mutex(kb_query_threads, retract(kb_run:query_in(Id, T))),
+    thread_send_message(T, kb_killed),
+    Gone is -Id,
+    ( reply_came(Gone, Until) -> Ended = yes ; Ended = no ),
+    aggregate_all(count, all_reply(Id, _), Pages),
+    retractall(all_reply(_, _)).
+
+%   reply_came(+Id, +Until): a reply to Id came, or fail at Until.
+reply_came(Id, Until) :-
+    (   all_reply(Id, _)
+    ->  true
+    ;   get_time(Now), Now < Until,
+        sleep(0.01),
+        reply_came(Id, Until)
+    ).
+
 %   Query threads killed at random moments of their pages (throttled or not, some past their time
 %   limit) leave library(time)'s alarms sound. An alarm removed twice (at its page's end, then by the
 %   thread's at_exit after a kill came in between) crashed the process within a few seconds of this
