@@ -10,7 +10,8 @@ processes, so a process that dies takes its share with it (rows of dead pids are
 * open queries of a client: each process's count (``QueryRegistry``);
 * pages of a client being computed: each process's count, taken under the lock only when the
   total is below the cap (a cross-process semaphore, polled while full);
-* CPU a client's queries took (``queries._fairshare.FairShare``): each process's decayed use;
+* CPU a client's queries took (``queries._fairshare.FairShare``): each process's decayed use (with
+  every row taken, the least recently charged one is taken again);
 * tickets: which query id a client's ticket names (and so which process holds it).
 
 A paged query belongs to the process that opened it; the page carries a *cursor* (query text,
@@ -149,9 +150,27 @@ class SharedTable:
             i = n
             self._hw[0] = n + 1
         else:
-            raise MemoryError(f"expected a free row in {self.path} ({_ROWS} rows), all are taken")
+            i = self._stalest()
         self.rows[i] = (key, self.pid, 0.0, 0.0)
         self._mine[key] = i
+        return i
+
+    def _stalest(self) -> int:
+        """The row of a decaying value (one with a time: a client's CPU use) least recently changed,
+        cleared to be taken again; under the lock, with every row in use.
+
+        Clients can be told apart by a header of their choosing, so a table full of their CPU rows
+        must not refuse every other client: the stalest use has decayed the most. Counts (no time)
+        are never taken: they stand for open queries and running pages, which the caps bound.
+        """
+        decaying = np.flatnonzero(self._whens > 0.0)
+        if not len(decaying):
+            raise MemoryError(f"expected a free row in {self.path} ({_ROWS} rows), all are counts in use")
+        i = int(decaying[np.argmin(self._whens[decaying])])
+        if self._pids[i] == self.pid:
+            self._clear(i)
+        else:
+            self.rows[i] = (0, 0, 0.0, 0.0)         # its process finds it gone (``_own`` checks the key)
         return i
 
     def set(self, key: int, value: float, when: float = 0.0) -> None:

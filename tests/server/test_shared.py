@@ -1,4 +1,5 @@
-"""The state the service's processes share (server/shared.py): rows of live processes, fair share, cursors."""
+"""The state the service's processes share (server/shared.py): rows of live processes, fair share, cursors,
+a full table."""
 from __future__ import annotations
 
 import math
@@ -6,7 +7,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from queries._fairshare import FairShare
+from server import shared
 from server.shared import SharedTable, SharedUse, key_of, make_cursor, read_cursor
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -100,3 +104,29 @@ def test_a_freed_row_is_taken_again_and_every_row_in_use_is_counted(tmp_path: Pa
     t.close()
     assert other.total(a) == 0.0
     other.close()
+
+
+def test_a_full_table_takes_the_least_recently_charged_cpu_row_again(tmp_path: Path) -> None:
+    t = SharedTable(tmp_path / "limits.bin")
+    use = SharedUse(t)
+    t.set(key_of("open", "keeper"), 2.0)  # a count: never taken
+    for i in range(shared._ROWS - 1):  # every other row: one client's CPU each, charged at time 100 + i
+        use.charge(f"c{i}", 0.5, 100.0 + i, 0.0)
+    assert int(t._hw[0]) == shared._ROWS
+    use.charge("newcomer", 0.25, 1e6, 0.0)  # no free row: c0's (charged first) is taken
+    assert use.used("newcomer", 1e6, 0.0) == 0.25
+    assert use.used("c0", 1e6, 0.0) == 0.0
+    assert use.used("c1", 1e6, 0.0) == 0.5 and use.used(f"c{shared._ROWS - 2}", 1e6, 0.0) == 0.5
+    assert t.total(key_of("open", "keeper")) == 2.0
+    use.charge("c0", 0.5, 1e6 + 1, 0.0)  # c0 again: c1's row now
+    assert use.used("c0", 1e6 + 1, 0.0) == 0.5 and use.used("c1", 1e6 + 1, 0.0) == 0.0
+    t.close()
+
+
+def test_a_table_full_of_counts_names_what_it_expected(tmp_path: Path) -> None:
+    t = SharedTable(tmp_path / "limits.bin")
+    for i in range(shared._ROWS):
+        t.set(key_of("open", f"c{i}"), 1.0)
+    with pytest.raises(MemoryError, match=r"expected a free row in .*limits.bin \(8192 rows\), all are counts in use"):
+        t.set(key_of("open", "one more"), 1.0)
+    t.close()
