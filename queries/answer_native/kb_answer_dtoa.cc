@@ -2,7 +2,7 @@
 
     Linked into kb_answer.so when the library's header is installed (Debian libdouble-conversion-dev,
     `make native`); kb_answer.c then makes a float's JSON text from these digits instead of
-    snprintf() and a strtod() round trip (about 0.1 us a float instead of 1-2 us).
+    snprintf() and a strtod() round trip (0.2-0.5 us a float instead of 0.7-2.5 us).
 */
 #include <double-conversion/double-conversion.h>
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass, field
 from typing import Iterable, Sequence
+from xml.sax.saxutils import escape
 
 import numpy as np
 
@@ -195,7 +196,9 @@ class Event:
     name : local name (``TouchingSituation_<id>``); cls : qualified class (``knowrob_u:TouchingSituation``);
     task_context : the ``knowrob:taskContext`` string; start, end : seconds from the episode's start;
     links : (qualified property, local name of a ``log:`` individual) pairs, e.g.
-        ``("knowrob:objectActedOn", "Bowl_x1")``.
+        ``("knowrob:objectActedOn", "Bowl_x1")``;
+    strings : (qualified property, text) pairs written as ``xsd:string`` literals (their
+        properties declared as datatype properties), e.g. ``("knowrob:squeezeDepth", "0 1 0.5")``.
     """
 
     name: str
@@ -204,6 +207,7 @@ class Event:
     start: float
     end: float
     links: tuple[tuple[str, str], ...] = ()
+    strings: tuple[tuple[str, str], ...] = ()
 
 
 _EVENT_PROPERTIES = ("&knowrob;taskContext", "&knowrob;taskSuccess", "&knowrob;startTime", "&knowrob;endTime",
@@ -235,6 +239,8 @@ def event_data_text(tag: str, events: Sequence[Event], individuals: Sequence[tup
     """
     out = [_DOCTYPE, "\n\t<!-- Property Definitions -->\n"]
     out += [f'\t<owl:ObjectProperty rdf:about="{p}"/>\n' for p in _EVENT_PROPERTIES]
+    strings = dict.fromkeys(prop for e in events for prop, _ in e.strings)
+    out += [f'\t<owl:DatatypeProperty rdf:about="{_entity(p)}"/>\n' for p in strings]
     out.append("\n\t<!-- Class Definitions -->\n")
     out += [f'\t<owl:Class rdf:about="{c}"/>\n' for c in _EVENT_CLASSES]
     out.append("\n\t<!-- Event Individuals -->\n")
@@ -246,6 +252,7 @@ def event_data_text(tag: str, events: Sequence[Event], individuals: Sequence[tup
                    f'\t\t<rdf:type rdf:resource="{_entity(e.cls)}"/>\n'
                    f'\t\t<knowrob:taskContext rdf:datatype="&xsd;string">{e.task_context}</knowrob:taskContext>\n')
         out += [f'\t\t<{prop} rdf:resource="&log;{obj}"/>\n' for prop, obj in e.links]
+        out += [f'\t\t<{prop} rdf:datatype="&xsd;string">{escape(text)}</{prop}>\n' for prop, text in e.strings]
         out.append(f'\t\t<knowrob:startTime rdf:resource="&log;{times[e.start]}"/>\n'
                    f'\t\t<knowrob:endTime rdf:resource="&log;{times[e.end]}"/>\n'
                    "\t</owl:NamedIndividual>\n")

@@ -42,7 +42,7 @@ OBJECT_POSITION = (0.50, 0.0)
 TASK_CONTEXT = "Grasping complex-shaped objects (simulated VR operator)"
 _TABLE_SIZE = (1.2, 1.2, 0.05)
 #: The grasp event's squeeze depth (``xsd:string`` of 16 radians), written as the legacy logs write poses.
-SQUEEZE_PROPERTY = "&knowrob;squeezeDepth"
+SQUEEZE_PROPERTY = "knowrob:squeezeDepth"
 
 
 @dataclass
@@ -116,18 +116,9 @@ def demonstrate(name: str, yaw: float, seed: int, tag: str) -> Demonstration:
                           "closure": np.round(angles[int(np.searchsorted(motion.times, motion.close_end))], 3).tolist()})
 
 
-def _with_squeeze(text: str, grasp_event: str, depths: list[float]) -> str:
-    """EventData ``text`` with :data:`SQUEEZE_PROPERTY` declared and set on ``grasp_event`` (unchanged without depths)."""
-    if not depths:
-        return text
-    head = f'\t<owl:NamedIndividual rdf:about="&log;{grasp_event}">\n'
-    if text.count(head) != 1:
-        raise ValueError(f"expected the grasp event {grasp_event!r} once in the EventData text, got {text.count(head)}")
-    value = " ".join(f"{v:.4f}".rstrip("0").rstrip(".") if v else "0" for v in depths)
-    prop = SQUEEZE_PROPERTY.replace("&knowrob;", "knowrob:")
-    text = text.replace(head, f'{head}\t\t<{prop} rdf:datatype="&xsd;string">{value}</{prop}>\n')
-    declared = "\t<!-- Class Definitions -->\n"
-    return text.replace(declared, f'\t<owl:DatatypeProperty rdf:about="{SQUEEZE_PROPERTY}"/>\n\n{declared}', 1)
+def _squeeze_text(depths: list[float]) -> str:
+    """The squeeze depths as :data:`SQUEEZE_PROPERTY`'s text: radians, space-separated, trailing zeros dropped."""
+    return " ".join(f"{v:.4f}".rstrip("0").rstrip(".") if v else "0" for v in depths)
 
 
 def write_episode(demo: Demonstration, out_dir: Path) -> Path:
@@ -139,14 +130,15 @@ def write_episode(demo: Demonstration, out_dir: Path) -> Path:
     table = f"Table_{make_id(tag, 'table')}"
     root = Path(out_dir) / tag
     (root / "Episodes" / f"EventData_{tag}").mkdir(parents=True, exist_ok=True)
+    squeeze = ((SQUEEZE_PROPERTY, _squeeze_text(demo.squeeze)),) if demo.squeeze else ()
     events = [Event(f"GraspingSomething_{make_id(tag, 'grasp')}", "knowrob:GraspingSomething", "Grasp",
-                    demo.close_start, demo.close_end, (("knowrob:objectActedOn", obj), ("knowrob:performedBy", hand))),
+                    demo.close_start, demo.close_end, (("knowrob:objectActedOn", obj), ("knowrob:performedBy", hand)),
+                    squeeze),
               Event(f"PickUpSituation_{make_id(tag, 'lift')}", "knowrob:PickUpSituation", "PickUp",
                     demo.close_end, demo.lift_end, (("knowrob:objectActedOn", obj), ("knowrob:performedBy", hand)))]
-    text = event_data_text(tag, events, [(obj, cls), (hand, "Hand")], float(demo.times[-1]), TASK_CONTEXT,
-                           f"ShapeGrasps_{tag}")
     (root / "Episodes" / f"EventData_{tag}" / f"EventData_{tag}.owl").write_text(
-        _with_squeeze(text, events[0].name, demo.squeeze), encoding="utf-8")
+        event_data_text(tag, events, [(obj, cls), (hand, "Hand")], float(demo.times[-1]), TASK_CONTEXT,
+                        f"ShapeGrasps_{tag}"), encoding="utf-8")
     actors = [Actor(hand, demo.palm, demo.bones), Actor(obj, demo.object_poses),
               Actor(table, np.array([[0.45, 0.0, -0.025, 0.0, 0.0, 0.0, 1.0]]), static=True)]
     # Every tick is written (threshold 0): the fingers move while the hand stands still.
