@@ -4,7 +4,7 @@
 The per-client limits must hold across them, so their state lives in one small file,
 ``<data dir>/run/limits.bin``, mapped into every process (:class:`SharedTable`): a fixed table
 of rows ``(key, pid, value, when)``. Each process writes only its own rows (under an
-``fcntl`` lock on the file, microseconds); a total is the sum over the rows of the key of live
+``fcntl`` lock on the file, microseconds, taken by one thread of the process at a time); a total is the sum over the rows of the key of live
 processes, so a process that dies takes its share with it (rows of dead pids are cleared).
 
 * open queries of a client: each process's count (``QueryRegistry``);
@@ -31,6 +31,7 @@ import math
 import mmap
 import os
 import struct
+import threading
 import time
 from pathlib import Path
 from typing import Any, Optional
@@ -99,7 +100,7 @@ class SharedTable:
         self._keys, self._pids = self.rows["key"], self.rows["pid"]
         self._values, self._whens = self.rows["value"], self.rows["when"]
         self._mine: dict[int, int] = {}  # key -> index of this process's row (only this process writes it)
-        self._swept, self._held = 0.0, False
+        self._swept = 0.0
         self._lock = _Lock(self)
 
     def close(self) -> None:
@@ -190,7 +191,7 @@ class SharedTable:
         Readers call it too: a process that was killed left its rows, and a new process whose
         requests only read (a client refused at a cap) would count them for ever otherwise.
         """
-        if not self._held and time.monotonic() - self._swept > 1.0:
+        if time.monotonic() - self._swept > 1.0:
             with self._locked():
                 pass
 
@@ -237,21 +238,36 @@ class SharedTable:
 
 
 class _Lock:
-    """The table's file lock (``flock``); entering it also clears the rows of processes that are gone, once a second."""
+    """The table's lock: a thread lock, then the file's ``flock`` (which does not exclude the threads of one
+    process: they share the open file). Re-entered by the thread that holds it, the file is locked and
+    unlocked only by the outermost entry. Entering it also clears the rows of processes that are gone,
+    once a second."""
 
     def __init__(self, table: SharedTable) -> None:
         self.table = table
+        self._thread = threading.RLock()
+        self._depth = 0
 
     def __enter__(self) -> None:
+        self._thread.acquire()
         t = self.table
-        fcntl.flock(t._fd, fcntl.LOCK_EX)
-        t._held = True
+        if self._depth == 0:
+            try:
+                fcntl.flock(t._fd, fcntl.LOCK_EX)
+            except BaseException:
+                self._thread.release()
+                raise
+        self._depth += 1
         if time.monotonic() - t._swept > 1.0:
             t._sweep()
 
     def __exit__(self, *exc: Any) -> None:
-        self.table._held = False
-        fcntl.flock(self.table._fd, fcntl.LOCK_UN)
+        self._depth -= 1
+        try:
+            if self._depth == 0:
+                fcntl.flock(self.table._fd, fcntl.LOCK_UN)
+        finally:
+            self._thread.release()
 
 
 class SharedUse:

@@ -2,9 +2,11 @@
 a full table."""
 from __future__ import annotations
 
+import fcntl
 import math
 import subprocess
 import sys
+import threading
 from pathlib import Path
 
 import pytest
@@ -17,6 +19,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 CHILD = """
 import sys
+import threading
 sys.path.insert(0, {root!r})
 from queries._fairshare import FairShare
 from server.shared import SharedTable, SharedUse, key_of
@@ -129,4 +132,44 @@ def test_a_table_full_of_counts_names_what_it_expected(tmp_path: Path) -> None:
         t.set(key_of("open", f"c{i}"), 1.0)
     with pytest.raises(MemoryError, match=r"expected a free row in .*limits.bin \(8192 rows\), all are counts in use"):
         t.set(key_of("open", "one more"), 1.0)
+    t.close()
+
+
+def test_the_lock_excludes_another_thread_of_the_process(tmp_path: Path) -> None:
+    """``flock`` lets every thread of the process in at once (they share the open file); the table's
+    lock must not: a second thread's ``take`` waits until the first thread leaves."""
+    t = SharedTable(tmp_path / "limits.bin")
+    key = key_of("run", "c")
+    inside, leave, taken = threading.Event(), threading.Event(), threading.Event()
+
+    def hold() -> None:
+        with t._locked():
+            inside.set()
+            leave.wait()
+
+    holder = threading.Thread(target=hold, daemon=True)
+    holder.start()
+    assert inside.wait(10)
+    other = threading.Thread(target=lambda: (t.take(key, 1), taken.set()), daemon=True)
+    other.start()
+    try:
+        assert not taken.wait(0.3)      # the first thread still holds the table
+    finally:
+        leave.set()
+    holder.join()
+    other.join()
+    assert taken.is_set() and t.total(key) == 1.0
+    t.close()
+
+
+def test_a_nested_entry_leaves_the_file_unlocked(tmp_path: Path) -> None:
+    """``take`` enters the lock twice (its total sweeps dead processes' rows once a second); only the
+    outermost exit unlocks the file, and it does: another open file of it can be locked afterwards."""
+    path = tmp_path / "limits.bin"
+    t = SharedTable(path)
+    t._swept = 0.0                      # the sweep is due: ``total`` enters the lock again inside ``take``
+    assert t.take(key_of("run", "c"), 2)
+    with open(path, "rb") as f:
+        fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)   # raises BlockingIOError while held
+        fcntl.flock(f.fileno(), fcntl.LOCK_UN)
     t.close()
