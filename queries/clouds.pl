@@ -4,7 +4,9 @@
             point_cloud_centroid/2,     % +Cloud, -Centroid
             point_cloud_bounding_box/3, % +Cloud, -Min, -Max
             point_cloud_points/2,       % +Cloud, -Points
-            shape_grasp/5               % +Episode, +Object, -Class, -GraspPose, -MatchRate
+            shape_grasp/5,              % +Episode, +Object, -Class, -GraspPose, -MatchRate
+            shape_grasp_plan/3,         % +Episode, +Object, -Plan
+            grasp_plan_property/3       % +Plan, ?Key, ?Value
           ]).
 /** <module> The objects' stored point clouds and the grasps planned from them
 
@@ -17,9 +19,15 @@ cloud is the term
 (Episode and Object IRIs, N points, `[X,Y,Z]` centroid and bounding-box
 corners); its points are read from the memory only when asked for
 (point_cloud_points/2). The memory answers through the foreign predicate
-user:kb_cloud_call/2 (queries/_clouds.py); shape_grasp/5 asks the
-shape-grasp learner through user:kb_shape_grasp_call/2, which the
-service registers (learners/shape_grasp/).
+user:kb_cloud_call/2 (queries/_clouds.py); shape_grasp_plan/3 (and
+shape_grasp/5, a part of its plan) asks the shape-grasp learner through
+user:kb_shape_grasp_call/2, which the service registers
+(learners/shape_grasp/). A plan is the term
+
+    grasp_plan(Class, GraspPose, MatchRate, Demonstration, Preshape,
+               Closure, Squeeze, Trajectory)
+
+read with grasp_plan_property/3: what `POST /api/grasps/plan` answers.
 */
 
 :- use_module(library(lists)).
@@ -81,16 +89,27 @@ point_cloud_points(Cloud, _) :- type_error(point_cloud, Cloud).
 
 %!  shape_grasp(+Episode, +Object, -Class, -GraspPose, -MatchRate) is semidet.
 %
-%   The grasp the shape-grasp learner plans for Object's stored cloud
-%   against the demonstrations of the other episodes: Class the class it
-%   recognises from the object's stored views (an IRI), GraspPose the
-%   hand's tool frame `[X,Y,Z,QX,QY,QZ,QW]` in the map, MatchRate the
-%   fraction of the best demonstration's cloud that lands on this one.
-%   Fails when no learner is registered (the service registers one).
+%   The class, grasp pose and match rate of shape_grasp_plan/3's plan for
+%   Object's stored cloud: Class the class the learner recognises from the
+%   object's stored views (an IRI), GraspPose the hand's tool frame
+%   `[X,Y,Z,QX,QY,QZ,QW]` in the map, MatchRate the fraction of the best
+%   demonstration's cloud that lands on this one. Fails when no learner is
+%   registered (the service registers one).
 %
 %   @error model_error(Message) if the learner cannot plan (no
 %   demonstration of the class, no cloud of Object).
 shape_grasp(Ep, Obj, Class, Pose, Rate) :-
+    shape_grasp_plan(Ep, Obj, grasp_plan(Class, Pose, Rate, _, _, _, _, _)).
+
+%!  shape_grasp_plan(+Episode, +Object, -Plan) is semidet.
+%
+%   Plan is the shape-grasp learner's plan for Object's stored cloud
+%   against the demonstrations of the other episodes (see the module
+%   documentation for its term, grasp_plan_property/3 for its parts).
+%   Fails when no learner is registered.
+%
+%   @error model_error(Message) if the learner cannot plan.
+shape_grasp_plan(Ep, Obj, grasp_plan(Class, Pose, Rate, Demo, Pre, Clo, Sq, Traj)) :-
     kb:episode_key(Ep, _, Tag),
     must_be(nonvar, Obj),
     kb_resolve(Obj, O),
@@ -102,7 +121,43 @@ shape_grasp(Ep, Obj, Class, Pose, Rate) :-
     get_dict(class, Json, Local0),
     atom_concat('http://knowrob.org/kb/knowrob.owl#', Local0, Class),
     get_dict(grasp_pose, Json, Pose),
-    get_dict(match_rate, Json, Rate).
+    get_dict(match_rate, Json, Rate),
+    get_dict(episode, Json, DemoTag),
+    kb:episode_key(DemoTag, Demo, _),
+    get_dict(preshape, Json, Pre),
+    get_dict(closure, Json, Clo),
+    get_dict(squeeze, Json, Sq0),
+    ( Sq0 == null -> Sq = [] ; Sq = Sq0 ),
+    get_dict(trajectory, Json, Traj).
+
+%!  grasp_plan_property(+Plan, ?Key, ?Value) is nondet.
+%
+%   Value is Plan's part Key: `class` (IRI), `grasp_pose` (the tool
+%   frame `[X,Y,Z,QX,QY,QZ,QW]`, map), `match_rate`, `demonstration` (the
+%   episode IRI whose grasp was carried over), `preshape` and `closure`
+%   (the hand's 16 joint angles, rad, before the approach and closed as
+%   demonstrated), `squeeze` (the 16 joints' squeeze depths the
+%   demonstration recorded, rad; `[]` when it recorded none) and
+%   `trajectory` (the approach: rows `[T,X,Y,Z,QX,QY,QZ,QW]`, seconds
+%   from its start and the tool frame in the map, start first).
+%
+%   @error type_error(grasp_plan, Plan) if Plan is not a plan.
+grasp_plan_property(Plan, Key, Value) :-
+    (   Plan = grasp_plan(_, _, _, _, _, _, _, _)
+    ->  true
+    ;   type_error(grasp_plan, Plan)
+    ),
+    plan_arg(Key, N),
+    arg(N, Plan, Value).
+
+plan_arg(class, 1).
+plan_arg(grasp_pose, 2).
+plan_arg(match_rate, 3).
+plan_arg(demonstration, 4).
+plan_arg(preshape, 5).
+plan_arg(closure, 6).
+plan_arg(squeeze, 7).
+plan_arg(trajectory, 8).
 
 cloud_call(Term, Json) :-
     current_predicate(user:kb_cloud_call/2),

@@ -28,7 +28,9 @@ user:kb_cloud_call(Request, Answer) :-
 user:kb_shape_grasp_call(Request, Answer) :-
     atom_json_dict(Request, D, [value_string_as(atom)]),
     (   D.tag == mA, D.object == 'Cup_a1'
-    ->  Answer = '{"class": "Cup", "grasp_pose": [1.0, 1.0, 0.1, 0.0, 0.0, 0.0, 1.0], "match_rate": 0.75}'
+    ->  Answer = '{"class": "Cup", "grasp_pose": [1.0, 1.0, 0.1, 0.0, 0.0, 0.0, 1.0], "match_rate": 0.75, "episode": "mB", "preshape": [0.1, 0.2], "closure": [0.3, 0.4], "squeeze": null, "trajectory": [[0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 1.0], [1.5, 1.0, 1.0, 0.1, 0.0, 0.0, 0.0, 1.0]]}'
+    ;   D.tag == mB, D.object == 'Cup_a1'
+    ->  Answer = '{"class": "Cup", "grasp_pose": [1.0, 1.0, 0.1, 0.0, 0.0, 0.0, 1.0], "match_rate": 0.5, "episode": "mA", "preshape": [0.1, 0.2], "closure": [0.3, 0.4], "squeeze": [0.05, 0.0], "trajectory": [[0.0, 1.0, 1.0, 0.1, 0.0, 0.0, 0.0, 1.0]]}'
     ;   Answer = '{"error": "expected a stored cloud"}'
     ).
 
@@ -60,5 +62,19 @@ test(shape_grasp, C-P-R == 'http://knowrob.org/kb/knowrob.owl#Cup'-[1.0, 1.0, 0.
     shape_grasp(mA, 'Cup_a1', C, P, R).
 test(shape_grasp_error, error(model_error('expected a stored cloud'), _)) :-
     shape_grasp(mA, 'Bowl_a1', _, _, _).
+test(shape_grasp_plan, KVs == [class-'http://knowrob.org/kb/knowrob.owl#Cup',
+                               grasp_pose-[1.0, 1.0, 0.1, 0.0, 0.0, 0.0, 1.0], match_rate-0.75,
+                               demonstration-D, preshape-[0.1, 0.2], closure-[0.3, 0.4], squeeze-[],
+                               trajectory-[[0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 1.0], [1.5, 1.0, 1.0, 0.1, 0.0, 0.0, 0.0, 1.0]]]) :-
+    l('UnrealExperiment_mB', D),
+    shape_grasp_plan(mA, 'Cup_a1', Plan),
+    findall(K-V, grasp_plan_property(Plan, K, V), KVs).
+test(shape_grasp_plan_squeeze, S-D == [0.05, 0.0]-E) :-
+    l('UnrealExperiment_mA', E),
+    shape_grasp_plan(mB, 'Cup_a1', Plan),
+    grasp_plan_property(Plan, squeeze, S),
+    grasp_plan_property(Plan, demonstration, D).
+test(not_a_plan, error(type_error(grasp_plan, foo))) :-
+    grasp_plan_property(foo, class, _).
 
 :- end_tests(clouds).

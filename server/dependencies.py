@@ -176,7 +176,7 @@ def start_service(settings: Settings, engine: Any, announce: Callable[[str], Any
         from learners.answer import LearnedAnswers
 
         eng.learned = LearnedAnswers(settings.models_path)
-    if getattr(eng, "shape_grasp", None) is None:  # shape_grasp/5 and POST /api/grasps/plan
+    if getattr(eng, "shape_grasp", None) is None:  # shape_grasp_plan/3 and POST /api/grasps/plan
         from learners.shape_grasp.service import ShapeGraspAnswers
 
         eng.shape_grasp = ShapeGraspAnswers(memory, settings.models_path)

@@ -1,7 +1,7 @@
 """The shape-grasp learner as the service uses it: one planner, its lock, the Prolog handler.
 
 :class:`ShapeGraspAnswers` is what the server sets as ``Engine.shape_grasp`` (the handler of
-``shape_grasp/5`` in queries/clouds.pl, called on the Prolog thread) and what
+``shape_grasp_plan/3`` in queries/clouds.pl, called on the Prolog thread) and what
 ``POST /api/grasps/plan`` plans with (called from a worker thread). A lock serialises the two:
 the planner re-reads the demonstrations when the memory changed, which must not interleave.
 The service starts :meth:`ShapeGraspAnswers.warm_up` (the demonstrations read and the classifier
@@ -66,8 +66,9 @@ class ShapeGraspAnswers:
                                        upright=upright)
 
     def __call__(self, request: dict[str, Any]) -> dict[str, Any]:
-        """The answer of ``shape_grasp/5``: ``{"tag", "object"}`` -> class, grasp pose, match rate."""
+        """The answer of ``shape_grasp_plan/3``: ``{"tag", "object"}`` -> the plan (its timings left out)."""
         with self._lock:
             plan = self.planner().plan_stored(str(request["tag"]), str(request["object"]))
-        return {"class": plan.cls, "grasp_pose": plan.grasp_pose, "match_rate": plan.match_rate,
-                "episode": plan.episode}
+        answer = plan.as_json()
+        del answer["timings"]
+        return answer

@@ -110,3 +110,14 @@ def test_cloud_predicates_and_shape_grasp(client: TestClient, shape_engine: Any)
     own = next(d for d in demo if d.episode == "HammerDemo0")
     truth = pose_compose(list(own.object_pose), GRASPS["Hammer"])
     assert np.linalg.norm(np.asarray(row["P"][:3]) - truth[:3]) < 0.01
+    [plan] = shape_engine.query("shape_grasp_plan('HammerDemo0', 'Hammer_HammerDemo0', Plan), "
+                                "forall(member(K, [class, grasp_pose, match_rate]), grasp_plan_property(Plan, K, _)), "
+                                "grasp_plan_property(Plan, grasp_pose, P), grasp_plan_property(Plan, demonstration, D), "
+                                "grasp_plan_property(Plan, trajectory, T), grasp_plan_property(Plan, closure, C), "
+                                "grasp_plan_property(Plan, squeeze, S)")
+    assert plan["P"] == row["P"]                   # the same plan as shape_grasp/5's
+    others = {d.episode for d in demo if d.cls == "Hammer"} - {"HammerDemo0"}
+    assert plan["D"] in {f"http://knowrob.org/kb/unreal_log.owl#UnrealExperiment_{e}" for e in others}
+    # the approach's rows [t, x, y, z, qx, qy, qz, qw] end at the grasp pose
+    assert len(plan["T"]) == 50 and np.allclose(plan["T"][-1][1:], plan["P"], atol=1e-3)
+    assert len(plan["C"]) == 16 and plan["S"] == []                                         # no squeeze recorded here
