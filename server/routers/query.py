@@ -73,16 +73,60 @@ def page_format(request: Request) -> str:
     return fmt
 
 
-def _page_fields(page: Any) -> tuple[Optional[dict[str, Any]], dict[str, str]]:
-    """The page's ``truncated`` (null or the limit that cut bindings) and ``labels``."""
-    labels: dict[str, str] = {}
+#: Each IRI's member of a page's ``labels`` as the page writes it: its JSON text (``"iri":"label"``) and
+#: its CBOR pair's bytes, remembered (the namespaces are fixed; cleared once ``_MEMBERS_MAX`` are held):
+#: a page of the verbatim join lists ~1,200 IRIs, whose labels then cost a lookup each, not an encoding.
+_JSON_MEMBERS: dict[str, str] = {}
+_CBOR_MEMBERS: dict[str, bytes] = {}
+_MEMBERS_MAX = 1 << 16
+_dumps = json.JSONEncoder(separators=(",", ":"), ensure_ascii=False).encode
+
+
+def _members(iris: list[str], fmt: str) -> list[Any]:
+    """Each IRI's ``labels`` member in ``fmt`` (JSON text or CBOR bytes), in the order of ``iris``."""
+    cache: dict[str, Any] = _CBOR_MEMBERS if fmt == "cbor" else _JSON_MEMBERS
+    missing = [iri for iri in iris if iri not in cache]
+    if missing:
+        if len(cache) + len(missing) > _MEMBERS_MAX:
+            cache.clear()
+            missing = list(iris)
+        if fmt == "cbor":
+            import cbor2
+
+            cache.update((iri, cbor2.dumps(iri) + cbor2.dumps(_short_name(iri))) for iri in missing)
+        else:
+            cache.update((iri, f"{_dumps(iri)}:{_dumps(_short_name(iri))}") for iri in missing)
+    return list(map(cache.__getitem__, iris))
+
+
+def _cbor_map_head(n: int) -> bytes:
+    """The head of a CBOR map of ``n`` pairs, as cbor2 writes it."""
+    if n < 24:
+        return bytes([0xA0 + n])
+    for code, size in ((0xB8, 1), (0xB9, 2), (0xBA, 4)):
+        if n < 1 << (8 * size):
+            return bytes([code]) + n.to_bytes(size, "big")
+    return b"\xbb" + n.to_bytes(8, "big")
+
+
+def _labels_encoded(page: Any, fmt: str) -> "str | bytes":
+    """The page's ``labels`` (each IRI of its rows and its short name) as JSON text or CBOR bytes."""
     if page.iris is not None:  # the writer listed them: no need to decode the rows
-        labels = {iri: _short_name(iri) for iri in page.iris}
+        iris = list(dict.fromkeys(page.iris))
     else:
-        _labels(page.solutions, labels)
-    truncated = ({"limit": "max_answer_bytes", "solutions": page.count, "values": page.cut_values}
-                 if page.cut_values else None)
-    return truncated, labels
+        found: dict[str, str] = {}
+        _labels(page.solutions, found)
+        iris = list(found)
+    members = _members(iris, fmt)
+    if fmt == "cbor":
+        return _cbor_map_head(len(members)) + b"".join(members)
+    return "{" + ",".join(members) + "}"
+
+
+def _truncated(page: Any) -> Optional[dict[str, Any]]:
+    """The page's ``truncated``: null, or the limit that cut bindings."""
+    return ({"limit": "max_answer_bytes", "solutions": page.count, "values": page.cut_values}
+            if page.cut_values else None)
 
 
 def page_response(page: Any, fmt: str, extra: Optional[dict[str, Any]] = None) -> Response:
@@ -91,20 +135,24 @@ def page_response(page: Any, fmt: str, extra: Optional[dict[str, Any]] = None) -
     The fields, in this order: ``id``, ``vars``, ``solutions``, ``more``, ``count`` (solutions delivered
     so far), ``truncated`` (null or the limit that cut bindings), ``labels``, then ``extra`` (the cursor).
     """
-    truncated, labels = _page_fields(page)
-    tail = {"more": page.more, "count": page.count, "truncated": truncated, "labels": labels, **(extra or {})}
+    head = {"more": page.more, "count": page.count, "truncated": _truncated(page)}
+    rest = extra or {}
+    labels = _labels_encoded(page, fmt)
     if fmt == "cbor":
         import cbor2
 
-        parts = [bytes([0xA0 + 3 + len(tail)]),  # a map of fewer than 24 fields
+        parts = [bytes([0xA0 + 3 + len(head) + 1 + len(rest)]),  # a map of fewer than 24 fields
                  cbor2.dumps("id"), cbor2.dumps(page.id), cbor2.dumps("vars"), cbor2.dumps(page.vars),
                  cbor2.dumps("solutions"), page.rows_cbor]
-        for k, v in tail.items():
+        for k, v in head.items():
+            parts += [cbor2.dumps(k), cbor2.dumps(v)]
+        assert isinstance(labels, bytes)
+        parts += [cbor2.dumps("labels"), labels]
+        for k, v in rest.items():
             parts += [cbor2.dumps(k), cbor2.dumps(v)]
         return Response(b"".join(parts), media_type=PAGE_MEDIA_TYPES["cbor"])
-    dumps = json.JSONEncoder(separators=(",", ":"), ensure_ascii=False).encode
-    body = (f'{{"id":{int(page.id)},"vars":{dumps(page.vars)},"solutions":{page.rows_json},'
-            + dumps(tail)[1:])
+    body = (f'{{"id":{int(page.id)},"vars":{_dumps(page.vars)},"solutions":{page.rows_json},'
+            f'{_dumps(head)[1:-1]},"labels":{labels}' + (f",{_dumps(rest)[1:]}" if rest else "}"))
     return Response(body.encode("utf-8"), media_type=PAGE_MEDIA_TYPES["json"])
 
 

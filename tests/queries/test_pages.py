@@ -78,3 +78,16 @@ def test_a_json_page_writes_each_float_as_printf_would(engine: Any) -> None:
     page = asyncio.run(engine.aopen_query(goal, 1000, sandboxed=True, fmt="json"))
     assert isinstance(page.rows, str) and page.more is False
     assert re.findall(r'"X":([^,}]+)', page.rows) == [_printf_text(x) for x in floats]
+
+
+def test_cbor_rows_decode_to_dicts_with_or_without_rows_written_in_prolog() -> None:
+    import cbor2
+
+    from queries._results import decode_cbor_rows
+
+    names = ["X", "Y"]
+    arrays = cbor2.dumps([[1, "a"], [2.5, [1.0, None]]])
+    assert decode_cbor_rows(arrays, names) == [{"X": 1, "Y": "a"}, {"X": 2.5, "Y": [1.0, None]}]
+    mixed = cbor2.dumps([[1, "a"], cbor2.CBORTag(262, b'{"X":"\\u00e9","Y":3}'), [2, "b"]])
+    assert decode_cbor_rows(mixed, names) == [{"X": 1, "Y": "a"}, {"X": "é", "Y": 3}, {"X": 2, "Y": "b"}]
+    assert decode_cbor_rows(cbor2.dumps([]), names) == []
