@@ -361,9 +361,17 @@ def _report_alone(m: dict) -> dict:
             "cpu_ratios": {k: v / cpu["in-engine"] for k, v in cpu.items()}}
 
 
+def http_stack() -> str:
+    """The event loop and HTTP parser uvicorn's ``auto`` takes in this environment: uvloop and httptools if installed."""
+    import importlib.util
+
+    loop = "uvloop" if importlib.util.find_spec("uvloop") else "asyncio"
+    return f"{loop} + {'httptools' if importlib.util.find_spec('httptools') else 'h11'}"
+
+
 def _report(a: argparse.Namespace, what: str, m: dict) -> int:
     """Print the numbers against the targets (and write ``--json``); the number of errors."""
-    print(f"memory: {what}; service ready in {m['ready']:.1f} s (loopback)")
+    print(f"memory: {what}; service ready in {m['ready']:.1f} s (loopback, uvicorn on {http_stack()})")
     alone = _report_alone(m)
     out = {"memory": what, "clients": a.clients, "alone": alone, **_report_load(a, m)}
     n_err = out["errors_n"]

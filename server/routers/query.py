@@ -109,18 +109,24 @@ def _cbor_map_head(n: int) -> bytes:
     return b"\xbb" + n.to_bytes(8, "big")
 
 
-def _labels_encoded(page: Any, fmt: str) -> "str | bytes":
-    """The page's ``labels`` (each IRI of its rows and its short name) as JSON text or CBOR bytes."""
+def _page_iris(page: Any) -> list[str]:
+    """The distinct IRIs of the page's rows, in the order they first come."""
     if page.iris is not None:  # the writer listed them: no need to decode the rows
-        iris = list(dict.fromkeys(page.iris))
-    else:
-        found: dict[str, str] = {}
-        _labels(page.solutions, found)
-        iris = list(found)
-    members = _members(iris, fmt)
-    if fmt == "cbor":
-        return _cbor_map_head(len(members)) + b"".join(members)
-    return "{" + ",".join(members) + "}"
+        return list(dict.fromkeys(page.iris))
+    found: dict[str, str] = {}
+    _labels(page.solutions, found)
+    return list(found)
+
+
+def _labels_json(page: Any) -> str:
+    """The page's ``labels`` (each IRI of its rows and its short name) as JSON text."""
+    return "{" + ",".join(_members(_page_iris(page), "json")) + "}"
+
+
+def _labels_cbor(page: Any) -> bytes:
+    """The page's ``labels`` as CBOR."""
+    members = _members(_page_iris(page), "cbor")
+    return _cbor_map_head(len(members)) + b"".join(members)
 
 
 def _truncated(page: Any) -> Optional[dict[str, Any]]:
@@ -137,7 +143,6 @@ def page_response(page: Any, fmt: str, extra: Optional[dict[str, Any]] = None) -
     """
     head = {"more": page.more, "count": page.count, "truncated": _truncated(page)}
     rest = extra or {}
-    labels = _labels_encoded(page, fmt)
     if fmt == "cbor":
         import cbor2
 
@@ -146,13 +151,12 @@ def page_response(page: Any, fmt: str, extra: Optional[dict[str, Any]] = None) -
                  cbor2.dumps("solutions"), page.rows_cbor]
         for k, v in head.items():
             parts += [cbor2.dumps(k), cbor2.dumps(v)]
-        assert isinstance(labels, bytes)
-        parts += [cbor2.dumps("labels"), labels]
+        parts += [cbor2.dumps("labels"), _labels_cbor(page)]
         for k, v in rest.items():
             parts += [cbor2.dumps(k), cbor2.dumps(v)]
         return Response(b"".join(parts), media_type=PAGE_MEDIA_TYPES["cbor"])
     body = (f'{{"id":{int(page.id)},"vars":{_dumps(page.vars)},"solutions":{page.rows_json},'
-            f'{_dumps(head)[1:-1]},"labels":{labels}' + (f",{_dumps(rest)[1:]}" if rest else "}"))
+            f'{_dumps(head)[1:-1]},"labels":{_labels_json(page)}' + (f",{_dumps(rest)[1:]}" if rest else "}"))
     return Response(body.encode("utf-8"), media_type=PAGE_MEDIA_TYPES["json"])
 
 
