@@ -13,7 +13,8 @@ fresh Python process:
    (the first query after opening), then the same query in-engine (``bench_kb:bench_goal``,
    median of ``--repeat``), ``--calls`` random ``actor_pose/4`` calls from Prolog, the same
    lookups as a plain numpy ``searchsorted`` over the same columns in Python, and the process's
-   peak resident memory.
+   peak resident memory. The join runs after the heap's collapse into huge pages has ended
+   (``queries/_hugepages.py``); ``--small-pages-too`` reopens both memories once more without it.
 
 For the base memory, step 1 is also run the way the previous version did it (rdflib graphs,
 plain ``qcompile/1``): the cold reopen's own baseline. Every figure is printed beside its
@@ -24,7 +25,7 @@ the first in-engine run of the verbatim query costs beyond the second (the just-
 with the indexes built at open and without.
 
 Usage: python bench/bench_growth.py [--dir /tmp/growth900] [--base-dir /tmp/growth90]
-       [--skip-first-open] [--repeat 20] [--calls 20000] [--json out.json] [--profile]
+       [--skip-first-open] [--small-pages-too] [--repeat 20] [--calls 20000] [--json out.json] [--profile]
 """
 from __future__ import annotations
 
@@ -84,9 +85,12 @@ import numpy as np
 from kb.errors import QueryLimitExceeded
 from kb.settings import Settings
 from kb.memory import Memory
+import threading
+import queries._prolog_thread as P
 from queries.engine import Engine
 from queries import _plterm as pt
 from bench.bench_query import VERBATIM
+P.HUGE_PAGES_AFTER_LOAD = {huge!r}
 t_import, c_import = time.perf_counter(), time.process_time()
 mem = Memory(Settings(data_dir={dir!r}, _env_file=None))
 eng = Engine(mem)
@@ -96,9 +100,13 @@ try:
 except QueryLimitExceeded as e:
     first = dict(solutions=0, error=str(e).split(" (in goal")[0])
 t_first, c_first = time.perf_counter(), time.process_time()
+for t in threading.enumerate():  # the heap's collapse into huge pages, if still running
+    if t.name == "huge-pages":
+        t.join()
+huge_wait = time.perf_counter() - t_first
 eng.raw(f"use_module({{pt.atom({root!r} + '/bench/bench_kb.pl')}})")
-rj = eng.raw(f"term_string(G, {{pt.string(VERBATIM)}}), kb_plan:kb_plan(G, P), "
-             f"bench_kb:bench_goal(user:P, {repeat}, Count, Times, Inf)")[0]
+rj = eng.raw(f"term_string(G, {{pt.string(VERBATIM)}}), kb_plan:kb_plan(G, P), statistics(cputime, C0), "
+             f"bench_kb:bench_goal(user:P, {repeat}, Count, Times, Inf), statistics(cputime, C1), Cpu is C1 - C0")[0]
 join = [float(x) for x in rj["Times"]]
 dur = min(i.end for i in mem.episodes())
 r = eng.raw(f"bench_kb:bench_actor_pose({calls}, {{pt.number(dur)}}, 1, Times, Fails)")[0]
@@ -119,11 +127,12 @@ for j in rng.integers(0, len(tracks), {calls}):
     py.append((time.perf_counter() - a) * 1e6)
 status = open("/proc/self/status").read()
 rss_now = int(status.split("VmRSS:")[1].split()[0]) * 1024
+huge = int(open("/proc/self/smaps_rollup").read().split("AnonHugePages:")[1].split()[0]) * 1024
 print("RESULT " + json.dumps(dict(
     imports_s=t_import - t_start, reopen_s=t_open - t_import, first_query_s=t_first - t_open, first_query=first,
-    reopen_cpu_s=c_open - c_import, first_query_cpu_s=c_first - c_open, service_peak_rss_bytes=rss_service,
+    reopen_cpu_s=c_open - c_import, huge_pages_wait_s=huge_wait, huge_page_bytes=huge, first_query_cpu_s=c_first - c_open, service_peak_rss_bytes=rss_service,
     time_limit_s=float(mem.settings.query_time_limit),
-    join_median_ms=statistics.median(join), join_solutions=int(rj["Count"]),
+    join_median_ms=statistics.median(join), join_cpu_ms=float(rj["Cpu"]) * 1000 / ({repeat} + 2), join_solutions=int(rj["Count"]),
     pose_median_us=statistics.median(pose), pose_p90_us=float(np.percentile(pose, 90)), pose_failures=int(r["Fails"]),
     py_median_us=statistics.median(py), py_p90_us=float(np.percentile(py, 90)),
     peak_rss_bytes=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, rss_bytes=rss_now)))
@@ -220,8 +229,8 @@ def first_open(data_dir: str, old: bool = False) -> dict[str, Any]:
     return child(FIRST_OPEN.format(root=str(ROOT), dir=data_dir, old=old))
 
 
-def reopen(data_dir: str, repeat: int, calls: int) -> dict[str, Any]:
-    return child(REOPEN.format(root=str(ROOT), dir=data_dir, repeat=repeat, calls=calls))
+def reopen(data_dir: str, repeat: int, calls: int, huge: bool = True) -> dict[str, Any]:
+    return child(REOPEN.format(root=str(ROOT), dir=data_dir, repeat=repeat, calls=calls, huge=huge))
 
 
 def load() -> str:
@@ -260,7 +269,16 @@ def report(big: dict[str, Any], base: dict[str, Any]) -> None:
           f"[target: within the {r['time_limit_s']:g} s time limit: {ok(f['error'] is None)}]")
     ratio = r["join_median_ms"] / q["join_median_ms"]
     print(f"verbatim join in-engine, median: {r['join_median_ms']:.1f} ms ({r['join_solutions']} solutions) beside "
-          f"{q['join_median_ms']:.1f} ms ({q['join_solutions']}) = {ratio:.1f}x  [target <= {TARGET_JOIN_RATIO:g}x: {ok(ratio <= TARGET_JOIN_RATIO)}]")
+          f"{q['join_median_ms']:.1f} ms ({q['join_solutions']}) = {ratio:.1f}x  [target <= {TARGET_JOIN_RATIO:g}x: {ok(ratio <= TARGET_JOIN_RATIO)}]"
+          f"; CPU a run (the mean over all runs) {r['join_cpu_ms']:.1f} / {q['join_cpu_ms']:.1f} ms = {r['join_cpu_ms'] / q['join_cpu_ms']:.1f}x"
+          f"; heap in huge pages {r['huge_page_bytes'] / 2**30:.2f} / {q['huge_page_bytes'] / 2**30:.2f} GiB "
+          f"(the collapse ended {r['huge_pages_wait_s']:.2f} s after the first query)")
+    if "small" in big:
+        rs, qs = big["small"], base["small"]
+        print(f"  the same with the heap left in small pages (the previous way): {rs['join_median_ms']:.1f} ms beside "
+              f"{qs['join_median_ms']:.1f} ms = {rs['join_median_ms'] / qs['join_median_ms']:.1f}x (CPU {rs['join_cpu_ms']:.1f} / "
+              f"{qs['join_cpu_ms']:.1f} ms = {rs['join_cpu_ms'] / qs['join_cpu_ms']:.1f}x); reopen "
+              f"{rs['reopen_s']:.2f} / {qs['reopen_s']:.2f} s, first query {rs['first_query_s']:.2f} / {qs['first_query_s']:.2f} s")
     print(f"actor_pose/4 from Prolog: median {r['pose_median_us']:.1f} us, p90 {r['pose_p90_us']:.1f} us "
           f"({r['pose_failures']} failures) beside {q['pose_median_us']:.1f} / {q['pose_p90_us']:.1f} us; "
           f"numpy searchsorted in Python, same memory: {r['py_median_us']:.1f} / {r['py_p90_us']:.1f} us  "
@@ -282,6 +300,8 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=20, help="runs of the in-engine join")
     ap.add_argument("--calls", type=int, default=20_000, help="actor_pose/4 calls")
     ap.add_argument("--json", help="also write the results to this file")
+    ap.add_argument("--small-pages-too", action="store_true",
+                    help="also reopen both memories with the heap left in small pages (the join's baseline)")
     ap.add_argument("--profile", action="store_true",
                     help="only profile the reopen of --dir and its first query (indexes built at open or not)")
     a = ap.parse_args()
@@ -300,6 +320,9 @@ def main() -> None:
         res["big"]["open"] = first_open(a.dir)
     res["base"]["reopen"] = reopen(a.base_dir, a.repeat, a.calls)
     res["big"]["reopen"] = reopen(a.dir, a.repeat, a.calls)
+    if a.small_pages_too:
+        res["base"]["small"] = reopen(a.base_dir, a.repeat, a.calls, huge=False)
+        res["big"]["small"] = reopen(a.dir, a.repeat, a.calls, huge=False)
     print(f"end: {load()}")
     report(res["big"], res["base"])
     if a.json:

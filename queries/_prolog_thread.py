@@ -18,7 +18,7 @@ from typing import Any, Optional, Protocol
 
 from kb.errors import PrologUnavailable, QueryError
 from kb.memory import Memory
-from queries import _plterm as pt
+from queries import _hugepages, _plterm as pt
 from queries._qthreads import Replies
 from queries.mirror import compile_facts, qlf_matches, triple_part
 
@@ -37,6 +37,8 @@ PROLOG_DIR = Path(__file__).resolve().parent
 #: Build the large fact predicates' just-in-time indexes while loading them (kb:kb_load_fact_parts/3)
 #: rather than in the first query that needs them.
 INDEX_AT_OPEN = True
+#: Collapse the Prolog heap into huge pages after a load, in a low-priority thread (``_hugepages.py``).
+HUGE_PAGES_AFTER_LOAD = True
 
 
 def check_swipl() -> str:
@@ -215,6 +217,8 @@ class _PrologThread:
         self.loaded = list(wanted)
         if self.native is not None:
             self.native.register(tags)
+        if new and HUGE_PAGES_AFTER_LOAD:
+            _hugepages.collapse_in_background()
 
 
 def _open_in_background(tables: Any, tags: list[str]) -> threading.Thread:

@@ -130,7 +130,8 @@ filter(_ =\= _).
 %   order(+Goals, +Bound, -Ordered, -BoundAfter)
 %   Greedy with one step of look-ahead: the next goal is the ready one
 %   whose estimated branching times the cheapest branching it enables
-%   next is least (first on ties). Constant names are resolved once here.
+%   next is least (on ties a filter, then the goal written first).
+%   Constant names are resolved once here.
 order(Gs, B0, Ordered, B) :-
     global_stats(Stats),
     length(Gs, N),
@@ -183,11 +184,15 @@ canonical_arg(B, Canon, n, A) :-
     ;   atomic(A)
     ).
 
+%   best(+Items, +Bound, +Stats, -Best, -Rest): the least score; of equal
+%   scores a filter (it binds nothing and costs a comparison, where a
+%   bound generator looks up clauses), then the goal written first.
 best(Items, B, Stats, Best, Rest) :-
-    findall(Score-I,
-            ( member(It, Items), It = item(I, _, _),
+    findall((Score-Rank)-I,
+            ( member(It, Items), It = item(I, G, _),
               cost(It, B, Stats, C),
-              lookahead(It, Items, B, Stats, C, Score)
+              lookahead(It, Items, B, Stats, C, Score),
+              ( filter(G) -> Rank = 0 ; Rank = 1 )
             ), Scored),
     (   Scored == []
     ->  Items = [Best|Rest]

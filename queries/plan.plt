@@ -5,7 +5,7 @@ The expected plan of the object-likely-location query is computed by hand
 from the statistics in mini.pl (2 episodes, 8 events, 3 grasps, 5
 touches, 2 bowls, objectActedOn 3 triples over 3 objects, inContact 10
 triples over 5 subjects and 6 objects), following the cost model of
-plan.pl; ties go to the goal written first.
+plan.pl; ties go to a filter, then to the goal written first.
 */
 
 :- prolog_load_context(directory, Dir),
@@ -37,7 +37,7 @@ oll(v(Object, Episode, Event, Start, End, Touch, TStart, TEnd, Surface, OPose, S
 
 %   oll_planned(?Vars, -Goal): the order kb_plan/2 must produce on mini.pl.
 %   Score = branching × the cheapest branching it enables next (look-ahead);
-%   ties go to the goal written first. Names come back resolved.
+%   ties go to a filter, then to the goal written first. Names come back resolved.
 oll_planned(v(Object, Episode, Event, Start, End, Touch, TStart, TEnd, Surface, OPose, SPose),
     ( subclass_of(Object, KR:'Bowl'),                % 2 bowls + 1 = 3, next property 3/3 = 1: 3
                                                      % (type(Event, Grasping) 3 × 1 ties; written later)
@@ -47,10 +47,10 @@ oll_planned(v(Object, Episode, Event, Start, End, Touch, TStart, TEnd, Surface, 
       type(Event, KR:'GraspingSomething'),           % 1
       property(Touch, KR:inContact, Object),         % 10/6 objects ≈ 1.67 < occurs(+Ep) 8/2 = 4
       occurs(Episode, Touch, TStart, TEnd),          % 1
-      type(Touch, KR:'TouchingSituation'),           % 1 × filter 0.5 ties the filter's 0.5 × 1
-      time_between(Start, TStart, TEnd),             % 0.5
-      property(Touch, KR:inContact, Surface),        % 10/5 subjects = 2
-      Surface \== Object,                            % 0.5
+      time_between(Start, TStart, TEnd),             % 0.5 × 1 ties type's 1 × 0.5: the filter first
+      property(Touch, KR:inContact, Surface),        % 10/5 subjects = 2, next \== 0.5: 1 < type's 1 × 2
+      Surface \== Object,                            % 0.5 × 1 ties type's 1 × 0.5: the filter first
+      type(Touch, KR:'TouchingSituation'),           % 1
       actor_pose(Episode, Object, Start, OPose),     % 1 (ready since Start bound, written first)
       actor_pose(Episode, Surface, Start, SPose)
     )) :-
