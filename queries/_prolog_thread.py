@@ -37,7 +37,8 @@ PROLOG_DIR = Path(__file__).resolve().parent
 #: Build the large fact predicates' just-in-time indexes while loading them (kb:kb_load_fact_parts/3)
 #: rather than in the first query that needs them.
 INDEX_AT_OPEN = True
-#: Collapse the Prolog heap into huge pages after a load, in a low-priority thread (``_hugepages.py``).
+#: Collapse the Prolog heap into huge pages after a load, in a low-priority thread once the process is idle
+#: (``_hugepages.py``).
 HUGE_PAGES_AFTER_LOAD = True
 
 

@@ -38,3 +38,14 @@ def test_a_collapsed_region_keeps_its_contents() -> None:
     m.seek(0)
     assert m.read(size) == pattern
     m.close()
+
+
+def test_no_thread_starts_for_a_small_heap_and_one_for_a_large_one_each_time() -> None:
+    assert H.collapse_in_background(min_bytes=1 << 60) is None
+    first = H.collapse_in_background(min_bytes=0, idle=False)
+    assert first is not None
+    first.join(timeout=60)
+    assert not first.is_alive()
+    again = H.collapse_in_background(min_bytes=0, idle=False)  # the first one has ended: another may run
+    assert again is not None
+    again.join(timeout=60)
