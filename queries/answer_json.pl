@@ -7,7 +7,7 @@
             page_put/6,                 % +Page, +Bindings, +MaxBytes, +N, +Budget, -Full
             page_text/3,                % +Page, +More, -Text
             page_close/1,               % +Page
-            page_keepable/1,            % +Page
+            page_keep/3,                % +Page, +More, +Id
             native_pages/0,
             cut_values/1,               % -Count
             kb_json_value/2,            % +Term, -JsonValue
@@ -125,14 +125,18 @@ page_close(prolog_page(_, _, _)) :- !.
 page_close(Page) :-
     kb_answer_close(Page).
 
-%!  page_keepable(+Page) is semidet.
+%!  page_keep(+Page, +More, +Id) is semidet.
 %
-%   True if Page is the C writer's and the writer as built can keep a
-%   finished page in C for the host program (kb_answer_keep/4; a library
-%   built before it cannot: its pages are replied as text).
-page_keepable(Page) :-
+%   Keep the finished Page (with More and the count of cut values) in C
+%   under Id for the host program to take (kb_answer_keep/4,
+%   answer_native/kb_answer_keep.c), closing it. Fails, leaving Page as it
+%   is, if Page was written here or the writer as built cannot keep pages
+%   (a library built before it): such a page is replied as its text.
+page_keep(Page, More, Id) :-
     Page \= prolog_page(_, _, _),
-    current_predicate(answer_json:kb_answer_keep/4).
+    current_predicate(answer_json:kb_answer_keep/4),
+    cut_values(Cut),
+    kb_answer_keep(Page, More, Cut, Id).
 
 %!  page_text(+Page, +More, -Text) is det.
 %

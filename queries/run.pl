@@ -35,7 +35,7 @@ here) run without an engine, in the calling thread.
 :- reexport(run_parse, [kb_forget_plans/0]).
 :- reexport(run_all, [kb_all/10]).
 :- use_module(answer_json, [page_open/3, page_open/4, page_add/3, page_put/6, page_text/3,
-                            page_keepable/1, cut_values/1,
+                            page_keep/3,
                             to_json/2,
                             error_json/2]).
 :- use_module(query_throttle, [page_started/1, page_ended/0, arm_alarm/3, disarm/1]).
@@ -428,10 +428,8 @@ send_page(Id, More) :-
     page_ended,
     disarm(kb_page_alarm),
     nb_getval(kb_page, page(_, _, _, Page)),
-    (   page_keepable(Page)
-    ->  cut_values(Cut),
-        answer_json:kb_answer_keep(Page, More, Cut, Id),
-        reply(Id, "kept")
+    (   page_keep(Page, More, Id)
+    ->  reply(Id, "kept")
     ;   page_text(Page, More, Json),
         reply(Id, Json)
     ).

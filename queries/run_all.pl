@@ -12,8 +12,8 @@ answers. run.pl re-exports kb_all/10 beside its paged queries.
 :- use_module(library(time)).
 :- use_module(library(apply)).
 :- use_module(run_parse, [prepared/4]).
-:- use_module(answer_json, [page_open/4, page_put/6, page_size/3, page_text/3, page_close/1, page_keepable/1,
-                            cut_values/1, to_json/2, error_json/2]).
+:- use_module(answer_json, [page_open/4, page_put/6, page_size/3, page_text/3, page_close/1, page_keep/3,
+                            to_json/2, error_json/2]).
 
 %!  kb_all(+Id, +Text, +InferenceLimit, +Mode, +N, +TimeLimit, +MaxValueBytes, +Format, +Handoff, -Vars) is det.
 %
@@ -39,9 +39,8 @@ kb_all(Id, Text, IL, Mode, N, TL, MaxBytes, Format, Handoff, Vars) :-
     (   nonvar(Json)
     ->  reply(Id, Json)
     ;   Handoff == keep,
-        page_keepable(P)                % the C writer's: its bytes stay in C for the caller to take
-    ->  cut_values(Cut),
-        answer_json:kb_answer_keep(P, More, Cut, Id)
+        page_keep(P, More, Id)          % the C writer's: its bytes stay in C for the caller to take
+    ->  true
     ;   page_text(P, More, Json),
         reply(Id, Json)
     ).
