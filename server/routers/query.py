@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import asyncio
-import functools
 import json
 import time
 from typing import Any, Optional
@@ -42,21 +41,17 @@ class NextBody(BaseModel):
                                               "(`kb serve --workers N`) go on with the query.")
 
 
-#: ``short_name`` remembered (the namespaces are fixed): a page of the verbatim join lists ~1,200 IRIs,
-#: ~1.5 ms of ``short_name`` each time, ~0.1 ms looked up.
-_short_name = functools.lru_cache(maxsize=1 << 16)(short_name)
-
-
-def _labels(values: Any, out: dict[str, str]) -> None:
+def _iris(values: Any, out: dict[str, None]) -> None:
+    """The IRIs in ``values`` (decoded rows) added to ``out``, in the order they first come."""
     if isinstance(values, str):
         if values.startswith(("http://", "https://")):
-            out[values] = _short_name(values)
+            out[values] = None
     elif isinstance(values, list):
         for v in values:
-            _labels(v, out)
+            _iris(v, out)
     elif isinstance(values, dict):
         for v in values.values():
-            _labels(v, out)
+            _iris(v, out)
 
 
 #: The media types of a page, by the format name the engine writes its rows in.
@@ -93,9 +88,9 @@ def _members(iris: list[str], fmt: str) -> list[Any]:
         if fmt == "cbor":
             import cbor2
 
-            cache.update((iri, cbor2.dumps(iri) + cbor2.dumps(_short_name(iri))) for iri in missing)
+            cache.update((iri, cbor2.dumps(iri) + cbor2.dumps(short_name(iri))) for iri in missing)
         else:
-            cache.update((iri, f"{_dumps(iri)}:{_dumps(_short_name(iri))}") for iri in missing)
+            cache.update((iri, f"{_dumps(iri)}:{_dumps(short_name(iri))}") for iri in missing)
     return list(map(cache.__getitem__, iris))
 
 
@@ -113,8 +108,8 @@ def _page_iris(page: Any) -> list[str]:
     """The distinct IRIs of the page's rows, in the order they first come."""
     if page.iris is not None:  # the writer listed them: no need to decode the rows
         return list(dict.fromkeys(page.iris))
-    found: dict[str, str] = {}
-    _labels(page.solutions, found)
+    found: dict[str, None] = {}
+    _iris(page.solutions, found)
     return list(found)
 
 
