@@ -85,7 +85,6 @@ import numpy as np
 from kb.errors import QueryLimitExceeded
 from kb.settings import Settings
 from kb.memory import Memory
-import threading
 import queries._prolog_thread as P
 from queries.engine import Engine
 from queries import _plterm as pt
@@ -100,9 +99,8 @@ try:
 except QueryLimitExceeded as e:
     first = dict(solutions=0, error=str(e).split(" (in goal")[0])
 t_first, c_first = time.perf_counter(), time.process_time()
-for t in threading.enumerate():  # the heap's collapse into huge pages, if still running
-    if t.name == "huge-pages":
-        t.join()
+from queries._hugepages import join_collapse
+join_collapse()  # the heap's collapse into huge pages, if still running
 huge_wait = time.perf_counter() - t_first
 eng.raw(f"use_module({{pt.atom({root!r} + '/bench/bench_kb.pl')}})")
 rj = eng.raw(f"term_string(G, {{pt.string(VERBATIM)}}), kb_plan:kb_plan(G, P), statistics(cputime, C0), "

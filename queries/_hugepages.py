@@ -18,7 +18,7 @@ import threading
 import time
 from typing import Optional
 
-__all__ = ["MIN_BYTES", "anonymous_regions", "collapse", "collapse_in_background", "wait_until_idle"]
+__all__ = ["MIN_BYTES", "anonymous_regions", "collapse", "collapse_in_background", "join_collapse", "wait_until_idle"]
 
 #: Collapse only when the process holds at least this much anonymous memory (90 episodes: ~0.2 GB,
 #: where huge pages showed no gain; 900: ~1.1 GB).
@@ -28,6 +28,7 @@ _CHUNK = 32 << 20
 _MADV_HUGEPAGE = 14
 _MADV_COLLAPSE = 25
 _running = threading.Lock()
+_THREAD_NAME = "huge-pages"
 
 
 def anonymous_regions(maps: str) -> list[tuple[int, int]]:
@@ -116,6 +117,13 @@ def collapse_in_background(min_bytes: int = MIN_BYTES, idle: bool = True) -> Opt
             pass  # no /proc or no madvise: the heap stays in small pages
         finally:
             _running.release()
-    thread = threading.Thread(target=run, name="huge-pages", daemon=True)
+    thread = threading.Thread(target=run, name=_THREAD_NAME, daemon=True)
     thread.start()
     return thread
+
+
+def join_collapse(timeout: Optional[float] = None) -> None:
+    """Wait for a collapse :func:`collapse_in_background` started (waiting for idle or running), if any."""
+    for t in threading.enumerate():
+        if t.name == _THREAD_NAME:
+            t.join(timeout)

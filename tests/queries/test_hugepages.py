@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import mmap
-import threading
 
 from queries import _hugepages as H
 
@@ -42,9 +41,7 @@ def test_a_collapsed_region_keeps_its_contents() -> None:
 
 
 def test_no_thread_starts_for_a_small_heap_and_one_for_a_large_one_each_time() -> None:
-    for t in threading.enumerate():  # an engine opened by an earlier test may have started one (it waits for idle)
-        if t.name == "huge-pages":
-            t.join(timeout=180)
+    H.join_collapse(timeout=180)  # an engine opened by an earlier test may have started one (it waits for idle)
     assert H.collapse_in_background(min_bytes=1 << 60) is None
     first = H.collapse_in_background(min_bytes=0, idle=False)
     assert first is not None
