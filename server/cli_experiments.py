@@ -97,6 +97,9 @@ def experiment_run(
     demos_dir: Path = typer.Option(Path("kb-data-demos/teleop"), "--demos",
                                    help="PredictiveGrasp: where the teleoperation demonstrations are written."),
     retrain: bool = typer.Option(False, "--retrain", help="PredictiveGrasp: train the LSTM even if one is stored."),
+    practice: int = typer.Option(4, "--practice", min=0,
+                                 help="ShapeGrasps: the robot's practice grasps per object before the trials, "
+                                      "recorded in the memory as robot episodes (0: none)."),
 ) -> None:
     """Run table-setting experiments against the service and write their rows and summaries, or one
     experiment that runs alone (specialisation, ShapeGrasps, PredictiveGrasp)."""
@@ -111,7 +114,7 @@ def experiment_run(
             _fail(f"expected {alone[0]} alone, got " + " ".join(names), 2)
         _run_alone(alone[0], runs=runs, eval_runs=eval_runs, jobs=jobs, seed=seed, out_dir=out_dir, url=url,
                    token=token, skip_training=skip_training, variant=variant, source=specialised_source,
-                   vr_prefixes=vr_prefix, log_eval=log_eval, demos_dir=demos_dir, retrain=retrain)
+                   vr_prefixes=vr_prefix, log_eval=log_eval, demos_dir=demos_dir, retrain=retrain, practice=practice)
         return
     _run_table_setting(names, runs=runs or 100, jobs=jobs, seed=seed, out_dir=out_dir or Path("results/experiments"),
                        url=url, token=token, log=not no_log, gui=gui)
@@ -119,13 +122,13 @@ def experiment_run(
 
 def _run_alone(name: str, *, runs: Optional[int], eval_runs: int, jobs: int, seed: int, out_dir: Optional[Path],
                url: Optional[str], token: Optional[str], skip_training: bool, variant: str, source: str,
-               vr_prefixes: Optional[List[str]], log_eval: bool, demos_dir: Path, retrain: bool) -> None:
+               vr_prefixes: Optional[List[str]], log_eval: bool, demos_dir: Path, retrain: bool, practice: int = 4) -> None:
     """Run one of the experiments of ``_ALONE`` with the options of ``kb experiment run`` that it reads."""
     if name == "ShapeGrasps":
         from server.cli_shape_grasps import run_shape_grasps
 
         run_shape_grasps(runs=runs or 10, ablation_runs=eval_runs if eval_runs != 25 else 5, jobs=jobs, seed=seed,
-                         out_dir=out_dir or Path("results/shape_grasps"), url=url, token=token)
+                         out_dir=out_dir or Path("results/shape_grasps"), url=url, token=token, practice=practice)
     elif name == "PredictiveGrasp":  # the humanoid's grasps from teleoperation demonstrations
         from server.cli_motion import run_predictive_grasp
 

@@ -3,7 +3,8 @@
 The CLI side of :mod:`sim.experiments.shape_grasps`: it ingests the simulated demonstrations
 into the memory of ``--data-dir`` (as ``kb ingest`` does), starts the service over that memory
 (unless ``--url`` names one, whose memory must hold them already: ``kb ingest <data
-dir>/shape_grasp_demos``) and runs the trials in ``jobs`` worker processes.
+dir>/shape_grasp_demos``), runs the robot's practice grasps (posted to the memory as robot
+episodes) and then the trials, each in ``jobs`` worker processes.
 """
 from __future__ import annotations
 
@@ -44,12 +45,13 @@ def _summary_table(summary: dict[str, Any]) -> Table:
 
 
 def run_shape_grasps(*, runs: int, ablation_runs: int, jobs: int, seed: int, out_dir: Path, url: Optional[str],
-                     token: Optional[str], demo_dir: Optional[Path] = None) -> None:
-    """Generate and ingest the demonstrations, run the trials, write ``out_dir``."""
+                     token: Optional[str], demo_dir: Optional[Path] = None, practice: int = 4) -> None:
+    """Generate and ingest the demonstrations, run ``practice`` grasps per object and the trials, write ``out_dir``."""
     from server.cli import ingest
     from server._cli_common import _local_service, _stored_token
     from sim.experiments.runner import run_tasks
-    from sim.experiments.shape_grasps import done_rows, generate_demonstrations, run_one, trial_tasks, write_results
+    from sim.experiments.shape_grasps import (done_rows, generate_demonstrations, practice_tasks, run_one, run_practice,
+                                              trial_tasks, write_results)
 
     settings = _settings()
     commit = _commit()  # the code the trials run (files written while they run do not change it)
@@ -61,9 +63,11 @@ def run_shape_grasps(*, runs: int, ablation_runs: int, jobs: int, seed: int, out
         err.print(f"demonstrations that did not lift their object in three attempts (left out): {failed}")
     err.print(f"{len(records)} demonstrations in {demo_dir} ({time.perf_counter() - t0:.0f} s)", highlight=False)
     out_dir.mkdir(parents=True, exist_ok=True)
-    log = out_dir / "trials.jsonl"
+    log, practice_log = out_dir / "trials.jsonl", out_dir / "practice.jsonl"
+    drills = practice_tasks(practice, runs, seed, practice_log)
     tasks = trial_tasks(runs, seed, ablation_runs, log)
-    err.print(f"{len(tasks)} trials to run ({len(done_rows(log))} recorded in {log} already)", highlight=False)
+    err.print(f"{len(drills)} practice grasps and {len(tasks)} trials to run ({len(done_rows(practice_log))} and "
+              f"{len(done_rows(log))} recorded in {out_dir} already)", highlight=False)
     with contextlib.ExitStack() as stack:
         if url is None:
             ingest([Path(r["path"]) for r in records if r["ok"]], convention="ros")
@@ -71,6 +75,8 @@ def run_shape_grasps(*, runs: int, ablation_runs: int, jobs: int, seed: int, out
         elif token is None:
             token = _stored_token(settings)
         t1 = time.perf_counter()
+        run_tasks(run_practice, drills, url, token=token, jobs=jobs)  # all of it before the first trial
+        t2 = time.perf_counter()
         run_tasks(run_one, tasks, url, token=token, jobs=jobs)
     rows = done_rows(log)
     if not rows:
@@ -80,9 +86,9 @@ def run_shape_grasps(*, runs: int, ablation_runs: int, jobs: int, seed: int, out
     command = "kb experiment run ShapeGrasps " + " ".join(sys.argv[sys.argv.index("ShapeGrasps") + 1:]) \
         if "ShapeGrasps" in sys.argv else "kb experiment run ShapeGrasps"
     meta = {"experiment": "ShapeGrasps", "commit": commit, "command": command, "seed": seed,
-            "runs_per_object": runs, "ablation_runs_per_object": ablation_runs, "jobs": jobs,
-            "trials_wall_seconds": round(time.perf_counter() - t1, 1),
+            "runs_per_object": runs, "ablation_runs_per_object": ablation_runs, "practice_per_object": practice,
+            "jobs": jobs, "practice_wall_seconds": round(t2 - t1, 1), "trials_wall_seconds": round(time.perf_counter() - t2, 1),
             "simulated": "the VR operator (grasp choices, motion, variability) and the whole world are simulated"}
-    summary = write_results(rows, records, captured, out_dir, meta)
+    summary = write_results(rows, records, captured, out_dir, meta, done_rows(practice_log))
     err.print(f"wrote {out_dir}/shape_grasps.csv, table.md, summary.json, grasp.png", highlight=False)
     out.print(_summary_table(summary))

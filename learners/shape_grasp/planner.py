@@ -12,8 +12,10 @@ stored in the model directory when one is given) and plans:
 4. with ``upright`` (the table prior): registrations that turn the object over (its demonstrated up axis more
    than 30 degrees from the table's normal, :data:`.registration.MAX_TILT`) rank behind the
    upright ones, for ``clusters`` and ``whole`` alike;
-   the candidate with the highest match rate wins; its transform carries the demonstrated grasp
-   pose and approach into the map;
+   the candidate with the highest match rate wins; among near-ties (within :data:`TIE_MARGIN`),
+   with ``experience``, a demonstration whose carried grasps failed more often than they held in
+   the robot's own episodes (:mod:`.experience`) ranks behind the others, then the grasp side
+   decides; its transform carries the demonstrated grasp pose and approach into the map;
 5. the approach: the DMP of the demonstrated approach from the hand's start to the grasp pose
    (or the straight line, ``motion="line"``), orientation set to the grasp's (:mod:`.motion`).
 """
@@ -29,6 +31,7 @@ import numpy as np
 from kb.memory import Memory
 from kb.pose import matrix_from_pose, pose_compose, pose_from_matrix
 from learners.shape_grasp.demos import Demonstration, read_demonstrations
+from learners.shape_grasp.experience import Experience
 from learners.shape_grasp.hand import Hand, load_hand
 from learners.shape_grasp.model_file import save_classifier
 from learners.shape_grasp.motion import MOTIONS, trajectory
@@ -94,6 +97,7 @@ class GraspPlanner:
         self._clustered: dict[tuple[int, int], ClusteredCloud] = {}
         self._has_clouds: dict[tuple[str, str], bool] = {}
         self._versions: Optional[tuple[tuple[str, str], ...]] = None
+        self.experience = Experience(memory)
 
     def _demo_versions(self) -> tuple[tuple[str, str], ...]:
         """(id, version) of the stored episodes that hold clouds; each version is looked at once."""
@@ -109,11 +113,12 @@ class GraspPlanner:
     def refresh(self) -> None:
         """Re-read the demonstrations and retrain the classifier if episodes with clouds came, went or changed.
 
-        Other ingests (a robot's episodes, say) cost one look at the catalog.
+        Other ingests cost one look at the catalog; a robot episode's grasp outcomes are counted once.
         """
         self.memory.refresh()
         if self.memory.generation == self._generation:
             return
+        self.experience.refresh()
         versions = self._demo_versions()
         self._generation = self.memory.generation
         if versions == self._versions:
@@ -166,13 +171,15 @@ class GraspPlanner:
         return self.recognise(images, points)
 
     def best_match(self, points: np.ndarray, cls: str, clusters: int, registration: str,
-                   exclude: Sequence[str] = (), upright: bool = False) -> tuple[int, Registration]:
+                   exclude: Sequence[str] = (), upright: bool = False, experience: bool = True
+                   ) -> tuple[int, Registration]:
         """The candidate demonstration (index) of ``cls`` whose cloud registers best onto ``points`` (map).
 
         Registrations within :data:`TIE_MARGIN` of the best match rate are the object's
         near-symmetries (a handle turned over fits as well); among them the one whose grasp
         orientation in the map is closest to its demonstration's own (the side the demonstrator
-        chose to grasp from) wins. ``upright``: the table prior (the object stands on the table as
+        chose to grasp from) wins; with ``experience``, a demonstration whose grasps failed more often
+        than they held in the robot's own episodes ranks behind the others first. ``upright``: the table prior (the object stands on the table as
         the demonstrated ones did): registrations that turn it over count only when none is upright.
         """
         if registration not in REGISTRATIONS:
@@ -190,7 +197,8 @@ class GraspPlanner:
         found = standing or found  # the table prior: an object standing on the table is not turned over
         top = max(reg.match_rate for _, reg in found)
         near = [(i, reg) for i, reg in found if reg.match_rate >= top - TIE_MARGIN]
-        return min(near, key=lambda ir: (self._turn(ir[0], ir[1]), -ir[1].match_rate))
+        failing = {i: experience and self.experience.of(self.demos[i].episode).failing for i, _ in near}
+        return min(near, key=lambda ir: (failing[ir[0]], self._turn(ir[0], ir[1]), -ir[1].match_rate))
 
     def _up(self, index: int) -> np.ndarray:
         """The up axis (map +z when demonstrated, the object stood on the table) in demonstration ``index``'s object frame."""
@@ -206,11 +214,12 @@ class GraspPlanner:
 
     def plan(self, points: np.ndarray, start: Sequence[float], images: Sequence[bytes] = (), cls: Optional[str] = None,
              clusters: int = DEFAULT_CLUSTERS, registration: str = "clusters", motion: str = "dmp", steps: int = 100,
-             exclude: Sequence[str] = (), upright: bool = False) -> GraspPlan:
+             exclude: Sequence[str] = (), upright: bool = False, experience: bool = True) -> GraspPlan:
         """The grasp plan for ``points`` (N, 3, map) with the hand's tool frame at ``start`` (7, map).
 
         ``upright``: the object stands on a table (normal map +z) as the demonstrated ones did:
-        the table prior of :meth:`best_match`.
+        the table prior of :meth:`best_match`; ``experience``: the robot's own grasp outcomes rank
+        near-tied demonstrations (:meth:`best_match`).
         """
         if motion not in MOTIONS:
             raise ValueError(f"expected a motion among {MOTIONS!r}, got {motion!r}")
@@ -219,7 +228,8 @@ class GraspPlanner:
         t1 = time.perf_counter()
         name, prob = self._class(images, cls, np.asarray(points, dtype=float))
         t2 = time.perf_counter()
-        index, reg = self.best_match(np.asarray(points, dtype=float), name, clusters, registration, exclude, upright)
+        index, reg = self.best_match(np.asarray(points, dtype=float), name, clusters, registration, exclude, upright,
+                                     experience)
         t3 = time.perf_counter()
         demo = self.demos[index]
         obj2map = pose_from_matrix(reg.matrix)

@@ -59,11 +59,11 @@ class ShapeGraspAnswers:
 
     def plan(self, points: np.ndarray, start: Sequence[float], images: Sequence[bytes] = (), cls: Optional[str] = None,
              clusters: int = 8, registration: str = "clusters", motion: str = "dmp", steps: int = 100,
-             upright: bool = False) -> GraspPlan:
+             upright: bool = False, experience: bool = True) -> GraspPlan:
         """A plan for a segmented cloud (see :meth:`GraspPlanner.plan`)."""
         with self._lock:
             return self.planner().plan(points, start, images, cls, clusters, registration, motion, steps,
-                                       upright=upright)
+                                       upright=upright, experience=experience)
 
     def __call__(self, request: dict[str, Any]) -> dict[str, Any]:
         """The answer of ``shape_grasp_plan/3``: ``{"tag", "object"}`` -> the plan (its timings left out)."""

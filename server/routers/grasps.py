@@ -53,6 +53,8 @@ class PlanRequest(BaseModel):
     steps: int = Field(100, ge=2, le=2000, description="Rows of the trajectory.")
     upright: bool = Field(False, description="The object stands on a table (normal map +z) as the demonstrated "
                                              "ones did: registrations that turn it over rank behind upright ones.")
+    experience: bool = Field(True, description="The robot's own grasp episodes rank near-tied demonstrations: one "
+                                               "whose carried grasps failed more often than they held ranks behind.")
 
 
 async def _body(request: Request) -> bytes:
@@ -105,7 +107,8 @@ async def plan_grasp(request: Request) -> dict[str, Any]:
     The class comes from `class` or is recognised from `images`; the demonstrations of that class
     are registered onto the cloud (K-means cluster pairs, or `whole`), the best one's grasp pose,
     hand pre-shape and closure are returned with an approach trajectory (`dmp`, or `line`) from
-    `start`. Poses are `[x, y, z, qx, qy, qz, qw]` of the hand's tool frame, map frame; trajectory rows
+    `start`; among demonstrations that fit near-equally, one whose grasps failed more often than
+    they held in the robot's own episodes ranks behind (`experience`). Poses are `[x, y, z, qx, qy, qz, qw]` of the hand's tool frame, map frame; trajectory rows
     `[t, x, y, z, qx, qy, qz, qw]`, t in seconds. Errors are 422 with the usual JSON body.
     """
     service = service_of(request)
@@ -122,7 +125,8 @@ async def plan_grasp(request: Request) -> dict[str, Any]:
         raise ApiError(422, "validation", "expected the shape-grasp learner to be set up, it is not")
     try:
         plan = await asyncio.to_thread(answers.plan, np.asarray(req.points, dtype=float), list(req.start), views,
-                                       req.cls, req.clusters, req.registration, req.motion, req.steps, req.upright)
+                                       req.cls, req.clusters, req.registration, req.motion, req.steps, req.upright,
+                                       req.experience)
     except ValueError as e:
         raise ApiError(422, "validation", str(e)) from None
     out: dict[str, Any] = plan.as_json()

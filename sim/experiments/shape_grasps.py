@@ -5,15 +5,23 @@
    written by :func:`generate_demonstrations` (the caller ingests them with ``kb ingest``). A
    demonstration that does not lift its object is redone with the next seed (the operator tries
    again), at most three times; every attempt is recorded.
-2. Trials: per object ``runs`` yaws drawn from a seeded generator, each at least
+2. Practice: per object ``practice`` grasps of the robot's own (:func:`practice_tasks`), the k-th
+   beside the k-th demonstrated yaw (:func:`practice_yaws`), each at least :data:`MIN_UNSEEN_DEG`
+   from every demonstrated and every trial orientation, planned from the demonstrations alone (``experience=false``); each is
+   posted to the memory as a robot episode (:mod:`sim.robot.grasplab.triallog`: which
+   demonstration it carried, whether it held). They all end before the first trial.
+3. Trials: per object ``runs`` yaws drawn from a seeded generator, each at least
    :data:`MIN_UNSEEN_DEG` away from every demonstrated orientation (the minimum angular distance
    is reported per trial); each trial asks ``POST /api/grasps/plan`` and executes the plan
-   (:func:`sim.robot.grasplab.trial.run_trial`).
-3. Ablations: the same yaws (the first ``ablation_runs`` per object) with ``registration=whole``
-   and with ``motion=line``, run beside the method's trial of each yaw (:func:`trial_tasks`).
+   (:func:`sim.robot.grasplab.trial.run_trial`). The memory (demonstrations and practice) does
+   not change while they run.
+4. Ablations: the same yaws (the first ``ablation_runs`` per object) with ``registration=whole``,
+   with ``motion=line`` and without the practice (``experience=false``), run beside the method's
+   trial of each yaw (:func:`trial_tasks`).
 
-Each trial's row is appended to ``results/shape_grasps/trials.jsonl`` when it ends; a rerun skips
-the trials recorded there (delete it to start over). Results (:func:`write_results`):
+Each trial's row is appended to ``results/shape_grasps/trials.jsonl`` (a practice grasp's to
+``practice.jsonl``) when it ends; a rerun skips the trials recorded there (delete them to start
+over). Results (:func:`write_results`):
 ``results/shape_grasps/shape_grasps.csv`` (one row per trial),
 ``table.md`` (per object, like the literature's Table 1), ``summary.json`` (commit, command,
 seed, runs, rates, timings) and ``grasp.png`` (one predicted grasp on its cloud).
@@ -30,13 +38,17 @@ from typing import Any, Sequence
 
 import numpy as np
 
-__all__ = ["DEMOS_PER_OBJECT", "MIN_UNSEEN_DEG", "demo_yaws", "test_yaws", "generate_demonstrations", "TrialRow",
-           "run_one", "trial_tasks", "write_results", "LITERATURE", "task_key", "done_rows"]
+__all__ = ["DEMOS_PER_OBJECT", "MIN_UNSEEN_DEG", "VARIANTS", "demo_yaws", "test_yaws", "practice_yaws",
+           "generate_demonstrations", "TrialRow", "run_one", "run_practice", "trial_tasks", "practice_tasks",
+           "write_results", "LITERATURE", "task_key", "done_rows"]
 
 DEMOS_PER_OBJECT = 4
 MIN_UNSEEN_DEG = 10.0
 #: The literature's Table 1 success rates (per object, overall).
 LITERATURE = {"overall": 0.97, "cup": 0.90, "scissors": 0.80}
+#: (registration, motion, experience, heading): the method first, then its ablations.
+VARIANTS = (("clusters", "dmp", True, "clusters + DMP (the method)"), ("whole", "dmp", True, "whole-cloud registration"),
+            ("clusters", "line", True, "straight-line approach"), ("clusters", "dmp", False, "without the practice"))
 
 
 def demo_yaws(name: str) -> list[float]:
@@ -65,6 +77,33 @@ def test_yaws(name: str, runs: int, seed: int) -> list[tuple[float, float]]:
         if math.degrees(dist) >= MIN_UNSEEN_DEG:
             out.append((yaw, dist))
     return out
+
+
+def practice_yaws(name: str, runs: int, seed: int, trials: int) -> list[tuple[float, float]]:
+    """(yaw, min angular distance to a demonstrated yaw), both rad, of ``runs`` practice grasps of ``name``.
+
+    The k-th lies beside the (k mod 4)-th demonstrated yaw, :data:`MIN_UNSEEN_DEG` to 45° away on a
+    seeded side (so that every demonstration is tried once before any twice), and at least
+    :data:`MIN_UNSEEN_DEG` from every demonstrated yaw and from the first ``trials`` test yaws.
+    """
+    from sim.robot.grasplab.world import object_names
+
+    tested = [y for y, _ in test_yaws(name, trials, seed)]
+    seen = demo_yaws(name)
+    rng = np.random.default_rng([seed, object_names().index(name), 1])
+    return [_beside(rng, seen[k % len(seen)], seen, tested) for k in range(runs)]
+
+
+def _beside(rng: np.random.Generator, centre: float, seen: Sequence[float], tested: Sequence[float]
+            ) -> tuple[float, float]:
+    for _ in range(1000):
+        offset = math.radians(rng.uniform(MIN_UNSEEN_DEG, 45.0)) * (1 if rng.uniform() < 0.5 else -1)
+        yaw = round((centre + offset) % (2 * math.pi), 4)
+        dist = min(_yaw_distance(yaw, s) for s in seen)
+        if math.degrees(min([dist, *(_yaw_distance(yaw, t) for t in tested)])) >= MIN_UNSEEN_DEG:
+            return yaw, dist
+    raise ValueError(f"expected a practice yaw beside {centre:.4f} rad at least {MIN_UNSEEN_DEG} degrees from the "
+                     f"demonstrated and tested yaws, found none in 1000 draws")
 
 
 def _demo_job(args: tuple[str, float, int, str, str]) -> dict[str, Any]:
@@ -133,11 +172,12 @@ class TrialRow:
     plan_s: float
     trial_s: float
     error: str
+    experience: bool = True
 
 
-def task_key(name: str, yaw: float, registration: str, motion: str) -> str:
-    """The identity of a trial in ``trials.jsonl`` (object, yaw, registration, motion)."""
-    return f"{name}|{yaw:.4f}|{registration}|{motion}"
+def task_key(name: str, yaw: float, registration: str, motion: str, experience: bool = True) -> str:
+    """The identity of a trial in ``trials.jsonl`` (object, yaw, registration, motion, experience)."""
+    return f"{name}|{yaw:.4f}|{registration}|{motion}" + ("" if experience else "|no-experience")
 
 
 def done_rows(path: Path) -> list[TrialRow]:
@@ -147,8 +187,23 @@ def done_rows(path: Path) -> list[TrialRow]:
     return [TrialRow(**json.loads(line)) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
 
 
-def run_one(name: str, yaw: float, dist: float, registration: str, motion: str, keep_plan: bool, log: str,
-            client: Any) -> tuple[TrialRow, dict[str, Any]]:
+def _row(name: str, yaw: float, dist: float, registration: str, motion: str, experience: bool, result: Any,
+         plan_s: float, t0: float) -> TrialRow:
+    p = result.plan
+    return TrialRow(name, yaw, round(math.degrees(dist), 2), registration, motion, result.success,
+                    result.held_seconds, round(result.lifted_m, 4), str(p.get("class", "")),
+                    round(float(p.get("class_probability", 0.0)), 4), round(float(p.get("match_rate", 0.0)), 4),
+                    str(p.get("episode", "")), round(result.approach_error_m, 4), round(plan_s, 4),
+                    round(time.perf_counter() - t0, 3), result.error, experience)
+
+
+def _append(log: str, row: TrialRow) -> None:
+    with open(log, "a", encoding="utf-8") as f:
+        f.write(json.dumps(asdict(row)) + "\n")
+
+
+def run_one(name: str, yaw: float, dist: float, registration: str, motion: str, experience: bool, keep_plan: bool,
+            log: str, client: Any) -> tuple[TrialRow, dict[str, Any]]:
     """One trial (a task of :func:`sim.experiments.runner.run_tasks`); the row and, if ``keep_plan``,
     the cloud and plan for the figure. The row is appended to the JSON-lines file ``log`` as soon
     as it is known (so an interrupted experiment resumes), the figure's data to ``grasp_plan.json``
@@ -167,24 +222,46 @@ def run_one(name: str, yaw: float, dist: float, registration: str, motion: str, 
         return out
 
     planner.plan = plan  # type: ignore[method-assign]
-    result = run_trial(name, yaw, planner, registration=registration, motion=motion)
-    p = result.plan
-    row = TrialRow(name, yaw, round(math.degrees(dist), 2), registration, motion, result.success,
-                   result.held_seconds, round(result.lifted_m, 4), str(p.get("class", "")),
-                   round(float(p.get("class_probability", 0.0)), 4), round(float(p.get("match_rate", 0.0)), 4),
-                   str(p.get("episode", "")), round(result.approach_error_m, 4), round(planner.seconds, 4),
-                   round(time.perf_counter() - t0, 3), result.error)
-    with open(log, "a", encoding="utf-8") as f:
-        f.write(json.dumps(asdict(row)) + "\n")
+    result = run_trial(name, yaw, planner, registration=registration, motion=motion, experience=experience)
+    row = _row(name, yaw, dist, registration, motion, experience, result, planner.seconds, t0)
+    _append(log, row)
     if captured:
         (Path(log).parent / "grasp_plan.json").write_text(json.dumps(captured) + "\n", encoding="utf-8")
     return row, captured
 
 
+def run_practice(name: str, yaw: float, dist: float, tag: str, log: str, client: Any) -> TrialRow:
+    """One practice grasp (a task of :func:`sim.experiments.runner.run_tasks`): planned from the
+    demonstrations alone, posted to ``POST /api/episodes`` as the robot episode ``tag``, its row
+    appended to ``log``."""
+    from sim.robot.grasplab.triallog import GraspTrialLog
+    from sim.robot.grasplab.trial import PlanClient, run_trial
+    from sim.robot.robotlog import upload
+
+    t0 = time.perf_counter()
+    planner = PlanClient(client=client)
+    result = run_trial(name, yaw, planner, experience=False)
+    upload(client, GraspTrialLog(tag, _cls(name), result, "ShapeGrasps practice"), None)
+    row = _row(name, yaw, dist, "clusters", "dmp", False, result, planner.seconds, t0)
+    _append(log, row)
+    return row
+
+
+def practice_tasks(practice: int, runs: int, seed: int, log: Path) -> list[tuple[Any, ...]]:
+    """The practice grasps (``practice`` per object, away from the ``runs`` trial yaws), less those
+    recorded in ``log``."""
+    from sim.robot.grasplab.world import object_names
+
+    done = {task_key(r.object, r.yaw, r.registration, r.motion, r.experience) for r in done_rows(log)}
+    tasks = [(name, yaw, dist, f"ShapeGraspPractice_{name}_{seed}_{k}", str(log))
+             for name in object_names() for k, (yaw, dist) in enumerate(practice_yaws(name, practice, seed, runs))]
+    return [t for t in tasks if task_key(t[0], t[1], "clusters", "dmp", False) not in done]
+
+
 def trial_tasks(runs: int, seed: int, ablation_runs: int, log: Path) -> list[tuple[Any, ...]]:
     """The tasks of the experiment, less those already recorded in ``log``: the k-th yaw of every
     object, k = 0, 1, ..., each with the method and then (for the first ``ablation_runs`` yaws)
-    the two ablations, so that an experiment cut short has compared them on the same yaws."""
+    the ablations of :data:`VARIANTS`, so that an experiment cut short has compared them on the same yaws."""
     from sim.robot.grasplab.world import object_names
 
     tasks: list[tuple[Any, ...]] = []
@@ -192,27 +269,30 @@ def trial_tasks(runs: int, seed: int, ablation_runs: int, log: Path) -> list[tup
     for k in range(runs):
         for name in object_names():
             yaw, dist = yaws[name][k]
-            for variant in (("clusters", "dmp"), ("whole", "dmp"), ("clusters", "line")):
-                if variant != ("clusters", "dmp") and k >= ablation_runs:
+            for n, (registration, motion, experience, _) in enumerate(VARIANTS):
+                if n and k >= ablation_runs:
                     continue
-                keep = variant == ("clusters", "dmp") and k == 0 and name == object_names()[0]
-                tasks.append((name, yaw, dist, *variant, keep, str(log)))
-    done = {task_key(r.object, r.yaw, r.registration, r.motion) for r in done_rows(log)}
-    return [t for t in tasks if task_key(t[0], t[1], t[3], t[4]) not in done]
+                keep = n == 0 and k == 0 and name == object_names()[0]
+                tasks.append((name, yaw, dist, registration, motion, experience, keep, str(log)))
+    done = {task_key(r.object, r.yaw, r.registration, r.motion, r.experience) for r in done_rows(log)}
+    return [t for t in tasks if task_key(t[0], t[1], t[3], t[4], t[5]) not in done]
 
 
 def _rate(rows: Sequence[TrialRow]) -> float:
     return sum(r.success for r in rows) / len(rows) if rows else float("nan")
 
 
+def _variant(rows: Sequence[TrialRow], registration: str, motion: str, experience: bool) -> list[TrialRow]:
+    return [r for r in rows if (r.registration, r.motion, r.experience) == (registration, motion, experience)]
+
+
 def _table(rows: Sequence[TrialRow], names: Sequence[str]) -> str:
-    variants = [("clusters", "dmp", "clusters + DMP (the method)"), ("whole", "dmp", "whole-cloud registration"),
-                ("clusters", "line", "straight-line approach")]
-    out = ["| object | " + " | ".join(v[2] for v in variants) + " | literature |", "|---|---|---|---|---|"]
+    out = ["| object | " + " | ".join(v[3] for v in VARIANTS) + " | literature |",
+           "|" + "---|" * (len(VARIANTS) + 2)]
     for name in [*names, "overall"]:
         cells = []
-        for reg, mot, _ in variants:
-            sel = [r for r in rows if r.registration == reg and r.motion == mot and (name == "overall" or r.object == name)]
+        for reg, mot, exp, _ in VARIANTS:
+            sel = [r for r in _variant(rows, reg, mot, exp) if name == "overall" or r.object == name]
             cells.append(f"{100 * _rate(sel):.0f} % ({sum(r.success for r in sel)}/{len(sel)})" if sel else "—")
         lit = LITERATURE.get(name, 1.0 if name != "overall" else 0.97)
         out.append(f"| {name} | " + " | ".join(cells) + f" | {100 * lit:.0f} % |")
@@ -250,26 +330,29 @@ def _figure(captured: dict[str, Any], path: Path) -> None:
 
 
 def write_results(rows: Sequence[TrialRow], demos: Sequence[dict[str, Any]], captured: dict[str, Any], out_dir: Path,
-                  meta: dict[str, Any]) -> dict[str, Any]:
-    """Write the experiment's files into ``out_dir``; returns the summary."""
+                  meta: dict[str, Any], practice: Sequence[TrialRow] = ()) -> dict[str, Any]:
+    """Write the experiment's files into ``out_dir``; returns the summary (``practice``: its rows)."""
     from sim.robot.grasplab.world import object_names
 
     out_dir.mkdir(parents=True, exist_ok=True)
-    rows = sorted(rows, key=lambda r: (r.registration, r.motion, object_names().index(r.object), r.yaw))
+    rows = sorted(rows, key=lambda r: (r.registration, r.motion, not r.experience, object_names().index(r.object), r.yaw))
     with open(out_dir / "shape_grasps.csv", "w", newline="", encoding="utf-8") as f:
         w = csv.DictWriter(f, fieldnames=list(asdict(rows[0])))
         w.writeheader()
         w.writerows(asdict(r) for r in rows)
     names = object_names()
     (out_dir / "table.md").write_text(_table(rows, names), encoding="utf-8")
-    main = [r for r in rows if (r.registration, r.motion) == ("clusters", "dmp")]
+    main = _variant(rows, "clusters", "dmp", True)
+    ablations = {"whole": _variant(rows, "whole", "dmp", True), "line": _variant(rows, "clusters", "line", True),
+                 "no_practice": _variant(rows, "clusters", "dmp", False)}
     summary = {
         **meta, "objects": names, "demonstrations": list(demos),
-        "runs": {"method": len(main), "whole": sum(r.registration == "whole" for r in rows),
-                 "line": sum(r.motion == "line" for r in rows)},
+        "runs": {"method": len(main), **{k: len(v) for k, v in ablations.items()}, "practice": len(practice)},
         "success": {"overall": _rate(main), **{n: _rate([r for r in main if r.object == n]) for n in names}},
-        "ablations": {"whole": _rate([r for r in rows if r.registration == "whole"]),
-                      "line": _rate([r for r in rows if r.motion == "line"])},
+        "ablations": {k: _rate(v) for k, v in ablations.items()},
+        "practice": {"success": _rate(practice), "min_demo_distance_deg": min(
+            (r.min_demo_distance_deg for r in practice), default=None),
+            "failed": sorted(f"{r.object} {r.yaw:.4f} {r.episode}" for r in practice if not r.success)},
         "recognition_accuracy": sum(r.recognised.lower() == _cls(r.object).lower() for r in main) / max(1, len(main)),
         "min_demo_distance_deg": {"min": min(r.min_demo_distance_deg for r in main),
                                   "median": float(np.median([r.min_demo_distance_deg for r in main]))},

@@ -28,7 +28,7 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import rdflib
@@ -39,7 +39,7 @@ from sim.robot.robots import Robot
 from sim.robot.world import World
 
 
-__all__ = ["LOG", "KNOWROB", "MAP", "Action", "EpisodeRecorder", "upload"]
+__all__ = ["LOG", "KNOWROB", "MAP", "Action", "EpisodeRecorder", "EpisodeFiles", "upload"]
 
 KNOWROB = "http://knowrob.org/kb/knowrob.owl#"
 #: Namespace of the individuals of a log (the one the VR logs use).
@@ -270,7 +270,15 @@ def _literal(value: Any) -> Literal:
     return Literal(str(value))
 
 
-def upload(client: Any, recorder: EpisodeRecorder, token: str | None) -> dict[str, Any]:
+class EpisodeFiles(Protocol):
+    """A robot episode ready to post: its id and its log's files (name -> content)."""
+
+    tag: str
+
+    def files(self) -> dict[str, bytes]: ...
+
+
+def upload(client: Any, recorder: EpisodeFiles, token: str | None) -> dict[str, Any]:
     """Post the episode to ``POST /api/episodes`` with the bearer ``token``; returns the
     service's answer. Raises RuntimeError with the status and body when it is refused."""
     headers = {"Authorization": f"Bearer {token}"} if token else {}

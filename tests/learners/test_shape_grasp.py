@@ -175,3 +175,46 @@ def test_the_squeeze_depth_of_a_grasp_event() -> None:
         squeeze_of(g, ev, 16)
     with pytest.raises(ValueError, match=r"Grasp_2, got \['0 2.2 x'\]"):
         squeeze_of(g, other, 4)
+
+
+def _robot_grasp(memory: Memory, root: Path, tag: str, demonstration: str, held: bool) -> None:
+    """Ingest the robot episode ``tag``: one grasp of a cup carried from ``demonstration``."""
+    from kb.readers import discover, read_episode
+    from sim.robot.grasplab.trial import TrialResult
+    from sim.robot.grasplab.triallog import GraspTrialLog
+
+    start, end = [0.5, 0.0, 0.8, 0.0, 0.0, 0.0, 1.0], [0.5, 0.0, 0.95, 0.0, 0.0, 0.0, 1.0]
+    result = TrialResult(held, 10.0 if held else 0.5, 0.15 if held else 0.0, {"episode": demonstration}, 0.001, 14.5,
+                         "", [0.3, 0.0, 1.3, 0.0, 0.0, 0.0, 1.0], [0.5, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0], start, end)
+    folder = root / tag
+    folder.mkdir(parents=True)
+    for name, data in GraspTrialLog(tag, "Cup", result).files().items():
+        (folder / name).write_bytes(data)
+    for src in discover([folder]):
+        memory.ingest(read_episode(src))
+
+
+def test_the_robots_own_grasps_rank_near_tied_demonstrations(tmp_path: Path) -> None:
+    from learners.shape_grasp.experience import grasp_outcomes
+
+    memory = build_shape_memory(tmp_path)
+    planner = GraspPlanner(memory)
+    pose = [0.4, -0.2, 0.85, *Rotation.from_euler("xyz", [0.0, 0.0, 0.7]).as_quat()]
+    points = Rotation.from_quat(pose[3:]).apply(shape_points("Cup", seed=99)) + pose[:3]
+    first = planner.plan(points, list(UP), cls="Cup", steps=5).episode
+    other = {"CupDemo0": "CupDemo1", "CupDemo1": "CupDemo0"}[first]
+    _robot_grasp(memory, tmp_path / "robot", "GraspTrial_1", first, held=False)
+    assert memory.info("GraspTrial_1").generation == "robot"
+    assert grasp_outcomes(memory.graph("GraspTrial_1")) == [(first, False)]
+    assert memory.poses("GraspTrial_1").pose_at(next(a for a in memory.poses("GraspTrial_1").actors()
+                                                      if a.startswith("Cup_")), 14.5) == pytest.approx(
+        [0.5, 0.0, 0.95, 0.0, 0.0, 0.0, 1.0], abs=1e-4)
+    # Failed once, never held: the near-tied other demonstration goes first; without experience it does not.
+    assert planner.plan(points, list(UP), cls="Cup", steps=5).episode == other
+    assert planner.plan(points, list(UP), cls="Cup", steps=5, experience=False).episode == first
+    # Held twice against one failure: no longer failing.
+    _robot_grasp(memory, tmp_path / "robot", "GraspTrial_2", first, held=True)
+    _robot_grasp(memory, tmp_path / "robot", "GraspTrial_3", first, held=True)
+    assert planner.plan(points, list(UP), cls="Cup", steps=5).episode == first
+    assert (planner.experience.of(first).held, planner.experience.of(first).failed) == (2, 1)
+    assert (planner.experience.of(other).held, planner.experience.of(other).failed) == (0, 0)

@@ -65,6 +65,7 @@ def test_plan_with_class_and_with_views(client: TestClient) -> None:
     ({"start": [0, 0, 0, 0, 0, 0, 0]}, "expected start with a non-zero quaternion"),
     ({"steps": 1}, "steps"),
     ({"registration": "icp"}, "registration"),
+    ({"experience": "often"}, "experience"),
     ({"colour": "red"}, "colour"),
     ({"class": "Lamp"}, r"expected a class with demonstrations \(\['Cup', 'Hammer'\]\), got 'Lamp'"),
     ({"class": "../etc"}, "class"),
@@ -93,7 +94,8 @@ def test_non_finite_and_oversized_bodies_are_422(client: TestClient) -> None:
 def test_openapi_documents_the_body(client: TestClient) -> None:
     spec = client.get("/openapi.json").json()
     schema = spec["paths"]["/api/grasps/plan"]["post"]["requestBody"]["content"]["application/json"]["schema"]
-    assert {"points", "images", "class", "start", "clusters", "registration", "motion", "steps"} <= set(schema["properties"])
+    assert {"points", "images", "class", "start", "clusters", "registration", "motion", "steps", "upright",
+            "experience"} <= set(schema["properties"])
 
 
 def test_cloud_predicates_and_shape_grasp(client: TestClient, shape_engine: Any) -> None:

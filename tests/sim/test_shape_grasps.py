@@ -113,13 +113,41 @@ def test_the_ablations_run_beside_the_method_on_the_same_yaws(tmp_path) -> None:
     from sim.experiments.shape_grasps import trial_tasks
 
     tasks = trial_tasks(runs=2, seed=0, ablation_runs=1, log=tmp_path / "trials.jsonl")
-    # Yaw 0 of the ten objects with the three variants, then yaw 1 with the method alone.
-    assert len(tasks) == 10 * 3 + 10
-    assert [(t[0], t[3], t[4]) for t in tasks[:3]] == [("screwdriver", "clusters", "dmp"), ("screwdriver", "whole", "dmp"),
-                                                      ("screwdriver", "clusters", "line")]
-    assert tasks[0][1] == tasks[1][1] == tasks[2][1] == yaws_of_trials("screwdriver", 2, 0)[0][0]
-    assert [(t[0], t[3]) for t in tasks[30:32]] == [("screwdriver", "clusters"), ("cup", "clusters")]
-    assert tasks[30][1] == yaws_of_trials("screwdriver", 2, 0)[1][0]
+    # Yaw 0 of the ten objects with the four variants, then yaw 1 with the method alone.
+    assert len(tasks) == 10 * 4 + 10
+    assert [(t[0], t[3], t[4], t[5]) for t in tasks[:4]] == [
+        ("screwdriver", "clusters", "dmp", True), ("screwdriver", "whole", "dmp", True),
+        ("screwdriver", "clusters", "line", True), ("screwdriver", "clusters", "dmp", False)]
+    assert tasks[0][1] == tasks[1][1] == tasks[2][1] == tasks[3][1] == yaws_of_trials("screwdriver", 2, 0)[0][0]
+    assert [(t[0], t[3], t[5]) for t in tasks[40:42]] == [("screwdriver", "clusters", True), ("cup", "clusters", True)]
+    assert tasks[40][1] == yaws_of_trials("screwdriver", 2, 0)[1][0]
+
+
+def test_practice_orientations_keep_away_from_demonstrations_and_trials(tmp_path) -> None:
+    import json
+
+    from sim.experiments.shape_grasps import practice_tasks, practice_yaws
+
+    drills = practice_yaws("cup", 4, seed=0, trials=10)
+    assert drills == practice_yaws("cup", 4, seed=0, trials=10) and len(drills) == 4
+    tested = [y for y, _ in yaws_of_trials("cup", 10, seed=0)]
+    for k, (yaw, dist) in enumerate(drills):
+        def gap(d: float) -> float:
+            return min(abs(yaw - d) % (2 * math.pi), 2 * math.pi - abs(yaw - d) % (2 * math.pi))
+
+        # Beside the k-th demonstrated yaw (10-45 degrees off), 10 degrees or more from every trial's.
+        assert dist == pytest.approx(gap(demo_yaws("cup")[k])) == pytest.approx(min(gap(d) for d in demo_yaws("cup")))
+        assert MIN_UNSEEN_DEG <= math.degrees(dist) <= 45.0 + 1e-6
+        assert math.degrees(min(gap(t) for t in tested)) >= MIN_UNSEEN_DEG
+    log = tmp_path / "practice.jsonl"
+    tasks = practice_tasks(4, 10, 0, log)
+    assert len(tasks) == 40 and tasks[4][:4] == ("cup", drills[0][0], drills[0][1], "ShapeGraspPractice_cup_0_0")
+    row = {"object": "cup", "yaw": drills[0][0], "min_demo_distance_deg": 20.0, "registration": "clusters",
+           "motion": "dmp", "success": True, "held_s": 10.0, "lifted_m": 0.15, "recognised": "Cup",
+           "class_probability": 1.0, "match_rate": 1.0, "episode": "d", "approach_error_m": 0.0, "plan_s": 0.1,
+           "trial_s": 5.0, "error": "", "experience": False}
+    log.write_text(json.dumps(row) + "\n")
+    assert [t[3] for t in practice_tasks(4, 10, 0, log)].count("ShapeGraspPractice_cup_0_0") == 0
 
 
 def test_the_pinch_frame_puts_the_fingertips_centre_on_the_object_point() -> None:

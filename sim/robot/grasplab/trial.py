@@ -70,16 +70,17 @@ class PlanClient:
 
     def plan(self, points: np.ndarray, crops: Sequence[np.ndarray], start: Sequence[float],
              registration: str = "clusters", motion: str = "dmp", steps: int = 100,
-             cls: str | None = None, upright: bool = True) -> dict[str, Any]:
+             cls: str | None = None, upright: bool = True, experience: bool = True) -> dict[str, Any]:
         """The plan for the cloud ``points`` (N, 3, map) seen in ``crops``, the hand at ``start``.
 
-        ``upright``: the object stands on the table (the table prior, for every method alike).
+        ``upright``: the object stands on the table (the table prior, for every method alike);
+        ``experience``: the robot's own grasp episodes rank near-tied demonstrations.
         """
         body: dict[str, Any] = {
             "points": np.round(np.asarray(points, float), 5).tolist(),
             "images": [base64.b64encode(png_bytes(c)).decode("ascii") for c in crops],
             "start": [float(v) for v in start], "registration": registration, "motion": motion, "steps": steps,
-            "upright": upright}
+            "upright": upright, "experience": experience}
         if cls is not None:
             body["class"] = cls
         t0 = time.perf_counter()
@@ -97,7 +98,8 @@ class PlanClient:
 
 @dataclass
 class TrialResult:
-    """One trial's outcome and what it measured (times in seconds)."""
+    """One trial's outcome and what it measured (times in seconds; poses ``[x, y, z, qx, qy, qz, qw]``, map:
+    the tool frame and the object at the trial's start and end)."""
 
     success: bool
     held_seconds: float
@@ -106,6 +108,10 @@ class TrialResult:
     approach_error_m: float = 0.0
     sim_seconds: float = 0.0
     error: str = ""
+    tool_start: list[float] = field(default_factory=list)
+    tool_end: list[float] = field(default_factory=list)
+    object_start: list[float] = field(default_factory=list)
+    object_end: list[float] = field(default_factory=list)
 
 
 def _steps(seconds: float) -> int:
@@ -179,11 +185,12 @@ def execute_plan(lab: GraspLab, body: int, plan: dict[str, Any], rest_z: float) 
     _move(lab, lift, 1.5)
     held = _hold(lab, body, rest_z)
     lifted = float(lab.object_pose(body)[2] - rest_z)
-    return TrialResult(held >= HOLD_SECONDS, held, lifted, plan, error, lab.time)
+    return TrialResult(held >= HOLD_SECONDS, held, lifted, plan, error, lab.time, tool_start=list(start),
+                       tool_end=list(lab.tool_pose()), object_end=list(lab.object_pose(body)))
 
 
 def run_trial(name: str, yaw: float, client: PlanClient, registration: str = "clusters",
-              motion: str = "dmp") -> TrialResult:
+              motion: str = "dmp", experience: bool = True) -> TrialResult:
     """A whole trial of object ``name`` at ``yaw`` (rad about +z) with a plan from ``client``."""
     with GraspLab(robot=True) as lab:
         body = lab.add_object(name, [*OBJECT_POSITION, 0.002, *quaternion_from_yaw(yaw).tolist()])
@@ -191,7 +198,11 @@ def run_trial(name: str, yaw: float, client: PlanClient, registration: str = "cl
         cap = capture_object(lab, body, with_arm=True)
         lab.step(_steps(SETTLE_ARM_SECONDS))
         try:
-            plan = client.plan(cap.points, cap.crops, lab.tool_pose(), registration=registration, motion=motion)
+            plan = client.plan(cap.points, cap.crops, lab.tool_pose(), registration=registration, motion=motion,
+                               experience=experience)
         except PlanError as e:
-            return TrialResult(False, 0.0, 0.0, {}, 0.0, lab.time, str(e))
-        return execute_plan(lab, body, plan, rest[2])
+            tool = list(lab.tool_pose())
+            return TrialResult(False, 0.0, 0.0, {}, 0.0, lab.time, str(e), tool, tool, list(rest), list(rest))
+        result = execute_plan(lab, body, plan, rest[2])
+        result.object_start = list(rest)
+        return result
