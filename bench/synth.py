@@ -186,7 +186,9 @@ def build_memory(data_dir, n_episodes: int = 90, samples_total: int = 6_500_000,
                  stats: dict | None = None) -> Memory:
     """Build (or reuse, if ``data_dir`` holds the same configuration) the synthetic memory.
 
-    If ``stats`` is given it is filled with counts and timings.
+    If ``stats`` is given it is filled with counts and timings. A ``data_dir`` that holds another
+    synthetic memory (its ``bench-synth.json``) is emptied first; one that holds anything else is
+    refused with a ValueError naming it, and nothing in it is touched.
     """
     data_dir = Path(data_dir)
     cfg = config(n_episodes, samples_total, seed)
@@ -204,6 +206,9 @@ def build_memory(data_dir, n_episodes: int = 90, samples_total: int = 6_500_000,
                     stats.update(old.get("stats", {}), reused=True)
                 return mem
     if data_dir.exists():
+        if not data_dir.is_dir() or (any(data_dir.iterdir()) and not stamp.exists()):
+            raise ValueError(f"expected an empty directory or a synthetic benchmark memory ({stamp.name}) at "
+                             f"{data_dir}, got something else; give another --dir")
         shutil.rmtree(data_dir)
     mem = Memory(settings)
     per = samples_total // n_episodes
