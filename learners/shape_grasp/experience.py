@@ -3,8 +3,9 @@
 A robot episode (generation ``"robot"``) that grasped with a carried demonstration holds a
 ``knowrob:GraspingSomething`` action with ``knowrob:graspUsed`` the demonstration's episode id
 (the plan's ``episode``) and ``knowrob:taskSuccess`` whether the object was held. :class:`Experience`
-counts, per demonstration, how often its carried grasp held and how often it failed; each
-stored episode version is read once.
+counts, per demonstration, how often its carried grasp held and how often it failed; only robot
+episodes whose catalog entry lists a ``GraspingSomething`` are read (a table-setting run has none),
+each stored version once.
 """
 from __future__ import annotations
 
@@ -55,7 +56,8 @@ class Experience:
 
     def refresh(self) -> None:
         """Re-count when robot episodes came, went or changed (a version is read once)."""
-        current = {(i.id, i.version) for i in self.memory.episodes() if i.generation == "robot"}
+        current = {(i.id, i.version) for i in self.memory.episodes()
+                   if i.generation == "robot" and i.event_types.get("GraspingSomething")}
         if current == set(self._seen):
             return
         self._seen = {key: self._seen[key] if key in self._seen else grasp_outcomes(self.memory.graph(key[0]))
