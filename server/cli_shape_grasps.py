@@ -87,7 +87,8 @@ def run_shape_grasps(*, runs: int, ablation_runs: int, jobs: int, seed: int, out
         if "ShapeGrasps" in sys.argv else "kb experiment run ShapeGrasps"
     meta = {"experiment": "ShapeGrasps", "commit": commit, "command": command, "seed": seed,
             "runs_per_object": runs, "ablation_runs_per_object": ablation_runs, "practice_per_object": practice,
-            "jobs": jobs, "practice_wall_seconds": round(t2 - t1, 1), "trials_wall_seconds": round(time.perf_counter() - t2, 1),
+            "jobs": jobs, "practice_wall_seconds": round(t2 - t1, 1),
+            "trials_wall_seconds": round(time.perf_counter() - t2, 1),
             "simulated": "the VR operator (grasp choices, motion, variability) and the whole world are simulated"}
     summary = write_results(rows, records, captured, out_dir, meta, done_rows(practice_log))
     err.print(f"wrote {out_dir}/shape_grasps.csv, table.md, summary.json, grasp.png", highlight=False)

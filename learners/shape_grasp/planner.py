@@ -179,8 +179,9 @@ class GraspPlanner:
         near-symmetries (a handle turned over fits as well); among them the one whose grasp
         orientation in the map is closest to its demonstration's own (the side the demonstrator
         chose to grasp from) wins; with ``experience``, a demonstration whose grasps failed more often
-        than they held in the robot's own episodes ranks behind the others first. ``upright``: the table prior (the object stands on the table as
-        the demonstrated ones did): registrations that turn it over count only when none is upright.
+        than they held in the robot's own episodes ranks behind the others first. ``upright``: the
+        table prior (the object stands on the table as the demonstrated ones did): registrations
+        that turn it over count only when none is upright.
         """
         if registration not in REGISTRATIONS:
             raise ValueError(f"expected a registration among {REGISTRATIONS!r}, got {registration!r}")

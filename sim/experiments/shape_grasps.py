@@ -7,9 +7,10 @@
    again), at most three times; every attempt is recorded.
 2. Practice: per object ``practice`` grasps of the robot's own (:func:`practice_tasks`), the k-th
    beside the k-th demonstrated yaw (:func:`practice_yaws`), each at least :data:`MIN_UNSEEN_DEG`
-   from every demonstrated and every trial orientation, planned from the demonstrations alone (``experience=false``); each is
-   posted to the memory as a robot episode (:mod:`sim.robot.grasplab.triallog`: which
-   demonstration it carried, whether it held). They all end before the first trial.
+   from every demonstrated and every trial orientation, planned from the demonstrations alone
+   (``experience=false``); each is posted to the memory as a robot episode
+   (:mod:`sim.robot.grasplab.triallog`: which demonstration it carried, whether it held). They
+   all end before the first trial.
 3. Trials: per object ``runs`` yaws drawn from a seeded generator, each at least
    :data:`MIN_UNSEEN_DEG` away from every demonstrated orientation (the minimum angular distance
    is reported per trial); each trial asks ``POST /api/grasps/plan`` and executes the plan
@@ -47,8 +48,10 @@ MIN_UNSEEN_DEG = 10.0
 #: The literature's Table 1 success rates (per object, overall).
 LITERATURE = {"overall": 0.97, "cup": 0.90, "scissors": 0.80}
 #: (registration, motion, experience, heading): the method first, then its ablations.
-VARIANTS = (("clusters", "dmp", True, "clusters + DMP (the method)"), ("whole", "dmp", True, "whole-cloud registration"),
-            ("clusters", "line", True, "straight-line approach"), ("clusters", "dmp", False, "without the practice"))
+VARIANTS = (("clusters", "dmp", True, "clusters + DMP (the method)"),
+            ("whole", "dmp", True, "whole-cloud registration"),
+            ("clusters", "line", True, "straight-line approach"),
+            ("clusters", "dmp", False, "without the practice"))
 
 
 def demo_yaws(name: str) -> list[float]:
