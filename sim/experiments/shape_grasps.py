@@ -87,7 +87,8 @@ def practice_yaws(name: str, runs: int, seed: int, trials: int) -> list[tuple[fl
 
     The k-th lies beside the (k mod 4)-th demonstrated yaw, :data:`MIN_UNSEEN_DEG` to 45° away on a
     seeded side (so that every demonstration is tried once before any twice), and at least
-    :data:`MIN_UNSEEN_DEG` from every demonstrated yaw and from the first ``trials`` test yaws.
+    :data:`MIN_UNSEEN_DEG` from the first ``trials`` test yaws where that side leaves room (else as
+    far from them as the draws come; the summary reports the closest).
     """
     from sim.robot.grasplab.world import object_names
 
@@ -97,16 +98,23 @@ def practice_yaws(name: str, runs: int, seed: int, trials: int) -> list[tuple[fl
     return [_beside(rng, seen[k % len(seen)], seen, tested) for k in range(runs)]
 
 
-def _beside(rng: np.random.Generator, centre: float, seen: Sequence[float], tested: Sequence[float]
-            ) -> tuple[float, float]:
-    for _ in range(1000):
+def _beside(rng: np.random.Generator, centre: float, seen: Sequence[float], tested: Sequence[float],
+            draws: int = 1000) -> tuple[float, float]:
+    """A yaw 10-45 degrees beside ``centre`` and 10 degrees or more from every ``tested`` yaw: the first of
+    ``draws`` seeded draws that is; when none is (the trial yaws crowd that side), the draw farthest
+    from the trial yaws."""
+    best: tuple[float, float, float] | None = None
+    for _ in range(draws):
         offset = math.radians(rng.uniform(MIN_UNSEEN_DEG, 45.0)) * (1 if rng.uniform() < 0.5 else -1)
         yaw = round((centre + offset) % (2 * math.pi), 4)
         dist = min(_yaw_distance(yaw, s) for s in seen)
-        if math.degrees(min([dist, *(_yaw_distance(yaw, t) for t in tested)])) >= MIN_UNSEEN_DEG:
+        gap = min((_yaw_distance(yaw, t) for t in tested), default=math.pi)
+        if math.degrees(min(dist, gap)) >= MIN_UNSEEN_DEG:
             return yaw, dist
-    raise ValueError(f"expected a practice yaw beside {centre:.4f} rad at least {MIN_UNSEEN_DEG} degrees from the "
-                     f"demonstrated and tested yaws, found none in 1000 draws")
+        if best is None or gap > best[2]:
+            best = (yaw, dist, gap)
+    assert best is not None
+    return best[0], best[1]
 
 
 def _demo_job(args: tuple[str, float, int, str, str]) -> dict[str, Any]:
@@ -355,6 +363,7 @@ def write_results(rows: Sequence[TrialRow], demos: Sequence[dict[str, Any]], cap
         "ablations": {k: _rate(v) for k, v in ablations.items()},
         "practice": {"success": _rate(practice), "min_demo_distance_deg": min(
             (r.min_demo_distance_deg for r in practice), default=None),
+            "min_trial_distance_deg": _closest_trial(practice, rows),
             "failed": sorted(f"{r.object} {r.yaw:.4f} {r.episode}" for r in practice if not r.success)},
         "recognition_accuracy": sum(r.recognised.lower() == _cls(r.object).lower() for r in main) / max(1, len(main)),
         "min_demo_distance_deg": {"min": min(r.min_demo_distance_deg for r in main),
@@ -367,6 +376,12 @@ def write_results(rows: Sequence[TrialRow], demos: Sequence[dict[str, Any]], cap
     if captured:
         _figure(captured, out_dir / "grasp.png")
     return summary
+
+
+def _closest_trial(practice: Sequence[TrialRow], rows: Sequence[TrialRow]) -> float | None:
+    """Degrees from the practice yaw closest to a trial yaw of its object to that trial yaw."""
+    gaps = [_yaw_distance(p.yaw, r.yaw) for p in practice for r in rows if r.object == p.object]
+    return round(math.degrees(min(gaps)), 2) if gaps else None
 
 
 def _cls(name: str) -> str:

@@ -198,3 +198,15 @@ def test_held_needs_the_object_up_and_touching_the_hand() -> None:
         assert lab.hand_contacts(touching) > 0
         assert held_now(lab, touching, 0.0)
         assert not held_now(lab, touching, 0.48)  # in the hand but not 5 cm above that rest
+
+
+def test_a_practice_yaw_crowded_by_trials_is_the_draw_farthest_from_them() -> None:
+    from sim.experiments.shape_grasps import _beside
+
+    # Trial yaws every 0.1 rad (5.7 degrees) from 0.1 to 1.9: no yaw 10-45 degrees beside 1.0 is 10 degrees
+    # from all of them; the best gap is half the spacing, 2.86 degrees.
+    tested = [round(0.1 * k, 4) for k in range(1, 20)]
+    yaw, dist = _beside(np.random.default_rng(0), 1.0, [1.0], tested)
+    assert dist == pytest.approx(abs(yaw - 1.0)) and MIN_UNSEEN_DEG <= math.degrees(dist) <= 45.0 + 1e-6
+    assert 2.5 <= math.degrees(min(abs(yaw - t) for t in tested)) <= 2.87
+    assert _beside(np.random.default_rng(0), 1.0, [1.0], [3.0])[0] == _beside(np.random.default_rng(0), 1.0, [1.0], [])[0]
