@@ -208,7 +208,7 @@ def build_memory(data_dir, n_episodes: int = 90, samples_total: int = 6_500_000,
     if data_dir.exists():
         if not data_dir.is_dir() or (any(data_dir.iterdir()) and not stamp.exists()):
             raise ValueError(f"expected an empty directory or a synthetic benchmark memory ({stamp.name}) at "
-                             f"{data_dir}, got something else; give another --dir")
+                             f"{str(data_dir)!r}, got something else; give another --dir")
         shutil.rmtree(data_dir)
     mem = Memory(settings)
     per = samples_total // n_episodes

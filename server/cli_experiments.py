@@ -15,6 +15,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
 from server._cli_common import _check_names, _fail, _local_service, _settings, _stored_token, err, out
+from sim.experiments.shape_grasps import PRACTICE_PER_OBJECT
 
 __all__ = ["experiment_app", "provenance"]
 
@@ -97,7 +98,7 @@ def experiment_run(
     demos_dir: Path = typer.Option(Path("kb-data-demos/teleop"), "--demos",
                                    help="PredictiveGrasp: where the teleoperation demonstrations are written."),
     retrain: bool = typer.Option(False, "--retrain", help="PredictiveGrasp: train the LSTM even if one is stored."),
-    practice: int = typer.Option(4, "--practice", min=0,
+    practice: int = typer.Option(PRACTICE_PER_OBJECT, "--practice", min=0,
                                  help="ShapeGrasps: the robot's practice grasps per object before the trials, "
                                       "recorded in the memory as robot episodes (0: none)."),
 ) -> None:
@@ -122,7 +123,8 @@ def experiment_run(
 
 def _run_alone(name: str, *, runs: Optional[int], eval_runs: int, jobs: int, seed: int, out_dir: Optional[Path],
                url: Optional[str], token: Optional[str], skip_training: bool, variant: str, source: str,
-               vr_prefixes: Optional[List[str]], log_eval: bool, demos_dir: Path, retrain: bool, practice: int = 4) -> None:
+               vr_prefixes: Optional[List[str]], log_eval: bool, demos_dir: Path, retrain: bool,
+               practice: int = PRACTICE_PER_OBJECT) -> None:
     """Run one of the experiments of ``_ALONE`` with the options of ``kb experiment run`` that it reads."""
     if name == "ShapeGrasps":
         from server.cli_shape_grasps import run_shape_grasps

@@ -44,8 +44,24 @@ def _summary_table(summary: dict[str, Any]) -> Table:
     return table
 
 
+def _check_practice(url: str, token: Optional[str], recorded: list[str]) -> None:
+    """Fail unless the memory behind ``url`` holds the episodes of the practice grasps ``recorded`` as done."""
+    import httpx
+
+    if not recorded:
+        return
+    headers = {"Authorization": f"Bearer {token}"} if token else {}
+    r = httpx.get(f"{url.rstrip('/')}/api/episodes", headers=headers, timeout=60)
+    if r.status_code != 200:
+        _fail(f"expected the episodes of {url} (HTTP 200), got HTTP {r.status_code}: {r.text[:200]}")
+    missing = sorted(set(recorded) - {e["id"] for e in r.json()})
+    if missing:
+        _fail(f"expected the memory of {url} to hold the {len(recorded)} practice episodes recorded in practice.jsonl, "
+              f"it lacks {len(missing)} (e.g. {missing[0]}); delete practice.jsonl and trials.jsonl to start over")
+
+
 def run_shape_grasps(*, runs: int, ablation_runs: int, jobs: int, seed: int, out_dir: Path, url: Optional[str],
-                     token: Optional[str], demo_dir: Optional[Path] = None, practice: int = 4) -> None:
+                     token: Optional[str], practice: int, demo_dir: Optional[Path] = None) -> None:
     """Generate and ingest the demonstrations, run ``practice`` grasps per object and the trials, write ``out_dir``."""
     from server.cli import ingest
     from server._cli_common import _local_service, _stored_token
@@ -74,6 +90,7 @@ def run_shape_grasps(*, runs: int, ablation_runs: int, jobs: int, seed: int, out
             url, token = stack.enter_context(_local_service(settings))
         elif token is None:
             token = _stored_token(settings)
+        _check_practice(url, token, [t[3] for t in practice_tasks(practice, runs, seed, practice_log, done=True)])
         t1 = time.perf_counter()
         run_tasks(run_practice, drills, url, token=token, jobs=jobs)  # all of it before the first trial
         t2 = time.perf_counter()

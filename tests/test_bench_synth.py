@@ -13,7 +13,7 @@ def test_a_directory_with_other_data_is_refused_untouched(tmp_path: Path) -> Non
     data.mkdir()
     (data / "catalog.json").write_text("{}")
     with pytest.raises(ValueError, match=r"expected an empty directory or a synthetic benchmark memory "
-                                         r"\(bench-synth.json\) at .*kb-data, got something else"):
+                                         r"\(bench-synth.json\) at '.*kb-data', got something else"):
         build_memory(data, n_episodes=2, samples_total=40)
     assert [p.name for p in data.iterdir()] == ["catalog.json"] and (data / "catalog.json").read_text() == "{}"
 

@@ -1,7 +1,7 @@
 """The robot's own grasp outcomes, read back from its episodes in the memory.
 
 A robot episode (generation ``"robot"``) that grasped with a carried demonstration holds a
-``knowrob:GraspingSomething`` action with ``knowrob:graspUsed`` the demonstration's episode id
+``knowrob:GraspingSomething`` action with ``knowrob:demonstrationUsed`` the demonstration's episode id
 (the plan's ``episode``) and ``knowrob:taskSuccess`` whether the object was held. :class:`Experience`
 counts, per demonstration, how often its carried grasp held and how often it failed; only robot
 episodes whose catalog entry lists a ``GraspingSomething`` are read (a table-setting run has none),
@@ -37,7 +37,7 @@ class Record:
 def grasp_outcomes(graph: rdflib.Graph) -> list[tuple[str, bool]]:
     """(demonstration episode id, held) of every grasping action of ``graph`` that names both."""
     out = []
-    used, success = URIRef(_KR + "graspUsed"), URIRef(_KR + "taskSuccess")
+    used, success = URIRef(_KR + "demonstrationUsed"), URIRef(_KR + "taskSuccess")
     for action in sorted(graph.subjects(RDF.type, URIRef(_KR + "GraspingSomething")), key=str):
         demos = [str(o) for o in graph.objects(action, used) if isinstance(o, Literal)]
         held = [o.toPython() for o in graph.objects(action, success) if isinstance(o, Literal)]

@@ -6,8 +6,9 @@
    demonstration that does not lift its object is redone with the next seed (the operator tries
    again), at most three times; every attempt is recorded.
 2. Practice: per object ``practice`` grasps of the robot's own (:func:`practice_tasks`), the k-th
-   beside the k-th demonstrated yaw (:func:`practice_yaws`), each at least :data:`MIN_UNSEEN_DEG`
-   from every demonstrated and every trial orientation, planned from the demonstrations alone
+   beside the k-th demonstrated yaw (:func:`practice_yaws`), at least :data:`MIN_UNSEEN_DEG` from
+   every demonstrated orientation and (where they leave room) every trial one, planned from the
+   demonstrations alone
    (``experience=false``); each is posted to the memory as a robot episode
    (:mod:`sim.robot.grasplab.triallog`: which demonstration it carried, whether it held). They
    all end before the first trial.
@@ -35,16 +36,21 @@ import math
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
-__all__ = ["DEMOS_PER_OBJECT", "MIN_UNSEEN_DEG", "VARIANTS", "demo_yaws", "test_yaws", "practice_yaws",
-           "generate_demonstrations", "TrialRow", "run_one", "run_practice", "trial_tasks", "practice_tasks",
+if TYPE_CHECKING:
+    from sim.robot.grasplab.trial import TrialResult
+
+__all__ = ["DEMOS_PER_OBJECT", "MIN_UNSEEN_DEG", "PRACTICE_PER_OBJECT", "VARIANTS", "demo_yaws", "test_yaws",
+           "practice_yaws", "generate_demonstrations", "TrialRow", "run_one", "run_practice", "trial_tasks", "practice_tasks",
            "write_results", "LITERATURE", "task_key", "done_rows"]
 
 DEMOS_PER_OBJECT = 4
 MIN_UNSEEN_DEG = 10.0
+#: The robot's practice grasps per object unless the command says otherwise.
+PRACTICE_PER_OBJECT = 4
 #: The literature's Table 1 success rates (per object, overall).
 LITERATURE = {"overall": 0.97, "cup": 0.90, "scissors": 0.80}
 #: (registration, motion, experience, heading): the method first, then its ablations.
@@ -86,9 +92,10 @@ def practice_yaws(name: str, runs: int, seed: int, trials: int) -> list[tuple[fl
     """(yaw, min angular distance to a demonstrated yaw), both rad, of ``runs`` practice grasps of ``name``.
 
     The k-th lies beside the (k mod 4)-th demonstrated yaw, :data:`MIN_UNSEEN_DEG` to 45° away on a
-    seeded side (so that every demonstration is tried once before any twice), and at least
-    :data:`MIN_UNSEEN_DEG` from the first ``trials`` test yaws where that side leaves room (else as
-    far from them as the draws come; the summary reports the closest).
+    seeded side (every demonstrated orientation gets its neighbour once before any twice; which
+    demonstration a practice grasp carries is the planner's choice), and at least
+    :data:`MIN_UNSEEN_DEG` from the first ``trials`` test yaws where they leave room on either side
+    (else as far from them as the draws come; the summary reports the closest).
     """
     from sim.robot.grasplab.world import object_names
 
@@ -100,10 +107,10 @@ def practice_yaws(name: str, runs: int, seed: int, trials: int) -> list[tuple[fl
 
 def _beside(rng: np.random.Generator, centre: float, seen: Sequence[float], tested: Sequence[float],
             draws: int = 1000) -> tuple[float, float]:
-    """A yaw 10-45 degrees beside ``centre`` and 10 degrees or more from every ``tested`` yaw: the first of
-    ``draws`` seeded draws that is; when none is (the trial yaws crowd that side), the draw farthest
-    from the trial yaws."""
-    best: tuple[float, float, float] | None = None
+    """A yaw 10-45 degrees beside ``centre`` (either side) and 10 degrees or more from every ``tested``
+    yaw: the first of ``draws`` seeded draws that is; when none is (the trial yaws crowd both sides),
+    the draw farthest from the trial yaws."""
+    best = (0.0, 0.0, -1.0)  # yaw, distance to a demonstrated yaw, distance to a trial yaw
     for _ in range(draws):
         offset = math.radians(rng.uniform(MIN_UNSEEN_DEG, 45.0)) * (1 if rng.uniform() < 0.5 else -1)
         yaw = round((centre + offset) % (2 * math.pi), 4)
@@ -111,9 +118,8 @@ def _beside(rng: np.random.Generator, centre: float, seen: Sequence[float], test
         gap = min((_yaw_distance(yaw, t) for t in tested), default=math.pi)
         if math.degrees(min(dist, gap)) >= MIN_UNSEEN_DEG:
             return yaw, dist
-        if best is None or gap > best[2]:
+        if gap > best[2]:
             best = (yaw, dist, gap)
-    assert best is not None
     return best[0], best[1]
 
 
@@ -145,7 +151,8 @@ def generate_demonstrations(out_dir: Path, seed: int = 0, jobs: int = 1) -> list
     if manifest.exists():
         records: list[dict[str, Any]] = json.loads(manifest.read_text(encoding="utf-8"))
         if records and all(Path(r["path"]).is_dir() for r in records if r["ok"]) and \
-                {r["tag"] for r in records} == {_tag(n, k, seed) for n in object_names() for k in range(DEMOS_PER_OBJECT)}:
+                {r["tag"] for r in records} == {_tag(n, k, seed) for n in object_names()
+                                                for k in range(DEMOS_PER_OBJECT)}:
             return records
     work = [(name, yaw, seed * 100 + k, _tag(name, k, seed), str(out_dir))
             for name in object_names() for k, yaw in enumerate(demo_yaws(name))]
@@ -192,14 +199,25 @@ def task_key(name: str, yaw: float, registration: str, motion: str, experience: 
 
 
 def done_rows(path: Path) -> list[TrialRow]:
-    """The rows already recorded in ``path`` (one JSON object per line); none if it does not exist."""
+    """The rows already recorded in ``path`` (one JSON object per line); none if it does not exist.
+
+    ValueError naming the file and line for a row without ``experience`` (written before the
+    practice existed: it would pass for a trial with the practice)."""
     if not path.exists():
         return []
-    return [TrialRow(**json.loads(line)) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
+    rows = []
+    for k, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+        if line.strip():
+            fields = json.loads(line)
+            if "experience" not in fields:
+                raise ValueError(f"expected trial rows with 'experience' in {path}, got one without it at line {k}; "
+                                 "delete the file to start over")
+            rows.append(TrialRow(**fields))
+    return rows
 
 
-def _row(name: str, yaw: float, dist: float, registration: str, motion: str, experience: bool, result: Any,
-         plan_s: float, t0: float) -> TrialRow:
+def _row(name: str, yaw: float, dist: float, registration: str, motion: str, experience: bool,
+         result: "TrialResult", plan_s: float, t0: float) -> TrialRow:
     p = result.plan
     return TrialRow(name, yaw, round(math.degrees(dist), 2), registration, motion, result.success,
                     result.held_seconds, round(result.lifted_m, 4), str(p.get("class", "")),
@@ -258,15 +276,15 @@ def run_practice(name: str, yaw: float, dist: float, tag: str, log: str, client:
     return row
 
 
-def practice_tasks(practice: int, runs: int, seed: int, log: Path) -> list[tuple[Any, ...]]:
+def practice_tasks(practice: int, runs: int, seed: int, log: Path, done: bool = False) -> list[tuple[Any, ...]]:
     """The practice grasps (``practice`` per object, away from the ``runs`` trial yaws), less those
-    recorded in ``log``."""
+    recorded in ``log`` (``done``: only those; a task's fourth item is its episode's tag)."""
     from sim.robot.grasplab.world import object_names
 
-    done = {task_key(r.object, r.yaw, r.registration, r.motion, r.experience) for r in done_rows(log)}
+    recorded = {task_key(r.object, r.yaw, r.registration, r.motion, r.experience) for r in done_rows(log)}
     tasks = [(name, yaw, dist, f"ShapeGraspPractice_{name}_{seed}_{k}", str(log))
              for name in object_names() for k, (yaw, dist) in enumerate(practice_yaws(name, practice, seed, runs))]
-    return [t for t in tasks if task_key(t[0], t[1], "clusters", "dmp", False) not in done]
+    return [t for t in tasks if (task_key(t[0], t[1], "clusters", "dmp", False) in recorded) == done]
 
 
 def trial_tasks(runs: int, seed: int, ablation_runs: int, log: Path) -> list[tuple[Any, ...]]:
@@ -346,7 +364,8 @@ def write_results(rows: Sequence[TrialRow], demos: Sequence[dict[str, Any]], cap
     from sim.robot.grasplab.world import object_names
 
     out_dir.mkdir(parents=True, exist_ok=True)
-    rows = sorted(rows, key=lambda r: (r.registration, r.motion, not r.experience, object_names().index(r.object), r.yaw))
+    rows = sorted(rows, key=lambda r: (r.registration, r.motion, not r.experience, object_names().index(r.object),
+                                       r.yaw))
     with open(out_dir / "shape_grasps.csv", "w", newline="", encoding="utf-8") as f:
         w = csv.DictWriter(f, fieldnames=list(asdict(rows[0])))
         w.writeheader()

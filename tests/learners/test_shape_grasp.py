@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import rdflib
 from scipy.spatial.transform import Rotation
 
 from kb.memory import Memory
@@ -177,15 +178,16 @@ def test_the_squeeze_depth_of_a_grasp_event() -> None:
         squeeze_of(g, other, 4)
 
 
-def _robot_grasp(memory: Memory, root: Path, tag: str, demonstration: str, held: bool) -> None:
-    """Ingest the robot episode ``tag``: one grasp of a cup carried from ``demonstration``."""
+def _robot_grasp(memory: Memory, root: Path, tag: str, demonstration: str, held: bool, error: str = "") -> None:
+    """Ingest the robot episode ``tag``: one grasp of a cup carried from ``demonstration`` ("": no plan, ``error``)."""
     from kb.readers import discover, read_episode
     from sim.robot.grasplab.trial import TrialResult
     from sim.robot.grasplab.triallog import GraspTrialLog
 
     start, end = [0.5, 0.0, 0.8, 0.0, 0.0, 0.0, 1.0], [0.5, 0.0, 0.95, 0.0, 0.0, 0.0, 1.0]
-    result = TrialResult(held, 10.0 if held else 0.5, 0.15 if held else 0.0, {"episode": demonstration}, 0.001, 14.5,
-                         "", [0.3, 0.0, 1.3, 0.0, 0.0, 0.0, 1.0], [0.5, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0], start, end)
+    plan = {"episode": demonstration} if demonstration else {}
+    result = TrialResult(held, 10.0 if held else 0.5, 0.15 if held else 0.0, plan, 0.001, 14.5,
+                         error, [0.3, 0.0, 1.3, 0.0, 0.0, 0.0, 1.0], [0.5, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0], start, end)
     folder = root / tag
     folder.mkdir(parents=True)
     for name, data in GraspTrialLog(tag, "Cup", result).files().items():
@@ -218,3 +220,13 @@ def test_the_robots_own_grasps_rank_near_tied_demonstrations(tmp_path: Path) -> 
     assert planner.plan(points, list(UP), cls="Cup", steps=5).episode == first
     assert (planner.experience.of(first).held, planner.experience.of(first).failed) == (2, 1)
     assert (planner.experience.of(other).held, planner.experience.of(other).failed) == (0, 0)
+    # A trial whose plan was refused names no demonstration: it counts for none; its failure is linked.
+    _robot_grasp(memory, tmp_path / "robot", "GraspTrial_4", "", held=False, error="HTTP 422: no class")
+    assert grasp_outcomes(memory.graph("GraspTrial_4")) == []
+    g = memory.graph("GraspTrial_4")
+    kr = "http://knowrob.org/kb/knowrob.owl#"
+    failures = list(g.objects(None, rdflib.URIRef(kr + "failure")))
+    assert len(failures) == 1 and (failures[0], rdflib.RDF.type, rdflib.URIRef(kr + "ManipulationFailure")) in g
+    assert [str(o) for o in g.objects(failures[0], rdflib.URIRef(kr + "failureReason"))] == ["HTTP 422: no class"]
+    planner.plan(points, list(UP), cls="Cup", steps=5)
+    assert set(planner.experience.records) == {first}

@@ -129,7 +129,7 @@ def test_practice_orientations_keep_away_from_demonstrations_and_trials(tmp_path
     from sim.experiments.shape_grasps import practice_tasks, practice_yaws
 
     drills = practice_yaws("cup", 4, seed=0, trials=10)
-    assert drills == practice_yaws("cup", 4, seed=0, trials=10) and len(drills) == 4
+    assert len(drills) == 4 and drills != practice_yaws("cup", 4, seed=1, trials=10)
     tested = [y for y, _ in yaws_of_trials("cup", 10, seed=0)]
     for k, (yaw, dist) in enumerate(drills):
         def gap(d: float) -> float:
@@ -148,6 +148,12 @@ def test_practice_orientations_keep_away_from_demonstrations_and_trials(tmp_path
            "trial_s": 5.0, "error": "", "experience": False}
     log.write_text(json.dumps(row) + "\n")
     assert [t[3] for t in practice_tasks(4, 10, 0, log)].count("ShapeGraspPractice_cup_0_0") == 0
+    assert [t[3] for t in practice_tasks(4, 10, 0, log, done=True)] == ["ShapeGraspPractice_cup_0_0"]
+    del row["experience"]  # a row written before the practice existed
+    log.write_text(json.dumps(row) + "\n")
+    with pytest.raises(ValueError, match=r"expected trial rows with 'experience' in .*practice.jsonl, got one "
+                                         r"without it at line 1"):
+        practice_tasks(4, 10, 0, log)
 
 
 def test_the_pinch_frame_puts_the_fingertips_centre_on_the_object_point() -> None:
@@ -209,4 +215,6 @@ def test_a_practice_yaw_crowded_by_trials_is_the_draw_farthest_from_them() -> No
     yaw, dist = _beside(np.random.default_rng(0), 1.0, [1.0], tested)
     assert dist == pytest.approx(abs(yaw - 1.0)) and MIN_UNSEEN_DEG <= math.degrees(dist) <= 45.0 + 1e-6
     assert 2.5 <= math.degrees(min(abs(yaw - t) for t in tested)) <= 2.87
-    assert _beside(np.random.default_rng(0), 1.0, [1.0], [3.0])[0] == _beside(np.random.default_rng(0), 1.0, [1.0], [])[0]
+    # A trial yaw far away changes nothing: the first draw is taken.
+    far = _beside(np.random.default_rng(0), 1.0, [1.0], [3.0])
+    assert far == _beside(np.random.default_rng(0), 1.0, [1.0], [])

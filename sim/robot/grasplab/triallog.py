@@ -5,15 +5,18 @@ episode (FORMATS.md 2.1-2.2), as the table-setting executive's runs are
 (:mod:`sim.robot.robotlog`): ``EventData_<tag>.owl`` with one ``knowrob:RobotExperiment_<tag>``
 (read as generation ``"robot"``) whose ``knowrob:subAction`` is one ``knowrob:GraspingSomething``
 — ``performedBy`` the arm (``knowrob:Robot``), ``objectActedOn`` the object (its class),
-``knowrob:taskSuccess`` whether the object was held, ``knowrob:graspUsed`` the demonstration the
-plan carried (its episode id), ``knowrob:failureReason`` when the plan was refused — and
-``RawData_<tag>.json`` with the object's and the tool frame's poses at the trial's start and end.
+``knowrob:taskSuccess`` whether the object was held, ``knowrob:demonstrationUsed`` the demonstration the
+plan carried (its episode id), and a ``knowrob:failure`` (a ``ManipulationFailure`` with its
+``knowrob:failureReason``) when the plan was refused — and ``RawData_<tag>.json`` with the
+object's and the tool frame's poses at the start (the tool frame when the plan is asked for) and
+the end of the trial.
 Times are the trial's simulated seconds. :func:`sim.robot.robotlog.upload` posts it like any robot
 episode.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+
 import numpy as np
 import rdflib
 from rdflib import RDF, Literal, URIRef
@@ -69,15 +72,22 @@ class GraspTrialLog:
             g.add((s, p, o))
         demo = str(r.plan.get("episode", ""))
         if demo:
-            g.add((action, kr.graspUsed, Literal(demo)))
+            g.add((action, kr.demonstrationUsed, Literal(demo)))
         if r.error:
-            g.add((action, kr.failureReason, Literal(r.error[:500])))
+            failure = log[f"ManipulationFailure_{make_id(self.tag, 'failure')}"]
+            g.add((failure, RDF.type, kr.ManipulationFailure))
+            g.add((failure, kr.failureReason, Literal(r.error[:500])))
+            g.add((action, kr.failure, failure))
         return g
 
     def raw_data(self) -> bytes:
         """The RawData JSON of the tool frame's and the object's poses at the start and the end."""
         _, hand, obj = self._names()
         r = self.result
+        missing = [k for k in ("tool_start", "tool_end", "object_start", "object_end") if len(getattr(r, k)) != 7]
+        if missing:
+            raise ValueError(f"expected 7-value poses of the trial {self.tag!r}'s tool frame and object, "
+                             f"got none or others for {missing!r}")
         actors = [Actor(hand, np.asarray([r.tool_start, r.tool_end], dtype=float)),
                   Actor(obj, np.asarray([r.object_start, r.object_end], dtype=float))]
         return raw_data_text([0.0, max(float(r.sim_seconds), 1e-3)], actors).encode()
@@ -86,4 +96,3 @@ class GraspTrialLog:
         """File name -> content of the episode's log."""
         return {f"EventData_{self.tag}.owl": self.graph().serialize(format="xml", encoding="utf-8"),
                 f"RawData_{self.tag}.json": self.raw_data()}
-
