@@ -46,12 +46,12 @@ def _summary_table(summary: dict[str, Any]) -> Table:
 
 def _check_practice(url: str, token: Optional[str], recorded: list[str]) -> None:
     """Fail unless the memory behind ``url`` holds the episodes of the practice grasps ``recorded`` as done."""
-    import httpx
+    from sim.experiments.runner import client
 
     if not recorded:
         return
-    headers = {"Authorization": f"Bearer {token}"} if token else {}
-    r = httpx.get(f"{url.rstrip('/')}/api/episodes", headers=headers, timeout=60)
+    with client(url, token) as c:
+        r = c.get("/api/episodes")
     if r.status_code != 200:
         _fail(f"expected the episodes of {url} (HTTP 200), got HTTP {r.status_code}: {r.text[:200]}")
     missing = sorted(set(recorded) - {e["id"] for e in r.json()})

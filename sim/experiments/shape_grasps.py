@@ -216,6 +216,11 @@ def done_rows(path: Path) -> list[TrialRow]:
     return rows
 
 
+def _recorded(log: Path) -> set[str]:
+    """The :func:`task_key` of every row recorded in ``log``."""
+    return {task_key(r.object, r.yaw, r.registration, r.motion, r.experience) for r in done_rows(log)}
+
+
 def _row(name: str, yaw: float, dist: float, registration: str, motion: str, experience: bool,
          result: "TrialResult", plan_s: float, t0: float) -> TrialRow:
     p = result.plan
@@ -281,7 +286,7 @@ def practice_tasks(practice: int, runs: int, seed: int, log: Path, done: bool = 
     recorded in ``log`` (``done``: only those; a task's fourth item is its episode's tag)."""
     from sim.robot.grasplab.world import object_names
 
-    recorded = {task_key(r.object, r.yaw, r.registration, r.motion, r.experience) for r in done_rows(log)}
+    recorded = _recorded(log)
     tasks = [(name, yaw, dist, f"ShapeGraspPractice_{name}_{seed}_{k}", str(log))
              for name in object_names() for k, (yaw, dist) in enumerate(practice_yaws(name, practice, seed, runs))]
     return [t for t in tasks if (task_key(t[0], t[1], "clusters", "dmp", False) in recorded) == done]
@@ -303,7 +308,7 @@ def trial_tasks(runs: int, seed: int, ablation_runs: int, log: Path) -> list[tup
                     continue
                 keep = n == 0 and k == 0 and name == object_names()[0]
                 tasks.append((name, yaw, dist, registration, motion, experience, keep, str(log)))
-    done = {task_key(r.object, r.yaw, r.registration, r.motion, r.experience) for r in done_rows(log)}
+    done = _recorded(log)
     return [t for t in tasks if task_key(t[0], t[1], t[3], t[4], t[5]) not in done]
 
 

@@ -39,7 +39,8 @@ from sim.robot.robots import Robot
 from sim.robot.world import World
 
 
-__all__ = ["LOG", "KNOWROB", "MAP", "Action", "EpisodeRecorder", "EpisodeFiles", "upload"]
+__all__ = ["LOG", "KNOWROB", "MAP", "Action", "EpisodeRecorder", "EpisodeFiles", "upload", "experiment_graph",
+           "add_failure"]
 
 KNOWROB = "http://knowrob.org/kb/knowrob.owl#"
 #: Namespace of the individuals of a log (the one the VR logs use).
@@ -50,6 +51,39 @@ MAP = "http://knowrob.org/kb/u_map.owl#"
 _FAILURE_CLASS = {"navigation": "NavigationFailure", "perception": "PerceptionFailure",
                   "manipulation": "ManipulationFailure"}
 _ROBOT_CLASS = {"pr2": "PR2", "boxy": "Boxy"}
+
+
+def experiment_graph(tag: str, name: str, task: str, end: float, robot: str
+                     ) -> tuple[rdflib.Graph, URIRef, Callable[[float], URIRef]]:
+    """A robot episode's graph begun: ``knowrob:RobotExperiment_<tag>`` with its experiment tag and name,
+    task context, times (0 to ``end`` s) and ``performedBy`` the individual ``robot`` (a local name);
+    returns the graph, the episode node and the function that makes a time point node of seconds."""
+    g = rdflib.Graph()
+    kr, log = rdflib.Namespace(KNOWROB), rdflib.Namespace(LOG)
+    g.bind("knowrob", kr)
+    g.bind("log", log)
+    ep = URIRef(f"{LOG}RobotExperiment_{tag}")
+
+    def tp(seconds: float) -> URIRef:
+        node = log[timepoint(seconds)]
+        g.add((node, RDF.type, kr.TimePoint))
+        return node
+
+    for p, o in [(RDF.type, kr.RobotExperiment), (kr.experiment, Literal(tag)), (kr.experimentName, Literal(name)),
+                 (kr.taskContext, Literal(task)), (kr.startTime, tp(0.0)), (kr.endTime, tp(end)),
+                 (kr.performedBy, log[robot])]:
+        g.add((ep, p, o))
+    return g, ep, tp
+
+
+def add_failure(g: rdflib.Graph, action: URIRef, tag: str, action_name: str, kind: str, reason: str) -> None:
+    """``action`` failed: its ``knowrob:failure``, an individual of ``kind``'s class (``navigation``,
+    ``perception`` or ``manipulation``) with the ``knowrob:failureReason``."""
+    kr = rdflib.Namespace(KNOWROB)
+    f = URIRef(f"{LOG}{_FAILURE_CLASS[kind]}_{make_id(tag, action_name, 'failure')}")
+    g.add((f, RDF.type, kr[_FAILURE_CLASS[kind]]))
+    g.add((f, kr.failureReason, Literal(reason)))
+    g.add((action, kr.failure, f))
 
 
 @dataclass
@@ -191,25 +225,10 @@ class EpisodeRecorder:
         """The EventData triples of the episode (call :meth:`close` first)."""
         if self.end_time is None:
             raise RuntimeError("expected close() before writing the episode")
-        g = rdflib.Graph()
         kr, log = rdflib.Namespace(KNOWROB), rdflib.Namespace(LOG)
-        g.bind("knowrob", kr)
-        g.bind("log", log)
-        ep = URIRef(self.episode_iri)
-
-        def tp(seconds: float) -> URIRef:
-            node = log[timepoint(seconds)]
-            g.add((node, RDF.type, kr.TimePoint))
-            return node
-
-        g.add((ep, RDF.type, kr.RobotExperiment))
-        g.add((ep, kr.experiment, Literal(self.tag)))
-        g.add((ep, kr.experimentName, Literal(self.experiment_name or self.tag)))
-        g.add((ep, kr.taskContext, Literal(self.task)))
-        g.add((ep, kr.startTime, tp(0.0)))
-        g.add((ep, kr.endTime, tp(self.end_time)))
+        g, ep, tp = experiment_graph(self.tag, self.experiment_name or self.tag, self.task, self.end_time,
+                                     self.robot_name)
         g.add((ep, kr.performedInMap, URIRef(f"{MAP}SemanticEnvironmentMap_{self.world.kitchen.name}")))
-        g.add((ep, kr.performedBy, log[self.robot_name]))
         extra = {"parameterSource": self.source, "batch": self.batch, "seed": self.seed}
         for key, value in extra.items():
             if value is not None and value != "":
@@ -235,11 +254,7 @@ class EpisodeRecorder:
             for prop, value in a.values:
                 g.add((node, kr[prop], _literal(value)))
             if a.failure is not None:
-                kind, reason = a.failure
-                f = log[f"{_FAILURE_CLASS[kind]}_{make_id(self.tag, a.name, 'failure')}"]
-                g.add((f, RDF.type, kr[_FAILURE_CLASS[kind]]))
-                g.add((f, kr.failureReason, Literal(reason)))
-                g.add((node, kr.failure, f))
+                add_failure(g, node, self.tag, a.name, *a.failure)
         return g
 
     def event_data(self) -> bytes:

@@ -19,11 +19,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import rdflib
-from rdflib import RDF, Literal, URIRef
+from rdflib import RDF, Literal
 
 from sim.robot.grasplab.trial import TrialResult
-from sim.robot.robotlog import KNOWROB, LOG
-from sim.vr.vrlog import Actor, make_id, raw_data_text, timepoint
+from sim.robot.robotlog import KNOWROB, LOG, add_failure, experiment_graph
+from sim.vr.vrlog import Actor, make_id, raw_data_text
 
 __all__ = ["TASK", "GraspTrialLog"]
 
@@ -47,24 +47,14 @@ class GraspTrialLog:
     def graph(self) -> rdflib.Graph:
         """The EventData triples of the episode."""
         r = self.result
-        g = rdflib.Graph()
         kr, log = rdflib.Namespace(KNOWROB), rdflib.Namespace(LOG)
-        g.bind("knowrob", kr)
-        g.bind("log", log)
-        robot, hand, obj = (log[n] for n in self._names())
-        ep = URIRef(f"{LOG}RobotExperiment_{self.tag}")
+        names = self._names()
+        robot, hand, obj = (log[n] for n in names)
         end = max(float(r.sim_seconds), 1e-3)
-
-        def tp(seconds: float) -> URIRef:
-            node = log[timepoint(seconds)]
-            g.add((node, RDF.type, kr.TimePoint))
-            return node
-
-        action = log[f"GraspingSomething_{make_id(self.tag, 'grasp')}"]
-        for s, p, o in [(ep, RDF.type, kr.RobotExperiment), (ep, kr.experiment, Literal(self.tag)),
-                        (ep, kr.experimentName, Literal(self.experiment_name or self.tag)),
-                        (ep, kr.taskContext, Literal(TASK)), (ep, kr.startTime, tp(0.0)), (ep, kr.endTime, tp(end)),
-                        (ep, kr.performedBy, robot), (robot, RDF.type, kr.Robot), (hand, RDF.type, kr.Gripper),
+        g, ep, tp = experiment_graph(self.tag, self.experiment_name or self.tag, TASK, end, names[0])
+        action_name = f"GraspingSomething_{make_id(self.tag, 'grasp')}"
+        action = log[action_name]
+        for s, p, o in [(robot, RDF.type, kr.Robot), (hand, RDF.type, kr.Gripper),
                         (robot, kr.hasGripper, hand), (obj, RDF.type, kr[self.cls]), (ep, kr.subAction, action),
                         (action, RDF.type, kr.GraspingSomething), (action, kr.startTime, tp(0.0)),
                         (action, kr.endTime, tp(end)), (action, kr.performedBy, robot),
@@ -74,10 +64,7 @@ class GraspTrialLog:
         if demo:
             g.add((action, kr.demonstrationUsed, Literal(demo)))
         if r.error:
-            failure = log[f"ManipulationFailure_{make_id(self.tag, 'failure')}"]
-            g.add((failure, RDF.type, kr.ManipulationFailure))
-            g.add((failure, kr.failureReason, Literal(r.error[:500])))
-            g.add((action, kr.failure, failure))
+            add_failure(g, action, self.tag, action_name, "manipulation", r.error[:500])
         return g
 
     def raw_data(self) -> bytes:
