@@ -49,7 +49,7 @@ ANSWER_SO := queries/answer_native/_build/kb_answer.so
 ANSWER_DIR := queries/answer_native
 DOUBLE_CONVERSION_H := /usr/include/double-conversion/double-conversion.h
 $(ANSWER_SO): $(ANSWER_DIR)/kb_answer.c $(ANSWER_DIR)/kb_answer_cbor.c $(ANSWER_DIR)/kb_answer_keep.c \
-              $(ANSWER_DIR)/kb_answer_float.c $(ANSWER_DIR)/kb_answer_dtoa.cc $(wildcard $(DOUBLE_CONVERSION_H)) \
+              $(ANSWER_DIR)/kb_answer_float.c $(ANSWER_DIR)/kb_answer_marshal.c $(ANSWER_DIR)/kb_answer_dtoa.cc $(wildcard $(DOUBLE_CONVERSION_H)) \
               | double-conversion
 	@mkdir -p $(dir $@)
 	@if [ -f $(DOUBLE_CONVERSION_H) ]; then \

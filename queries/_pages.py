@@ -11,7 +11,7 @@ from typing import Any
 
 from kb.errors import QueryError
 from queries._prolog_thread import PROLOG_DIR
-from queries._qthreads import _CBOR_ROWS
+from queries._qthreads import binary_page
 
 __all__ = ["answer_writer", "drop_page", "take_page"]
 
@@ -50,14 +50,13 @@ def _taken(lib: Any, qid: int) -> "bytes | None":
 def take_page(lib: Any, qid: int, goal: str) -> "str | bytes":
     """The page the C writer kept under ``qid`` (run.pl ``kb_all/10`` with ``keep``, ``send_page/2``).
 
-    As a reply brings it (:func:`queries._qthreads.reply_value`): the bytes of a CBOR page, the
-    text of a JSON page. Raises :class:`QueryError` (on ``goal``) when no page is kept under it.
+    As a reply brings it (:func:`queries._qthreads.reply_value`): the bytes of a CBOR or marshal
+    page, the text of a JSON page. Raises :class:`QueryError` (on ``goal``) when no page is kept under it.
     """
     data = _taken(lib, qid)
     if data is None:
         raise QueryError(goal, f"expected the page of query {qid} kept by the C page writer, found none")
-    nl = data.find(b"\n")
-    return data if nl >= 0 and data[nl:nl + 4] == _CBOR_ROWS else data.decode("utf-8")
+    return data if binary_page(data) else data.decode("utf-8")
 
 
 def drop_page(qid: int) -> None:

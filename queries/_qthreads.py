@@ -31,18 +31,24 @@ __all__ = ["Replies", "await_page", "next_threaded", "next_waiting", "open_threa
 _term_t = ctypes.c_size_t
 _CVT_ATOM, _CVT_STRING, _BUF_MALLOC, _REP_UTF8 = 0x1, 0x2, 0x20000, 0x100000
 _CBOR_ROWS = b"\n\xd9\x01\x00"  # after the header line: tag 256, the rows of a CBOR page (answer_json.pl)
+_MARSHAL_ROWS = b"\n\xdb"  # after the header line: marshal's flagged list, the rows of a `marshal` page
+
+
+def binary_page(data: bytes) -> bool:
+    """Whether a page's bytes hold binary rows (CBOR or marshal data) after the header line, not JSON text."""
+    nl = data.find(b"\n")
+    return nl >= 0 and (data[nl:nl + 4] == _CBOR_ROWS or data[nl:nl + 2] == _MARSHAL_ROWS)
 
 
 def reply_value(latin1: Optional[bytes], utf8: Optional[bytes]) -> "str | bytes":
-    """A reply as Python has it: the bytes of a CBOR page, else the text.
+    """A reply as Python has it: the bytes of a CBOR or marshal page, else the text.
 
     A text whose characters all fit ISO Latin-1 comes as one byte a character (``latin1``);
-    a CBOR page is such a text, one character a byte. Other texts come as UTF-8 (``utf8``).
+    a binary page is such a text, one character a byte. Other texts come as UTF-8 (``utf8``).
     """
     if latin1 is None:
         return (utf8 or b"").decode("utf-8")
-    nl = latin1.find(b"\n")
-    if nl >= 0 and latin1[nl:nl + 4] == _CBOR_ROWS:
+    if binary_page(latin1):
         return latin1
     return latin1.decode("latin-1")
 

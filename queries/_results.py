@@ -8,6 +8,7 @@ from __future__ import annotations
 import contextlib
 import gc
 import json
+import marshal
 import threading
 from collections.abc import Iterator
 from itertools import repeat
@@ -15,7 +16,7 @@ from typing import Any, Optional
 
 from kb.errors import QueryLimitExceeded
 
-__all__ = ["LIMIT_SETTINGS", "QueryPage", "QueryResult", "decode_cbor_rows"]
+__all__ = ["LIMIT_SETTINGS", "QueryPage", "QueryResult", "decode_cbor_rows", "decode_marshal_rows"]
 
 
 def _embedded_json(*args: Any) -> Any:
@@ -65,6 +66,23 @@ def decode_cbor_rows(data: bytes, names: list[str]) -> list[dict[str, Any]]:
     return list(map(dict, map(zip, repeat(names), rows)))  # no Python-level loop: ~15 % less than the above
 
 
+#: The first byte of a `marshal` page's rows (queries/answer_native/kb_answer_marshal.c): marshal's list, flagged.
+MARSHAL_LIST = 0xDB
+
+
+def decode_marshal_rows(data: bytes) -> list[dict[str, Any]]:
+    """The solutions of a `marshal` page's rows, as JSON would decode them.
+
+    The C page writer made them (kb_answer_marshal.c) from the rows it wrote, so ``marshal.loads``
+    builds the binding dicts itself; a row Prolog wrote comes as a 1-tuple of its JSON text. Only
+    the writer's own bytes come here: marshal data is never read from a client.
+    """
+    rows = marshal.loads(data)
+    if tuple in set(map(type, rows)):
+        return [json.loads(r[0]) if isinstance(r, tuple) else r for r in rows]
+    return rows
+
+
 class QueryPage:
     """One page of solutions of an open query.
 
@@ -72,8 +90,9 @@ class QueryPage:
     ``cut_values`` the number of this page's bindings replaced by a truncation marker
     (``{"truncated": true, ...}``: their JSON was longer than ``KB_QUERY_MAX_ANSWER_BYTES``).
     ``rows`` is the page's solutions as Prolog wrote them (queries/answer_json.pl): a JSON array
-    (text) or a CBOR array (bytes: tag 256, string references, answers written in Prolog as
-    embedded JSON under tag 262), decoded into ``solutions`` on first use, so that the HTTP
+    (text), a CBOR array (bytes: tag 256, string references, answers written in Prolog as
+    embedded JSON under tag 262) or marshal data (bytes: :func:`decode_marshal_rows`), decoded
+    into ``solutions`` on first use, so that the HTTP
     service passes them on as they are; ``iris`` the page's distinct IRIs, or None when they
     are not known without decoding.
     """
@@ -91,7 +110,9 @@ class QueryPage:
         """The page's solutions (binding dicts)."""
         if self._solutions is None:
             with _gc_paused():
-                if isinstance(self.rows, bytes):
+                if isinstance(self.rows, bytes) and self.rows[:1] == bytes([MARSHAL_LIST]):
+                    self._solutions = decode_marshal_rows(self.rows)
+                elif isinstance(self.rows, bytes):
                     self._solutions = decode_cbor_rows(self.rows, self.vars)
                 else:
                     self._solutions = json.loads(self.rows) if self.rows else []
@@ -111,7 +132,7 @@ class QueryPage:
         Each row is an array of the values in the order of ``vars`` (or a map, for a row Prolog
         wrote as JSON: tag 262, decoded by :func:`decode_cbor_rows`).
         """
-        if isinstance(self.rows, bytes):
+        if isinstance(self.rows, bytes) and self.rows[:1] != bytes([MARSHAL_LIST]):
             return self.rows
         import cbor2
 

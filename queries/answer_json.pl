@@ -57,15 +57,17 @@ native_pages :-
 %
 %   A new page of answers whose bindings are named Names (atoms, in
 %   order); a binding's JSON longer than MaxBytes becomes a truncation
-%   marker. Format is `json` (the default) or `cbor`: the rows as CBOR
-%   (answer_native/kb_answer.c), when the C writer is built; without it
-%   the rows are JSON whatever the format (a reader tells them apart by
-%   their first byte: `[` or CBOR's tag 256). The cut count
-%   (cut_values/1) starts again from 0.
+%   marker. Format is `json` (the default), `cbor`: the rows as CBOR
+%   (answer_native/kb_answer.c), or `marshal`: the rows as the data
+%   Python's marshal.loads() reads as the list of solutions
+%   (kb_answer_marshal.c), when the C writer is built; without it the
+%   rows are JSON whatever the format (a reader tells them apart by their
+%   first byte: `[`, CBOR's tag 256 or marshal's flagged list 0xdb). The
+%   cut count (cut_values/1) starts again from 0.
 page_open(Names, MaxBytes, Page) :-
     page_open(Names, MaxBytes, json, Page).
 page_open(Names, MaxBytes, Format, Page) :-
-    must_be(oneof([json, cbor]), Format),
+    must_be(oneof([json, cbor, marshal]), Format),
     cut_values(_),
     (   native_pages
     ->  kb_answer_open(Names, MaxBytes, Format, Page)

@@ -336,7 +336,8 @@ class Engine:
 
         The page has no byte budget, only the solution cap; it runs under one time limit and
         the inference limit (armed once for the page; a page past it with rows runs again with
-        the limit per solution); its rows are decoded here.
+        the limit per solution); its rows come as marshal data of the solutions (the C page
+        writer's, kb_answer_marshal.c) and are decoded here.
         """
         _check_no_nul(text)
         self._refresh()
@@ -348,7 +349,8 @@ class Engine:
         try:
             r = self._once(f"kb_run:kb_all({qid}, {pt.string(text)}, {int(s.query_inference_limit)}, "
                            f"{'sandboxed' if sandboxed else 'trusted'}, {cap}, {pt.number(float(s.query_time_limit))}, "
-                           f"{int(s.query_max_answer_bytes)}, cbor, {'reply' if writer is None else 'keep'}, Vars)")
+                           f"{int(s.query_max_answer_bytes)}, {'cbor' if writer is None else 'marshal'}, "
+                           f"{'reply' if writer is None else 'keep'}, Vars)")
         finally:
             self._pt.replies.forget(qid)
         page = fut.result(0) if fut.done() else _take_page(writer, qid, text)

@@ -63,6 +63,14 @@ test(all_time_limit, true(K-V == "time_limit"-[])) :-
 test(all_inference_limit, true(K == "inference_limit")) :-
     all_("repeat, fail", 10000, trusted, 10, 5.0, _, P),
     K = P.error.kind.
+test(all_inference_limit_stops_a_search_without_solutions, true(K == "inference_limit")) :-
+    % no solution ever comes: only the watch's alarm can stop it before the time limit (30 s)
+    all_("repeat, fail", 2000000, trusted, 10, 30.0, _, P),
+    K = P.error.kind.
+test(all_inference_watch_leaves_no_alarm, true(W == none)) :-
+    all_("between(1, 5, X)", 10000, trusted, 10, 5.0, _, _),
+    all_("repeat, fail", 10000, trusted, 10, 5.0, _, _),
+    nb_getval(kb_inference_watch, W).
 test(all_inference_limit_per_solution, true(N == 300)) :-
     all_("between(1, 300, X), atom_length(abc, _)", 100, trusted, 1000, 5.0, _, P),
     N = P.n.

@@ -64,8 +64,9 @@ typedef struct page {
   atom_t *key_atoms;
   size_t max_bytes, rows;
   int cbor;                     /* rows in CBOR, not JSON */
-  int64_t nrefs;                /* CBOR: strings numbered so far (stringref) */
-  size_t est;                   /* CBOR: upper bound of the JSON length of the value being written */
+  int marshal;                  /* binary rows as Python's marshal data, not CBOR (kb_answer_marshal.c) */
+  int64_t nrefs;                /* CBOR: strings numbered so far (stringref); marshal: references so far */
+  size_t est;                   /* binary rows: upper bound of the JSON length of the value being written */
   int mixed;                    /* a row came from answer_json.pl: the IRI list is incomplete */
   atom_slot *atoms; size_t atoms_cap, atoms_used;
   float_slot floats[512];
@@ -184,7 +185,7 @@ static int put_atom(page *p, buf *b, atom_t a) {
   return e && buf_put(b, p->texts.s + e->off, e->len);
 }
 
-#include "kb_answer_cbor.c"   /* the rows as CBOR: cbor_row() */
+#include "kb_answer_cbor.c"   /* the rows as CBOR or marshal data: cbor_row() */
 
 #include "kb_answer_float.c"   /* a float's JSON text: float_text() */
 
@@ -307,17 +308,18 @@ static int get_page(term_t t, page **pp) {
 }
 
 /* kb_answer_open(+Names, +MaxBytes, +Format, -Page): a page of rows with the keys Names (atoms),
-   Format `json` or `cbor`. */
+   Format `json`, `cbor` or `marshal` (Python's marshal data of the solutions). */
 static foreign_t pl_open(term_t names, term_t max_bytes, term_t format, term_t out) {
   int64_t mb;
   size_t n = 0;
   char *fmt;
   if (!PL_get_int64_ex(max_bytes, &mb) || !PL_get_atom_chars(format, &fmt)) return FALSE;
-  if (strcmp(fmt, "json") && strcmp(fmt, "cbor")) return PL_domain_error("kb_answer_format", format);
+  if (strcmp(fmt, "json") && strcmp(fmt, "cbor") && strcmp(fmt, "marshal")) return PL_domain_error("kb_answer_format", format);
   if (PL_skip_list(names, 0, &n) != PL_LIST) return PL_type_error("list", names);
   page *p = calloc(1, sizeof(page));
   if (!p) return PL_resource_error("memory");
-  p->magic = PAGE_MAGIC; p->max_bytes = mb < 0 ? 0 : (size_t)mb; p->cbor = fmt[0] == 'c';
+  p->magic = PAGE_MAGIC; p->max_bytes = mb < 0 ? 0 : (size_t)mb; p->cbor = fmt[0] != 'j'; p->marshal = fmt[0] == 'm';
+  p->nrefs = p->marshal;                      /* marshal: reference 0 is the page's list */
   p->keys = calloc(n ? n : 1, sizeof(char *)); p->key_len = calloc(n ? n : 1, sizeof(size_t));
   p->key_atoms = calloc(n ? n : 1, sizeof(atom_t));
   term_t head = PL_new_term_ref(), tail = PL_copy_term_ref(names);
@@ -385,7 +387,9 @@ static foreign_t pl_raw(term_t pt, term_t text) {
   page *p; size_t len; char *s;
   if (!get_page(pt, &p)) return FALSE;
   if (!PL_get_nchars(text, &len, &s, CVT_ATOM | CVT_STRING | REP_UTF8 | BUF_STACK | CVT_EXCEPTION)) return FALSE;
-  if (p->cbor) {                              /* tag 262: embedded JSON, in a byte string */
+  if (p->marshal) {
+    if (!m_raw_row(&p->out, s, len)) return PL_resource_error("memory");
+  } else if (p->cbor) {                       /* tag 262: embedded JSON, in a byte string */
     int ok;
     if (!cbor_head(&p->out, 6, 262)) return PL_resource_error("memory");
     cbor_string(p, &p->out, 2, s, len, &ok);
@@ -404,13 +408,14 @@ static foreign_t pl_size(term_t pt, term_t rows, term_t bytes) {
 }
 
 /* The page's bytes into h, and the page closed:
-   {"more":B,"cut":K,"n":Rows,"iris":[...] or null} then a newline, then the rows as a JSON array. */
+   {"more":B,"cut":K,"n":Rows,"iris":[...] or null} then a newline, then the rows as a JSON array (or CBOR,
+   or marshal data); iris is null when a row came from answer_json.pl, and on a marshal page (not listed). */
 static int page_bytes(page *p, int more, int64_t cut, buf *h) {
   char head[96];
   int n = snprintf(head, sizeof head, "{\"more\":%s,\"cut\":%lld,\"n\":%zu,\"iris\":", more ? "true" : "false",
                    (long long)cut, p->rows);
   int ok = buf_grow(h, p->out.len + 256) && buf_put(h, head, (size_t)n);
-  if (p->mixed) ok = ok && buf_put(h, "null", 4);
+  if (p->mixed || p->marshal) ok = ok && buf_put(h, "null", 4);   /* marshal: Python, which wants no labels */
   else {
     int first = 1;
     ok = ok && buf_putc(h, '[');
@@ -425,7 +430,10 @@ static int page_bytes(page *p, int more, int64_t cut, buf *h) {
     }
     ok = ok && buf_putc(h, ']');
   }
-  if (p->cbor)                                /* tag 256 (a stringref namespace) around the rows' array */
+  if (p->marshal)                             /* marshal's list, flagged (reference 0) */
+    ok = ok && buf_put(h, "}\n", 2) && buf_putc(h, (char)('[' | M_FLAG)) && p->rows <= 0x7fffffff &&
+         m_int32(h, (int32_t)p->rows) && buf_put(h, p->out.s ? p->out.s : "", p->out.len);
+  else if (p->cbor)                           /* tag 256 (a stringref namespace) around the rows' array */
     ok = ok && buf_put(h, "}\n", 2) && cbor_head(h, 6, 256) && cbor_head(h, 4, p->rows) &&
          buf_put(h, p->out.s ? p->out.s : "", p->out.len);
   else

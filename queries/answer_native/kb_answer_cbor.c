@@ -1,9 +1,12 @@
-/*  kb_answer_cbor.c -- the CBOR form of a page's rows (included by kb_answer.c).
+/*  kb_answer_cbor.c -- the binary forms of a page's rows: CBOR, or Python's marshal data (included by
+    kb_answer.c).
 
-    Each row is an array of its values in the order of the binding names; floats are float64, text is
-    numbered as the stringref extension (tags 256 and 25) says, so that repeated IRIs cost
-    a reference of 2-3 bytes; p->est keeps an upper bound of the JSON length of the value
-    being written, for the page's MaxBytes (a row past it goes to answer_json.pl).
+    CBOR: each row is an array of its values in the order of the binding names; floats are float64,
+    text is numbered as the stringref extension (tags 256 and 25) says, so that repeated IRIs cost
+    a reference of 2-3 bytes. A marshal page writes each row as the dict of the solution instead
+    (kb_answer_marshal.c). One walker (bin_value()) reads a value's term for both; p->est keeps an
+    upper bound of the JSON length of the value being written, for the page's MaxBytes (a row past
+    it goes to answer_json.pl).
 */
 
 /* -- CBOR ------------------------------------------------------------------------------ */
@@ -69,20 +72,24 @@ static int cbor_float(page *p, buf *b, double d) {
 
 static atom_t a_functor, a_args;
 
-static int cbor_value(page *p, buf *b, term_t v, int depth) {
+#include "kb_answer_marshal.c"   /* the leaves of a marshal page: m_*() */
+
+/* A value of a row, written as CBOR or (p->marshal) as marshal data; 0 when answer_json.pl must write it. */
+static int bin_value(page *p, buf *b, term_t v, int depth) {
+  int m = p->marshal;
   if (depth > MAX_DEPTH) return 0;
-  if (PL_is_float(v)) { double d; return PL_get_float(v, &d) && cbor_float(p, b, d); }  /* the most frequent value */
   switch (PL_term_type(v)) {
-    case PL_VARIABLE: p->est += 4; return buf_putc(b, (char)0xf6);
-    case PL_NIL: p->est += 2; return cbor_head(b, 4, 0);
-    case PL_ATOM: { atom_t a; return PL_get_atom(v, &a) && cbor_atom(p, b, a); }
+    case PL_VARIABLE: p->est += 4; return m ? buf_putc(b, 'N') : buf_putc(b, (char)0xf6);
+    case PL_NIL: p->est += 2; return m ? m_list(b, 0) : cbor_head(b, 4, 0);
+    case PL_ATOM: { atom_t a; return PL_get_atom(v, &a) && (m ? m_atom(p, b, a) : cbor_atom(p, b, a)); }
     case PL_INTEGER: {
       int64_t i;
       if (!PL_get_int64(v, &i)) return 0;
       p->est += 20;
+      if (m) return m_integer(b, i);
       return i >= 0 ? cbor_head(b, 0, (uint64_t)i) : cbor_head(b, 1, (uint64_t)(-(i + 1)));
     }
-    case PL_FLOAT: { double d; return PL_get_float(v, &d) && cbor_float(p, b, d); }
+    case PL_FLOAT: { double d; return PL_get_float(v, &d) && (m ? m_float(p, b, d) : cbor_float(p, b, d)); }
     case PL_STRING: {
       size_t len; char *s; int ok;
       if (!PL_get_nchars(v, &len, &s, CVT_STRING | REP_UTF8 | BUF_STACK)) return 0;
@@ -90,6 +97,7 @@ static int cbor_value(page *p, buf *b, term_t v, int depth) {
         if ((unsigned char)s[i] == 0xED && (unsigned char)s[i + 1] >= 0xA0) return 0;
       if ((len >= 7 && strncmp(s, "http://", 7) == 0) || (len >= 8 && strncmp(s, "https://", 8) == 0)) p->mixed = 1;
       p->est += 6 * len + 2;
+      if (m) return m_text(b, s, len, 0);
       cbor_literal(p, b, s, len, &ok);
       return ok;
     }
@@ -97,28 +105,30 @@ static int cbor_value(page *p, buf *b, term_t v, int depth) {
       size_t n;
       if (PL_skip_list(v, 0, &n) != PL_LIST) return 0;
       p->est += 2 + n;
-      if (!cbor_head(b, 4, n)) return 0;
+      if (!(m ? m_list(b, n) : cbor_head(b, 4, n))) return 0;
       term_t head = PL_new_term_ref(), tail = PL_copy_term_ref(v);
       while (PL_get_list(tail, head, tail))
-        if (!cbor_value(p, b, head, depth + 1)) return 0;
+        if (!bin_value(p, b, head, depth + 1)) return 0;
       return 1;
     }
-    case PL_TERM: {
+    case PL_TERM: {                             /* {"functor": Name, "args": [...]} */
       atom_t name; size_t arity;
       if (PL_is_dict(v) || !PL_get_name_arity(v, &name, &arity)) return 0;
       p->est += 22 + arity;
-      if (!cbor_head(b, 5, 2) || !cbor_atom(p, b, a_functor) || !cbor_atom(p, b, name) ||
-          !cbor_atom(p, b, a_args) || !cbor_head(b, 4, arity)) return 0;
+      if (m ? !(buf_putc(b, '{') && m_atom(p, b, a_functor) && m_atom(p, b, name) && m_atom(p, b, a_args) &&
+                m_list(b, arity))
+            : !(cbor_head(b, 5, 2) && cbor_atom(p, b, a_functor) && cbor_atom(p, b, name) &&
+                cbor_atom(p, b, a_args) && cbor_head(b, 4, arity))) return 0;
       term_t arg = PL_new_term_ref();
       for (size_t k = 1; k <= arity; k++)
-        if (!PL_get_arg(k, v, arg) || !cbor_value(p, b, arg, depth + 1)) return 0;
-      return 1;
+        if (!PL_get_arg(k, v, arg) || !bin_value(p, b, arg, depth + 1)) return 0;
+      return !m || buf_putc(b, '0');            /* marshal: the dict's end */
     }
     default: return 0;
   }
 }
 
-/* Undo the string numbers a failed row gave. */
+/* Undo the string numbers (or marshal references) a failed row gave. */
 static void cbor_rollback(page *p, int64_t nrefs) {
   if (p->nrefs == nrefs) return;
   for (size_t i = 0; i < p->atoms_cap; i++)
@@ -126,20 +136,21 @@ static void cbor_rollback(page *p, int64_t nrefs) {
   p->nrefs = nrefs;
 }
 
-/* One row as a CBOR array of its values (a reader pairs them with the names, as dict(zip()) does: that
-   decodes ~3x faster than a map whose keys are string references); 0 (nothing kept) when answer_json.pl
-   must write it. */
+/* One row: a CBOR array of its values (a reader pairs them with the names, as dict(zip()) does: that
+   decodes ~3x faster than a map whose keys are string references), or the marshal dict of the solution
+   (marshal builds it); 0 (nothing kept) when answer_json.pl must write it. */
 static int cbor_row(page *p, term_t bindings) {
   size_t mark = p->out.len, i = 0;
   int64_t nrefs = p->nrefs;
   term_t head = PL_new_term_ref(), tail = PL_copy_term_ref(bindings), val = PL_new_term_ref();
-  if (!cbor_head(&p->out, 4, p->nkeys)) goto fail;   /* the values in the order of the names */
+  if (!(p->marshal ? buf_putc(&p->out, '{') : cbor_head(&p->out, 4, p->nkeys))) goto fail;
   for (; PL_get_list(tail, head, tail); i++) {
     if (i >= p->nkeys || !PL_get_arg(2, head, val)) goto fail;
+    if (p->marshal && !m_atom(p, &p->out, p->key_atoms[i])) goto fail;
     p->est = 0;
-    if (!cbor_value(p, &p->out, val, 0) || p->est > p->max_bytes) goto fail;
+    if (!bin_value(p, &p->out, val, 0) || p->est > p->max_bytes) goto fail;
   }
-  if (i != p->nkeys || !PL_get_nil(tail)) goto fail;
+  if (i != p->nkeys || !PL_get_nil(tail) || (p->marshal && !buf_putc(&p->out, '0'))) goto fail;
   p->rows++;
   return 1;
 fail:
@@ -147,4 +158,3 @@ fail:
   cbor_rollback(p, nrefs);
   return 0;
 }
-

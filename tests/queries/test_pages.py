@@ -91,3 +91,41 @@ def test_cbor_rows_decode_to_dicts_with_or_without_rows_written_in_prolog() -> N
     mixed = cbor2.dumps([[1, "a"], cbor2.CBORTag(262, b'{"X":"\\u00e9","Y":3}'), [2, "b"]])
     assert decode_cbor_rows(mixed, names) == [{"X": 1, "Y": "a"}, {"X": "é", "Y": 3}, {"X": 2, "Y": "b"}]
     assert decode_cbor_rows(cbor2.dumps([]), names) == []
+
+
+#: One binding of each kind the C writer writes as marshal data, and two it leaves to answer_json.pl (an
+#: integer past 64 bits, a partial list): each with its JSON value, worked out by hand from answer_json.pl's rules.
+KINDS = [
+    ("0", 0), ("-1", -1), ("2147483647", 2147483647), ("2147483648", 2147483648), ("-2147483648", -2147483648),
+    ("-2147483649", -2147483649), ("9223372036854775807", 9223372036854775807),
+    ("-9223372036854775808", -9223372036854775808), ("1180591620717411303424", 2 ** 70),
+    ("1.5", 1.5), ("-0.0", -0.0), ("1.0Inf", "inf"), ("-1.0Inf", "-inf"), ("1.5NaN", "nan"),
+    ("abc", "abc"), ("'\u00e9t\u00e9'", "\u00e9t\u00e9"), ("'" + "a" * 300 + "'", "a" * 300),
+    ("\"s\"", "s"), ("\"\u00fc\"", "\u00fc"), ("\"" + "b" * 300 + "\"", "b" * 300), ("[]", []),
+    ("[1, [2.0, x], []]", [1, [2.0, "x"], []]), ("g(1, [abc])", {"functor": "g", "args": [1, ["abc"]]}),
+    ("_", None), ("[a|_]", {"functor": "[|]", "args": ["a", None]}),
+]
+
+
+def test_engine_query_takes_every_kind_of_value_as_marshal_data(engine: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    import math
+
+    import queries.engine as engine_module
+    from queries._pages import answer_writer, take_page
+    from queries._results import MARSHAL_LIST
+
+    if answer_writer() is None:
+        pytest.skip("the C page writer is not built (make native)")
+    pages: list[Any] = []
+    monkeypatch.setattr(engine_module, "_take_page", lambda lib, qid, goal: pages.append(take_page(lib, qid, goal))
+                        or pages[-1])
+    terms = ", ".join(t for t, _ in KINDS)
+    goal = f"member(X, [{terms}]), Y = abc, Z = X"  # Y: an atom repeated on every row (a reference after the first)
+    got = list(engine.query(goal))
+    assert len(pages) == 1 and pages[0].split(b"\n", 1)[1][0] == MARSHAL_LIST
+    assert len(got) == len(KINDS)
+    for row, (term, want) in zip(got, KINDS):
+        assert list(row) == ["X", "Y", "Z"] and row["Y"] == "abc", term
+        for v in (row["X"], row["Z"]):
+            assert v == want and type(v) is type(want), term
+    assert math.copysign(1.0, got[10]["X"]) == -1.0  # -0.0 keeps its sign
