@@ -21,7 +21,9 @@ A query is parsed from text, planned (kb_plan/2), and run in an SWI-Prolog
 engine so that its solutions can be fetched page by page (the openEASE
 query / next-solution / finish cycle). Each fetch runs under a wall-time
 limit (an alarm armed inside the engine, the only place where it can
-interrupt the search) and every solution search under an inference limit.
+interrupt the search) and every solution search under an inference limit
+(in an engine, call_with_inference_limit/3; in a query thread or kb_all/10,
+counted: inference_watch.pl).
 Results are JSON strings (answer_json.pl): one round trip per page; user
 queries are proven safe first (query_sandbox.pl; the goal's preparation is
 run_parse.pl). All solutions at once (kb_all/10, run_all.pl, re-exported
@@ -39,6 +41,8 @@ here) run without an engine, in the calling thread.
                             to_json/2,
                             error_json/2]).
 :- use_module(query_throttle, [page_started/1, page_ended/0, arm_alarm/3, disarm/1]).
+:- use_module(inference_watch, [set_inference_limit/1, watch_inferences/0, unwatch_inferences/0,
+                                solution_within/0, solution_restart/0]).
 
 :- dynamic open_query/4.                % Id, Engine, VarNames, Pending
 :- dynamic query_counter/1.
@@ -276,6 +280,7 @@ worker_start(Parent) :-
 worker_ended :-
     page_ended,
     disarm(kb_page_alarm),
+    unwatch_inferences,
     (   nb_current(kb_query_id, Id), integer(Id)
     ->  Gone is -Id,
         catch(reply(Gone, "ended"), _, true)
@@ -356,6 +361,7 @@ query_thread(Id, Goal, Pub, IL, Ok) :-
     ;   Ok = false,
         page_ended,
         disarm(kb_page_alarm),
+        unwatch_inferences,
         error_json(E, Json),
         reply(Id, Json)
     ).
@@ -363,19 +369,20 @@ query_thread(Id, Goal, Pub, IL, Ok) :-
 %   The page under construction is the global variable kb_page:
 %   page(N, Budget, MaxBytes, Page), Page of answer_json.pl; its time
 %   limit's alarm is the global variable kb_page_alarm (`none` once
-%   removed: query_throttle:arm_alarm/3, disarm/1).
+%   removed: query_throttle:arm_alarm/3, disarm/1). Each solution's
+%   inferences are counted against IL (inference_watch.pl), its alarm armed
+%   with the page's.
 query_pages(Id, Goal, Pub, IL) :-
+    set_inference_limit(IL),
     thread_get_message(Request),
     start_page(Request, Pub),
-    (   call_with_inference_limit(kb_query:Goal, IL, R),
-        (   R == inference_limit_exceeded
-        ->  throw(inference_limit_exceeded)
-        ;   true
-        ),
+    (   kb_query:Goal,
+        solution_within,
         (   skipped
         ->  true
         ;   add_row(Id, Pub)
         ),
+        solution_restart,
         fail
     ;   send_page(Id, false)
     ).
@@ -402,6 +409,7 @@ start_page(page(N, TL, MaxBytes, Mode), Pub) :-
 start_page(page(N, TL, MaxBytes, Mode, Format), Pub) :-
     page_started(Mode),
     arm_alarm(kb_page_alarm, TL, throw(time_limit_exceeded)),
+    watch_inferences,
     page_budget(MaxBytes, Budget),
     maplist(arg(1), Pub, Names),
     page_open(Names, MaxBytes, Format, Page),
@@ -427,6 +435,7 @@ add_row(Id, Pub) :-
 send_page(Id, More) :-
     page_ended,
     disarm(kb_page_alarm),
+    unwatch_inferences,
     nb_getval(kb_page, page(_, _, _, Page)),
     (   page_keep(Page, More, Id)
     ->  reply(Id, "kept")

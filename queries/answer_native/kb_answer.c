@@ -20,9 +20,9 @@
 
     The distinct atoms written are kept (registered while the page lives),
     so the page also lists its IRIs once (for the labels), and each atom's
-    JSON text is made once a page. Floats are written in the shortest of
-    15 or 17 significant digits that reads back as the same double, as
-    printf's %.15g or %.17g writes them (kb_answer_float.c).
+    JSON text is made once a page. Floats are written in the fewest of
+    15, 16 or 17 significant digits that read back as the same double, as
+    printf's %.15g, %.16g or %.17g writes them (kb_answer_float.c).
 
     A page opened with Format `cbor` holds the same rows as CBOR (RFC 8949)
     instead: floats as float64 (no decimal text: a float's text costs 0.2-0.5 us

@@ -2,7 +2,7 @@
 
     Linked into kb_answer.so when the library's header is installed (Debian libdouble-conversion-dev,
     `make native`); kb_answer.c then makes a float's JSON text from these digits instead of
-    snprintf() and a strtod() round trip (0.2-0.5 us a float instead of 0.7-2.5 us).
+    snprintf() and strtod() round trips (~0.1 us a float instead of 0.7-2.5 us).
 */
 #include <double-conversion/double-conversion.h>
 
@@ -13,12 +13,4 @@ using double_conversion::DoubleToStringConverter;
 extern "C" void kb_dtoa_shortest(double d, char *digits, int *len, int *point) {
   bool sign;
   DoubleToStringConverter::DoubleToAscii(d, DoubleToStringConverter::SHORTEST, 0, digits, 18, &sign, len, point);
-}
-
-/* The first n (<= 20) significant digits of |d|, correctly rounded (halfway cases away from 0), possibly fewer
-   (the missing ones are '0'), as kb_dtoa_shortest() gives them; digits holds at least n + 1 bytes. */
-extern "C" void kb_dtoa_precision(double d, int n, char *digits, int *len, int *point) {
-  bool sign;
-  DoubleToStringConverter::DoubleToAscii(d, DoubleToStringConverter::PRECISION, n, digits, n + 1, &sign, len,
-                                         point);
 }

@@ -52,11 +52,10 @@ def test_taking_a_page_that_is_not_kept_names_the_query() -> None:
 
 
 def _printf_text(x: float) -> str:
-    """A float's JSON text as the C writer defines it: %.15g if that reads back as ``x``, else %.17g; ".0" added
-    to an integral text (Python's % formatting rounds as C's printf does: correctly, halfway cases to even)."""
-    text = "%.15g" % x
-    if float(text) != x:
-        text = "%.17g" % x
+    """A float's JSON text as the C writer defines it: %.15g if that reads back as ``x``, else %.16g if that does,
+    else %.17g; ".0" added to an integral text (Python's % formatting rounds as C's printf does: correctly,
+    halfway cases to even)."""
+    text = next(t for t in ("%.15g" % x, "%.16g" % x, "%.17g" % x) if float(t) == x)
     return text if ("." in text or "e" in text) else text + ".0"
 
 
@@ -71,7 +70,9 @@ def test_a_json_page_writes_each_float_as_printf_would(engine: Any) -> None:
     floats += [struct.unpack("<d", struct.pack("<Q", rng.getrandbits(52) | rng.randrange(1, 2046) << 52))[0]
                for _ in range(150)]  # any normal double, either sign
     floats += [struct.unpack("<f", struct.pack("<f", rng.uniform(-5, 5)))[0] for _ in range(100)]  # float32 poses
-    # halfway between two 17-digit decimals (printf rounds them to even, double-conversion would round them up)
+    # powers of two whose shortest 16 digits are not %.16g's (the doubles below them lie closer than those above)
+    floats += [2.0 ** e for e in (-1017, -1007, -957, -921, -808, -383, -140)]
+    # halfway between two 17-digit decimals (printf rounds them to even)
     floats += [math.ldexp(2 * rng.randrange(10 ** 17 // 5 ** k // 2, min(2 ** 52, 10 ** 18 // 5 ** k) // 2) + 1, -k)
                for k in range(2, 26) for _ in range(3)]
     goal = f"member(X, [{', '.join(repr(x) for x in floats)}])"
