@@ -8,7 +8,7 @@ SWIPL_PIN := 9.0.4+dfsg-2
 SWIPL_MAJOR_MINOR := 9.0
 DEMO_DIR ?= kb-data
 
-.PHONY: setup prolog venv native double-conversion demo test bench clean
+.PHONY: setup prolog venv native float-digits demo test bench clean
 
 setup: prolog browser-deps venv native
 
@@ -43,38 +43,38 @@ $(NATIVE_SO): queries/native/kb_pose.c
 	gcc -O2 -Wall -shared -fPIC -I/usr/lib/swi-prolog/include -o $@ $<
 
 # The C page writer of query answers (queries/answer_native); without it answer_json.pl writes them.
-# Its floats' JSON digits come from Google's double-conversion where its header is installed (the
-# double-conversion target), else from snprintf() and a strtod() round trip (the same text, slower).
+# Its floats' JSON digits come from {fmt}'s Dragonbox where {fmt}'s header is installed (the
+# float-digits target), else from snprintf() and strtod() round trips (the same text, slower).
 ANSWER_SO := queries/answer_native/_build/kb_answer.so
 ANSWER_DIR := queries/answer_native
-DOUBLE_CONVERSION_H := /usr/include/double-conversion/double-conversion.h
+FMT_H := /usr/include/fmt/format.h
 $(ANSWER_SO): $(ANSWER_DIR)/kb_answer.c $(ANSWER_DIR)/kb_answer_cbor.c $(ANSWER_DIR)/kb_answer_keep.c \
-              $(ANSWER_DIR)/kb_answer_float.c $(ANSWER_DIR)/kb_answer_marshal.c $(ANSWER_DIR)/kb_answer_dtoa.cc $(wildcard $(DOUBLE_CONVERSION_H)) \
-              | double-conversion
+              $(ANSWER_DIR)/kb_answer_float.c $(ANSWER_DIR)/kb_answer_marshal.c $(ANSWER_DIR)/kb_answer_dtoa.cc \
+              $(wildcard $(FMT_H)) | float-digits
 	@mkdir -p $(dir $@)
-	@if [ -f $(DOUBLE_CONVERSION_H) ]; then \
+	@if [ -f $(FMT_H) ]; then \
 	  set -x; g++ -O2 -Wall -fPIC -c -o $(dir $@)kb_answer_dtoa.o $(ANSWER_DIR)/kb_answer_dtoa.cc && \
-	  gcc -O2 -Wall -shared -fPIC -DKB_DOUBLE_CONVERSION -I/usr/lib/swi-prolog/include -o $@ $< \
-	      $(dir $@)kb_answer_dtoa.o -ldouble-conversion -lstdc++; \
+	  gcc -O2 -Wall -shared -fPIC -DKB_SHORTEST_DIGITS -I/usr/lib/swi-prolog/include -o $@ $< \
+	      $(dir $@)kb_answer_dtoa.o -lfmt -lstdc++; \
 	else \
-	  echo "double-conversion not installed: the page writer's floats go through snprintf()"; set -x; \
+	  echo "{fmt} not installed: the page writer's floats go through snprintf()"; set -x; \
 	  gcc -O2 -Wall -shared -fPIC -I/usr/lib/swi-prolog/include -o $@ $<; \
 	fi
 
-# Google's double-conversion (the page writer's float digits) from the OS packages; a failed install
-# leaves the writer on snprintf().
-double-conversion:
-	@if [ -f $(DOUBLE_CONVERSION_H) ]; then \
-	  echo "double-conversion: $$(dpkg-query -W -f='$${Version}' libdouble-conversion-dev 2>/dev/null || echo installed)"; \
+# {fmt} (the page writer's float digits: Dragonbox) from the OS packages; a failed install leaves the
+# writer on snprintf().
+float-digits:
+	@if [ -f $(FMT_H) ]; then \
+	  echo "{fmt}: $$(dpkg-query -W -f='$${Version}' libfmt-dev 2>/dev/null || echo installed)"; \
 	else \
-	  echo "Installing libdouble-conversion-dev from the OS packages"; \
+	  echo "Installing libfmt-dev from the OS packages"; \
 	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
 	  ( $$SUDO apt-get update -qq && \
-	    $$SUDO apt-get install -y -qq --no-install-recommends libdouble-conversion-dev >/dev/null ) || \
-	  echo "Warning: expected libdouble-conversion-dev to install, it did not: the page writer uses snprintf()"; \
+	    $$SUDO apt-get install -y -qq --no-install-recommends libfmt-dev >/dev/null ) || \
+	  echo "Warning: expected libfmt-dev to install, it did not: the page writer uses snprintf()"; \
 	fi
 
-native: double-conversion $(NATIVE_SO) $(ANSWER_SO)
+native: float-digits $(NATIVE_SO) $(ANSWER_SO)
 
 demo: setup
 	$(BIN)/kb --data-dir $(DEMO_DIR) ingest tests/data/robcog-2016 tests/data/robcog-rvys

@@ -62,6 +62,7 @@ typedef struct page {
   buf texts;                    /* JSON texts of the atoms seen */
   char **keys; size_t *key_len; size_t nkeys;
   atom_t *key_atoms;
+  int64_t *key_ref;              /* marshal: a name's reference once a row wrote it, else -1 */
   size_t max_bytes, rows;
   int cbor;                     /* rows in CBOR, not JSON */
   int marshal;                  /* binary rows as Python's marshal data, not CBOR (kb_answer_marshal.c) */
@@ -73,8 +74,8 @@ typedef struct page {
   int closed;
 } page;
 
-static int buf_grow(buf *b, size_t extra) {
-  if (b->len + extra <= b->cap) return 1;
+/* Room for extra more bytes (the slow path of buf_put(), buf_putc()). */
+static int buf_grow_to(buf *b, size_t extra) {
   size_t cap = b->cap ? b->cap : 4096;
   while (cap < b->len + extra) cap *= 2;
   char *s = realloc(b->s, cap);
@@ -83,15 +84,20 @@ static int buf_grow(buf *b, size_t extra) {
   return 1;
 }
 
-static int buf_put(buf *b, const char *s, size_t n) {
+static inline int buf_grow(buf *b, size_t extra) {
+  return b->len + extra <= b->cap || buf_grow_to(b, extra);
+}
+
+/* Inlined: a copy of a constant size (a float's 9 bytes, a reference's 5) is then a move, not a call. */
+static inline int buf_put(buf *b, const char *s, size_t n) {
   if (!buf_grow(b, n)) return 0;
   memcpy(b->s + b->len, s, n);
   b->len += n;
   return 1;
 }
 
-static int buf_putc(buf *b, char c) {
-  if (b->len == b->cap && !buf_grow(b, 1)) return 0;
+static inline int buf_putc(buf *b, char c) {
+  if (b->len == b->cap && !buf_grow_to(b, 1)) return 0;
   b->s[b->len++] = c;
   return 1;
 }
@@ -263,8 +269,8 @@ static int put_value(page *p, buf *b, term_t v, int depth) {
 static void page_free(page *p) {
   free(p->out.s); free(p->texts.s);
   for (size_t i = 0; i < p->nkeys; i++) free(p->keys[i]);
-  free(p->keys); free(p->key_len); free(p->atoms); free(p->key_atoms);
-  p->out.s = p->texts.s = NULL; p->keys = NULL; p->key_len = NULL; p->atoms = NULL; p->key_atoms = NULL;
+  free(p->keys); free(p->key_len); free(p->atoms); free(p->key_atoms); free(p->key_ref);
+  p->out.s = p->texts.s = NULL; p->keys = NULL; p->key_len = NULL; p->atoms = NULL; p->key_atoms = NULL; p->key_ref = NULL;
 }
 
 static void page_close(page *p) {
@@ -322,9 +328,11 @@ static foreign_t pl_open(term_t names, term_t max_bytes, term_t format, term_t o
   p->nrefs = p->marshal;                      /* marshal: reference 0 is the page's list */
   p->keys = calloc(n ? n : 1, sizeof(char *)); p->key_len = calloc(n ? n : 1, sizeof(size_t));
   p->key_atoms = calloc(n ? n : 1, sizeof(atom_t));
+  p->key_ref = malloc((n ? n : 1) * sizeof(int64_t));
+  for (size_t i = 0; p->key_ref && i < n; i++) p->key_ref[i] = -1;
   term_t head = PL_new_term_ref(), tail = PL_copy_term_ref(names);
   buf k = {0};
-  for (size_t i = 0; p->keys && p->key_len && p->key_atoms && PL_get_list(tail, head, tail); i++) {
+  for (size_t i = 0; p->keys && p->key_len && p->key_atoms && p->key_ref && PL_get_list(tail, head, tail); i++) {
     size_t len; char *s; atom_t ka;
     if (!PL_get_atom_ex(head, &ka) || !PL_get_nchars(head, &len, &s, CVT_ATOM | REP_UTF8 | BUF_STACK | CVT_EXCEPTION)) {
       for (size_t j = 0; j < p->nkeys; j++) PL_unregister_atom(p->key_atoms[j]);

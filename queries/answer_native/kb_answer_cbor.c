@@ -133,6 +133,8 @@ static void cbor_rollback(page *p, int64_t nrefs) {
   if (p->nrefs == nrefs) return;
   for (size_t i = 0; i < p->atoms_cap; i++)
     if (p->atoms[i].a && p->atoms[i].ref >= nrefs) p->atoms[i].ref = -1;
+  for (size_t i = 0; i < p->nkeys; i++)
+    if (p->key_ref[i] >= nrefs) p->key_ref[i] = -1;
   p->nrefs = nrefs;
 }
 
@@ -146,7 +148,7 @@ static int cbor_row(page *p, term_t bindings) {
   if (!(p->marshal ? buf_putc(&p->out, '{') : cbor_head(&p->out, 4, p->nkeys))) goto fail;
   for (; PL_get_list(tail, head, tail); i++) {
     if (i >= p->nkeys || !PL_get_arg(2, head, val)) goto fail;
-    if (p->marshal && !m_atom(p, &p->out, p->key_atoms[i])) goto fail;
+    if (p->marshal && !m_key(p, &p->out, i)) goto fail;
     p->est = 0;
     if (!bin_value(p, &p->out, val, 0) || p->est > p->max_bytes) goto fail;
   }

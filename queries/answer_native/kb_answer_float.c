@@ -2,18 +2,17 @@
 
     The text is what `%.15g` writes when that reads back as the same double, else what `%.16g` writes
     when that does, else what `%.17g` writes, with ".0" appended when it has neither a point nor an
-    exponent: the shortest digits that read back, in printf's layout. Built with KB_DOUBLE_CONVERSION
-    (`make native` where libdouble-conversion's header is installed), the shortest digits come from
-    Google's double-conversion (kb_answer_dtoa.cc) and are laid out here as printf lays them out
+    exponent: the shortest digits that read back, in printf's layout. Built with KB_SHORTEST_DIGITS
+    (`make native` where {fmt}'s header is installed), the shortest digits come from {fmt}'s
+    Dragonbox (kb_answer_dtoa.cc) and are laid out here as printf lays them out
     (when there are at most 15 of them they are the digits of %.15g; not so for subnormal values,
     left to snprintf()); so is a power of two with 16 shortest digits (which need not be %.16g's).
-    A value halfway between two decimals of its digit count is rounded to even by both (printf;
-    double-conversion's shortest digits, as David Gay's dtoa). Checked against snprintf() over 7.6 M
+    A value halfway between two decimals of its digit count is rounded to even by both. Checked against snprintf() over 7.6 M
     doubles (random bit patterns, float32 values, every power of two, m * 10^k, 1.9 M values halfway
     at 15, 16 or 17 digits): the same text. Without the library: snprintf() and strtod() round trips.
 */
 
-/* snprintf() and strtod(): what the text is by definition (and the writer without double-conversion). */
+/* snprintf() and strtod(): what the text is by definition (and the writer without {fmt}). */
 static int float_text_printf(double d, char *text) {
   int n = snprintf(text, 32, "%.15g", d);
   if (strtod(text, NULL) != d) n = snprintf(text, 32, "%.16g", d);
@@ -22,7 +21,7 @@ static int float_text_printf(double d, char *text) {
   return n;
 }
 
-#ifdef KB_DOUBLE_CONVERSION
+#ifdef KB_SHORTEST_DIGITS
 void kb_dtoa_shortest(double d, char *digits, int *len, int *point);
 
 /* Whether |d| is a power of two: the doubles next to it lie closer below than above, so its shortest 16 digits

@@ -61,6 +61,17 @@ static int m_atom(page *p, buf *b, atom_t a) {
   return 1;
 }
 
+/* The i-th binding name (a dict's key): as m_atom() writes it, the reference remembered (one atom lookup a
+   page, not one a row). */
+static int m_key(page *p, buf *b, size_t i) {
+  int64_t r = p->key_ref[i];
+  if (r >= 0) return buf_putc(b, 'r') && m_int32(b, (int32_t)r);
+  atom_slot *e;
+  if (!m_atom(p, b, p->key_atoms[i]) || !(e = atom_of(p, p->key_atoms[i]))) return 0;
+  p->key_ref[i] = e->ref;
+  return 1;
+}
+
 /* A float as 'g' and its 8 bytes; infinities and NaN as the strings "inf", "-inf", "nan" (as JSON pages). */
 static int m_float(page *p, buf *b, double d) {
   p->est += 24;
