@@ -25,8 +25,8 @@
     printf's %.15g, %.16g or %.17g writes them (kb_answer_float.c).
 
     A page opened with Format `cbor` holds the same rows as CBOR (RFC 8949)
-    instead: floats as float64 (no decimal text: a float's text costs 0.2-0.5 us
-    with double-conversion, 0.7-2.5 us without, most of a JSON page's writing), text repeated in the page as
+    instead: floats as float64 (no decimal text: a float's text costs ~0.05 us
+    with {fmt}'s digits, 0.7-2.5 us without, much of a JSON page's writing), text repeated in the page as
     string references (tags 256 and 25 of the stringref extension, whose
     rule of which strings are numbered the encoder and the decoder share),
     and an answer written by answer_json.pl as its JSON text under tag 262
