@@ -44,7 +44,8 @@ $(NATIVE_SO): queries/native/kb_pose.c
 
 # The C page writer of query answers (queries/answer_native); without it answer_json.pl writes them.
 # Its floats' JSON digits come from {fmt}'s Dragonbox where {fmt}'s header is installed (the
-# float-digits target), else from snprintf() and strtod() round trips (the same text, slower).
+# float-digits target) and it builds (fmt::detail::dragonbox::to_decimal() is {fmt} 9's), else from
+# snprintf() and strtod() round trips (the same text, slower).
 ANSWER_SO := queries/answer_native/_build/kb_answer.so
 ANSWER_DIR := queries/answer_native
 FMT_H := /usr/include/fmt/format.h
@@ -52,13 +53,13 @@ $(ANSWER_SO): $(ANSWER_DIR)/kb_answer.c $(ANSWER_DIR)/kb_answer_cbor.c $(ANSWER_
               $(ANSWER_DIR)/kb_answer_float.c $(ANSWER_DIR)/kb_answer_marshal.c $(ANSWER_DIR)/kb_answer_dtoa.cc \
               $(wildcard $(FMT_H)) | float-digits
 	@mkdir -p $(dir $@)
-	@if [ -f $(FMT_H) ]; then \
-	  set -x; g++ -O2 -Wall -fPIC -c -o $(dir $@)kb_answer_dtoa.o $(ANSWER_DIR)/kb_answer_dtoa.cc && \
-	  gcc -O2 -Wall -shared -fPIC -DKB_SHORTEST_DIGITS -I/usr/lib/swi-prolog/include -o $@ $< \
-	      $(dir $@)kb_answer_dtoa.o -lfmt -lstdc++; \
+	@if [ -f $(FMT_H) ] && ( set -x; g++ -O2 -Wall -fPIC -c -o $(dir $@)kb_answer_dtoa.o $(ANSWER_DIR)/kb_answer_dtoa.cc && \
+	    gcc -O2 -Wall -shared -fPIC -DKB_SHORTEST_DIGITS -I/usr/lib/swi-prolog/include -o $@ $< \
+	        $(dir $@)kb_answer_dtoa.o -lfmt -lstdc++ ); then \
+	  true; \
 	else \
-	  echo "{fmt} not installed: the page writer's floats go through snprintf()"; set -x; \
-	  gcc -O2 -Wall -shared -fPIC -I/usr/lib/swi-prolog/include -o $@ $<; \
+	  echo "{fmt} not installed, or its Dragonbox not found: the page writer's floats go through snprintf()"; \
+	  set -x; gcc -O2 -Wall -shared -fPIC -I/usr/lib/swi-prolog/include -o $@ $<; \
 	fi
 
 # {fmt} (the page writer's float digits: Dragonbox) from the OS packages; a failed install leaves the

@@ -335,8 +335,8 @@ class Engine:
         """Every solution up to ``limit``, as one page written in one call (run.pl ``kb_all/10``).
 
         The page has no byte budget, only the solution cap; it runs under one time limit and
-        the inference limit (armed once for the page; a page past it with rows runs again with
-        the limit per solution); its rows come as marshal data of the solutions (the C page
+        the inference limit (counted for the page in all, queries/inference_watch.pl; a page past
+        it with rows runs again with the limit armed per solution); its rows come as marshal data of the solutions (the C page
         writer's, kb_answer_marshal.c) and are decoded here.
         """
         _check_no_nul(text)
