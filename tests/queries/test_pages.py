@@ -130,3 +130,16 @@ def test_engine_query_takes_every_kind_of_value_as_marshal_data(engine: Any, mon
         for v in (row["X"], row["Z"]):
             assert v == want and type(v) is type(want), term
     assert math.copysign(1.0, got[10]["X"]) == -1.0  # -0.0 keeps its sign
+
+
+def test_a_row_left_to_prolog_takes_back_the_references_it_gave(engine: Any) -> None:
+    """The first row gives the names and a new atom their references, then fails on an integer past 64 bits:
+    answer_json.pl writes it, and the next rows write those texts again (a reference to the failed row's
+    bytes would not decode)."""
+    from queries._pages import answer_writer
+
+    if answer_writer() is None:
+        pytest.skip("the C page writer is not built (make native)")
+    big = 2 ** 70
+    got = list(engine.query(f"member(X-Y, [q1-{big}, q1-2, q2-{big}, q2-3])"))
+    assert got == [{"X": "q1", "Y": big}, {"X": "q1", "Y": 2}, {"X": "q2", "Y": big}, {"X": "q2", "Y": 3}]
