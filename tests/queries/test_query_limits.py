@@ -95,3 +95,38 @@ def test_result_is_still_a_list(engine: Any) -> None:
     rows = engine.query("member(X, [1, 2])")
     assert isinstance(rows, list) and rows == [{"X": 1}, {"X": 2}]
     assert engine.query("fail") == [] and engine.query("true") == [{}]
+
+
+@pytest.fixture
+def few_inferences(real_memory: Memory, real_settings: Settings) -> Iterator[Any]:
+    """An engine whose solutions may take 200,000 inferences each, under a 30 s time limit."""
+    from queries.engine import Engine
+
+    e = Engine(real_memory, real_settings.model_copy(update={"query_inference_limit": 200_000,
+                                                             "query_time_limit": 30.0}))
+    yield e
+    e.close()
+
+
+@pytest.mark.parametrize("sandboxed", [False, True], ids=["one_call", "query_thread"])
+def test_a_search_without_solutions_stops_at_the_inference_limit(few_inferences: Any, sandboxed: bool) -> None:
+    """Counted, not armed (queries/inference_watch.pl): only the watch's alarm stops this search before its
+    30 s time limit, in the Prolog thread (kb_all/10) and in a query thread alike."""
+    with pytest.raises(QueryLimitExceeded) as info:
+        few_inferences.query("repeat, fail", sandboxed=sandboxed)
+    assert info.value.limit == "inference_limit"
+
+
+@pytest.mark.parametrize("sandboxed", [False, True], ids=["one_call", "query_thread"])
+def test_the_inference_limit_holds_for_each_solution_not_for_all(few_inferences: Any, sandboxed: bool) -> None:
+    """3,000 solutions of ~100 inferences each: 300,000 in all, past the limit, each far within it (one call:
+    the page past the limit runs again with the limit armed per solution)."""
+    rows = few_inferences.query("between(1, 3000, X), numlist(1, 100, _)", limit=3000, sandboxed=sandboxed)
+    assert [r["X"] for r in rows] == list(range(1, 3001))
+
+
+@pytest.mark.parametrize("sandboxed", [False, True], ids=["one_call", "query_thread"])
+def test_a_later_solution_past_the_inference_limit_stops_the_query(few_inferences: Any, sandboxed: bool) -> None:
+    with pytest.raises(QueryLimitExceeded) as info:
+        few_inferences.query("member(N, [10, 1000000]), numlist(1, N, _)", sandboxed=sandboxed)
+    assert info.value.limit == "inference_limit"
