@@ -24,6 +24,7 @@ import time
 from typing import Any, Optional
 
 from queries._fairshare import thread_cpu
+from queries._results import MARSHAL_LIST
 
 __all__ = ["Replies", "await_page", "next_threaded", "next_waiting", "open_threaded", "open_waiting", "spawn",
            "wait_page"]
@@ -31,7 +32,7 @@ __all__ = ["Replies", "await_page", "next_threaded", "next_waiting", "open_threa
 _term_t = ctypes.c_size_t
 _CVT_ATOM, _CVT_STRING, _BUF_MALLOC, _REP_UTF8 = 0x1, 0x2, 0x20000, 0x100000
 _CBOR_ROWS = b"\n\xd9\x01\x00"  # after the header line: tag 256, the rows of a CBOR page (answer_json.pl)
-_MARSHAL_ROWS = b"\n\xdb"  # after the header line: marshal's flagged list, the rows of a `marshal` page
+_MARSHAL_ROWS = b"\n" + bytes([MARSHAL_LIST])  # after the header line: the rows of a `marshal` page
 
 
 def binary_page(data: bytes) -> bool:

@@ -12,11 +12,12 @@ import marshal
 import threading
 from collections.abc import Iterator
 from itertools import repeat
-from typing import Any, Optional
+from typing import Any, Optional, TypeGuard
 
 from kb.errors import QueryLimitExceeded
 
-__all__ = ["LIMIT_SETTINGS", "QueryPage", "QueryResult", "decode_cbor_rows", "decode_marshal_rows"]
+__all__ = ["LIMIT_SETTINGS", "MARSHAL_LIST", "QueryPage", "QueryResult", "decode_cbor_rows", "decode_marshal_rows",
+           "marshal_rows"]
 
 
 def _embedded_json(*args: Any) -> Any:
@@ -70,6 +71,11 @@ def decode_cbor_rows(data: bytes, names: list[str]) -> list[dict[str, Any]]:
 MARSHAL_LIST = 0xDB
 
 
+def marshal_rows(rows: "str | bytes | None") -> TypeGuard[bytes]:
+    """Whether a page's rows are marshal data (not JSON text, not CBOR)."""
+    return isinstance(rows, bytes) and rows[:1] == bytes([MARSHAL_LIST])
+
+
 def decode_marshal_rows(data: bytes) -> list[dict[str, Any]]:
     """The solutions of a `marshal` page's rows, as JSON would decode them.
 
@@ -110,7 +116,7 @@ class QueryPage:
         """The page's solutions (binding dicts)."""
         if self._solutions is None:
             with _gc_paused():
-                if isinstance(self.rows, bytes) and self.rows[:1] == bytes([MARSHAL_LIST]):
+                if marshal_rows(self.rows):
                     self._solutions = decode_marshal_rows(self.rows)
                 elif isinstance(self.rows, bytes):
                     self._solutions = decode_cbor_rows(self.rows, self.vars)
@@ -132,7 +138,7 @@ class QueryPage:
         Each row is an array of the values in the order of ``vars`` (or a map, for a row Prolog
         wrote as JSON: tag 262, decoded by :func:`decode_cbor_rows`).
         """
-        if isinstance(self.rows, bytes) and self.rows[:1] != bytes([MARSHAL_LIST]):
+        if isinstance(self.rows, bytes) and not marshal_rows(self.rows):
             return self.rows
         import cbor2
 
