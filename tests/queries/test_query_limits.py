@@ -21,15 +21,19 @@ pytestmark = pytest.mark.prolog
 OVER_THE_PAGE_BUDGET = "between(1, 9000, X), numlist(1, 150, L)"
 
 
+def _engine_with(memory: Memory, settings: Settings, **limits: Any) -> Iterator[Any]:
+    """An engine over ``memory`` with ``settings`` but for ``limits``, closed afterwards."""
+    from queries.engine import Engine
+
+    e = Engine(memory, settings.model_copy(update=limits))
+    yield e
+    e.close()
+
+
 @pytest.fixture
 def limited(real_memory: Memory, real_settings: Settings) -> Iterator[Any]:
     """An engine over the session's memory with small limits: 50 solutions, 1,000-byte values."""
-    from queries.engine import Engine
-
-    e = Engine(real_memory, real_settings.model_copy(update={"query_max_solutions": 50,
-                                                             "query_max_answer_bytes": 1000}))
-    yield e
-    e.close()
+    yield from _engine_with(real_memory, real_settings, query_max_solutions=50, query_max_answer_bytes=1000)
 
 
 def _open_queries(engine: Any) -> int:
@@ -100,12 +104,7 @@ def test_result_is_still_a_list(engine: Any) -> None:
 @pytest.fixture
 def few_inferences(real_memory: Memory, real_settings: Settings) -> Iterator[Any]:
     """An engine whose solutions may take 200,000 inferences each, under a 30 s time limit."""
-    from queries.engine import Engine
-
-    e = Engine(real_memory, real_settings.model_copy(update={"query_inference_limit": 200_000,
-                                                             "query_time_limit": 30.0}))
-    yield e
-    e.close()
+    yield from _engine_with(real_memory, real_settings, query_inference_limit=200_000, query_time_limit=30.0)
 
 
 @pytest.mark.parametrize("sandboxed", [False, True], ids=["one_call", "query_thread"])
