@@ -7,9 +7,10 @@
     Dragonbox (kb_answer_dtoa.cc) and are laid out here as printf lays them out
     (when there are at most 15 of them they are the digits of %.15g; not so for subnormal values,
     left to snprintf()); so is a power of two with 16 shortest digits (which need not be %.16g's).
-    A value halfway between two decimals of its digit count is rounded to even by both. Checked against snprintf() over 7.6 M
-    doubles (random bit patterns, float32 values, every power of two, m * 10^k, 1.9 M values halfway
-    at 15, 16 or 17 digits): the same text. Without the library: snprintf() and strtod() round trips.
+    A value halfway between two decimals of its digit count is rounded to even by both. Checked
+    against snprintf() over 7.6 M doubles (random bit patterns, float32 values, every power of two,
+    m * 10^k, 1.9 M values halfway at 15, 16 or 17 digits): the same text. Without the library:
+    snprintf() and strtod() round trips.
 */
 
 /* snprintf() and strtod(): what the text is by definition (and the writer without {fmt}). */
