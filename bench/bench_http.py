@@ -437,15 +437,16 @@ def _report_workers(a: argparse.Namespace, w: dict) -> dict:
               f"{one['load_average'][0]:.1f} / {many['load_average'][0]:.1f}"
               + (f"; requests per worker {sorted(spread.values(), reverse=True)}" if spread else ""))
     gain = float(np.median(gains))
-    rates = [_throughput(one)[2] for one in w["one"]]
-    k = int(np.argsort(rates)[len(rates) // 2])  # the median round of one process
-    cap = http_load.ceiling(w["one"][k], rates[k], a.workers, os.cpu_count() or 1)
-    print(f"  one process, per request: {cap['cpu_ms']:.2f} CPU ms, {cap['serial_ms']:.2f} of them in its long-lived "
-          f"threads (event loop, Prolog dispatch); so on {cap['cores']} cores at most {cap['one_max']:,.0f} req/s "
-          f"for one process and {cap['many_max']:,.0f} for {a.workers}: at most {cap['gain_max']:.2f}x")
+    k = int(np.argsort(gains)[len(gains) // 2])  # the median round
+    d = http_load.decompose(w["one"][k], w["many"][k], _throughput(w["one"][k])[2], _throughput(w["many"][k])[2],
+                            TARGET_WORKERS_GAIN, os.cpu_count() or 1)
+    print(f"  the median round: the service used {d['cores_many']:.2f} / {d['cores_one']:.2f} cores "
+          f"(x{d['cores_many'] / d['cores_one']:.2f}) at {d['cpu_ms_many']:.2f} / {d['cpu_ms_one']:.2f} CPU ms a request "
+          f"(x{d['cpu_ms_one'] / d['cpu_ms_many']:.2f}) = {d['gain']:.2f}x; {TARGET_WORKERS_GAIN:g}x at that CPU a request "
+          f"needs {d['need_cores']:.2f} cores, {d['free_cores']:.2f} of the {d['cores']} were left by the load generator")
     print(f"  median {gain:.2f}x  [target >= {TARGET_WORKERS_GAIN:g}x: {'ok' if gain >= TARGET_WORKERS_GAIN else 'MISSED'}]"
           f"; errors {errors}  [must be 0: {'ok' if errors == 0 else 'FAILED'}]")
-    return {"n": a.workers, "gains": gains, "gain": gain, "errors": errors, "ceiling": cap,
+    return {"n": a.workers, "gains": gains, "gain": gain, "errors": errors, "decomposition": d,
             "rounds": [{"one": {k: v for k, v in o.items() if k != "latency"},
                         "many": {k: v for k, v in n.items() if k != "latency"}} for o, n in zip(w["one"], w["many"])]}
 

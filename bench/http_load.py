@@ -28,7 +28,7 @@ WRK_INSTALL = "`apt-get install -y wrk` (Debian, Ubuntu) or `make bench-deps`"
 
 _runs = itertools.count()
 
-__all__ = ["bodies_file", "compare_workers", "ceiling", "measured_round", "proc_cpu", "thread_cpu", "run_wrk", "wrk_path"]
+__all__ = ["bodies_file", "compare_workers", "decompose", "measured_round", "proc_cpu", "thread_cpu", "run_wrk", "wrk_path"]
 
 
 def wrk_path() -> str | None:
@@ -121,21 +121,18 @@ def measured_round(load: Callable[[str], dict[str, Any]], base: str, service_pid
             "query_threads_cores": (total - live) / wall, "load_average": [la0, os.getloadavg()[0]]}
 
 
-def ceiling(one: dict[str, Any], requests_per_s: float, workers: int, cores: int) -> dict[str, float]:
-    """What ``workers`` processes can gain over one on ``cores`` cores at most, from one process's run.
+def decompose(one: dict[str, Any], many: dict[str, Any], r1: float, rn: float, target: float,
+              cores: int) -> dict[str, float]:
+    """Why ``many`` (N processes, ``rn`` requests a second) answered so many times more than ``one`` (``r1``).
 
-    Per request, one process spends ``m`` CPU seconds in its long-lived threads (the event loop,
-    which holds the GIL, and the Prolog dispatch thread: counted as if both were one serial
-    thread, at most one core, so that the bound is generous to N processes) and ``c`` in all; the
-    load generator takes ``g`` cores. One process answers at most min(1 / m, (cores - g) / c)
-    requests a second, N processes min(N / m, (cores - g) / c).
+    The gain is, exactly, the cores the service used (``many`` over ``one``) times the CPU a request
+    took (``one`` over ``many``). ``need_cores`` is what ``target`` times ``one``'s throughput would
+    take at ``many``'s CPU a request, beside the ``free_cores`` the load generator left on the machine.
     """
-    m = (one["event_loop_cores"] + one["other_threads_cores"]) / requests_per_s
-    c = one["service_cores"] / requests_per_s
-    free = cores - one["client_cores"]
-    best_one, best_many = min(1.0 / m, free / c), min(workers / m, free / c)
-    return {"serial_ms": m * 1e3, "cpu_ms": c * 1e3, "one_max": best_one, "many_max": best_many,
-            "gain_max": best_many / best_one, "cores": cores}
+    c1, cn = one["service_cores"] / r1, many["service_cores"] / rn
+    return {"gain": rn / r1, "cores_one": one["service_cores"], "cores_many": many["service_cores"],
+            "cpu_ms_one": c1 * 1e3, "cpu_ms_many": cn * 1e3, "need_cores": target * r1 * cn,
+            "free_cores": cores - many["client_cores"], "cores": cores}
 
 
 def compare_workers(load: Callable[[str], dict[str, Any]], warm: Callable[[str], Any],
