@@ -37,6 +37,8 @@ PROLOG_DIR = Path(__file__).resolve().parent
 #: Build the large fact predicates' just-in-time indexes while loading them (kb:kb_load_fact_parts/3)
 #: rather than in the first query that needs them.
 INDEX_AT_OPEN = True
+#: Seconds the process waits at exit for its query threads to end (kb_run:kb_stop_threads/2).
+STOP_THREADS_S = 2.0
 #: Collapse the Prolog heap into huge pages after a load, in a low-priority thread once the process is idle
 #: (``_hugepages.py``).
 HUGE_PAGES_AFTER_LOAD = True
@@ -134,6 +136,7 @@ class _PrologThread:
         while True:
             item = self.queue.get()
             if isinstance(item, _Stop):
+                self._stop_query_threads()
                 pyswip.core._lib.PL_thread_destroy_engine()
                 return
             fn, args, fut = item
@@ -143,6 +146,13 @@ class _PrologThread:
                 fut.set_result(fn(*args))
             except BaseException as e:
                 fut.set_exception(e)
+
+    def _stop_query_threads(self) -> None:
+        """Stop the query threads before Prolog's cleanup at exit, which one still running can deadlock."""
+        try:
+            self.once(f"kb_run:kb_stop_threads({STOP_THREADS_S}, _)")
+        except Exception:  # noqa: BLE001 - at exit: Prolog's cleanup stops what is left
+            pass
 
     def once(self, goal: str) -> dict[str, Any]:
         """First solution of a trusted goal; QueryError if it fails."""

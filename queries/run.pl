@@ -13,7 +13,8 @@
             kb_kill/1,                  % +Id
             kb_kill/2,                  % +Id, -Signalled
             kb_thread_count/1,          % -Count
-            kb_throttle/1               % +Id
+            kb_throttle/1,              % +Id
+            kb_stop_threads/2           % +Timeout, -Left
           ]).
 /** <module> Running user queries: parse, plan, page through solutions under limits
 
@@ -256,6 +257,7 @@ kb_spawn(Id, Text, IL, Stack, Skip, Page, Json) :-
 %   (kb_query_reply(-Id, "ended")), so that a caller can wait for a stopped
 %   query to be gone.
 :- dynamic query_in/2.                  % Id, Thread
+:- dynamic worker_thread/1.             % Thread: a query thread, running or idle
 :- initialization(message_queue_create(_, [alias(kb_idle)]), now).
 
 worker(_, T) :-
@@ -274,10 +276,13 @@ user:message_hook(abnormal_thread_completion(Goal, exception('$aborted')), warni
 
 worker_start(Parent) :-
     thread_self(Me),
+    assertz(worker_thread(Me)),
     thread_send_message(Parent, kb_worker_started(Me)),
     worker_loop.
 
 worker_ended :-
+    thread_self(Me),
+    retractall(worker_thread(Me)),
     page_ended,
     disarm(kb_page_alarm),
     unwatch_inferences,
@@ -345,6 +350,38 @@ kb_throttle(Id) :-
     ->  catch(thread_signal(T, query_throttle:throttle), _, true)
     ;   true
     ).
+
+%!  kb_stop_threads(+Timeout, -Left) is det.
+%
+%   Stop every query thread, those running a query and those idle, and
+%   wait up to Timeout seconds until they are gone; Left is the number
+%   still there then. A process calls it before Prolog's cleanup at exit:
+%   a query thread that still runs then can deadlock that cleanup in
+%   library(time)'s mutex.
+kb_stop_threads(Timeout, Left) :-
+    must_be(number, Timeout),
+    forall(query_in(Id, _), kb_kill(Id)),
+    findall(T, worker_thread(T), Ts),
+    forall(member(T, Ts), catch(thread_signal(T, abort), _, true)),
+    get_time(Now),
+    Deadline is Now + Timeout,
+    threads_gone(Ts, Deadline, Left),
+    forall(member(T, Ts), ignore(thread_get_message(kb_idle, idle(T), [timeout(0)]))).
+
+threads_gone(Ts, Deadline, Left) :-
+    include(thread_exists, Ts, Alive),
+    length(Alive, N),
+    (   N =:= 0
+    ->  Left = 0
+    ;   get_time(Now),
+        Now >= Deadline
+    ->  Left = N
+    ;   sleep(0.005),
+        threads_gone(Alive, Deadline, Left)
+    ).
+
+thread_exists(T) :-
+    catch(thread_property(T, status(_)), _, fail).
 
 %!  kb_thread_count(-Count) is det.
 %

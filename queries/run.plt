@@ -310,4 +310,31 @@ spawn_killed(Id) :-
     ),
     kb_kill(Id).
 
+%   kb_stop_threads/2 ends every query thread, whether it runs a query, waits
+%   for its next page or waits idle for its next query; the process then has
+%   none left to end while Prolog cleans up at exit.
+test(stop_threads_ends_running_waiting_and_idle_threads, true(Left-W-I == 0-0-0)) :-
+    retractall(all_reply(_, _)),
+    Page = page(1, 5.0, 1000, normal, json),
+    kb_spawn(2000101, "between(1, inf, X), X < 0", 100000000, 64000000, Page, _),
+    kb_spawn(2000102, "member(X, [1,2,3])", 1000000, 64000000, Page, _),
+    kb_spawn(2000103, "member(X, [1])", 1000000, 64000000, page(5, 5.0, 1000, normal, json), _),
+    get_time(T0), Until is T0 + 5,
+    reply_came(2000102, Until),
+    reply_came(2000103, Until),
+    idle_came(Until),
+    kb_stop_threads(5, Left),
+    aggregate_all(count, kb_run:worker_thread(_), W),
+    message_queue_property(kb_idle, size(I)),
+    retractall(all_reply(_, _)).
+
+%   idle_came(+Until): a query thread waits idle in kb_idle, or fail at Until.
+idle_came(Until) :-
+    (   message_queue_property(kb_idle, size(S)), S > 0
+    ->  true
+    ;   get_time(Now), Now < Until,
+        sleep(0.01),
+        idle_came(Until)
+    ).
+
 :- end_tests(kb_run).
