@@ -1,6 +1,7 @@
 :- module(inference_watch,
           [ set_inference_limit/1,      % +Limit
             watch_inferences/0,
+            watch_inferences/1,         % :Tick
             unwatch_inferences/0,
             solution_within/0,
             solution_restart/0
@@ -30,6 +31,8 @@ in the global variable kb_inference_watch, removed exactly once.
 :- use_module(library(time)).
 :- use_module(query_throttle, [arm_alarm/3, disarm/1]).
 
+:- meta_predicate watch_inferences(0).
+
 watch_interval(0.01).
 
 %!  set_inference_limit(+Limit) is det.
@@ -46,8 +49,16 @@ set_inference_limit(Limit) :-
 %   Arm the watch's alarm (set_inference_limit/1 first): while the search
 %   runs; a thread that waits (for its next page) needs no watch.
 watch_inferences :-
+    watch_inferences(true).
+
+%!  watch_inferences(:Tick) is det.
+%
+%   As watch_inferences/0, calling Tick first each time the watch looks
+%   (every watch_interval/1 seconds): a check of the caller's, which may
+%   raise into the search as the watch does.
+watch_inferences(Tick) :-
     watch_interval(S),
-    arm_alarm(kb_inference_watch, S, inference_watch:look).
+    arm_alarm(kb_inference_watch, S, inference_watch:look(Tick)).
 
 %!  unwatch_inferences is det.
 %
@@ -77,11 +88,12 @@ solution_restart :-
     statistics(inferences, I),
     nb_setval(kb_solution_start, I).
 
-%   look: the alarm's goal: raise if the search passed the limit, else look
-%   again in an interval (an alarm counts as installed while its goal
-%   runs: uninstalled and installed again with signals blocked, as
-%   query_throttle.pl's tick does).
-look :-
+%   look(:Tick): the alarm's goal: Tick, then raise if the search passed
+%   the limit, else look again in an interval (an alarm counts as installed
+%   while its goal runs: uninstalled and installed again with signals
+%   blocked, as query_throttle.pl's tick does).
+look(Tick) :-
+    call(Tick),
     solution_within,
     (   nb_current(kb_inference_watch, Alarm), Alarm \== none
     ->  watch_interval(S),

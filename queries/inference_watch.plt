@@ -32,6 +32,13 @@ test(the_watch_stops_a_search_without_solutions, E == inference_limit_exceeded) 
     call_with_time_limit(20,
         setup_call_cleanup(watch_inferences, catch((repeat, fail), E, true), unwatch_inferences)).
 
+%   The tick is called at each look, before the count: it raises into the search.
+test(the_watch_calls_its_tick_into_the_search, E == ticked) :-
+    set_inference_limit(1000000000),
+    call_with_time_limit(20,
+        setup_call_cleanup(watch_inferences(throw(ticked)), catch((repeat, fail), E, true),
+                           unwatch_inferences)).
+
 test(unwatch_leaves_no_alarm, [true(D-W == 0-none)]) :-
     aggregate_all(count, current_alarm(_, _, _, _), N0),
     set_inference_limit(1000),

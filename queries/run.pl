@@ -42,7 +42,7 @@ here) run without an engine, in the calling thread.
                             to_json/2,
                             error_json/2]).
 :- use_module(query_throttle, [page_started/1, page_ended/0, arm_alarm/3, disarm/1]).
-:- use_module(inference_watch, [set_inference_limit/1, watch_inferences/0, unwatch_inferences/0,
+:- use_module(inference_watch, [set_inference_limit/1, watch_inferences/1, unwatch_inferences/0,
                                 solution_within/0, solution_restart/0]).
 
 :- dynamic open_query/4.                % Id, Engine, VarNames, Pending
@@ -258,6 +258,7 @@ kb_spawn(Id, Text, IL, Stack, Skip, Page, Json) :-
 %   query to be gone.
 :- dynamic query_in/2.                  % Id, Thread
 :- dynamic worker_thread/1.             % Thread: a query thread, running or idle
+:- dynamic killed/1.                    % Thread: told to stop by kb_kill/2 (it ends, is not reused)
 :- initialization(message_queue_create(_, [alias(kb_idle)]), now).
 
 worker(_, T) :-
@@ -283,6 +284,7 @@ worker_start(Parent) :-
 worker_ended :-
     thread_self(Me),
     retractall(worker_thread(Me)),
+    retractall(killed(Me)),
     page_ended,
     disarm(kb_page_alarm),
     unwatch_inferences,
@@ -336,9 +338,23 @@ kb_kill(Id) :-
 kb_kill(Id, Signalled) :-
     (   with_mutex(kb_query_threads, retract(query_in(Id, T)))
     ->  Signalled = true,
+        assertz(killed(T)),
         catch(thread_signal(T, abort), _, true),
         catch(thread_send_message(T, kb_killed), _, true)
     ;   Signalled = false
+    ).
+
+%   kill_check: the inference watch's tick in a page (every 10 ms): a
+%   thread kb_kill/2 told to stop aborts here if it still runs. The abort
+%   signal alone can be lost: SWI-Prolog 9.0 drops it when it comes while
+%   the thread is inside some foreign predicates (statistics/2 in the
+%   watch's own tick, '$term_size'/3), with the warning "did not clear
+%   exception"; the query then ran on to its time limit.
+kill_check :-
+    thread_self(Me),
+    (   killed(Me)
+    ->  abort
+    ;   true
     ).
 
 %!  kb_throttle(+Id) is det.
@@ -446,7 +462,7 @@ start_page(page(N, TL, MaxBytes, Mode), Pub) :-
 start_page(page(N, TL, MaxBytes, Mode, Format), Pub) :-
     page_started(Mode),
     arm_alarm(kb_page_alarm, TL, throw(time_limit_exceeded)),
-    watch_inferences,
+    watch_inferences(kill_check),
     page_budget(MaxBytes, Budget),
     maplist(arg(1), Pub, Names),
     page_open(Names, MaxBytes, Format, Page),

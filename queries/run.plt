@@ -310,6 +310,23 @@ spawn_killed(Id) :-
     ),
     kb_kill(Id).
 
+%   A kill whose abort signal was lost (SWI-Prolog 9.0 drops one that comes
+%   while the thread is inside some foreign predicates) still stops the
+%   page: here the thread is only marked killed, as kb_kill/2 marks it,
+%   and no signal is sent; the page's inference watch ends the thread
+%   within its next tick, long before the page's 5 s time limit.
+test(a_kill_without_its_signal_stops_the_page_at_the_next_watch_tick, true(Ended == yes)) :-
+    Id = 2000201,
+    retractall(all_reply(_, _)),
+    kb_spawn(Id, "between(1, inf, X), X < 0", 100000000, 64000000, page(1, 5.0, 1000, normal, json), _),
+    sleep(0.05),
+    with_mutex(kb_query_threads, retract(kb_run:query_in(Id, T))),
+    assertz(kb_run:killed(T)),
+    get_time(T0), Until is T0 + 1,
+    Gone is -Id,
+    ( reply_came(Gone, Until) -> Ended = yes ; Ended = no ),
+    retractall(all_reply(_, _)).
+
 %   kb_stop_threads/2 ends every query thread, whether it runs a query, waits
 %   for its next page or waits idle for its next query; the process then has
 %   none left to end while Prolog cleans up at exit.
