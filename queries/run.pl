@@ -38,7 +38,7 @@ here) run without an engine, in the calling thread.
 :- reexport(run_parse, [kb_forget_plans/0]).
 :- reexport(run_all, [kb_all/10]).
 :- use_module(answer_json, [page_open/3, page_open/4, page_add/3, page_put/6, page_text/3,
-                            page_keep/3,
+                            page_keep/3, page_close/1,
                             to_json/2,
                             error_json/2]).
 :- use_module(query_throttle, [page_started/1, page_ended/0, arm_alarm/3, disarm/1]).
@@ -285,6 +285,7 @@ worker_ended :-
     thread_self(Me),
     retractall(worker_thread(Me)),
     retractall(killed(Me)),
+    close_page,
     page_ended,
     disarm(kb_page_alarm),
     unwatch_inferences,
@@ -412,6 +413,7 @@ query_thread(Id, Goal, Pub, IL, Ok) :-
     ;   E == '$aborted'
     ->  throw(E)
     ;   Ok = false,
+        close_page,
         page_ended,
         disarm(kb_page_alarm),
         unwatch_inferences,
@@ -438,6 +440,14 @@ query_pages(Id, Goal, Pub, IL) :-
         solution_restart,
         fail
     ;   send_page(Id, false)
+    ).
+
+%   close_page: the page a query stopped in (an error, a kill) gives back
+%   the atoms its rows registered; a no-op for a page sent already.
+close_page :-
+    (   nb_current(kb_page, page(_, _, _, Page))
+    ->  page_close(Page)
+    ;   true
     ).
 
 %   skipped: this solution is one of those kb_spawn/7 leaves out.

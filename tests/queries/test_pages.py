@@ -4,6 +4,8 @@ from __future__ import annotations
 import asyncio
 import json
 import re
+import threading
+import time
 from typing import Any
 
 import pytest
@@ -143,3 +145,42 @@ def test_a_row_left_to_prolog_takes_back_the_references_it_gave(engine: Any) -> 
     big = 2 ** 70
     got = list(engine.query(f"member(X-Y, [q1-{big}, q1-2, q2-{big}, q2-3])"))
     assert got == [{"X": "q1", "Y": big}, {"X": "q1", "Y": 2}, {"X": "q2", "Y": big}, {"X": "q2", "Y": 3}]
+
+
+def _references(engine: Any, prefix: str, suffix: str) -> int:
+    """How often the atom ``prefix + suffix`` is registered (made here, so no goal text names it)."""
+    (r,) = engine.raw(f"atom_concat({prefix}, {suffix}, A), '$atom_references'(A, N)")
+    return int(r["N"])
+
+
+def test_a_page_a_query_stopped_in_gives_back_its_atoms(engine: Any) -> None:
+    """A row's new atom is registered by the page it is written into; the page of a query that raised,
+    or that was killed, before sending it unregisters it as a sent page does."""
+    from queries._pages import answer_writer
+
+    if answer_writer() is None:
+        pytest.skip("the C page writer is not built (make native)")
+    with pytest.raises(QueryError, match="oops"):
+        engine.open_query("member(X, [a, b]), atom_concat(kb_probe_raised_, X, A), (X == b -> throw(oops) ; true)",
+                          5, sandboxed=True)
+    assert _references(engine, "kb_probe_raised_", "a") == 0
+    qid = engine.new_query_id()
+    out: list[Any] = []
+
+    def run() -> None:
+        try:
+            engine.query("member(X, [a, b]), atom_concat(kb_probe_killed_, X, A), (X == b -> repeat, fail ; true)",
+                         sandboxed=True, qid=qid)
+        except QueryError as e:  # the cancel's
+            out.append(e)
+
+    t = threading.Thread(target=run, daemon=True)
+    t.start()
+    end = time.monotonic() + 10
+    while qid not in engine._tids and time.monotonic() < end:  # its page holds row a, then loops
+        time.sleep(0.01)
+    time.sleep(0.1)
+    assert engine.cancel(qid) is True
+    t.join(5)
+    assert [type(e).__name__ for e in out] == ["QueryCancelled"]
+    assert _references(engine, "kb_probe_killed_", "a") == 0
