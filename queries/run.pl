@@ -307,6 +307,15 @@ worker_loop :-
 
 worker_query(Again) :-
     thread_get_message(run(Id, Goal, Pub, IL, Skip)),
+    worker_run(Id, Goal, Pub, IL, Skip, Again).
+
+%   worker_run(+Id, +Goal, +Pub, +IL, +Skip, -Again): the request of
+%   kb_stop_threads/2 (Id `kb_stop`) ends an idle thread (a message, not
+%   a signal: a waiting thread can miss a signal's wake-up); any other
+%   runs query Id.
+worker_run(kb_stop, _, _, _, _, false) :-
+    !.
+worker_run(Id, Goal, Pub, IL, Skip, Again) :-
     nb_setval(kb_query_id, Id),
     nb_setval(kb_skip, Skip),
     query_thread(Id, Goal, Pub, IL, Ok),
@@ -370,16 +379,16 @@ kb_throttle(Id) :-
 
 %!  kb_stop_threads(+Timeout, -Left) is det.
 %
-%   Stop every query thread, those running a query and those idle, and
-%   wait up to Timeout seconds until they are gone; Left is the number
-%   still there then. A process calls it before Prolog's cleanup at exit:
+%   Stop every query thread, those running a query (kb_kill/1) and those
+%   idle (the request `run(kb_stop, ...)`), and wait up to Timeout seconds
+%   until they are gone; Left is the number still there then. A process calls it before Prolog's cleanup at exit:
 %   a query thread that still runs then can deadlock that cleanup in
 %   library(time)'s mutex.
 kb_stop_threads(Timeout, Left) :-
     must_be(number, Timeout),
     forall(query_in(Id, _), kb_kill(Id)),
     findall(T, worker_thread(T), Ts),
-    forall(member(T, Ts), catch(thread_signal(T, abort), _, true)),
+    forall(member(T, Ts), catch(thread_send_message(T, run(kb_stop, true, [], 0, 0)), _, true)),
     get_time(Now),
     Deadline is Now + Timeout,
     threads_gone(Ts, Deadline, Left),

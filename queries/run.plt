@@ -345,6 +345,29 @@ test(stop_threads_ends_running_waiting_and_idle_threads, true(Left-W-I == 0-0-0)
     message_queue_property(kb_idle, size(I)),
     retractall(all_reply(_, _)).
 
+%   An idle thread ends on kb_stop_threads/2's stop request, and runs it
+%   as no query.
+test(an_idle_thread_ends_on_the_stop_request_alone, true(Gone-Replies == yes-[])) :-
+    retractall(all_reply(_, _)),
+    kb_spawn(2000301, "member(X, [1])", 1000000, 64000000, page(5, 5.0, 1000, normal, json), _),
+    get_time(T0), Until is T0 + 5,
+    reply_came(2000301, Until),
+    idle_came(Until),
+    thread_get_message(kb_idle, idle(T), [timeout(0)]),
+    thread_send_message(T, run(kb_stop, true, [], 0, 0)),
+    ( gone_by(T, Until) -> Gone = yes ; Gone = no ),
+    findall(J, all_reply(kb_stop, J), Replies),     % not run as a query
+    retractall(all_reply(_, _)).
+
+%   gone_by(+Thread, +Until): Thread has ended, or fail at Until.
+gone_by(T, Until) :-
+    (   \+ catch(thread_property(T, status(_)), _, fail)
+    ->  true
+    ;   get_time(Now), Now < Until,
+        sleep(0.01),
+        gone_by(T, Until)
+    ).
+
 %   idle_came(+Until): a query thread waits idle in kb_idle, or fail at Until.
 idle_came(Until) :-
     (   message_queue_property(kb_idle, size(S)), S > 0
