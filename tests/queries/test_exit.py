@@ -36,10 +36,19 @@ def _query_threads(engine) -> int:
     return int(engine.raw("kb_run:kb_thread_count(N)")[0]["N"])
 
 
+def _pool(engine) -> tuple[int, int]:
+    """The query threads that exist, and those of them waiting idle."""
+    (r,) = engine.raw("aggregate_all(count, kb_run:worker_thread(_), W), message_queue_property(kb_idle, size(I))")
+    return int(r["W"]), int(r["I"])
+
+
+def _stop_all(engine) -> int:
+    return int(engine.raw("kb_run:kb_stop_threads(5, Left)")[0]["Left"])
+
+
 def test_stop_threads_ends_running_waiting_and_idle_ones(engine) -> None:
+    assert _stop_all(engine) == 0 and _pool(engine) == (0, 0)  # none left by earlier tests
     others = _other_threads(engine)
-    pages = [engine.open_query("between(1, 100, X)", 2, sandboxed=True) for _ in range(3)]
-    assert [p.more for p in pages] == [True] * 3
     errors: list[BaseException] = []
 
     def run() -> None:
@@ -49,25 +58,30 @@ def test_stop_threads_ends_running_waiting_and_idle_ones(engine) -> None:
             errors.append(e)
 
     runners = [threading.Thread(target=run) for _ in range(2)]
-    for t in runners:
-        t.start()
-    _wait_for(lambda: _query_threads(engine) == 5)
-    assert engine.open_query("between(1, 2, X)", 5, sandboxed=True).more is False  # its thread waits, idle
-    (r,) = engine.raw("aggregate_all(count, kb_run:worker_thread(_), W), message_queue_property(kb_idle, size(I))")
-    assert (int(r["W"]), int(r["I"])) == (6, 1)
+    try:
+        pages = [engine.open_query("between(1, 100, X)", 2, sandboxed=True) for _ in range(3)]
+        assert [p.more for p in pages] == [True] * 3
+        for t in runners:
+            t.start()
+        _wait_for(lambda: _query_threads(engine) == 5)
+        assert engine.open_query("between(1, 2, X)", 5, sandboxed=True).more is False
+        _wait_for(lambda: _pool(engine) == (6, 1))  # that query's thread waits idle (after its reply)
 
-    (r,) = engine.raw("kb_run:kb_stop_threads(5, Left), aggregate_all(count, kb_run:worker_thread(_), W), "
-                      "message_queue_property(kb_idle, size(I))")
-    assert (int(r["Left"]), int(r["W"]), int(r["I"])) == (0, 0, 0)
-    assert _query_threads(engine) == 0
-    assert int(engine.raw("statistics(threads, N)")[0]["N"]) == others
-    for t in runners:
-        t.join(10)
-    assert [isinstance(e, QueryError) for e in errors] == [True, True]
-    with pytest.raises(QueryError, match="expected an open query id"):
-        engine.next_solutions(pages[0].id, 2)
-    # Afterwards new query threads come as before: the stopped idle ones are not handed out again.
-    assert [s["X"] for s in engine.open_query("between(1, 3, X)", 10, sandboxed=True).solutions] == [1, 2, 3]
+        assert _stop_all(engine) == 0
+        assert _pool(engine) == (0, 0)
+        assert _query_threads(engine) == 0
+        assert int(engine.raw("statistics(threads, N)")[0]["N"]) == others
+        for t in runners:
+            t.join(10)
+        assert [isinstance(e, QueryError) for e in errors] == [True, True]
+        with pytest.raises(QueryError, match="expected an open query id"):
+            engine.next_solutions(pages[0].id, 2)
+        # Afterwards new query threads come as before: the stopped idle ones are not handed out again.
+        assert [s["X"] for s in engine.open_query("between(1, 3, X)", 10, sandboxed=True).solutions] == [1, 2, 3]
+    finally:
+        _stop_all(engine)  # a failure above leaves no thread running into the next tests
+        for t in runners:
+            t.join(10)
 
 
 CHILD = textwrap.dedent("""
