@@ -29,7 +29,7 @@ test(assert_is_denied, true(W == denied)) :-
 test(nested_retract_is_denied, true(W == denied)) :-
     rejected((true, findall(x, retract(foo(_)), _)), W).
 test(state_module_is_denied, true(W == denied)) :-
-    rejected(kb_run:open_query(_, _, _, _), W).
+    rejected(kb_run_engine:open_query(_, _, _, _), W).
 test(own_proofs_are_private, true(W == denied)) :-
     rejected(query_sandbox:proven_safe(_), W).
 test(format_to_a_string_is_safe) :-

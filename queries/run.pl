@@ -1,13 +1,5 @@
 :- module(kb_run,
-          [ kb_open/4,                  % +Text, +InferenceLimit, -Id, -Json
-            kb_open/5,                  % +Text, +InferenceLimit, +Mode, -Id, -Json
-            kb_next/4,                  % +Id, +N, +TimeLimit, -Json
-            kb_next/5,                  % +Id, +N, +TimeLimit, +MaxValueBytes, -Json
-            kb_next/6,                  % +Id, +N, +TimeLimit, +MaxValueBytes, +Format, -Json
-            kb_next_reply/5,            % +Id, +N, +TimeLimit, +MaxValueBytes, +Format
-            kb_close/1,                 % +Id
-            kb_open_count/1,            % -Count
-            kb_spawn/6,                 % +Id, +Text, +InferenceLimit, +StackLimit, +Page, -Json
+          [ kb_spawn/6,                 % +Id, +Text, +InferenceLimit, +StackLimit, +Page, -Json
             kb_spawn/7,                 % +Id, +Text, +InferenceLimit, +StackLimit, +Skip, +Page, -Json
             kb_post/2,                  % +Id, +Page
             kb_kill/1,                  % +Id
@@ -27,8 +19,10 @@ interrupt the search) and every solution search under an inference limit
 counted: inference_watch.pl).
 Results are JSON strings (answer_json.pl): one round trip per page; user
 queries are proven safe first (query_sandbox.pl; the goal's preparation is
-run_parse.pl). All solutions at once (kb_all/10, run_all.pl, re-exported
-here) run without an engine, in the calling thread.
+run_parse.pl). The engine's pages are run_engine.pl's (kb_open/4 ...
+kb_close/1), the query threads' are this module's; all solutions at once
+(kb_all/10, run_all.pl) run without an engine, in the calling thread. This
+module re-exports both.
 */
 
 :- use_module(library(time)).
@@ -37,173 +31,15 @@ here) run without an engine, in the calling thread.
 :- use_module(run_parse, [prepared/4]).
 :- reexport(run_parse, [kb_forget_plans/0]).
 :- reexport(run_all, [kb_all/10]).
-:- use_module(answer_json, [page_open/3, page_open/4, page_add/3, page_put/6, page_text/3,
-                            page_keep/3, page_close/1,
-                            to_json/2,
-                            error_json/2]).
+:- use_module(run_all, [reply/2]).
+:- reexport(run_engine, [kb_open/4, kb_open/5, kb_next/4, kb_next/5, kb_next/6, kb_next_reply/5,
+                         kb_close/1, kb_open_count/1]).
+:- use_module(run_engine, [page_budget/2]).
+:- use_module(answer_json, [page_open/4, page_put/6, page_text/3, page_keep/3, page_close/1,
+                            to_json/2, error_json/2]).
 :- use_module(query_throttle, [page_started/1, page_ended/0, arm_alarm/3, disarm/1]).
 :- use_module(inference_watch, [set_inference_limit/1, watch_inferences/1, unwatch_inferences/0,
                                 solution_within/0, solution_restart/0]).
-
-:- dynamic open_query/4.                % Id, Engine, VarNames, Pending
-:- dynamic query_counter/1.
-query_counter(0).
-
-%!  kb_open(+Text, +InferenceLimit, -Id, -Json) is det.
-%
-%   Parse and plan the goal in Text and open it as query Id. Json is
-%   `{"id": Id, "vars": [...]}` or `{"error": {...}}` (then Id is -1).
-kb_open(Text, IL, Id, Json) :-
-    kb_open(Text, IL, trusted, Id, Json).
-
-%!  kb_open(+Text, +InferenceLimit, +Mode, -Id, -Json) is det.
-%
-%   As kb_open/4; Mode `sandboxed` first proves the goal safe
-%   (kb_safe_goal/1) and rejects it with a `rejected` error otherwise.
-kb_open(Text, IL, Mode, Id, Json) :-
-    catch(prepared(Text, Mode, Planned, Pub), E, true),
-    (   nonvar(E)
-    ->  Id = -1, error_json(E, Json)
-    ;   engine_create(Page, engine_pages(kb_query:Planned, Pub, IL, Page), Engine),
-        retract(query_counter(N0)), Id is N0 + 1, assertz(query_counter(Id)),
-        assertz(open_query(Id, Engine, Pub, [])),
-        maplist(arg(1), Pub, Names0),
-        maplist([A, S]>>atom_string(A, S), Names0, Names),
-        to_json(_{id: Id, vars: Names}, Json)
-    ).
-
-%!  kb_next(+Id, +N, +TimeLimit, -Json) is det.
-%
-%   Fetch up to N more solutions of query Id within TimeLimit seconds.
-%   Json is the page text of answer_json.pl (a header line
-%   `{"more": Bool, "cut": Count, "n": Rows, "iris": [...] | null}`, a
-%   newline, the solutions as a JSON array); the query is closed when it has
-%   no more solutions or raised an error (then Json is `{"error": {...}}`).
-kb_next(Id, N, TL, Json) :-
-    kb_next(Id, N, TL, 1000000, Json).
-
-%!  kb_next(+Id, +N, +TimeLimit, +MaxValueBytes, -Json) is det.
-%
-%   As kb_next/4; a binding whose JSON is longer than MaxValueBytes is
-%   replaced by `{"truncated": true, "bytes": Length, "preview": Prefix}`,
-%   and the page's `"cut"` counts those bindings.
-kb_next(Id, N, TL, MaxBytes, Json) :-
-    kb_next(Id, N, TL, MaxBytes, json, Json).
-
-%!  kb_next(+Id, +N, +TimeLimit, +MaxValueBytes, +Format, -Json) is det.
-%
-%   As kb_next/5; Format `cbor` asks for the rows as CBOR (answer_json.pl).
-kb_next(Id, N, TL, MaxBytes, Format, Json) :-
-    must_be(nonneg, N),
-    must_be(oneof([json, cbor]), Format),
-    (   open_query(Id, Engine, _, _)
-    ->  catch(( engine_post(Engine, page(N, TL, MaxBytes, Format), page(More, Json0))
-              ->  true
-              ;   More = false, empty_page(Json0)
-              ), E, true),
-        (   nonvar(E)
-        ->  kb_close(Id),
-            error_json(E, Json)
-        ;   Json = Json0,
-            ( More == false -> kb_close(Id) ; true )
-        )
-    ;   error_json(error(existence_error(query, Id), _), Json)
-    ).
-
-%!  kb_next_reply(+Id, +N, +TimeLimit, +MaxValueBytes, +Format) is det.
-%
-%   As kb_next/6, the page handed to user:kb_query_reply(Id, Json) (a CBOR
-%   page is binary: Python takes it from there as bytes).
-kb_next_reply(Id, N, TL, MaxBytes, Format) :-
-    kb_next(Id, N, TL, MaxBytes, Format, Json),
-    reply(Id, Json).
-
-empty_page(Json) :-
-    page_open([], 0, P),
-    page_text(P, false, Json).
-
-page_budget(MaxBytes, Budget) :- Budget is max(4 * MaxBytes, 1048576).
-
-%   engine_pages(:Goal, +Pub, +IL, -Page): the goal of a query's engine.
-%   Each engine_post/3 of `page(N, TimeLimit, MaxBytes)` gets the next page
-%   `page(More, Json)`: the answers are added to a page (answer_json.pl) as
-%   the search finds them, inside the engine, so that a page costs one
-%   engine switch. A full page (N rows, or past its byte budget) is yielded
-%   when the next answer arrives; that answer opens the next page, so
-%   More is true only if another answer exists. The page's alarm is armed
-%   inside the engine, where it can interrupt the search.
-engine_pages(Goal, Pub, IL, Page) :-
-    State = state(none),
-    engine_fetch(Request),
-    epage_open(State, Request, Pub),
-    catch(engine_search(State, Goal, Pub, IL, Page), E,
-          ( epage_disarm(State), throw(E) )).
-
-engine_search(State, Goal, Pub, IL, Page) :-
-    (   call_with_inference_limit(Goal, IL, R),
-        (   R == inference_limit_exceeded
-        ->  throw(inference_limit_exceeded)
-        ;   true
-        ),
-        engine_answer(State, Pub, Page)
-    ;   epage_close(State, false, Page)
-    ).
-
-engine_answer(State, Pub, Page) :-
-    arg(1, State, epage(N, Budget, MaxBytes, P, _)),
-    page_put(P, Pub, MaxBytes, N, Budget, Full),
-    (   Full == true
-    ->  epage_close(State, true, Page0),
-        (   Page = Page0
-        ;   engine_fetch(Request),
-            epage_open(State, Request, Pub),
-            arg(1, State, epage(_, _, MaxBytes1, P1, _)),
-            page_add(P1, Pub, MaxBytes1),
-            fail
-        )
-    ;   fail
-    ).
-
-epage_open(State, page(N, TL, MaxBytes, Format), Pub) :-
-    must_be(nonneg, N),
-    maplist(arg(1), Pub, Names),
-    page_open(Names, MaxBytes, Format, P),
-    page_budget(MaxBytes, Budget),
-    sig_atomic(( alarm(TL, throw(time_limit_exceeded), Alarm, [remove(false)]),
-                 nb_setarg(1, State, epage(N, Budget, MaxBytes, P, Alarm)) )).
-
-epage_close(State, More, page(More, Json)) :-
-    arg(1, State, epage(_, _, _, P, _)),
-    epage_disarm(State),
-    page_text(P, More, Json).
-
-%   epage_disarm(+State): the page's alarm removed and replaced by `none`,
-%   with signals blocked (query_throttle:disarm/1 says why: a removed
-%   alarm's handle must not be removed again, by the engine's error
-%   handler after a later page failed to open).
-epage_disarm(State) :-
-    sig_atomic(epage_take_alarm(State)).
-
-epage_take_alarm(State) :-
-    (   arg(1, State, epage(N, Budget, MaxBytes, P, Alarm)),
-        Alarm \== none
-    ->  nb_setarg(1, State, epage(N, Budget, MaxBytes, P, none)),
-        catch(remove_alarm(Alarm), error(_, _), true)
-    ;   true
-    ).
-
-%!  kb_close(+Id) is det.
-%
-%   Close query Id, freeing its engine; closing an unknown id is a no-op.
-kb_close(Id) :-
-    (   retract(open_query(Id, Engine, _, _))
-    ->  ( Engine == done -> true ; catch(engine_destroy(Engine), _, true) )
-    ;   true
-    ).
-
-%!  kb_open_count(-Count) is det.
-kb_open_count(Count) :-
-    aggregate_all(count, open_query(_, _, _, _), Count).
 
 		 /*******************************
 		 *   USER QUERIES IN THREADS    *
@@ -515,4 +351,3 @@ send_page(Id, More) :-
         reply(Id, Json)
     ).
 
-reply(Id, Json) :- user:kb_query_reply(Id, Json).

@@ -1,6 +1,7 @@
 :- module(kb_run_all,
-          [ kb_all/10                   % +Id, +Text, +InferenceLimit, +Mode, +N, +TimeLimit, +MaxValueBytes, +Format,
+          [ kb_all/10,                  % +Id, +Text, +InferenceLimit, +Mode, +N, +TimeLimit, +MaxValueBytes, +Format,
                                         % +Handoff, -Vars
+            reply/2                     % +Id, +Json
           ]).
 /** <module> All solutions of a user query as one page, in the calling thread
 
@@ -100,4 +101,8 @@ rows(Goal, R, Pub, P, MaxBytes, N, More) :-
     ;   More = false
     ).
 
+%!  reply(+Id, +Json) is det.
+%
+%   Hand Json, the page or the end of query Id, to the host program
+%   (user:kb_query_reply/2, a foreign predicate of Python's).
 reply(Id, Json) :- user:kb_query_reply(Id, Json).

@@ -196,10 +196,10 @@ def test_rejected_403(client: TestClient, baseline: dict, query: str) -> None:
 
 # Other modules hold the service's state: kb_run keeps every client's open queries.
 PRIVATE = {
-    "open_queries_of_others": "kb_run:open_query(I, E, V, P)",
+    "open_queries_of_others": "kb_run_engine:open_query(I, E, V, P)",
     "proof_cache": "query_sandbox:proven_safe(H)",
     "planner_internals": "kb_plan:global_stats(S)",
-    "module_in_variable": "M = kb_run, M:open_query(I, E, V, P)",
+    "module_in_variable": "M = kb_run_engine, M:open_query(I, E, V, P)",
 }
 
 
