@@ -336,8 +336,8 @@ class Engine:
 
         The page has no byte budget, only the solution cap; it runs under one time limit and
         the inference limit (counted for the page in all, queries/inference_watch.pl; a page past
-        it with rows runs again with the limit armed per solution); its rows come as marshal data of the solutions (the C page
-        writer's, kb_answer_marshal.c) and are decoded here.
+        it with rows runs again with the limit armed per solution); its rows come as marshal data
+        of the solutions (the C page writer's, kb_answer_marshal.c) and are decoded here.
         """
         _check_no_nul(text)
         self._refresh()

@@ -121,10 +121,7 @@ worker_ended :-
     thread_self(Me),
     retractall(worker_thread(Me)),
     retractall(killed(Me)),
-    close_page,
-    page_ended,
-    disarm(kb_page_alarm),
-    unwatch_inferences,
+    page_stopped,
     (   nb_current(kb_query_id, Id), integer(Id)
     ->  Gone is -Id,
         catch(reply(Gone, "ended"), _, true)
@@ -258,10 +255,7 @@ query_thread(Id, Goal, Pub, IL, Ok) :-
     ;   E == '$aborted'
     ->  throw(E)
     ;   Ok = false,
-        close_page,
-        page_ended,
-        disarm(kb_page_alarm),
-        unwatch_inferences,
+        page_stopped,
         error_json(E, Json),
         reply(Id, Json)
     ).
@@ -287,13 +281,22 @@ query_pages(Id, Goal, Pub, IL) :-
     ;   send_page(Id, false)
     ).
 
-%   close_page: the page a query stopped in (an error, a kill) gives back
-%   the atoms its rows registered; a no-op for a page sent already.
-close_page :-
+%   page_done: a page's time is over: its throttle, alarm and inference
+%   watch are gone (each a no-op when there is none).
+page_done :-
+    page_ended,
+    disarm(kb_page_alarm),
+    unwatch_inferences.
+
+%   page_stopped: page_done for a page a query stopped in (an error, a
+%   kill), which also gives back the atoms its rows registered; closing a
+%   page sent already is a no-op.
+page_stopped :-
     (   nb_current(kb_page, page(_, _, _, Page))
     ->  page_close(Page)
     ;   true
-    ).
+    ),
+    page_done.
 
 %   skipped: this solution is one of those kb_spawn/7 leaves out.
 skipped :-
@@ -341,9 +344,7 @@ add_row(Id, Pub) :-
 %   the reply is `kept` (Python takes the bytes: answer_native/kb_answer.c,
 %   kb_answer_take()); a page written here is replied as its text.
 send_page(Id, More) :-
-    page_ended,
-    disarm(kb_page_alarm),
-    unwatch_inferences,
+    page_done,
     nb_getval(kb_page, page(_, _, _, Page)),
     (   page_keep(Page, More, Id)
     ->  reply(Id, "kept")
