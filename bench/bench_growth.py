@@ -178,7 +178,7 @@ P._PrologThread.once = once
 def cpu(goal):
     return float(eng.raw(f"statistics(process_cputime, C0), ({{goal}}), statistics(process_cputime, C1), C is C1 - C0")[0]["C"])
 index = [] if {index!r} else [(g, cpu(f"ignore(kb_facts:{{g}})")) for g in
-                               [r["G"].decode() if isinstance(r["G"], bytes) else str(r["G"]) for r in eng.raw("kb:fact_index(_, G0), numbervars(G0, 0, _), format(string(G), '~W', [G0, [numbervars(true), quoted(true)]])")]]
+                               [r["G"].decode() if isinstance(r["G"], bytes) else str(r["G"]) for r in eng.raw("kb_fact_load:fact_index(_, G0), numbervars(G0, 0, _), format(string(G), '~W', [G0, [numbervars(true), quoted(true)]])")]]
 goal = f"term_string(G, {{pt.string(VERBATIM)}}), kb_plan:kb_plan(G, P), aggregate_all(count, user:P, _)"
 print("RESULT " + json.dumps(dict(memory_s=w1 - w0, engine_s=w2 - w1, process_cpu_s=c2 - c0, stages=stages,
                                   index_cpu_s=index, first_run_cpu_s=cpu(goal), second_run_cpu_s=cpu(goal))))

@@ -34,7 +34,7 @@ class _Owner(Protocol):
 #: The SWI-Prolog version this project is tested with (major, minor).
 SWIPL_VERSION = (9, 0)
 PROLOG_DIR = Path(__file__).resolve().parent
-#: Build the large fact predicates' just-in-time indexes while loading them (kb:kb_load_fact_parts/3)
+#: Build the large fact predicates' just-in-time indexes while loading them (kb_fact_load:kb_load_fact_parts/3)
 #: rather than in the first query that needs them.
 INDEX_AT_OPEN = True
 #: Seconds the process waits at exit for its query threads to end (kb_run:kb_stop_threads/2).
@@ -221,7 +221,7 @@ class _PrologThread:
         # rest load in two threads at once; no predicate gets clauses from both.
         opening = _open_in_background(self.native.tables, tags) if self.native is not None else None
         try:
-            self.once(f"kb:kb_load_fact_parts([{rest}], [{triples}], {'true' if INDEX_AT_OPEN else 'false'})")
+            self.once(f"kb_fact_load:kb_load_fact_parts([{rest}], [{triples}], {'true' if INDEX_AT_OPEN else 'false'})")
         finally:
             if opening is not None:
                 opening.join()

@@ -27,8 +27,8 @@ the .qlf files.
 %   path ending in `.pl`, written here), so that a caller can rename that
 %   .qlf into place. With a TripleStub the Source's triple/3 clauses go
 %   to TripleStub's .qlf instead and the rest to Stub's: the engine loads
-%   the two parts of every episode in two threads at once (kb.pl,
-%   kb_load_fact_parts/2), each part in the files' order.
+%   the two parts of every episode in two threads at once (fact_load.pl,
+%   kb_load_fact_parts/3), each part in the files' order.
 compile_fact_files(Jobs) :-
     must_be(list, Jobs),
     forall(member(Job, Jobs), compile_job(Job)).

@@ -39,6 +39,7 @@ Times are seconds since the episode's start. Poses are
 :- use_module(library(lists)).
 :- use_module(library(apply)).
 :- use_module(library(solution_sequences)).
+:- use_module(library(fact_load)).          % the engine loads the fact files with it
 
 :- multifile
     kb_facts:episode/2, kb_facts:environment/2, kb_facts:map_object/4, kb_facts:event/4, kb_facts:inst/2, kb_facts:triple/3,
@@ -48,54 +49,6 @@ Times are seconds since the episode's start. Poses are
 
 %   user:kb_pose_at/4 and user:kb_pose_range/5 are foreign predicates
 %   registered by queries/engine.py before this file loads.
-
-%!  kb_load_fact_parts(+Files, +TripleFiles, +Index) is det.
-%
-%   Load the compiled fact files Files and TripleFiles (`.qlf`) into
-%   kb_facts, TripleFiles in a thread of their own while this thread
-%   loads Files, each list in its order. queries/mirror.py compiles each
-%   episode into its triple/3 clauses (TripleFiles) and the rest
-%   (fact_compile.pl), so no predicate gets clauses from both threads:
-%   every predicate's clauses come in the files' order, as with one
-%   thread, in about half the time on two cores. With Index `true` each
-%   thread then builds the just-in-time indexes that queries over
-%   episodes ask for first (fact_index/1), which the first such query
-%   would otherwise build (a second at 900 episodes). An exception of
-%   either thread is raised here, after both have ended.
-kb_load_fact_parts(Files, TripleFiles, Index) :-
-    must_be(list, Files),
-    must_be(list, TripleFiles),
-    must_be(boolean, Index),
-    thread_create(load_in_order(TripleFiles, triples, Index), Id, []),
-    catch(load_in_order(Files, rest, Index), E, true),
-    thread_join(Id, Status),
-    (   nonvar(E)
-    ->  throw(E)
-    ;   Status == true
-    ->  true
-    ;   Status = exception(E2)
-    ->  throw(E2)
-    ;   throw(error(kb_error(fact_loading(TripleFiles, Status)), _))
-    ).
-
-load_in_order(Files, Part, Index) :-
-    forall(member(F, Files), load_files(F, [silent(true), if(true)])),
-    (   Index == true
-    ->  forall(fact_index(Part, Goal), ignore(kb_facts:Goal))
-    ;   true
-    ).
-
-%!  fact_index(?Part, ?Goal) is nondet.
-%
-%   Calling Goal, on an atom that names nothing, makes SWI-Prolog build
-%   the just-in-time index of its bound arguments: the indexes the joins
-%   over episodes use (jiti_list/1 after one), per part of the facts.
-fact_index(triples, triple(kb_no_such_iri, kb_no_such_iri, _)).
-fact_index(triples, triple(_, _, kb_no_such_iri)).
-fact_index(rest, name(kb_no_such_iri, _)).
-fact_index(rest, inst(kb_no_such_iri, _)).
-fact_index(rest, event(_, kb_no_such_iri, _, _)).
-fact_index(rest, track(_, kb_no_such_iri, _)).
 
 %!  kb_prefix(?Prefix, ?Namespace) is nondet.
 %

@@ -367,37 +367,3 @@ test(trajectory_unknown_episode, error(existence_error(episode, nope))) :-
 
 :- end_tests(kb_poses).
 
-		 /*******************************
-		 *          FACT FILES          *
-		 *******************************/
-
-:- begin_tests(kb_load_fact_parts).
-:- use_module(kb).
-:- use_module(library(process)).
-
-%   Two lists loaded at once, one in a thread of its own: each
-%   predicate's clauses in its list's order. The files are compiled by
-%   another swipl, as the engine's are (a file compiled and unloaded
-%   here would come back with its clauses in another order).
-test(parts_in_order, [Es, Xs] == [[lp_a-1, lp_b-2, lp_c-3], [3, 2, 1]]) :-
-    findall(F-Q, ( member(Fact, [stat_events(lp_a, 1), stat_events(lp_b, 2), stat_events(lp_c, 3),
-                                 triple(lp_s, lp_p, 3), triple(lp_s, lp_p, 2), triple(lp_s, lp_p, 1)]),
-                   tmp_file(lp, B), atom_concat(B, '.pl', F),
-                   setup_call_cleanup(open(F, write, O), format(O, "~q.~n", [kb_facts:Fact]), close(O)),
-                   file_name_extension(B, qlf, Q) ), Pairs),
-    pairs_keys_values(Pairs, Fs, Qs),
-    module_property(kb, file(Kb)),
-    format(atom(Goal), "use_module(~q), maplist(qcompile, ~q)", [Kb, Fs]),
-    process_create(path(swipl), ['-q', '-g', Goal, '-t', halt], [process(Pid)]),
-    process_wait(Pid, exit(0)),
-    length(Rest, 3), append(Rest, Triples, Qs),
-    kb:kb_load_fact_parts(Rest, Triples, true),
-    findall(N-X, (kb_facts:stat_events(N, X), sub_atom(N, 0, _, _, lp_)), Es),
-    findall(X, kb_facts:triple(lp_s, lp_p, X), Xs),
-    forall(member(F-Q, Pairs), (unload_file(F), delete_file(F), delete_file(Q))).
-
-test(parts_error, error(existence_error(source_sink, '/nonexistent/lp.qlf'))) :-
-    kb:kb_load_fact_parts([], ['/nonexistent/lp.qlf'], false).
-
-:- end_tests(kb_load_fact_parts).
-

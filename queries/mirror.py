@@ -9,7 +9,7 @@ many files are missing at once (a first open). :func:`compile_facts` compiles th
 without running the facts through term expansion (``fact_compile.pl``), each file in two parts:
 its ``triple/3`` clauses (``<stem>.t.qlf``, see :func:`triple_part`) and the rest
 (``<stem>.qlf``); the engine loads the two parts of all files in two threads at once, each
-part in the files' order (``kb:kb_load_fact_parts/2``). Files are written atomically, with their triples sorted so that the order of
+part in the files' order (``kb_fact_load:kb_load_fact_parts/3``, queries/fact_load.pl). Files are written atomically, with their triples sorted so that the order of
 solutions is reproducible, and end with :data:`TRAILER`; they are derived data, checked
 rather than fsynced: a missing or torn file (no trailer, unreadable schema, a ``.qlf``
 without its recorded checksum) is regenerated.
