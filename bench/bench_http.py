@@ -10,8 +10,9 @@ Prints requests, errors, throughput and p50/p99 latency per kind against the tar
 The verbatim query alone is timed in rounds, side by side in the same run: in the engine
 (a Prolog loop over the planned goal, in an Engine this script opens over the same data
 dir), through ``Engine.query()`` there, and through HTTP as JSON and as CBOR
-(``Accept: application/cbor``); HTTP / in-engine and Engine.query() / in-engine are the
-way-out ratios (targets <= 1.5 and <= 1.3). With ``--workers 2`` the mixed load runs against
+(``Accept: application/cbor``), each with two clients (httpx, and the standard library's
+http.client, whose own share of a request is smaller); HTTP / in-engine and Engine.query() /
+in-engine are the way-out ratios (targets <= 1.5 and <= 1.3). With ``--workers 2`` the mixed load runs against
 one process and against ``kb serve --workers 2`` in alternating rounds (target: >= 1.5 x the
 throughput, 0 errors). The load comes from wrk when it is installed (bench/http_load.py), else
 from Python client threads; each client sends its own X-KB-Client unless ``--one-client``.
@@ -24,6 +25,7 @@ Usage: python bench/bench_http.py [--dir /tmp/episodic-kb-bench] [--small] [--se
 from __future__ import annotations
 
 import argparse
+import http.client
 import json
 import os
 import socket
@@ -127,6 +129,33 @@ def one_query(c: httpx.Client, text: str, limit: int, cbor: bool = False) -> tup
         if not ok:
             return False, dt, len(body["solutions"]), close
     return True, dt, len(body["solutions"]), close
+
+
+def one_query_stdlib(conn: http.client.HTTPConnection, text: str, limit: int, cbor: bool = False) -> tuple[bool, float, int]:
+    """As :func:`one_query` with the standard library's client (no per-request work of its own beyond
+    reading the answer): ok, query seconds, solutions."""
+    body = json.dumps({"query": text, "limit": limit})
+    headers = {"Content-Type": "application/json", **({"Accept": "application/cbor"} if cbor else {})}
+    t0 = time.perf_counter()
+    conn.request("POST", "/api/query", body, headers)
+    r = conn.getresponse()
+    data = r.read()
+    dt = time.perf_counter() - t0
+    if r.status != 200:
+        return False, dt, 0
+    if cbor:
+        import cbor2
+
+        page = cbor2.loads(data)
+    else:
+        page = json.loads(data)
+    if page["more"]:
+        conn.request("DELETE", f"/api/query/{page['id']}")
+        r = conn.getresponse()
+        r.read()
+        if r.status != 204:
+            return False, dt, len(page["solutions"])
+    return True, dt, len(page["solutions"])
 
 
 def pct_ms(xs: list[float], q: float) -> float:
@@ -247,13 +276,17 @@ def _alone(c: httpx.Client, verbatim: str, rounds: int, ways: dict, service_pid:
     """Rounds of the verbatim query alone, each way once a round (so that the machine's load hits all alike).
 
     Each way's CPU seconds too: the bench process's for in-engine and ``Engine.query()``, the
-    service process's for HTTP (less disturbed by the machine's load than wall times).
+    service process's for HTTP (less disturbed by the machine's load than wall times). HTTP is
+    timed with two clients: httpx (the one the load's Python clients use) and the standard
+    library's ``http.client``, whose own work a request is smaller: the difference is the client's.
     """
+    url = httpx.URL(str(c.base_url))
+    conn = http.client.HTTPConnection(url.host, url.port, timeout=60)
     times: dict[str, list[float]] = defaultdict(list)
     cpu: dict[str, list[float]] = defaultdict(list)
     sols: dict[str, int] = {}
 
-    def http(cbor: bool):
+    def via_httpx(cbor: bool):
         def run() -> tuple[float, int, float]:
             c0 = cpu_s(service_pid)
             ok, dt, n, _ = one_query(c, verbatim, 1000, cbor)
@@ -263,8 +296,18 @@ def _alone(c: httpx.Client, verbatim: str, rounds: int, ways: dict, service_pid:
             return dt, n, used
         return run
 
+    def stdlib(cbor: bool):
+        def run() -> tuple[float, int, float]:
+            c0 = cpu_s(service_pid)
+            ok, dt, n = one_query_stdlib(conn, verbatim, 1000, cbor)
+            if not ok:
+                raise SystemExit("the verbatim query failed through http.client")
+            return dt, n, cpu_s(service_pid) - c0
+        return run
+
     order = {"in-engine": ways["in-engine"], "Engine.query()": ways["Engine.query()"],
-             "HTTP, JSON": http(False), "HTTP, CBOR": http(True)}
+             "HTTP, JSON": via_httpx(False), "HTTP, CBOR": via_httpx(True),
+             "HTTP, JSON, stdlib": stdlib(False), "HTTP, CBOR, stdlib": stdlib(True)}
     for fn in order.values():  # warm-up
         fn()
     for _ in range(rounds):
@@ -273,6 +316,7 @@ def _alone(c: httpx.Client, verbatim: str, rounds: int, ways: dict, service_pid:
             times[name].append(dt)
             cpu[name].append(used)
             sols[name] = n
+    conn.close()
     simple_alone = {k: [one_query(c, t, lim)[1] for _ in range(50)] for k, (t, lim) in SIMPLE.items()}
     return {"times": dict(times), "cpu": dict(cpu), "solutions": sols, "simple_alone": simple_alone}
 
@@ -349,13 +393,13 @@ def _report_alone(m: dict) -> dict:
     base = med["in-engine"]
     print(f"verbatim query alone ({m['solutions']['in-engine']} solutions; medians of {len(m['times']['in-engine'])}"
           f" rounds, each way once a round; load average {os.getloadavg()[0]:.1f}):")
-    targets = {"Engine.query()": TARGET_ENGINE_RATIO, "HTTP, JSON": TARGET_HTTP_RATIO, "HTTP, CBOR": TARGET_HTTP_RATIO}
+    targets = {"Engine.query()": TARGET_ENGINE_RATIO, **{k: TARGET_HTTP_RATIO for k in med if k.startswith("HTTP")}}
     for name, ms in med.items():
         ratio = ms / base
         t = targets.get(name)
         verdict = f"  [target <= {t:g}x: {'ok' if ratio <= t else 'MISSED'}]" if t else ""
         n = m["solutions"][name]
-        print(f"  {name:<16}{ms:>9.1f} ms  {ratio:>5.2f}x in-engine  ({n} solutions){verdict}"
+        print(f"  {name:<20}{ms:>9.1f} ms  {ratio:>5.2f}x in-engine  ({n} solutions){verdict}"
               f"   CPU {cpu[name]:.1f} ms = {cpu[name] / cpu['in-engine']:.2f}x")
     return {"medians_ms": med, "ratios": {k: v / base for k, v in med.items()}, "cpu_medians_ms": cpu,
             "cpu_ratios": {k: v / cpu["in-engine"] for k, v in cpu.items()}}
