@@ -15,6 +15,10 @@ fresh Python process:
    lookups as a plain numpy ``searchsorted`` over the same columns in Python, and the process's
    peak resident memory. The join runs after the heap's collapse into huge pages has ended
    (``queries/_hugepages.py``); ``--small-pages-too`` reopens both memories once more without it.
+3. **the join, alternating**: both processes stay open, and ``--repeat`` rounds run the join once
+   in each, one after the other, so that the machine's speed, which drifts within seconds, hits
+   both memories alike; the target is on the median of the rounds' ratios. (Each process's own
+   runs of step 2, one process after the other, are printed beside it.)
 
 For the base memory, step 1 is also run the way the previous version did it (rdflib graphs,
 plain ``qcompile/1``): the cold reopen's own baseline. Every figure is printed beside its
@@ -33,8 +37,10 @@ import argparse
 import json
 import os
 import shutil
+import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -133,7 +139,15 @@ print("RESULT " + json.dumps(dict(
     join_median_ms=statistics.median(join), join_cpu_ms=float(rj["Cpu"]) * 1000 / ({repeat} + 2), join_solutions=int(rj["Count"]),
     pose_median_us=statistics.median(pose), pose_p90_us=float(np.percentile(pose, 90)), pose_failures=int(r["Fails"]),
     py_median_us=statistics.median(py), py_p90_us=float(np.percentile(py, 90)),
-    peak_rss_bytes=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, rss_bytes=rss_now)))
+    peak_rss_bytes=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, rss_bytes=rss_now)), flush=True)
+# Then one run of the join for each line "join" (the other memory's process runs its own in turn).
+eng.raw(f"term_string(G, {{pt.string(VERBATIM)}}), kb_plan:kb_plan(G, P), nb_setval(bench_join, P)")
+for line in sys.stdin:
+    if line.strip() != "join":
+        break
+    r = eng.raw("nb_getval(bench_join, P), statistics(cputime, C0), get_time(T0), aggregate_all(count, user:P, _), "
+                "get_time(T1), statistics(cputime, C1), Ms is (T1 - T0) * 1000, Cpu is (C1 - C0) * 1000")[0]
+    print(f"JOIN {{float(r['Ms'])}} {{float(r['Cpu'])}}", flush=True)
 """
 
 PROFILE = r"""
@@ -223,12 +237,73 @@ def child(code: str, timeout: float = 3600) -> dict[str, Any]:
     return d
 
 
+class Resident:
+    """A fresh Python process running ``code`` that, once it has printed its ``RESULT`` line, runs one
+    join for each ``join()`` (the REOPEN code's loop), so that two memories' joins can alternate."""
+
+    def __init__(self, code: str) -> None:
+        t0 = time.perf_counter()
+        self.err = tempfile.TemporaryFile(mode="w+")  # not a pipe: a child's warnings must not fill it and block it
+        self.p = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                  stderr=self.err, text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+        assert self.p.stdout is not None
+        for line in self.p.stdout:
+            if line.startswith("RESULT "):
+                self.result: dict[str, Any] = json.loads(line[7:])
+                self.result["process_wall_s"] = time.perf_counter() - t0
+                return
+        self.p.wait()
+        self.err.seek(0)
+        raise RuntimeError(f"child failed (rc {self.p.returncode}): {self.err.read()[-3000:]}")
+
+    def join(self) -> tuple[float, float]:
+        """One run of the verbatim join in the child: wall and CPU ms."""
+        assert self.p.stdin is not None and self.p.stdout is not None
+        self.p.stdin.write("join\n")
+        self.p.stdin.flush()
+        _, ms, cpu = self.p.stdout.readline().split()
+        return float(ms), float(cpu)
+
+    def close(self) -> None:
+        if self.p.stdin is not None:
+            self.p.stdin.close()
+        try:
+            self.p.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            self.p.kill()
+            self.p.wait()
+        self.err.close()
+
+
+def alternating_joins(base: Resident, big: Resident, rounds: int) -> dict[str, Any]:
+    """``rounds`` rounds of one join in each memory's process, one after the other, so that the machine's
+    speed, which drifts, hits both alike: the medians and the median of the rounds' ratios."""
+    b, g = zip(*[(base.join(), big.join()) for _ in range(rounds)])
+    return dict(base_ms=statistics.median(x for x, _ in b), big_ms=statistics.median(x for x, _ in g),
+                base_cpu_ms=statistics.median(c for _, c in b), big_cpu_ms=statistics.median(c for _, c in g),
+                ratio=statistics.median(y[0] / x[0] for x, y in zip(b, g)), rounds=rounds)
+
+
 def first_open(data_dir: str, old: bool = False) -> dict[str, Any]:
     return child(FIRST_OPEN.format(root=str(ROOT), dir=data_dir, old=old))
 
 
 def reopen(data_dir: str, repeat: int, calls: int, huge: bool = True) -> dict[str, Any]:
     return child(REOPEN.format(root=str(ROOT), dir=data_dir, repeat=repeat, calls=calls, huge=huge))
+
+
+def reopen_both(base_dir: str, big_dir: str, repeat: int, calls: int) -> tuple[dict[str, Any], dict[str, Any]]:
+    """:func:`reopen` of each memory, one after the other, then their joins in alternating rounds."""
+    base = Resident(REOPEN.format(root=str(ROOT), dir=base_dir, repeat=repeat, calls=calls, huge=True))
+    try:
+        big = Resident(REOPEN.format(root=str(ROOT), dir=big_dir, repeat=repeat, calls=calls, huge=True))
+        try:
+            big.result["alternating"] = alternating_joins(base, big, repeat)
+        finally:
+            big.close()
+    finally:
+        base.close()
+    return base.result, big.result
 
 
 def load() -> str:
@@ -265,9 +340,14 @@ def report(big: dict[str, Any], base: dict[str, Any]) -> None:
           f"{'' if f['error'] is None else ' FAILED: ' + f['error']} beside {q['first_query_s']:.2f} s "
           f"({q['first_query_cpu_s']:.1f} CPU-s) "
           f"[target: within the {r['time_limit_s']:g} s time limit: {ok(f['error'] is None)}]")
-    ratio = r["join_median_ms"] / q["join_median_ms"]
-    print(f"verbatim join in-engine, median: {r['join_median_ms']:.1f} ms ({r['join_solutions']} solutions) beside "
-          f"{q['join_median_ms']:.1f} ms ({q['join_solutions']}) = {ratio:.1f}x  [target <= {TARGET_JOIN_RATIO:g}x: {ok(ratio <= TARGET_JOIN_RATIO)}]"
+    alt = r["alternating"]
+    ratio = alt["ratio"]
+    print(f"verbatim join in-engine, {alt['rounds']} alternating rounds (one run in each process a round), medians: "
+          f"{alt['big_ms']:.1f} ms ({r['join_solutions']} solutions) beside {alt['base_ms']:.1f} ms ({q['join_solutions']}); "
+          f"the rounds' ratio {ratio:.1f}x  [target <= {TARGET_JOIN_RATIO:g}x: {ok(ratio <= TARGET_JOIN_RATIO)}]; "
+          f"CPU {alt['big_cpu_ms']:.1f} / {alt['base_cpu_ms']:.1f} ms = {alt['big_cpu_ms'] / alt['base_cpu_ms']:.1f}x")
+    print(f"  each process's {alt['rounds']} runs in a window of its own, one after the other: "
+          f"{r['join_median_ms']:.1f} / {q['join_median_ms']:.1f} ms = {r['join_median_ms'] / q['join_median_ms']:.1f}x"
           f"; CPU a run (the mean over all runs) {r['join_cpu_ms']:.1f} / {q['join_cpu_ms']:.1f} ms = {r['join_cpu_ms'] / q['join_cpu_ms']:.1f}x"
           f"; heap in huge pages {r['huge_page_bytes'] / 2**30:.2f} / {q['huge_page_bytes'] / 2**30:.2f} GiB "
           f"(the collapse ended {r['huge_pages_wait_s']:.2f} s after the first query)")
@@ -316,8 +396,7 @@ def main() -> None:
         res["base"]["open_old"] = first_open(a.base_dir, old=True)
         res["base"]["open"] = first_open(a.base_dir)
         res["big"]["open"] = first_open(a.dir)
-    res["base"]["reopen"] = reopen(a.base_dir, a.repeat, a.calls)
-    res["big"]["reopen"] = reopen(a.dir, a.repeat, a.calls)
+    res["base"]["reopen"], res["big"]["reopen"] = reopen_both(a.base_dir, a.dir, a.repeat, a.calls)
     if a.small_pages_too:
         res["base"]["small"] = reopen(a.base_dir, a.repeat, a.calls, huge=False)
         res["big"]["small"] = reopen(a.dir, a.repeat, a.calls, huge=False)
