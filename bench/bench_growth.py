@@ -15,7 +15,9 @@ fresh Python process:
    lookups as a plain numpy ``searchsorted`` over the same columns in Python, and the process's
    peak resident memory. The join runs after the heap's collapse into huge pages has ended
    (``queries/_hugepages.py``); ``--small-pages-too`` reopens both memories once more without it.
-3. **the join, alternating**: both processes stay open, and ``--repeat`` rounds run the join once
+3. **more reopens** (``--reopens``, default 3 in all): Memory + Engine alone, each memory in
+   turn, so that the reopen's figure is a median, not one draw of the machine's speed.
+4. **the join, alternating**: both processes stay open, and ``--repeat`` rounds run the join once
    in each, one after the other, so that the machine's speed, which drifts within seconds, hits
    both memories alike; the target is on the median of the rounds' ratios. (Each process's own
    runs of step 2, one process after the other, are printed beside it.)
@@ -29,7 +31,8 @@ the first in-engine run of the verbatim query costs beyond the second (the just-
 with the indexes built at open and without.
 
 Usage: python bench/bench_growth.py [--dir /tmp/growth900] [--base-dir /tmp/growth90]
-       [--skip-first-open] [--small-pages-too] [--repeat 20] [--calls 20000] [--json out.json] [--profile]
+       [--skip-first-open] [--small-pages-too] [--repeat 20] [--calls 20000] [--reopens 3] [--json out.json]
+       [--profile]
 """
 from __future__ import annotations
 
@@ -148,6 +151,17 @@ for line in sys.stdin:
     r = eng.raw("nb_getval(bench_join, P), statistics(cputime, C0), get_time(T0), aggregate_all(count, user:P, _), "
                 "get_time(T1), statistics(cputime, C1), Ms is (T1 - T0) * 1000, Cpu is (C1 - C0) * 1000")[0]
     print(f"JOIN {{float(r['Ms'])}} {{float(r['Cpu'])}}", flush=True)
+"""
+
+REOPEN_ONLY = r"""
+import json, sys, time
+sys.path.insert(0, {root!r})
+from kb.settings import Settings
+from kb.memory import Memory
+from queries.engine import Engine
+t0, c0 = time.perf_counter(), time.process_time()
+Engine(Memory(Settings(data_dir={dir!r}, _env_file=None)))
+print("RESULT " + json.dumps(dict(reopen_s=time.perf_counter() - t0, reopen_cpu_s=time.process_time() - c0)), flush=True)
 """
 
 PROFILE = r"""
@@ -292,6 +306,15 @@ def reopen(data_dir: str, repeat: int, calls: int, huge: bool = True) -> dict[st
     return child(REOPEN.format(root=str(ROOT), dir=data_dir, repeat=repeat, calls=calls, huge=huge))
 
 
+def more_reopens(base_dir: str, big_dir: str, n: int) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """``n`` more reopens of each memory (Memory + Engine only), alternating between the two."""
+    base, big = [], []
+    for _ in range(n):
+        base.append(child(REOPEN_ONLY.format(root=str(ROOT), dir=base_dir)))
+        big.append(child(REOPEN_ONLY.format(root=str(ROOT), dir=big_dir)))
+    return base, big
+
+
 def reopen_both(base_dir: str, big_dir: str, repeat: int, calls: int) -> tuple[dict[str, Any], dict[str, Any]]:
     """:func:`reopen` of each memory, one after the other, then their joins in alternating rounds."""
     base = Resident(REOPEN.format(root=str(ROOT), dir=base_dir, repeat=repeat, calls=calls, huge=True))
@@ -331,9 +354,13 @@ def report(big: dict[str, Any], base: dict[str, Any]) -> None:
                   f" ({ob['cpu_s']:.0f} CPU-s) the previous way (rdflib, plain qcompile)"
                   f"  [target <= {TARGET_COLD_BASE_S:g} s: {ok(b['first_open_s'] + base['reopen']['reopen_s'] <= TARGET_COLD_BASE_S)}]")
     r, q = big["reopen"], base["reopen"]
-    print(f"reopen (Memory + Engine): {r['reopen_s']:.2f} s ({r['reopen_cpu_s']:.1f} CPU-s) beside {q['reopen_s']:.2f} s "
-          f"({q['reopen_cpu_s']:.1f} CPU-s)  "
-          f"[target <= {TARGET_REOPEN_S:g} s: {ok(r['reopen_s'] <= TARGET_REOPEN_S)}]")
+    rs, qs = [r, *big.get("reopens", [])], [q, *base.get("reopens", [])]
+    walls, cpus, base_walls = ([x[k] for x in xs] for xs, k in ((rs, "reopen_s"), (rs, "reopen_cpu_s"), (qs, "reopen_s")))
+    med = statistics.median(walls)
+    print(f"reopen (Memory + Engine), median of {len(rs)}, alternating with the base memory's: {med:.2f} s "
+          f"({', '.join(f'{x:.2f}' for x in walls)} s; {', '.join(f'{x:.1f}' for x in cpus)} CPU-s) beside "
+          f"{statistics.median(base_walls):.2f} s ({', '.join(f'{x:.2f}' for x in base_walls)} s)  "
+          f"[target <= {TARGET_REOPEN_S:g} s: {ok(med <= TARGET_REOPEN_S)}]")
     f = r["first_query"]
     print(f"first verbatim query after opening: {r['first_query_s']:.2f} s ({r['first_query_cpu_s']:.1f} CPU-s), "
           f"{f['solutions']} solutions"
@@ -377,6 +404,7 @@ def main() -> None:
     ap.add_argument("--skip-first-open", action="store_true", help="reuse the compiled facts of both memories")
     ap.add_argument("--repeat", type=int, default=20, help="runs of the in-engine join")
     ap.add_argument("--calls", type=int, default=20_000, help="actor_pose/4 calls")
+    ap.add_argument("--reopens", type=int, default=3, help="reopens of each memory (the first one's process runs the rest)")
     ap.add_argument("--json", help="also write the results to this file")
     ap.add_argument("--small-pages-too", action="store_true",
                     help="also reopen both memories with the heap left in small pages (the join's baseline)")
@@ -397,6 +425,7 @@ def main() -> None:
         res["base"]["open"] = first_open(a.base_dir)
         res["big"]["open"] = first_open(a.dir)
     res["base"]["reopen"], res["big"]["reopen"] = reopen_both(a.base_dir, a.dir, a.repeat, a.calls)
+    res["base"]["reopens"], res["big"]["reopens"] = more_reopens(a.base_dir, a.dir, a.reopens - 1)
     if a.small_pages_too:
         res["base"]["small"] = reopen(a.base_dir, a.repeat, a.calls, huge=False)
         res["big"]["small"] = reopen(a.dir, a.repeat, a.calls, huge=False)
