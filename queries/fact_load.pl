@@ -64,16 +64,21 @@ load_parts(Run, Files, TripleFiles) :-
 %   load_part(+Run, +Part, +Files): load Files in their order, then take
 %   index tasks. The part counts as loaded when its loading has ended,
 %   raised or not, so that the other thread never waits for it in vain;
-%   an exception is raised again once the tasks are done. Run is the
-%   load's message queue, where each part's end is announced.
+%   a load that raised drops the tasks left (the load fails anyway) and
+%   raises again. Run is the load's message queue, where each part's end
+%   is announced.
 load_part(Run, Part, Files) :-
     catch(forall(member(F, Files), load_files(F, [silent(true), if(true)])), E, true),
-    with_mutex(kb_fact_load, assertz(part_loaded(Run, Part))),
+    with_mutex(kb_fact_load,
+               (   assertz(part_loaded(Run, Part)),
+                   (   nonvar(E)
+                   ->  retractall(index_task(Run, _, _))
+                   ;   true
+                   ) )),
     thread_send_message(Run, loaded(Part)),
-    index_tasks(Run, Part),
     (   nonvar(E)
     ->  throw(E)
-    ;   true
+    ;   index_tasks(Run, Part)
     ).
 
 index_tasks(Run, Part) :-
