@@ -16,7 +16,9 @@ fresh Python process:
    peak resident memory. The join runs after the heap's collapse into huge pages has ended
    (``queries/_hugepages.py``); ``--small-pages-too`` reopens both memories once more without it.
 3. **more reopens** (``--reopens``, default 3 in all): Memory + Engine alone, each memory in
-   turn, so that the reopen's figure is a median, not one draw of the machine's speed.
+   turn, so that the reopen's figure is a median, not one draw of the machine's speed. With
+   ``--compact`` the large memory's snapshot (``kb compact``, queries/snapshot.py) is built
+   first, and each round also reopens it from its episode files alone (the snapshot moved aside).
 4. **the join, alternating**: both processes stay open, and ``--repeat`` rounds run the join once
    in each, one after the other, so that the machine's speed, which drifts within seconds, hits
    both memories alike; the target is on the median of the rounds' ratios. (Each process's own
@@ -31,8 +33,8 @@ the first in-engine run of the verbatim query costs beyond the second (the just-
 with the indexes built at open and without.
 
 Usage: python bench/bench_growth.py [--dir /tmp/growth900] [--base-dir /tmp/growth90]
-       [--skip-first-open] [--small-pages-too] [--repeat 20] [--calls 20000] [--reopens 3] [--json out.json]
-       [--profile]
+       [--skip-first-open] [--small-pages-too] [--repeat 20] [--calls 20000] [--reopens 3] [--compact]
+       [--json out.json] [--profile]
 """
 from __future__ import annotations
 
@@ -136,7 +138,8 @@ status = open("/proc/self/status").read()
 rss_now = int(status.split("VmRSS:")[1].split()[0]) * 1024
 huge = int(open("/proc/self/smaps_rollup").read().split("AnonHugePages:")[1].split()[0]) * 1024
 print("RESULT " + json.dumps(dict(
-    imports_s=t_import - t_start, reopen_s=t_open - t_import, first_query_s=t_first - t_open, first_query=first,
+    imports_s=t_import - t_start, reopen_s=t_open - t_import, snapshot=eng._pt.snapshot is not None,
+    first_query_s=t_first - t_open, first_query=first,
     reopen_cpu_s=c_open - c_import, huge_pages_wait_s=huge_wait, huge_page_bytes=huge, first_query_cpu_s=c_first - c_open, service_peak_rss_bytes=rss_service,
     time_limit_s=float(mem.settings.query_time_limit),
     join_median_ms=statistics.median(join), join_cpu_ms=float(rj["Cpu"]) * 1000 / ({repeat} + 2), join_solutions=int(rj["Count"]),
@@ -160,8 +163,22 @@ from kb.settings import Settings
 from kb.memory import Memory
 from queries.engine import Engine
 t0, c0 = time.perf_counter(), time.process_time()
-Engine(Memory(Settings(data_dir={dir!r}, _env_file=None)))
-print("RESULT " + json.dumps(dict(reopen_s=time.perf_counter() - t0, reopen_cpu_s=time.process_time() - c0)), flush=True)
+eng = Engine(Memory(Settings(data_dir={dir!r}, _env_file=None)))
+print("RESULT " + json.dumps(dict(reopen_s=time.perf_counter() - t0, reopen_cpu_s=time.process_time() - c0,
+                                  snapshot=eng._pt.snapshot is not None)), flush=True)
+"""
+
+COMPACT = r"""
+import json, sys, time
+sys.path.insert(0, {root!r})
+from kb.memory import Memory
+from kb.settings import Settings
+from queries.mirror import Mirror
+from queries.snapshot import build
+files = Mirror(Memory(Settings(data_dir={dir!r}, _env_file=None))).files()[1:]
+t0 = time.perf_counter()
+snap = build(files[0].parent, files)
+print("RESULT " + json.dumps(dict(compact_s=time.perf_counter() - t0, files=len(snap.covers))), flush=True)
 """
 
 PROFILE = r"""
@@ -306,13 +323,29 @@ def reopen(data_dir: str, repeat: int, calls: int, huge: bool = True) -> dict[st
     return child(REOPEN.format(root=str(ROOT), dir=data_dir, repeat=repeat, calls=calls, huge=huge))
 
 
-def more_reopens(base_dir: str, big_dir: str, n: int) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
-    """``n`` more reopens of each memory (Memory + Engine only), alternating between the two."""
+def more_reopens(base_dir: str, big_dir: str, n: int, files_too: bool) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """``n`` more reopens of each memory (Memory + Engine only), alternating between the two; with
+    ``files_too`` also ``n`` of the large memory from its episodes' files alone (its snapshot moved aside)."""
     base, big = [], []
     for _ in range(n):
         base.append(child(REOPEN_ONLY.format(root=str(ROOT), dir=base_dir)))
         big.append(child(REOPEN_ONLY.format(root=str(ROOT), dir=big_dir)))
+        if files_too:
+            big.append(without_snapshot(big_dir, lambda: child(REOPEN_ONLY.format(root=str(ROOT), dir=big_dir))))
     return base, big
+
+
+def without_snapshot(data_dir: str, fn: Any) -> Any:
+    """``fn()`` with the memory's snapshot files moved aside (and back after)."""
+    facts = next((Path(data_dir) / "facts").glob("v*"))
+    aside = Path(tempfile.mkdtemp(prefix="kb-bench-aside-", dir=data_dir))
+    moved = [f.rename(aside / f.name) for f in facts.glob("snapshot-*")]
+    try:
+        return fn()
+    finally:
+        for f in moved:
+            f.rename(facts / f.name)
+        aside.rmdir()
 
 
 def reopen_both(base_dir: str, big_dir: str, repeat: int, calls: int) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -354,13 +387,18 @@ def report(big: dict[str, Any], base: dict[str, Any]) -> None:
                   f" ({ob['cpu_s']:.0f} CPU-s) the previous way (rdflib, plain qcompile)"
                   f"  [target <= {TARGET_COLD_BASE_S:g} s: {ok(b['first_open_s'] + base['reopen']['reopen_s'] <= TARGET_COLD_BASE_S)}]")
     r, q = big["reopen"], base["reopen"]
-    rs, qs = [r, *big.get("reopens", [])], [q, *base.get("reopens", [])]
-    walls, cpus, base_walls = ([x[k] for x in xs] for xs, k in ((rs, "reopen_s"), (rs, "reopen_cpu_s"), (qs, "reopen_s")))
-    med = statistics.median(walls)
-    print(f"reopen (Memory + Engine), median of {len(rs)}, alternating with the base memory's: {med:.2f} s "
-          f"({', '.join(f'{x:.2f}' for x in walls)} s; {', '.join(f'{x:.1f}' for x in cpus)} CPU-s) beside "
-          f"{statistics.median(base_walls):.2f} s ({', '.join(f'{x:.2f}' for x in base_walls)} s)  "
-          f"[target <= {TARGET_REOPEN_S:g} s: {ok(med <= TARGET_REOPEN_S)}]")
+    if "compact" in big:
+        print(f"compaction (kb compact): {big['compact']['compact_s']:.1f} s for {big['compact']['files']} episode files")
+    base_walls = [x["reopen_s"] for x in [q, *base.get("reopens", [])]]
+    every = [r, *big.get("reopens", [])]
+    for used in sorted({bool(x.get("snapshot")) for x in every}, reverse=True):
+        rs = [x for x in every if bool(x.get("snapshot")) == used]
+        walls, cpus = [x["reopen_s"] for x in rs], [x["reopen_cpu_s"] for x in rs]
+        med = statistics.median(walls)
+        print(f"reopen (Memory + Engine), {'with the snapshot' if used else 'from the episode files'}, median of "
+              f"{len(rs)}, alternating with the base memory's: {med:.2f} s ({', '.join(f'{x:.2f}' for x in walls)} s; "
+              f"{', '.join(f'{x:.1f}' for x in cpus)} CPU-s) beside {statistics.median(base_walls):.2f} s "
+              f"({', '.join(f'{x:.2f}' for x in base_walls)} s)  [target <= {TARGET_REOPEN_S:g} s: {ok(med <= TARGET_REOPEN_S)}]")
     f = r["first_query"]
     print(f"first verbatim query after opening: {r['first_query_s']:.2f} s ({r['first_query_cpu_s']:.1f} CPU-s), "
           f"{f['solutions']} solutions"
@@ -405,6 +443,9 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=20, help="runs of the in-engine join")
     ap.add_argument("--calls", type=int, default=20_000, help="actor_pose/4 calls")
     ap.add_argument("--reopens", type=int, default=3, help="reopens of each memory (the first one's process runs the rest)")
+    ap.add_argument("--compact", action="store_true",
+                    help="build the large memory's snapshot first (kb compact); its reopens then run with it and, "
+                         "as many again, from the episode files alone")
     ap.add_argument("--json", help="also write the results to this file")
     ap.add_argument("--small-pages-too", action="store_true",
                     help="also reopen both memories with the heap left in small pages (the join's baseline)")
@@ -424,8 +465,10 @@ def main() -> None:
         res["base"]["open_old"] = first_open(a.base_dir, old=True)
         res["base"]["open"] = first_open(a.base_dir)
         res["big"]["open"] = first_open(a.dir)
+    if a.compact:
+        res["big"]["compact"] = child(COMPACT.format(root=str(ROOT), dir=a.dir))
     res["base"]["reopen"], res["big"]["reopen"] = reopen_both(a.base_dir, a.dir, a.repeat, a.calls)
-    res["base"]["reopens"], res["big"]["reopens"] = more_reopens(a.base_dir, a.dir, a.reopens - 1)
+    res["base"]["reopens"], res["big"]["reopens"] = more_reopens(a.base_dir, a.dir, a.reopens - 1, a.compact)
     if a.small_pages_too:
         res["base"]["small"] = reopen(a.base_dir, a.repeat, a.calls, huge=False)
         res["big"]["small"] = reopen(a.dir, a.repeat, a.calls, huge=False)

@@ -20,6 +20,7 @@ from kb.errors import PrologUnavailable, QueryError
 from kb.memory import Memory
 from queries import _hugepages, _plterm as pt
 from queries._qthreads import Replies
+from queries import snapshot
 from queries.mirror import compile_facts, qlf_matches, triple_part
 
 __all__ = ["PROLOG_DIR", "SWIPL_VERSION", "check_swipl", "compile_qlf", "qlf_is_fresh"]
@@ -97,6 +98,8 @@ class _PrologThread:
         #: What the tabled caches were computed over (see Engine._sync).
         self.tables_key: Optional[tuple[Any, ...]] = None
         self.loaded: list[Path] = []
+        #: The snapshot loaded for a prefix of ``loaded``, if any (queries/snapshot.py).
+        self.snapshot: Optional[snapshot.Snapshot] = None
         self.prolog: Any = None
         self.thread = threading.Thread(target=self._run, name="prolog", daemon=True)
         self._ready = threading.Event()
@@ -204,32 +207,59 @@ class _PrologThread:
             self.foreign.clear()
 
     def load(self, wanted: list[Path], tags: list[str]) -> None:
-        """Make exactly ``wanted`` the loaded fact files and ``tags`` the episodes with poses."""
+        """Make exactly ``wanted`` the loaded fact files and ``tags`` the episodes with poses.
+
+        ``wanted[0]`` is the TBox file (``Mirror.files`` puts it first). A fresh process loads it,
+        then the snapshot that covers the longest prefix of the episode files after it, if there
+        is one (queries/snapshot.py), then the files after that prefix: every predicate's clauses
+        come in the order of the files alone. A load whose episode files no longer begin with the
+        loaded snapshot's (a covered episode is gone or changed) unloads everything and loads the
+        files alone, in their order.
+        """
         self.forget_poses()
+        if self.snapshot is not None and not snapshot.is_prefix(self.snapshot, wanted[1:]):
+            for f in [self.snapshot.source, *self.loaded]:
+                self._unload(f)
+            self.loaded, self.snapshot = [], None
         for f in self.loaded:
             if f not in wanted:
-                # A .qlf loaded from a private copy is recorded under that copy's source name.
-                self.once(f"forall((source_file(S), file_base_name(S, B), "
-                          f"(B == {pt.atom(f.name)} ; sub_atom(B, 0, _, _, {pt.atom('.' + f.stem + '.')}))), "
-                          f"unload_file(S))")
-        compile_qlf([f for f in wanted if f not in self.loaded and not qlf_is_fresh(f)])
-        new = [f for f in wanted if f not in self.loaded]
-        rest = ", ".join(pt.atom(str(f.with_suffix(".qlf"))) for f in new)
-        triples = ", ".join(pt.atom(str(triple_part(f).with_suffix(".qlf"))) for f in new)
+                self._unload(f)
+        kept = [f for f in self.loaded if f in wanted]
+        # The TBox changes with every episode's schema, so a snapshot covers episode files only.
+        snap = snapshot.find(wanted[0].parent, wanted[1:]) if len(wanted) > 1 and not kept else None
+        covered = set(snap.covers) if snap is not None else set()
+        new = [f for f in wanted if f not in kept and f.name not in covered]
+        compile_qlf([f for f in new if not qlf_is_fresh(f)])
+        rest = [f.with_suffix(".qlf") for f in new]
+        triples = [triple_part(f).with_suffix(".qlf") for f in new]
+        if snap is not None:  # after the TBox file, the first of ``new``
+            rest, triples = [rest[0], snap.parts[0], *rest[1:]], [triples[0], snap.parts[1], *triples[1:]]
         # In the files' order: the clauses' order is the order answers come in, which the
         # ranking's ties and the cursors that any process resumes rely on. The triples and the
         # rest load in two threads at once; no predicate gets clauses from both.
         opening = _open_in_background(self.native.tables, tags) if self.native is not None else None
         try:
-            self.once(f"kb_fact_load:kb_load_fact_parts([{rest}], [{triples}], {'true' if INDEX_AT_OPEN else 'false'})")
+            self.once(f"kb_fact_load:kb_load_fact_parts([{', '.join(pt.atom(str(f)) for f in rest)}], "
+                      f"[{', '.join(pt.atom(str(f)) for f in triples)}], {'true' if INDEX_AT_OPEN else 'false'})")
         finally:
             if opening is not None:
                 opening.join()
         self.loaded = list(wanted)
+        if snap is not None:
+            self.snapshot = snap
+        if wanted:
+            snapshot.collect(wanted[0].parent, wanted[1:])
         if self.native is not None:
             self.native.register(tags)
-        if new and HUGE_PAGES_AFTER_LOAD:
+        if rest and HUGE_PAGES_AFTER_LOAD:
             _hugepages.collapse_in_background()
+
+    def _unload(self, f: Path) -> None:
+        """Unload fact file ``f``'s two parts (a snapshot's: its ``source``)."""
+        # A .qlf loaded from a private copy is recorded under that copy's source name.
+        self.once(f"forall((source_file(S), file_base_name(S, B), "
+                  f"(B == {pt.atom(f.name)} ; sub_atom(B, 0, _, _, {pt.atom('.' + f.stem + '.')}))), "
+                  f"unload_file(S))")
 
 
 def _open_in_background(tables: Any, tags: list[str]) -> threading.Thread:

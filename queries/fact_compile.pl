@@ -1,4 +1,4 @@
-:- module(fact_compile, [compile_fact_files/1]).
+:- module(fact_compile, [compile_fact_files/1, compile_fact_union/3]).
 /** <module> Compiling the generated fact files to .qlf without term expansion
 
 queries/mirror.py writes each episode's facts as Prolog text: ground facts
@@ -32,6 +32,21 @@ the .qlf files.
 compile_fact_files(Jobs) :-
     must_be(list, Jobs),
     forall(member(Job, Jobs), compile_job(Job)).
+
+%!  compile_fact_union(+Sources, +Stub, +TripleStub) is det.
+%
+%   Compile the clauses of all Sources, in their order, into two .qlf
+%   files: the triple/3 clauses to TripleStub's, the rest to Stub's (a
+%   snapshot of many episodes, queries/snapshot.py). Each predicate's
+%   clauses come in the same order as from loading the Sources' own
+%   parts one after the other.
+compile_fact_union(Sources, Stub, TripleStub) :-
+    must_be(list, Sources),
+    maplist(read_source, Sources, Clauses0),
+    append(Clauses0, Clauses),
+    partition(is_triple, Clauses, Triples, Rest),
+    compile_clauses(union(Stub)-rest, Rest, Stub),
+    compile_clauses(union(Stub)-triples, Triples, TripleStub).
 
 compile_job(Source-Stub-TripleStub) :-
     !,

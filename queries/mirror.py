@@ -60,12 +60,14 @@ from queries import _plterm as pt
 from queries._facts import episode_facts_text, local_name, needs_map_graph, schema_of_triples, triples_from_graph
 
 __all__ = ["Mirror", "episode_facts", "schema_of", "tbox_facts", "record_qlf", "qlf_matches", "compile_facts",
-           "FACTS_FORMAT", "TRAILER", "STALE_FORMAT_S", "PARALLEL_FROM", "triple_part"]
+           "FACTS_FORMAT", "TRAILER", "STALE_FORMAT_S", "PARALLEL_FROM", "SNAPSHOT_PREFIX", "triple_part", "atomic_write"]
 
 #: Bump when the fact layout changes; each format has its own directory ``facts/v<format>/``.
 FACTS_FORMAT = 7
 #: Last line of every generated fact file; a file without it is torn and regenerated.
 TRAILER = "% end of generated facts\n"
+#: Names of the snapshot files (queries/snapshot.py), which ``Mirror.files`` leaves to that module.
+SNAPSHOT_PREFIX = "snapshot-"
 #: Age (seconds since the last change) after which an unlocked directory of another format is removed.
 STALE_FORMAT_S = 7 * 24 * 3600.0
 #: Fact files to write (or compile) at once from which on the work is spread over one process per core.
@@ -126,7 +128,7 @@ def tbox_facts(schemas: Iterable[dict[str, list]]) -> str:
     return "".join(out)
 
 
-def _atomic_write(path: Path, text: str) -> None:
+def atomic_write(path: Path, text: str) -> None:
     """Write ``text`` (and, for a ``.pl``, the trailer) to a temporary file renamed to ``path``.
 
     No fsync: every reader checks what it reads (the trailer, the JSON, the ``.qlf``'s checksum).
@@ -164,7 +166,7 @@ def record_qlf(source: Path, qlf: Path) -> None:
     Call before renaming ``qlf`` into place, so a kill leaves a mismatch (a recompile), never a match.
     """
     st = qlf.stat()
-    _atomic_write(source.with_suffix(".qlfsum"), f"{file_sha256(qlf)} {st.st_size} {st.st_mtime_ns}")
+    atomic_write(source.with_suffix(".qlfsum"), f"{file_sha256(qlf)} {st.st_size} {st.st_mtime_ns}")
 
 
 def qlf_matches(source: Path) -> bool:
@@ -225,8 +227,8 @@ def _write_job(job: _Job) -> Optional[str]:
         graph.parse(job.nt, format="nt")
         map_poses = map_object_poses(graph, job.episode_id)
     schema = schema_of_triples(triples)
-    _atomic_write(Path(job.schema), json.dumps(schema))
-    _atomic_write(Path(job.pl), episode_facts_text(job.episode_id, job.iri, job.generation, triples, job.tracks,
+    atomic_write(Path(job.schema), json.dumps(schema))
+    atomic_write(Path(job.pl), episode_facts_text(job.episode_id, job.iri, job.generation, triples, job.tracks,
                                                    map_poses, schema))
     return None
 
@@ -388,8 +390,8 @@ class Mirror:
     def _generate_from_graph(self, info: EpisodeInfo) -> None:
         graph = self.memory.graph(info.id)
         pl = self.dir / f"{self._stem(info)}.pl"
-        _atomic_write(pl.with_suffix(".schema.json"), json.dumps(schema_of(graph)))
-        _atomic_write(pl, episode_facts(info, graph, self.memory.poses(info.id).tracks))
+        atomic_write(pl.with_suffix(".schema.json"), json.dumps(schema_of(graph)))
+        atomic_write(pl, episode_facts(info, graph, self.memory.poses(info.id).tracks))
 
     def _schema(self, info: EpisodeInfo) -> dict[str, list]:
         path = self.dir / f"{self._stem(info)}.schema.json"
@@ -409,7 +411,7 @@ class Mirror:
         key = hashlib.sha256(json.dumps([self.format, schemas], sort_keys=True).encode()).hexdigest()[:16]
         pl = self.dir / f"tbox-{key}.pl"
         if not _is_whole(pl):
-            _atomic_write(pl, tbox_facts(schemas))
+            atomic_write(pl, tbox_facts(schemas))
         return pl
 
     def files(self) -> list[Path]:
@@ -419,8 +421,8 @@ class Mirror:
         wanted = [self.tbox_file(infos)] + [self.episode_file(i) for i in infos]
         keep = {p.stem for p in wanted} | {triple_part(p).stem for p in wanted} | {f"{self._stem(i)}.schema" for i in infos}
         for f in self.dir.iterdir():
-            if f.name.startswith("."):
-                continue  # a temporary file another writer may still be renaming into place
+            if f.name.startswith((".", SNAPSHOT_PREFIX)):
+                continue  # a temporary file another writer may still be renaming into place; a snapshot's
             if f.name.rsplit(".", 1)[0] not in keep:
                 f.unlink(missing_ok=True)
         return wanted

@@ -137,6 +137,24 @@ def verify() -> None:
 
 
 @app.command()
+def compact() -> None:
+    """Compile the Prolog facts of every stored episode into one snapshot, which the next start loads faster."""
+    from queries.mirror import Mirror
+    from queries.snapshot import build
+
+    try:
+        t0 = time.perf_counter()
+        files = Mirror(_memory()).files()[1:]  # the episodes' files: the TBox file, first, changes with them
+        if not files:
+            _fail("expected episodes to compact, the memory has none")
+        snap = build(files[0].parent, files)
+    except KBError as e:
+        _fail(str(e))
+    out.print(f"snapshot {snap.stem} of {len(snap.covers)} fact files in {time.perf_counter() - t0:.1f} s",
+              markup=False, highlight=False)
+
+
+@app.command()
 def export(
     episode: str = typer.Argument(..., help="Episode id or IRI."),
     fmt: Optional[str] = typer.Option(None, "--format", help="turtle|trig|nquads|jsonld (graph; default turtle), "

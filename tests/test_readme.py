@@ -28,7 +28,7 @@ def _example_commands() -> list[tuple[str, list[str]]]:
 
 def test_readme_example(tmp_path: Path) -> None:
     commands = _example_commands()
-    assert [c.split()[3] for c, _ in commands] == ["ingest", "episodes", "query", "query", "repl"]
+    assert [c.split()[3] for c, _ in commands] == ["ingest", "episodes", "query", "query", "compact", "repl"]
     kb = Path(sys.executable).with_name("kb")
     for command, shown in commands:
         argv = shlex.split(command.replace("kb-data", str(tmp_path / "kb-data")))
