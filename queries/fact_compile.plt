@@ -2,7 +2,7 @@
 */
 
 %   As kb.pl declares the predicates of kb_facts.
-:- multifile fc_t:triple/3, fc_t:event/4, fc_t:map_object/4.
+:- multifile fc_t:triple/3, fc_t:event/4, fc_t:map_object/4, fc_u:triple/3, fc_u:episode/2.
 
 :- begin_tests(fact_compile).
 :- use_module(fact_compile).
@@ -81,3 +81,30 @@ test(missing_source, error(existence_error(source_sink, '/nonexistent/fc.pl'))) 
     compile_fact_files(['/nonexistent/fc.pl'-'/tmp/fc-missing-stub.pl']).
 
 :- end_tests(fact_compile).
+
+:- begin_tests(fact_compile_union).
+:- use_module(fact_compile).
+
+%   Two sources into one pair: the triple/3 part holds the triples of
+%   both sources and nothing else, the other part the rest, each the
+%   first source's first, as the sources' own parts loaded one after
+%   the other would give them.
+test(union_in_order, [Ts, Es0, Es] == [[1, 2, 3], [], [a, b]]) :-
+    tmp_file(fcu, Base),
+    format(atom(S1), "~w-1.pl", [Base]), format(atom(S2), "~w-2.pl", [Base]),
+    format(atom(Stub), "~w-u.pl", [Base]), format(atom(TStub), "~w-u.t.pl", [Base]),
+    forall(member(F-Text, [S1-"fc_u:triple(s, p, 1).\nfc_u:episode(a, x).\nfc_u:triple(s, p, 2).\n",
+                           S2-"fc_u:episode(b, y).\nfc_u:triple(s, p, 3).\n"]),
+           setup_call_cleanup(open(F, write, Out), write(Out, Text), close(Out))),
+    compile_fact_union([S1, S2], Stub, TStub),
+    file_name_extension(B1, pl, Stub), file_name_extension(B1, qlf, Q1),
+    file_name_extension(B2, pl, TStub), file_name_extension(B2, qlf, Q2),
+    load_files(Q2, [silent(true)]),             % the triple/3 part alone
+    findall(X, fc_u:triple(s, p, X), Ts),
+    findall(E, fc_u:episode(E, _), Es0),
+    load_files(Q1, [silent(true)]),
+    findall(E, fc_u:episode(E, _), Es),
+    unload_file(Stub), unload_file(TStub),
+    forall(member(F, [S1, S2, Stub, TStub, Q1, Q2]), delete_file(F)).
+
+:- end_tests(fact_compile_union).
