@@ -46,6 +46,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from bench import http_load  # noqa: E402
+from bench.http_clients import one_query, one_query_stdlib  # noqa: E402
 from bench.bench_query import cpu_s  # noqa: E402
 
 QUESTIONS = ROOT / "server" / "questions.yaml"
@@ -105,57 +106,6 @@ def wait_ready(base: str, proc: subprocess.Popen, timeout: float = 180.0) -> flo
             pass
         time.sleep(0.2)
     raise SystemExit(f"the service did not answer within {timeout:.0f} s")
-
-
-def one_query(c: httpx.Client, text: str, limit: int, cbor: bool = False) -> tuple[bool, float, int, float | None]:
-    """POST the query (and DELETE it if it stays open): ok, query seconds, solutions, close seconds."""
-    t0 = time.perf_counter()
-    r = c.post("/api/query", json={"query": text, "limit": limit},
-               headers={"Accept": "application/cbor"} if cbor else None)
-    dt = time.perf_counter() - t0
-    if r.status_code != 200:
-        return False, dt, 0, None
-    if cbor:
-        import cbor2
-
-        body = cbor2.loads(r.content)
-    else:
-        body = r.json()
-    close = None
-    if body["more"]:
-        t1 = time.perf_counter()
-        ok = c.delete(f"/api/query/{body['id']}").status_code == 204
-        close = time.perf_counter() - t1
-        if not ok:
-            return False, dt, len(body["solutions"]), close
-    return True, dt, len(body["solutions"]), close
-
-
-def one_query_stdlib(conn: http.client.HTTPConnection, text: str, limit: int, cbor: bool = False) -> tuple[bool, float, int]:
-    """As :func:`one_query` with the standard library's client (no per-request work of its own beyond
-    reading the answer): ok, query seconds, solutions."""
-    body = json.dumps({"query": text, "limit": limit})
-    headers = {"Content-Type": "application/json", **({"Accept": "application/cbor"} if cbor else {})}
-    t0 = time.perf_counter()
-    conn.request("POST", "/api/query", body, headers)
-    r = conn.getresponse()
-    data = r.read()
-    dt = time.perf_counter() - t0
-    if r.status != 200:
-        return False, dt, 0
-    if cbor:
-        import cbor2
-
-        page = cbor2.loads(data)
-    else:
-        page = json.loads(data)
-    if page["more"]:
-        conn.request("DELETE", f"/api/query/{page['id']}")
-        r = conn.getresponse()
-        r.read()
-        if r.status != 204:
-            return False, dt, len(page["solutions"])
-    return True, dt, len(page["solutions"])
 
 
 def pct_ms(xs: list[float], q: float) -> float:
