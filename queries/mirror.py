@@ -60,7 +60,8 @@ from queries import _plterm as pt
 from queries._facts import episode_facts_text, local_name, needs_map_graph, schema_of_triples, triples_from_graph
 
 __all__ = ["Mirror", "episode_facts", "schema_of", "tbox_facts", "record_qlf", "qlf_matches", "compile_facts",
-           "FACTS_FORMAT", "TRAILER", "STALE_FORMAT_S", "PARALLEL_FROM", "SNAPSHOT_PREFIX", "triple_part", "atomic_write"]
+           "FACTS_FORMAT", "TRAILER", "STALE_FORMAT_S", "PARALLEL_FROM", "SNAPSHOT_PREFIX", "triple_part", "atomic_write",
+           "fact_compile_goal", "place_parts"]
 
 #: Bump when the fact layout changes; each format has its own directory ``facts/v<format>/``.
 FACTS_FORMAT = 7
@@ -273,6 +274,20 @@ def _job_worker() -> None:
     print(json.dumps([_write_job(job) for job in jobs]))
 
 
+def fact_compile_goal(call: str) -> str:
+    """A ``swipl -g`` goal that loads kb.pl (its declarations of ``kb_facts``) and fact_compile.pl, then runs ``call``."""
+    return (f"use_module({pt.atom(str(_PROLOG_DIR / 'kb.pl'))}), "
+            f"use_module({pt.atom(str(_PROLOG_DIR / 'fact_compile.pl'))}), {call}")
+
+
+def place_parts(source: Path, stub: Path, tstub: Path) -> None:
+    """Record the checksums of ``source``'s two parts, compiled at ``stub``'s and ``tstub``'s ``.qlf``, and
+    rename them into place (the triples' part first)."""
+    for part, compiled in ((triple_part(source), tstub), (source, stub)):
+        record_qlf(part, compiled.with_suffix(".qlf"))
+        os.replace(compiled.with_suffix(".qlf"), part.with_suffix(".qlf"))
+
+
 def compile_facts(sources: list[Path]) -> None:
     """Compile fact files to ``.qlf`` in separate ``swipl`` processes (one per core for many files).
 
@@ -293,9 +308,7 @@ def compile_facts(sources: list[Path]) -> None:
         for chunk in chunks:
             terms = ", ".join(f"{pt.atom(str(src))}-{pt.atom(str(stub))}-{pt.atom(str(tstub))}"
                               for src, stub, tstub in chunk)
-            goal = (f"use_module({pt.atom(str(_PROLOG_DIR / 'kb.pl'))}), "
-                    f"use_module({pt.atom(str(_PROLOG_DIR / 'fact_compile.pl'))}), "
-                    f"fact_compile:compile_fact_files([{terms}])")
+            goal = fact_compile_goal(f"fact_compile:compile_fact_files([{terms}])")
             procs.append((goal, subprocess.Popen(["swipl", "-q", "--nosignals", "-g", goal, "-t", "halt"],
                                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
         for goal, proc in procs:
@@ -303,9 +316,7 @@ def compile_facts(sources: list[Path]) -> None:
             if proc.returncode != 0:
                 raise QueryError(goal[:200], f"expected the fact files to compile, swipl said: {err.strip()[:2000]}")
         for src, stub, tstub in pairs:
-            for source, compiled in ((triple_part(src), tstub), (src, stub)):
-                record_qlf(source, compiled.with_suffix(".qlf"))
-                os.replace(compiled.with_suffix(".qlf"), source.with_suffix(".qlf"))
+            place_parts(src, stub, tstub)
     finally:
         for _, proc in procs:
             if proc.poll() is None:

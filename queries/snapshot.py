@@ -35,11 +35,10 @@ from typing import Iterable, Optional
 
 from kb.errors import QueryError
 from queries import _plterm as pt
-from queries.mirror import SNAPSHOT_PREFIX as PREFIX, atomic_write, qlf_matches, record_qlf, triple_part
+from queries.mirror import (SNAPSHOT_PREFIX as PREFIX, atomic_write, fact_compile_goal, place_parts, qlf_matches,
+                            triple_part)
 
 __all__ = ["Snapshot", "build", "find", "collect", "is_prefix"]
-
-_PROLOG_DIR = Path(__file__).resolve().parent
 
 
 @dataclass(frozen=True)
@@ -109,18 +108,14 @@ def build(dir: Path, files: list[Path]) -> Snapshot:
     snap = Snapshot(dir, _stem(f.name for f in files), tuple(f.name for f in files))
     atomic_write(dir / f"{snap.stem}.json", json.dumps({"covers": list(snap.covers)}))
     stub, tstub = dir / f".{snap.stem}.{os.getpid()}.pl", dir / f".{snap.stem}.t.{os.getpid()}.pl"
-    goal = (f"use_module({pt.atom(str(_PROLOG_DIR / 'kb.pl'))}), "
-            f"use_module({pt.atom(str(_PROLOG_DIR / 'fact_compile.pl'))}), "
-            f"fact_compile:compile_fact_union([{', '.join(pt.atom(str(f)) for f in files)}], "
-            f"{pt.atom(str(stub))}, {pt.atom(str(tstub))})")
+    goal = fact_compile_goal(f"fact_compile:compile_fact_union([{', '.join(pt.atom(str(f)) for f in files)}], "
+                             f"{pt.atom(str(stub))}, {pt.atom(str(tstub))})")
     try:
         proc = subprocess.run(["swipl", "-q", "--nosignals", "-g", goal, "-t", "halt"],
                               capture_output=True, text=True, check=False)
         if proc.returncode != 0:
             raise QueryError(goal[:200], f"expected the snapshot to compile, swipl said: {proc.stderr.strip()[:2000]}")
-        for source, compiled in ((triple_part(snap.source), tstub), (snap.source, stub)):
-            record_qlf(source, compiled.with_suffix(".qlf"))
-            os.replace(compiled.with_suffix(".qlf"), source.with_suffix(".qlf"))
+        place_parts(snap.source, stub, tstub)
     finally:
         for compiled in (stub, tstub):
             compiled.unlink(missing_ok=True)
