@@ -218,13 +218,15 @@ class _PrologThread:
         """
         self.forget_poses()
         if self.snapshot is not None and not snapshot.is_prefix(self.snapshot, wanted[1:]):
-            for f in [self.snapshot.source, *self.loaded]:
+            covers = set(self.snapshot.covers)  # loaded with the snapshot, not file by file
+            for f in [self.snapshot.source, *(f for f in self.loaded if f.name not in covers)]:
                 self._unload(f)
             self.loaded, self.snapshot = [], None
+        wanted_set = set(wanted)  # sets: at 900 episodes a list's `in` took 0.18 s a pass
         for f in self.loaded:
-            if f not in wanted:
+            if f not in wanted_set:
                 self._unload(f)
-        kept = [f for f in self.loaded if f in wanted]
+        kept = {f for f in self.loaded if f in wanted_set}
         # The TBox changes with every episode's schema, so a snapshot covers episode files only.
         snap = snapshot.find(wanted[0].parent, wanted[1:]) if len(wanted) > 1 and not kept else None
         covered = set(snap.covers) if snap is not None else set()
