@@ -337,9 +337,11 @@ def more_reopens(base_dir: str, big_dir: str, n: int, files_too: bool) -> tuple[
 
 def without_snapshot(data_dir: str, fn: Any) -> Any:
     """``fn()`` with the memory's snapshot files moved aside (and back after)."""
+    from queries.mirror import SNAPSHOT_PREFIX
+
     facts = next((Path(data_dir) / "facts").glob("v*"))
     aside = Path(tempfile.mkdtemp(prefix="kb-bench-aside-", dir=data_dir))
-    moved = [f.rename(aside / f.name) for f in facts.glob("snapshot-*")]
+    moved = [f.rename(aside / f.name) for f in facts.glob(f"{SNAPSHOT_PREFIX}*")]
     try:
         return fn()
     finally:
