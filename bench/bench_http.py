@@ -236,28 +236,22 @@ def _alone(c: httpx.Client, verbatim: str, rounds: int, ways: dict, service_pid:
     cpu: dict[str, list[float]] = defaultdict(list)
     sols: dict[str, int] = {}
 
-    def via_httpx(cbor: bool):
+    def over_http(request: Any, cbor: bool):
+        """One way through HTTP: ``request(cbor)`` gives ok, seconds and solutions; the service's CPU is read around it."""
         def run() -> tuple[float, int, float]:
             c0 = cpu_s(service_pid)
-            ok, dt, n, _ = one_query(c, verbatim, 1000, cbor)
+            ok, dt, n = request(cbor)
             used = cpu_s(service_pid) - c0
             if not ok:
                 raise SystemExit(f"the verbatim query failed: {c.post('/api/query', json={'query': verbatim}).text}")
             return dt, n, used
         return run
 
-    def stdlib(cbor: bool):
-        def run() -> tuple[float, int, float]:
-            c0 = cpu_s(service_pid)
-            ok, dt, n = one_query_stdlib(conn, verbatim, 1000, cbor)
-            if not ok:
-                raise SystemExit("the verbatim query failed through http.client")
-            return dt, n, cpu_s(service_pid) - c0
-        return run
-
+    via_httpx = lambda cbor: one_query(c, verbatim, 1000, cbor)[:3]  # noqa: E731
+    stdlib = lambda cbor: one_query_stdlib(conn, verbatim, 1000, cbor)  # noqa: E731
     order = {"in-engine": ways["in-engine"], "Engine.query()": ways["Engine.query()"],
-             "HTTP, JSON": via_httpx(False), "HTTP, CBOR": via_httpx(True),
-             "HTTP, JSON, stdlib": stdlib(False), "HTTP, CBOR, stdlib": stdlib(True)}
+             "HTTP, JSON": over_http(via_httpx, False), "HTTP, CBOR": over_http(via_httpx, True),
+             "HTTP, JSON, stdlib": over_http(stdlib, False), "HTTP, CBOR, stdlib": over_http(stdlib, True)}
     for fn in order.values():  # warm-up
         fn()
     for _ in range(rounds):
